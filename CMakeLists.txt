@@ -1,0 +1,124 @@
+cmake_minimum_required(VERSION 3.18)
+project(sgrt VERSION 0.1.0 LANGUAGES C)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SGRT_WERROR "Treat host warnings as errors" OFF)
+set(SGRT_SANITIZE "" CACHE STRING "Sanitizers for host code, e.g. address,undefined")
+option(SGRT_WITH_EMBREE "Use Embree 3 as an optional comparison when found" ON)
+option(SGRT_BUILD_TESTS "Build the cmocka tests" ON)
+
+include(GNUInstallDirs)
+
+find_package(OpenCL REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(PNG REQUIRED)
+find_package(OpenEXR 3 REQUIRED CONFIG)
+find_package(cJSON REQUIRED CONFIG)
+find_package(OpenMP REQUIRED COMPONENTS C)
+find_package(Threads REQUIRED)
+set(SGRT_HAVE_EMBREE 0)
+if(SGRT_WITH_EMBREE)
+  find_package(embree 3 QUIET CONFIG)
+  if(embree_FOUND)
+    set(SGRT_HAVE_EMBREE 1)
+  endif()
+endif()
+message(STATUS "sgrt: Embree comparison ${SGRT_HAVE_EMBREE}")
+
+set(SGRT_WARNINGS -Wall -Wextra -Wshadow -Wno-unused-parameter -Wvla)
+if(SGRT_WERROR)
+  list(APPEND SGRT_WARNINGS -Werror)
+endif()
+if(SGRT_SANITIZE)
+  add_compile_options(-fsanitize=${SGRT_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${SGRT_SANITIZE})
+endif()
+
+# ---- kernels: embedded at build time so that an installed sgrt finds them
+file(GLOB SGRT_KERNEL_FILES CONFIGURE_DEPENDS
+  ${CMAKE_SOURCE_DIR}/kernels/*.cl ${CMAKE_SOURCE_DIR}/kernels/*.h)
+list(APPEND SGRT_KERNEL_FILES ${CMAKE_SOURCE_DIR}/include/sgrt/layout.h)
+set(SGRT_EMBED_C ${CMAKE_BINARY_DIR}/generated/kernels_embedded.c)
+string(REPLACE ";" "|" SGRT_KERNEL_FILES_ARG "${SGRT_KERNEL_FILES}")
+add_custom_command(
+  OUTPUT ${SGRT_EMBED_C}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${SGRT_EMBED_C} -DROOT=${CMAKE_SOURCE_DIR}
+          "-DFILES=${SGRT_KERNEL_FILES_ARG}" -P ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
+  DEPENDS ${SGRT_KERNEL_FILES} ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
+  COMMENT "Embedding OpenCL kernels" VERBATIM)
+
+# ---- libsgrt
+file(GLOB_RECURSE SGRT_LIB_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_SOURCE_DIR}/host/cl/*.c ${CMAKE_SOURCE_DIR}/host/scene/*.c
+  ${CMAKE_SOURCE_DIR}/host/build/*.c ${CMAKE_SOURCE_DIR}/host/render/*.c
+  ${CMAKE_SOURCE_DIR}/host/util/*.c)
+add_library(sgrt ${SGRT_LIB_SOURCES} ${SGRT_EMBED_C})
+target_include_directories(sgrt
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_SOURCE_DIR}/host)
+target_compile_options(sgrt PRIVATE ${SGRT_WARNINGS})
+target_compile_definitions(sgrt PRIVATE
+  CL_TARGET_OPENCL_VERSION=120
+  SGRT_SHARED_SCENES="${CMAKE_SOURCE_DIR}/../shared/scenes"
+  SGRT_SOURCE_SCENES="${CMAKE_SOURCE_DIR}/scenes"
+  SGRT_HAVE_EMBREE=${SGRT_HAVE_EMBREE})
+target_link_libraries(sgrt
+  PUBLIC OpenCL::OpenCL
+  PRIVATE ZLIB::ZLIB PNG::PNG OpenEXR::OpenEXRCore cjson OpenMP::OpenMP_C Threads::Threads m)
+if(SGRT_HAVE_EMBREE)
+  target_link_libraries(sgrt PRIVATE embree)
+endif()
+set_target_properties(sgrt PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+
+# ---- the sgrt command
+file(GLOB SGRT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/cli/*.c)
+add_executable(sgrt_cli ${SGRT_CLI_SOURCES})
+set_target_properties(sgrt_cli PROPERTIES OUTPUT_NAME sgrt)
+target_include_directories(sgrt_cli PRIVATE ${CMAKE_SOURCE_DIR}/host)
+target_compile_options(sgrt_cli PRIVATE ${SGRT_WARNINGS})
+target_compile_definitions(sgrt_cli PRIVATE CL_TARGET_OPENCL_VERSION=120)
+target_link_libraries(sgrt_cli PRIVATE sgrt m)
+
+# ---- install: library, headers, CMake package config, pkg-config
+install(TARGETS sgrt sgrt_cli EXPORT sgrtTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES include/sgrt/sgrt.h include/sgrt/layout.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sgrt)
+install(EXPORT sgrtTargets NAMESPACE sgrt:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sgrt)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/sgrtConfig.cmake.in ${CMAKE_BINARY_DIR}/sgrtConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sgrt)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/sgrtConfigVersion.cmake COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/sgrtConfig.cmake ${CMAKE_BINARY_DIR}/sgrtConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sgrt)
+configure_file(cmake/sgrt.pc.in ${CMAKE_BINARY_DIR}/sgrt.pc @ONLY)
+install(FILES ${CMAKE_BINARY_DIR}/sgrt.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
+# ---- tests: every tests/<kind>/test_*.c is one cmocka executable, labelled <kind>
+if(SGRT_BUILD_TESTS)
+  enable_testing()
+  find_package(cmocka REQUIRED CONFIG)
+  foreach(kind unit kernel regression)
+    file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${kind}/test_*.c)
+    foreach(src ${tests})
+      get_filename_component(name ${src} NAME_WE)
+      add_executable(${name} ${src} ${CMAKE_SOURCE_DIR}/tests/support/support.c)
+      target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR}/tests/support)
+      target_compile_options(${name} PRIVATE ${SGRT_WARNINGS})
+      target_compile_definitions(${name} PRIVATE CL_TARGET_OPENCL_VERSION=120
+        SGRT_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"
+        SGRT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+        SGRT_CLI="$<TARGET_FILE:sgrt_cli>")
+      target_link_libraries(${name} PRIVATE sgrt ${CMOCKA_LIBRARIES} cmocka m)
+      add_test(NAME ${name} COMMAND ${name})
+      set_tests_properties(${name} PROPERTIES LABELS ${kind} TIMEOUT 900
+        ENVIRONMENT "SGRT_CACHE_DIR=${CMAKE_BINARY_DIR}/kernel-cache")
+    endforeach()
+  endforeach()
+endif()

@@ -1,0 +1,67 @@
+/* accel.h — the builder framework every structure plugs into.
+ *
+ * A builder turns the scene's triangles into up to SGRT_ACCEL_MAX_BUFFERS
+ * flat arrays (DESIGN.md §3: nodes, primitive indices, planes). The order of
+ * accel->buffers is the order of the structure's kernel parameters
+ * (SGRT_ACCEL_KERNEL_PARAMS in kernels/accel_<name>.h); a buffer the
+ * configuration does not read is simply not listed, so it is neither created
+ * nor uploaded. The runtime uploads the buffers, adds accel->defines and the
+ * feature bits to the kernel build options, and sizes the traversal stack
+ * from info.stack_size.
+ */
+#ifndef SGRT_HOST_ACCEL_H
+#define SGRT_HOST_ACCEL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "scene/scene.h"
+#include "sgrt/sgrt.h"
+
+#define SGRT_ACCEL_MAX_BUFFERS 6
+#define SGRT_ACCEL_DEFINES_MAX 512
+
+/** One array the traversal reads. */
+typedef struct sgrt_buffer_desc {
+    const char *name;  /**< for --verbose ("nodes", "indices", "planes") */
+    const void *data;  /**< host copy, owned by the accel */
+    size_t bytes;      /**< size in bytes (> 0) */
+} sgrt_buffer_desc;
+
+struct sgrt_accel {
+    sgrt_accel_type type;
+    const sgrt_scene *scene;
+    sgrt_accel_info info;      /**< figures; info.params holds the parameters used */
+    uint32_t num_buffers;
+    sgrt_buffer_desc buffers[SGRT_ACCEL_MAX_BUFFERS];
+    uint32_t features;         /**< SGRT_FEATURE_* bits the structure needs (e.g. INNER_PRIMS) */
+    char defines[SGRT_ACCEL_DEFINES_MAX]; /**< extra build options, e.g. "-DSGRT_SG_MAX_RES=16" */
+    void *data;                /**< builder-owned memory behind the buffers */
+    void (*destroy_data)(void *data); /**< frees data; NULL: free() */
+};
+
+/** A builder: fill accel (type and scene already set, info zeroed) from the
+ *  scene; params have the structure's defaults already filled in. */
+typedef sgrt_status (*sgrt_builder_fn)(const sgrt_scene *scene, const sgrt_accel_params *params,
+                                       struct sgrt_accel *accel);
+
+/** Builders, one per structure family; each lives in host/build/<name>.c. */
+sgrt_status sgrt_build_brute(const sgrt_scene *scene, const sgrt_accel_params *params, struct sgrt_accel *accel);
+sgrt_status sgrt_build_sg(const sgrt_scene *scene, const sgrt_accel_params *params, struct sgrt_accel *accel);
+sgrt_status sgrt_build_lsg(const sgrt_scene *scene, const sgrt_accel_params *params, struct sgrt_accel *accel);
+sgrt_status sgrt_build_bvh(const sgrt_scene *scene, const sgrt_accel_params *params, struct sgrt_accel *accel);
+sgrt_status sgrt_build_kd(const sgrt_scene *scene, const sgrt_accel_params *params, struct sgrt_accel *accel);
+
+/** Default parameters of a structure (the seed's values). */
+sgrt_accel_params sgrt_accel_default_params(sgrt_accel_type type);
+
+/** Name of the kernel header for an accel type ("accel_sg.h"). */
+const char *sgrt_accel_kernel_header(sgrt_accel_type type);
+
+/** Add a buffer to accel->buffers (in kernel parameter order). */
+void sgrt_accel_add_buffer(struct sgrt_accel *accel, const char *name, const void *data, size_t bytes);
+
+/** Wall clock in seconds (monotonic). */
+double sgrt_now(void);
+
+#endif

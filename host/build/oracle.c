@@ -1,0 +1,96 @@
+/* oracle.c — host brute force in double precision (the tests' oracle).
+ * The same watertight algorithm as kernels/intersect.h (Woop, Benthin and
+ * Wald 2013) evaluated in double: for a hit well inside a triangle both agree
+ * to float rounding; at shared edges both accept ties, so neither misses. */
+#include "build/oracle.h"
+
+#include <math.h>
+
+static double comp(const double v[3], int k) { return v[k]; }
+
+int sgrt_oracle_triangle(const sgrt_ray *ray, const float v0[3], const float v1[3], const float v2[3], double *t,
+                         double *u, double *v)
+{
+    double d[3] = {ray->dx, ray->dy, ray->dz}, o[3] = {ray->ox, ray->oy, ray->oz};
+    double ad[3] = {fabs(d[0]), fabs(d[1]), fabs(d[2])};
+    int kz = (ad[0] >= ad[1] && ad[0] >= ad[2]) ? 0 : (ad[1] >= ad[2] ? 1 : 2);
+    int kx = kz == 2 ? 0 : kz + 1, ky = kx == 2 ? 0 : kx + 1;
+    if (d[kz] == 0.0)
+        return 0;
+    if (d[kz] < 0.0) {
+        int tmp = kx;
+        kx = ky;
+        ky = tmp;
+    }
+    double sx = d[kx] / d[kz], sy = d[ky] / d[kz], sz = 1.0 / d[kz];
+    double a[3], b[3], c[3];
+    for (int i = 0; i < 3; ++i) {
+        a[i] = (double)v0[i] - o[i];
+        b[i] = (double)v1[i] - o[i];
+        c[i] = (double)v2[i] - o[i];
+    }
+    double ax = comp(a, kx) - sx * a[kz], ay = comp(a, ky) - sy * a[kz];
+    double bx = comp(b, kx) - sx * b[kz], by = comp(b, ky) - sy * b[kz];
+    double cx = comp(c, kx) - sx * c[kz], cy = comp(c, ky) - sy * c[kz];
+    double eu = cx * by - cy * bx, ev = ax * cy - ay * cx, ew = bx * ay - by * ax;
+    if ((eu < 0.0 || ev < 0.0 || ew < 0.0) && (eu > 0.0 || ev > 0.0 || ew > 0.0))
+        return 0;
+    double det = eu + ev + ew;
+    if (det == 0.0)
+        return 0;
+    double th = (eu * a[kz] + ev * b[kz] + ew * c[kz]) * sz / det;
+    if (!(th >= (double)ray->tmin && th < (double)ray->tmax))
+        return 0;
+    *t = th;
+    *u = ev / det;
+    *v = ew / det;
+    return 1;
+}
+
+static void tri(const sgrt_scene *s, uint32_t i, const float **a, const float **b, const float **c)
+{
+    *a = &s->vertices[3 * s->indices[3 * i + 0]];
+    *b = &s->vertices[3 * s->indices[3 * i + 1]];
+    *c = &s->vertices[3 * s->indices[3 * i + 2]];
+}
+
+void sgrt_oracle_closest(const sgrt_scene *scene, const sgrt_ray *ray, sgrt_hit *hit)
+{
+    double best = INFINITY, bu = 0.0, bv = 0.0;
+    uint32_t prim = SGRT_NO_HIT;
+    for (uint32_t i = 0; i < scene->num_triangles; ++i) {
+        const float *a, *b, *c;
+        double t, u, v;
+        tri(scene, i, &a, &b, &c);
+        if (sgrt_oracle_triangle(ray, a, b, c, &t, &u, &v) && t < best) {
+            best = t;
+            bu = u;
+            bv = v;
+            prim = i;
+        }
+    }
+    hit->t = prim == SGRT_NO_HIT ? INFINITY : (float)best;
+    hit->prim = prim;
+    hit->u = (float)bu;
+    hit->v = (float)bv;
+}
+
+int sgrt_oracle_any(const sgrt_scene *scene, const sgrt_ray *ray, sgrt_hit *hit)
+{
+    for (uint32_t i = 0; i < scene->num_triangles; ++i) {
+        const float *a, *b, *c;
+        double t, u, v;
+        tri(scene, i, &a, &b, &c);
+        if (sgrt_oracle_triangle(ray, a, b, c, &t, &u, &v)) {
+            hit->t = (float)t;
+            hit->prim = i;
+            hit->u = (float)u;
+            hit->v = (float)v;
+            return 1;
+        }
+    }
+    hit->t = INFINITY;
+    hit->prim = SGRT_NO_HIT;
+    hit->u = hit->v = 0.0f;
+    return 0;
+}

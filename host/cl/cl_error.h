@@ -1,0 +1,39 @@
+/* cl_error.h — OpenCL error names and the check macros for both CL styles
+ * (return code, and errcode out-parameter). The first failure is recorded
+ * with the CL error name, the failing call and file:line (sgrt_fail). */
+#ifndef SGRT_HOST_CL_ERROR_H
+#define SGRT_HOST_CL_ERROR_H
+
+#ifndef CL_TARGET_OPENCL_VERSION
+#define CL_TARGET_OPENCL_VERSION 120
+#endif
+#include <CL/cl.h>
+
+#include "util/error.h"
+
+/** "CL_OUT_OF_RESOURCES" for -5; "CL_UNKNOWN_ERROR(-1234)" style for others (static buffer per thread). */
+const char *sgrt_cl_error_name(cl_int code);
+
+/** Record a CL failure; returns SGRT_ERR_OPENCL. */
+sgrt_status sgrt_cl_fail(cl_int code, const char *call, const char *file, int line);
+
+/** Evaluate a call returning cl_int; on failure record it and `goto label`. */
+#define SGRT_CL_TRY(call, st, label)                                       \
+    do {                                                                   \
+        cl_int rc_ = (call);                                               \
+        if (rc_ != CL_SUCCESS) {                                           \
+            (st) = sgrt_cl_fail(rc_, #call, __FILE__, __LINE__);            \
+            goto label;                                                    \
+        }                                                                  \
+    } while (0)
+
+/** Check an errcode out-parameter after a call like clCreateBuffer. */
+#define SGRT_CL_TRY_ERR(err, what, st, label)                              \
+    do {                                                                   \
+        if ((err) != CL_SUCCESS) {                                         \
+            (st) = sgrt_cl_fail((err), (what), __FILE__, __LINE__);         \
+            goto label;                                                    \
+        }                                                                  \
+    } while (0)
+
+#endif

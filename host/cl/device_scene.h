@@ -1,0 +1,66 @@
+/* device_scene.h — a scene and its structure uploaded to one device, with
+ * the program built for exactly the features the configuration needs.
+ *
+ * Kernel parameter order (kernels/trace.h, kernels/raycast.h): the kernel's
+ * own leading parameters, then the geometry block (triangles, triangle
+ * count, the accel's buffers in accel->buffers order), then for shading
+ * kernels the material block (only with SGRT_FEATURE_MATERIALS) and the
+ * light block (only with SGRT_FEATURE_POINT_LIGHTS). */
+#ifndef SGRT_HOST_DEVICE_SCENE_H
+#define SGRT_HOST_DEVICE_SCENE_H
+
+#include "build/accel.h"
+#include "cl/context.h"
+
+#define SGRT_OPTIONS_MAX 1536
+
+/** One uploaded buffer, for --verbose and the upload figures. */
+typedef struct sgrt_device_buffer {
+    const char *name;
+    cl_mem mem;
+    size_t bytes;
+} sgrt_device_buffer;
+
+#define SGRT_DEVICE_MAX_BUFFERS (SGRT_ACCEL_MAX_BUFFERS + 4)
+
+typedef struct sgrt_device_scene {
+    sgrt_context *ctx;
+    const sgrt_scene *scene;
+    const sgrt_accel *accel;
+    uint32_t features;             /**< SGRT_FEATURE_* of this configuration */
+    char options[SGRT_OPTIONS_MAX]; /**< the -D options the program was built with */
+    cl_program program;            /**< owned by ctx's program cache */
+    cl_mem tris;                   /**< sgrt_triangle per triangle */
+    cl_mem accel_mem[SGRT_ACCEL_MAX_BUFFERS];
+    cl_mem materials, tri_material, lights; /**< NULL when the features leave them out */
+    sgrt_device_buffer buffers[SGRT_DEVICE_MAX_BUFFERS];
+    unsigned num_buffers;
+    uint64_t bytes_uploaded;
+} sgrt_device_scene;
+
+/** Features the scene's shading needs in raycast mode: materials (more than
+ *  one distinct material), point lights, emitters, mirrors. */
+uint32_t sgrt_scene_shading_features(const sgrt_scene *scene);
+
+/** Build the option string for a configuration: -DSGRT_FEATURES, -DSGRT_ACCEL,
+ *  -DSGRT_STACK_SIZE, the accel's own defines, -cl-std=CL1.2. */
+sgrt_status sgrt_build_options(const sgrt_accel *accel, uint32_t features, char *out, size_t cap);
+
+/** Upload what `features` needs and build the program. */
+sgrt_status sgrt_device_scene_create(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
+                                     uint32_t features, sgrt_device_scene **out);
+/** Release buffers; NULL is a no-op. */
+void sgrt_device_scene_destroy(sgrt_device_scene *ds);
+
+/** Set the geometry block of kernel arguments from index *arg on; advances *arg. */
+sgrt_status sgrt_device_scene_geometry_args(const sgrt_device_scene *ds, cl_kernel kernel, cl_uint *arg);
+/** Set the material and light blocks (those the features include). */
+sgrt_status sgrt_device_scene_shading_args(const sgrt_device_scene *ds, cl_kernel kernel, cl_uint *arg);
+
+/** Enqueue a kernel over `dims` dimensions (offset may be NULL; global is
+ *  rounded up to a multiple of local, kernels guard their bounds), wait, and
+ *  return its device time in seconds (profiling events) in *seconds when not NULL. */
+sgrt_status sgrt_run_kernel(sgrt_context *ctx, cl_kernel kernel, cl_uint dims, const size_t *offset,
+                            const size_t *global, const size_t *local, double *seconds);
+
+#endif

@@ -1,0 +1,353 @@
+/* program.c — program source assembly, build, and the kernel binary cache.
+ *
+ * Source: kernels/sgrt.cl with every #include "name" replaced by the named
+ * file from the embedded table (cmake/embed_kernels.cmake), recursively;
+ * headers carry include guards, so repeated expansion is harmless. With
+ * SGRT_KERNEL_DIR set, files are read from that directory instead (kernel
+ * development without rebuilding the library).
+ *
+ * Caches: (1) in-process, by exact options + source hash; (2) on disk, one
+ * file per key in the cache directory (sgrt_context.cache_dir), holding the
+ * full key text and the device binary. The key is the source hash (two
+ * independent 64-bit FNV-1a), the build options, and the device, platform
+ * and driver strings, so a driver update or a kernel change misses. Files
+ * are written to a temporary name and renamed; a damaged or mismatching file
+ * is ignored and rebuilt. Clear the cache with `rm -rf` of the directory
+ * (`sgrt info --devices --verbose` prints it). */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "cl/context.h"
+#include "cl/kernel_sources.h"
+
+#define SGRT_INCLUDE_DEPTH_MAX 16
+#define SGRT_CACHE_MAGIC "SGRTKB1"
+
+uint64_t sgrt_hash64(const void *data, size_t bytes, uint64_t seed)
+{
+    const unsigned char *p = data;
+    uint64_t h = 1469598103934665603ull ^ seed;
+    for (size_t i = 0; i < bytes; ++i) {
+        h ^= p[i];
+        h *= 1099511628211ull;
+    }
+    return h;
+}
+
+static double now_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* ---- source ------------------------------------------------------------ */
+typedef struct strbuf {
+    char *data;
+    size_t len, cap;
+} strbuf;
+
+static int sb_append(strbuf *sb, const char *s, size_t n)
+{
+    if (sb->len + n + 1 > sb->cap) {
+        size_t cap = sb->cap ? sb->cap : 4096;
+        while (cap < sb->len + n + 1)
+            cap *= 2;
+        char *p = sgrt_realloc(sb->data, cap, "kernel source");
+        if (!p)
+            return 0;
+        sb->data = p;
+        sb->cap = cap;
+    }
+    memcpy(sb->data + sb->len, s, n);
+    sb->len += n;
+    sb->data[sb->len] = '\0';
+    return 1;
+}
+
+/* Contents of a kernel file, from SGRT_KERNEL_DIR or the embedded table.
+ * *owned is set when the caller must free the result. */
+static const char *find_file(const char *name, char **owned)
+{
+    const char *dir = getenv("SGRT_KERNEL_DIR");
+    *owned = NULL;
+    if (dir && *dir) {
+        char path[2048];
+        const char *base = strncmp(name, "sgrt/", 5) == 0 ? name + 5 : name;
+        if (strncmp(name, "sgrt/", 5) == 0)
+            snprintf(path, sizeof path, "%s/../include/sgrt/%s", dir, base);
+        else
+            snprintf(path, sizeof path, "%s/%s", dir, name);
+        FILE *f = fopen(path, "rb");
+        if (f) {
+            strbuf sb = {0};
+            char chunk[8192];
+            size_t n;
+            while ((n = fread(chunk, 1, sizeof chunk, f)) > 0)
+                if (!sb_append(&sb, chunk, n))
+                    break;
+            fclose(f);
+            if (sb.data) {
+                *owned = sb.data;
+                return sb.data;
+            }
+        }
+    }
+    for (const sgrt_kernel_source *k = sgrt_kernel_sources; k->name; ++k)
+        if (strcmp(k->name, name) == 0)
+            return k->text;
+    return NULL;
+}
+
+/* An #include of a file that is not in the table stays as written: it may
+ * sit in a branch the options disable (a structure not built into this
+ * copy); the OpenCL compiler reports it if the branch is live. */
+static int find_file_exists(const char *name)
+{
+    char *owned = NULL;
+    const char *text = find_file(name, &owned);
+    free(owned);
+    return text != NULL;
+}
+
+static sgrt_status expand(strbuf *sb, const char *name, int depth)
+{
+    char *owned = NULL;
+    const char *text = find_file(name, &owned);
+    if (!text)
+        return sgrt_fail(SGRT_ERR_IO, "kernel source '%s' not found (embedded table%s)", name,
+                         getenv("SGRT_KERNEL_DIR") ? " and $SGRT_KERNEL_DIR" : "");
+    if (depth > SGRT_INCLUDE_DEPTH_MAX) {
+        free(owned);
+        return sgrt_fail(SGRT_ERR_PARSE, "kernel include depth over %d at '%s' (include cycle?)",
+                         SGRT_INCLUDE_DEPTH_MAX, name);
+    }
+    sgrt_status st = SGRT_OK;
+    const char *line = text;
+    unsigned lineno = 1;
+    char marker[600];
+    snprintf(marker, sizeof marker, "#line 1 \"%s\"\n", name);
+    /* #line with a file name string is accepted by OpenCL C compilers. */
+    if (!sb_append(sb, marker, strlen(marker)))
+        st = SGRT_ERR_OUT_OF_MEMORY;
+    while (st == SGRT_OK && *line) {
+        const char *end = strchr(line, '\n');
+        size_t n = end ? (size_t)(end - line) + 1 : strlen(line);
+        const char *p = line;
+        while (*p == ' ' || *p == '\t')
+            ++p;
+        char inc[256];
+        if (strncmp(p, "#include \"", 10) == 0 && sscanf(p + 10, "%255[^\"]", inc) == 1 &&
+            find_file_exists(inc)) {
+            st = expand(sb, inc, depth + 1);
+            snprintf(marker, sizeof marker, "#line %u \"%s\"\n", lineno + 1, name);
+            if (st == SGRT_OK && !sb_append(sb, marker, strlen(marker)))
+                st = SGRT_ERR_OUT_OF_MEMORY;
+        } else if (!sb_append(sb, line, n)) {
+            st = SGRT_ERR_OUT_OF_MEMORY;
+        }
+        line += n;
+        ++lineno;
+    }
+    free(owned);
+    return st;
+}
+
+sgrt_status sgrt_program_source(const char *entry, char **out)
+{
+    strbuf sb = {0};
+    sgrt_status st = expand(&sb, entry, 0);
+    if (st != SGRT_OK) {
+        free(sb.data);
+        return st;
+    }
+    *out = sb.data;
+    return SGRT_OK;
+}
+
+/* ---- disk cache -------------------------------------------------------- */
+static void make_dirs(const char *path)
+{
+    char tmp[1024];
+    snprintf(tmp, sizeof tmp, "%s", path);
+    for (char *p = tmp + 1; *p; ++p)
+        if (*p == '/') {
+            *p = '\0';
+            mkdir(tmp, 0755);
+            *p = '/';
+        }
+    mkdir(tmp, 0755);
+}
+
+static unsigned char *cache_read(const char *path, const char *key, size_t *bytes)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    char magic[8];
+    uint32_t klen = 0;
+    uint64_t blen = 0;
+    unsigned char *bin = NULL;
+    char *k = NULL;
+    if (fread(magic, 1, 8, f) != 8 || memcmp(magic, SGRT_CACHE_MAGIC, 8) != 0 ||
+        fread(&klen, 4, 1, f) != 1 || klen != strlen(key) + 1)
+        goto done;
+    k = malloc(klen);
+    if (!k || fread(k, 1, klen, f) != klen || memcmp(k, key, klen) != 0 || fread(&blen, 8, 1, f) != 1 ||
+        blen == 0 || blen > (1u << 30))
+        goto done;
+    bin = malloc((size_t)blen);
+    if (bin && fread(bin, 1, (size_t)blen, f) != (size_t)blen) {
+        free(bin);
+        bin = NULL;
+    }
+    *bytes = (size_t)blen;
+done:
+    free(k);
+    fclose(f);
+    return bin;
+}
+
+static void cache_write(const char *dir, const char *path, const char *key, const unsigned char *bin,
+                        size_t bytes)
+{
+    char tmp[1200];
+    make_dirs(dir);
+    snprintf(tmp, sizeof tmp, "%s.tmp-%ld", path, (long)getpid());
+    FILE *f = fopen(tmp, "wb");
+    if (!f)
+        return; /* the cache is an optimisation: a read-only location just means no caching */
+    uint32_t klen = (uint32_t)strlen(key) + 1;
+    uint64_t blen = bytes;
+    int ok = fwrite(SGRT_CACHE_MAGIC, 1, 8, f) == 8 && fwrite(&klen, 4, 1, f) == 1 &&
+             fwrite(key, 1, klen, f) == klen && fwrite(&blen, 8, 1, f) == 1 &&
+             fwrite(bin, 1, bytes, f) == bytes;
+    ok = (fclose(f) == 0) && ok;
+    if (!ok || rename(tmp, path) != 0)
+        remove(tmp);
+}
+
+/* ---- build ------------------------------------------------------------- */
+static sgrt_status build_failure(sgrt_context *ctx, cl_program program, cl_int rc, const char *options)
+{
+    size_t len = 0;
+    clGetProgramBuildInfo(program, ctx->device, CL_PROGRAM_BUILD_LOG, 0, NULL, &len);
+    char *log = malloc(len + 1);
+    if (log) {
+        log[0] = '\0';
+        clGetProgramBuildInfo(program, ctx->device, CL_PROGRAM_BUILD_LOG, len, log, NULL);
+        log[len] = '\0';
+    }
+    /* The log can be long: print it whole on stderr, keep its head in the message. */
+    fprintf(stderr, "sgrt: kernel build failed (%s) with options:\n  %s\nbuild log:\n%s\n",
+            sgrt_cl_error_name(rc), options, log ? log : "(unavailable)");
+    sgrt_status st = sgrt_fail(SGRT_ERR_KERNEL_BUILD, "clBuildProgram failed with %s; options: %s; log: %.1200s",
+                               sgrt_cl_error_name(rc), options, log ? log : "(unavailable)");
+    free(log);
+    return st;
+}
+
+sgrt_status sgrt_program_get(sgrt_context *ctx, const char *options, cl_program *out)
+{
+    double t0 = now_seconds();
+    char *source = NULL, *key = NULL;
+    unsigned char *bin = NULL;
+    cl_program program = NULL;
+    sgrt_status st = sgrt_program_source("sgrt.cl", &source);
+    if (st != SGRT_OK)
+        return st;
+    size_t srclen = strlen(source);
+    uint64_t h1 = sgrt_hash64(source, srclen, 0), h2 = sgrt_hash64(source, srclen, 0x5bd1e995u);
+    size_t klen = strlen(options) + strlen(ctx->description) + 128;
+    key = sgrt_malloc(klen, "kernel cache key");
+    if (!key) {
+        free(source);
+        return SGRT_ERR_OUT_OF_MEMORY;
+    }
+    snprintf(key, klen, "src=%016llx%016llx;dev=%s;opt=%s", (unsigned long long)h1, (unsigned long long)h2,
+             ctx->description, options);
+    for (unsigned i = 0; i < SGRT_PROGRAM_CACHE_SLOTS; ++i)
+        if (ctx->programs[i].key && strcmp(ctx->programs[i].key, key) == 0) {
+            *out = ctx->programs[i].program;
+            ctx->last_build_seconds = now_seconds() - t0;
+            ctx->last_build_cached = 2;
+            free(source);
+            free(key);
+            return SGRT_OK;
+        }
+    if (ctx->verbose)
+        fprintf(stderr, "sgrt: kernel build options: %s\n", options);
+
+    cl_int err = CL_SUCCESS, rc;
+    char path[1300] = "";
+    size_t bytes = 0;
+    if (ctx->cache_dir[0]) {
+        uint64_t hk = sgrt_hash64(key, strlen(key), 0);
+        snprintf(path, sizeof path, "%s/%016llx.bin", ctx->cache_dir, (unsigned long long)hk);
+        bin = cache_read(path, key, &bytes);
+    }
+    if (bin) {
+        const unsigned char *bins[1] = {bin};
+        cl_int bin_status = CL_SUCCESS;
+        program = clCreateProgramWithBinary(ctx->context, 1, &ctx->device, &bytes, bins, &bin_status, &err);
+        if (err == CL_SUCCESS && bin_status == CL_SUCCESS &&
+            clBuildProgram(program, 1, &ctx->device, options, NULL, NULL) == CL_SUCCESS) {
+            ctx->last_build_cached = 1;
+            goto have_program;
+        }
+        if (program)
+            clReleaseProgram(program);
+        program = NULL;
+        free(bin);
+        bin = NULL;
+    }
+    {
+        const char *srcs[1] = {source};
+        program = clCreateProgramWithSource(ctx->context, 1, srcs, &srclen, &err);
+        SGRT_CL_TRY_ERR(err, "clCreateProgramWithSource", st, fail);
+        rc = clBuildProgram(program, 1, &ctx->device, options, NULL, NULL);
+        if (rc != CL_SUCCESS) {
+            st = build_failure(ctx, program, rc, options);
+            goto fail;
+        }
+        ctx->last_build_cached = 0;
+        if (path[0]) {
+            size_t size = 0;
+            if (clGetProgramInfo(program, CL_PROGRAM_BINARY_SIZES, sizeof size, &size, NULL) == CL_SUCCESS &&
+                size > 0 && (bin = malloc(size)) != NULL) {
+                unsigned char *ptrs[1] = {bin};
+                if (clGetProgramInfo(program, CL_PROGRAM_BINARIES, sizeof ptrs, ptrs, NULL) == CL_SUCCESS)
+                    cache_write(ctx->cache_dir, path, key, bin, size);
+            }
+        }
+    }
+have_program : {
+    sgrt_program_slot *slot = &ctx->programs[ctx->next_slot++ % SGRT_PROGRAM_CACHE_SLOTS];
+    if (slot->program)
+        clReleaseProgram(slot->program);
+    free(slot->key);
+    slot->program = program;
+    slot->key = key;
+    key = NULL;
+    *out = program;
+    program = NULL;
+    st = SGRT_OK;
+}
+    ctx->last_build_seconds = now_seconds() - t0;
+    if (ctx->verbose)
+        fprintf(stderr, "sgrt: kernel program %s in %.3f s\n",
+                ctx->last_build_cached ? "loaded from the binary cache" : "compiled", ctx->last_build_seconds);
+fail:
+    if (program)
+        clReleaseProgram(program);
+    free(bin);
+    free(key);
+    free(source);
+    return st;
+}

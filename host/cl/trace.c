@@ -1,0 +1,84 @@
+/* trace.c — sgrt_trace: rays in, hits out, on the device. */
+#define _POSIX_C_SOURCE 200809L
+#include <stdlib.h>
+#include <string.h>
+
+#include "cl/device_scene.h"
+#include "cl/trace_internal.h"
+
+#define SGRT_TRACE_LOCAL 64
+#define SGRT_PACKET_RAYS 16 /* SGRT_PACKET_SIZE of kernels/packet.h */
+
+sgrt_status sgrt_trace_device(sgrt_device_scene *ds, const sgrt_ray *rays, uint32_t count, int packet,
+                              sgrt_hit *hits, sgrt_counters *counters, double *kernel_seconds)
+{
+    sgrt_context *ctx = ds->ctx;
+    sgrt_status st = SGRT_OK;
+    cl_int err = CL_SUCCESS;
+    cl_kernel k = NULL;
+    cl_mem rmem = NULL, hmem = NULL, cmem = NULL;
+    int stats = (ds->features & SGRT_FEATURE_STATS) != 0;
+    if (kernel_seconds)
+        *kernel_seconds = 0.0;
+    if (count == 0)
+        return SGRT_OK;
+    if ((uint64_t)count * sizeof(sgrt_ray) > ctx->max_alloc)
+        return sgrt_fail(SGRT_ERR_LIMIT, "%u rays need %llu bytes, over the device's maximum allocation %llu",
+                         count, (unsigned long long)count * sizeof(sgrt_ray), (unsigned long long)ctx->max_alloc);
+    const char *name = packet ? "sgrt_trace_packet" : "sgrt_trace";
+    k = clCreateKernel(ds->program, name, &err);
+    if (err == CL_INVALID_KERNEL_NAME && packet)
+        return sgrt_fail(SGRT_ERR_UNSUPPORTED, "accel '%s' has no packet kernel",
+                         sgrt_accel_type_name(ds->accel->type));
+    SGRT_CL_TRY_ERR(err, name, st, done);
+    uint32_t items = packet ? (count + SGRT_PACKET_RAYS - 1) / SGRT_PACKET_RAYS : count;
+    rmem = clCreateBuffer(ctx->context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, count * sizeof(sgrt_ray),
+                          (void *)rays, &err);
+    SGRT_CL_TRY_ERR(err, "clCreateBuffer(rays)", st, done);
+    hmem = clCreateBuffer(ctx->context, CL_MEM_WRITE_ONLY, count * sizeof(sgrt_hit), NULL, &err);
+    SGRT_CL_TRY_ERR(err, "clCreateBuffer(hits)", st, done);
+    if (stats) {
+        cmem = clCreateBuffer(ctx->context, CL_MEM_WRITE_ONLY, items * sizeof(sgrt_counters), NULL, &err);
+        SGRT_CL_TRY_ERR(err, "clCreateBuffer(counters)", st, done);
+    }
+    cl_uint arg = 0;
+    SGRT_CL_TRY(clSetKernelArg(k, arg++, sizeof(cl_mem), &rmem), st, done);
+    SGRT_CL_TRY(clSetKernelArg(k, arg++, sizeof(cl_mem), &hmem), st, done);
+    SGRT_CL_TRY(clSetKernelArg(k, arg++, sizeof(cl_uint), &count), st, done);
+    if ((st = sgrt_device_scene_geometry_args(ds, k, &arg)) != SGRT_OK)
+        goto done;
+    if (stats)
+        SGRT_CL_TRY(clSetKernelArg(k, arg++, sizeof(cl_mem), &cmem), st, done);
+    size_t global = items, local = SGRT_TRACE_LOCAL;
+    if ((st = sgrt_run_kernel(ctx, k, 1, NULL, &global, &local, kernel_seconds)) != SGRT_OK)
+        goto done;
+    SGRT_CL_TRY(clEnqueueReadBuffer(ctx->queue, hmem, CL_TRUE, 0, count * sizeof(sgrt_hit), hits, 0, NULL, NULL),
+                st, done);
+    if (stats && counters)
+        SGRT_CL_TRY(clEnqueueReadBuffer(ctx->queue, cmem, CL_TRUE, 0, items * sizeof(sgrt_counters), counters, 0,
+                                        NULL, NULL),
+                    st, done);
+done:
+    if (cmem)
+        clReleaseMemObject(cmem);
+    if (hmem)
+        clReleaseMemObject(hmem);
+    if (rmem)
+        clReleaseMemObject(rmem);
+    if (k)
+        clReleaseKernel(k);
+    return st;
+}
+
+sgrt_status sgrt_trace(sgrt_context *ctx, const sgrt_accel *accel, const sgrt_ray *rays, uint32_t count,
+                       int occluded, sgrt_hit *hits)
+{
+    if (!ctx || !accel || (count && (!rays || !hits)))
+        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "sgrt_trace: NULL context, accel, rays or hits");
+    sgrt_device_scene *ds = NULL;
+    sgrt_status st = sgrt_device_scene_create(ctx, accel->scene, accel, occluded ? SGRT_FEATURE_ANY_HIT : 0u, &ds);
+    if (st == SGRT_OK)
+        st = sgrt_trace_device(ds, rays, count, 0, hits, NULL, NULL);
+    sgrt_device_scene_destroy(ds);
+    return st;
+}

@@ -1,0 +1,62 @@
+/* cli.h — options shared by the sgrt subcommands. */
+#ifndef SGRT_CLI_H
+#define SGRT_CLI_H
+
+#include <stdint.h>
+
+#include "sgrt/sgrt.h"
+
+/** Everything a subcommand may take; each subcommand reads what it needs. */
+typedef struct sgrt_cli_options {
+    const char *scene_path;   /**< SCENE.json or MESH (positional) */
+    const char *builtin;      /**< --builtin NAME */
+    const char *accel_name;   /**< --accel */
+    sgrt_accel_params params; /**< --res --depth --leaf --cost-t --cost-i --big --threads */
+    uint32_t subdivide;       /**< --subdivide N */
+    const char *device;       /**< --device */
+    int verbose;              /**< --verbose */
+    int no_cache;             /**< --no-cache */
+    const char *output;       /**< -o OUT.exr */
+    const char *png;          /**< --png OUT.png */
+    int half;                 /**< --half */
+    uint32_t width, height;   /**< --width --height */
+    const char *mode;         /**< --mode raycast|pathtrace */
+    uint32_t spp, bounces, seed;
+    const char *rays, *hits;  /**< --rays --hits */
+    int occluded;             /**< --occluded */
+    int devices;              /**< info --devices */
+} sgrt_cli_options;
+
+/** Which options a subcommand accepts (bits). */
+enum {
+    SGRT_CLI_SCENE = 1 << 0,
+    SGRT_CLI_ACCEL = 1 << 1,
+    SGRT_CLI_DEVICE = 1 << 2,
+    SGRT_CLI_RENDER = 1 << 3,
+    SGRT_CLI_TRACE = 1 << 4,
+    SGRT_CLI_INFO = 1 << 5
+};
+
+/** Parse argv[first..argc) into *o for a subcommand accepting `accepted`;
+ *  prints the problem and returns 2 on a usage error, 0 on success, and 1
+ *  when --help was printed (then the caller exits 0). */
+int sgrt_cli_parse(int argc, char **argv, int first, unsigned accepted, const char *usage, sgrt_cli_options *o);
+
+/** Load the scene named by --builtin or the positional path, apply
+ *  --subdivide, --width, --height; prints the error and returns NULL on failure. */
+sgrt_scene *sgrt_cli_load_scene(const sgrt_cli_options *o);
+
+/** Open the device of --device; prints the error and returns NULL on failure. */
+sgrt_context *sgrt_cli_context(const sgrt_cli_options *o);
+
+/** Build --accel over the scene (default brute); prints and returns NULL on failure. */
+sgrt_accel *sgrt_cli_build_accel(const sgrt_cli_options *o, const sgrt_scene *scene);
+
+/** Print "sgrt: <message>" for the last error. */
+void sgrt_cli_error(const char *what);
+
+int sgrt_cmd_render(int argc, char **argv);
+int sgrt_cmd_trace(int argc, char **argv);
+int sgrt_cmd_info(int argc, char **argv);
+
+#endif

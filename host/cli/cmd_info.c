@@ -1,0 +1,88 @@
+/* cmd_info.c — sgrt info: scene figures, structure figures, devices. */
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "cli/cli.h"
+
+static const char *usage =
+    "usage: sgrt info (SCENE.json | MESH | --builtin NAME) [--accel NAME [parameters]]\n"
+    "       sgrt info --devices\n"
+    "\n"
+    "  --accel NAME     also build the structure and print its figures (DESIGN.md section 6)\n"
+    "  --res N --depth N --leaf N --cost-t X --cost-i X --big X --threads N  structure parameters\n"
+    "  --subdivide N    split every triangle into N*N at load time\n"
+    "  --devices        list OpenCL platforms and devices with their indices for --device\n"
+    "  --device D       with --devices --verbose: also open D and print the kernel cache location\n";
+
+static void print_accel(const sgrt_accel_info *a)
+{
+    const sgrt_accel_params *p = &a->params;
+    printf("accel            %s\n", sgrt_accel_type_name(a->type));
+    printf("parameters       res %u, depth %u, leaf %u, cost-t %g, cost-i %g, big %g, threads %u\n", p->resolution,
+           p->max_depth, p->leaf_size, (double)p->cost_traversal, (double)p->cost_intersect,
+           (double)p->big_threshold, p->threads);
+    printf("build time       %.3f s\n", a->build_seconds);
+    printf("nodes            %llu (%llu inner, %llu leaves)\n", (unsigned long long)a->num_nodes,
+           (unsigned long long)a->num_inner, (unsigned long long)a->num_leaves);
+    printf("leaf depth       max %u, mean %.2f\n", a->max_depth, a->mean_leaf_depth);
+    printf("references       %llu\n", (unsigned long long)a->num_references);
+    unsigned long long mem = a->bytes_nodes + a->bytes_indices + a->bytes_planes;
+    printf("memory           %llu bytes (nodes %llu, indices %llu, planes %llu); triangles %llu bytes\n", mem,
+           (unsigned long long)a->bytes_nodes, (unsigned long long)a->bytes_indices,
+           (unsigned long long)a->bytes_planes, (unsigned long long)a->bytes_triangles);
+    printf("surface area     %.6g (SAH cost %.6g)\n", a->surface_area, a->sah_cost);
+    printf("stack entries    %u\n", a->stack_size);
+}
+
+int sgrt_cmd_info(int argc, char **argv)
+{
+    sgrt_cli_options o;
+    int rc = sgrt_cli_parse(argc, argv, 2, SGRT_CLI_SCENE | SGRT_CLI_ACCEL | SGRT_CLI_DEVICE | SGRT_CLI_INFO,
+                            usage, &o);
+    if (rc)
+        return rc == 1 ? 0 : 2;
+    if (o.devices) {
+        if (sgrt_devices_print(stdout) != SGRT_OK) {
+            sgrt_cli_error(NULL);
+            return 1;
+        }
+        if (o.verbose) {
+            sgrt_context *ctx = sgrt_cli_context(&o);
+            if (!ctx)
+                return 1;
+            printf("default device: %s\n", sgrt_context_device_description(ctx));
+            sgrt_context_destroy(ctx);
+        }
+        if (!o.scene_path && !o.builtin)
+            return 0;
+    }
+    sgrt_scene *scene = sgrt_cli_load_scene(&o);
+    if (!scene)
+        return 1;
+    sgrt_scene_info si;
+    sgrt_scene_get_info(scene, &si);
+    printf("scene            %s\n", o.builtin ? o.builtin : o.scene_path);
+    printf("triangles        %u (%u degenerate, %u emissive)\n", si.num_triangles, si.num_degenerate,
+           si.num_emissive);
+    printf("vertices         %u\n", si.num_vertices);
+    printf("materials        %u\n", si.num_materials);
+    printf("point lights     %u\n", si.num_lights);
+    printf("bounding box     (%g, %g, %g) - (%g, %g, %g)\n", (double)si.bounds_min[0], (double)si.bounds_min[1],
+           (double)si.bounds_min[2], (double)si.bounds_max[0], (double)si.bounds_max[1], (double)si.bounds_max[2]);
+    printf("image            %ux%u\n", si.width, si.height);
+    printf("load time        %.3f s\n", si.load_seconds);
+    int status = 0;
+    if (o.accel_name) {
+        sgrt_accel *accel = sgrt_cli_build_accel(&o, scene);
+        if (accel) {
+            sgrt_accel_info ai;
+            sgrt_accel_get_info(accel, &ai);
+            print_accel(&ai);
+            sgrt_accel_destroy(accel);
+        } else {
+            status = 1;
+        }
+    }
+    sgrt_scene_destroy(scene);
+    return status;
+}

@@ -1,0 +1,82 @@
+/* cmd_render.c — sgrt render. */
+#define _POSIX_C_SOURCE 200809L
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli/cli.h"
+
+static const char *usage =
+    "usage: sgrt render (SCENE.json | MESH | --builtin NAME) [options]\n"
+    "\n"
+    "  -o OUT.exr         output image (default out.exr); a PNG preview is written beside it\n"
+    "  --png OUT.png      PNG preview path (default: OUT with .png)\n"
+    "  --half             write half-float EXR channels (default float)\n"
+    "  --accel NAME       brute (default), sg, sg-sah, lsg, lsg-sah, bvh, kd\n"
+    "  --res N --depth N --leaf N --cost-t X --cost-i X --big X --threads N\n"
+    "                     structure parameters (sgrt info shows the values used)\n"
+    "  --mode MODE        raycast (default) or pathtrace\n"
+    "  --spp N --bounces N --seed N   path tracing parameters\n"
+    "  --width N --height N           override the scene's image size\n"
+    "  --subdivide N      split every triangle into N*N at load time\n"
+    "  --device D         OpenCL device index or name substring (sgrt info --devices)\n"
+    "  --no-cache         do not use the kernel binary cache\n"
+    "  --verbose          print device, build options and buffers\n";
+
+int sgrt_cmd_render(int argc, char **argv)
+{
+    sgrt_cli_options o;
+    int rc = sgrt_cli_parse(argc, argv, 2, SGRT_CLI_SCENE | SGRT_CLI_ACCEL | SGRT_CLI_DEVICE | SGRT_CLI_RENDER,
+                            usage, &o);
+    if (rc)
+        return rc == 1 ? 0 : 2;
+    sgrt_render_options ro = {SGRT_MODE_RAYCAST, o.spp ? o.spp : 4, o.bounces ? o.bounces : 4, o.seed, 1};
+    if (o.mode && !strcmp(o.mode, "pathtrace"))
+        ro.mode = SGRT_MODE_PATHTRACE;
+    else if (o.mode && strcmp(o.mode, "raycast")) {
+        fprintf(stderr, "sgrt: --mode '%s': expected raycast or pathtrace\n", o.mode);
+        return 2;
+    }
+    const char *out = o.output ? o.output : "out.exr";
+    char png[4096];
+    if (o.png) {
+        snprintf(png, sizeof png, "%s", o.png);
+    } else {
+        snprintf(png, sizeof png, "%s", out);
+        char *dot = strrchr(png, '.');
+        char *slash = strrchr(png, '/');
+        if (dot && (!slash || dot > slash))
+            *dot = '\0';
+        strncat(png, ".png", sizeof png - strlen(png) - 1);
+    }
+    sgrt_scene *scene = sgrt_cli_load_scene(&o);
+    sgrt_context *ctx = NULL;
+    sgrt_accel *accel = NULL;
+    sgrt_image *image = NULL;
+    int status = 1;
+    if (!scene)
+        goto done;
+    if (!(accel = sgrt_cli_build_accel(&o, scene)) || !(ctx = sgrt_cli_context(&o)))
+        goto done;
+    if (o.verbose) {
+        sgrt_accel_info ai;
+        sgrt_accel_get_info(accel, &ai);
+        fprintf(stderr, "sgrt: accel %s built in %.3f s\n", sgrt_accel_type_name(ai.type), ai.build_seconds);
+    }
+    if (sgrt_render(ctx, scene, accel, &ro, &image) != SGRT_OK) {
+        sgrt_cli_error("render");
+        goto done;
+    }
+    if (sgrt_image_write_exr(image, out, o.half) != SGRT_OK || sgrt_image_write_png(image, png) != SGRT_OK) {
+        sgrt_cli_error("writing the image");
+        goto done;
+    }
+    fprintf(stderr, "sgrt: wrote %s and %s (%ux%u)\n", out, png, image->width, image->height);
+    status = 0;
+done:
+    sgrt_image_destroy(image);
+    sgrt_accel_destroy(accel);
+    sgrt_context_destroy(ctx);
+    sgrt_scene_destroy(scene);
+    return status;
+}

@@ -1,0 +1,40 @@
+/* main.c — the sgrt command: subcommand dispatch and the top-level help. */
+#include <stdio.h>
+#include <string.h>
+
+#include "cli/cli.h"
+
+static const char *usage =
+    "usage: sgrt <command> [options]\n"
+    "\n"
+    "commands:\n"
+    "  render   render a scene to OpenEXR (and a PNG preview)\n"
+    "  trace    trace a ray file, write a hit file (DESIGN.md section 5 formats)\n"
+    "  info     scene and structure figures; --devices lists OpenCL devices\n"
+    "\n"
+    "`sgrt <command> --help` describes each command's options.\n";
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        fputs(usage, stderr);
+        return 2;
+    }
+    const char *cmd = argv[1];
+    if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h") || !strcmp(cmd, "help")) {
+        fputs(usage, stdout);
+        return 0;
+    }
+    if (!strcmp(cmd, "--version")) {
+        printf("sgrt %d.%d.%d\n", SGRT_VERSION_MAJOR, SGRT_VERSION_MINOR, SGRT_VERSION_PATCH);
+        return 0;
+    }
+    if (!strcmp(cmd, "render"))
+        return sgrt_cmd_render(argc, argv);
+    if (!strcmp(cmd, "trace"))
+        return sgrt_cmd_trace(argc, argv);
+    if (!strcmp(cmd, "info"))
+        return sgrt_cmd_info(argc, argv);
+    fprintf(stderr, "sgrt: unknown command '%s'\n\n%s", cmd, usage);
+    return 2;
+}

@@ -1,0 +1,85 @@
+/* raycast.c — sgrt_render in raycast mode: the image in bands of rows, so
+ * that long renders (brute force on a big scene) show progress. */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cl/device_scene.h"
+#include "util/progress.h"
+
+#define SGRT_RAYCAST_LOCAL_X 8
+#define SGRT_RAYCAST_LOCAL_Y 8
+#define SGRT_RAYCAST_BAND_ROWS 64
+
+sgrt_status sgrt_render(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
+                        const sgrt_render_options *options, sgrt_image **out)
+{
+    sgrt_render_options defaults = {SGRT_MODE_RAYCAST, 4, 4, 0, 1};
+    const sgrt_render_options *opt = options ? options : &defaults;
+    sgrt_status st;
+    cl_int err = CL_SUCCESS;
+    cl_kernel k = NULL;
+    cl_mem img = NULL;
+    sgrt_device_scene *ds = NULL;
+    sgrt_image *image = NULL;
+    sgrt_progress *progress = NULL;
+    if (!ctx || !scene || !accel || !out)
+        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "sgrt_render: NULL context, scene, accel or out");
+    *out = NULL;
+    if (opt->mode != SGRT_MODE_RAYCAST)
+        return sgrt_fail(SGRT_ERR_UNSUPPORTED, "sgrt_render: path tracing is not implemented yet (use --mode raycast)");
+    if ((st = sgrt_image_create(scene->width, scene->height, &image)) != SGRT_OK)
+        return st;
+    if ((st = sgrt_device_scene_create(ctx, scene, accel, sgrt_scene_shading_features(scene), &ds)) != SGRT_OK)
+        goto done;
+    size_t pixels = (size_t)scene->width * scene->height;
+    img = clCreateBuffer(ctx->context, CL_MEM_WRITE_ONLY, pixels * 4 * sizeof(float), NULL, &err);
+    SGRT_CL_TRY_ERR(err, "clCreateBuffer(image)", st, done);
+    k = clCreateKernel(ds->program, "sgrt_raycast", &err);
+    SGRT_CL_TRY_ERR(err, "clCreateKernel(sgrt_raycast)", st, done);
+    sgrt_camera cam = sgrt_scene_kernel_camera(scene);
+    sgrt_frame frame;
+    memset(&frame, 0, sizeof frame);
+    frame.width = scene->width;
+    frame.height = scene->height;
+    frame.num_lights = scene->num_lights;
+    frame.num_triangles = scene->num_triangles;
+    frame.seed = opt->seed;
+    frame.ambient = (sgrt_float4){0.05f, 0.05f, 0.05f, 0.0f};
+    if (scene->num_triangles)
+        frame.kd0 = scene->materials[scene->tri_material[0]].kd;
+    cl_uint arg = 0;
+    SGRT_CL_TRY(clSetKernelArg(k, arg++, sizeof(cl_mem), &img), st, done);
+    SGRT_CL_TRY(clSetKernelArg(k, arg++, sizeof cam, &cam), st, done);
+    SGRT_CL_TRY(clSetKernelArg(k, arg++, sizeof frame, &frame), st, done);
+    if ((st = sgrt_device_scene_geometry_args(ds, k, &arg)) != SGRT_OK ||
+        (st = sgrt_device_scene_shading_args(ds, k, &arg)) != SGRT_OK)
+        goto done;
+    if (opt->progress)
+        progress = sgrt_progress_start("raycast", scene->height);
+    for (uint32_t y0 = 0; y0 < scene->height; y0 += SGRT_RAYCAST_BAND_ROWS) {
+        size_t rows = scene->height - y0 < SGRT_RAYCAST_BAND_ROWS ? scene->height - y0 : SGRT_RAYCAST_BAND_ROWS;
+        size_t offset[2] = {0, y0}, global[2] = {scene->width, rows};
+        size_t local[2] = {SGRT_RAYCAST_LOCAL_X, SGRT_RAYCAST_LOCAL_Y};
+        if ((st = sgrt_run_kernel(ctx, k, 2, offset, global, local, NULL)) != SGRT_OK)
+            goto done;
+        if (progress)
+            sgrt_progress_update(progress, y0 + rows);
+    }
+    SGRT_CL_TRY(clEnqueueReadBuffer(ctx->queue, img, CL_TRUE, 0, pixels * 4 * sizeof(float), image->rgba, 0, NULL,
+                                    NULL),
+                st, done);
+    *out = image;
+    image = NULL;
+done:
+    if (progress)
+        sgrt_progress_finish(progress);
+    if (k)
+        clReleaseKernel(k);
+    if (img)
+        clReleaseMemObject(img);
+    sgrt_device_scene_destroy(ds);
+    sgrt_image_destroy(image);
+    return st;
+}

@@ -1,0 +1,222 @@
+/*
+ * sgrt.h — public API of libsgrt: Splitted Grid ray tracing over OpenCL.
+ *
+ * Conventions (STYLE.md): opaque handles, sgrt_<object>_<verb> names,
+ * create/destroy pairs where destroy(NULL) is a no-op, option structs where
+ * NULL means defaults. No call exits or aborts: every fallible call returns
+ * an sgrt_status, and sgrt_last_error() gives the message of the last failure
+ * on the calling thread (file, line or value and the problem).
+ */
+#ifndef SGRT_SGRT_H
+#define SGRT_SGRT_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "sgrt/layout.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define SGRT_VERSION_MAJOR 0
+#define SGRT_VERSION_MINOR 1
+#define SGRT_VERSION_PATCH 0
+
+/* ---- status ------------------------------------------------------------ */
+/** X-macro table of every status: name, text. One table, one string function. */
+#define SGRT_STATUS_LIST(X)                                        \
+    X(SGRT_OK, "success")                                          \
+    X(SGRT_ERR_INVALID_ARGUMENT, "invalid argument")               \
+    X(SGRT_ERR_OUT_OF_MEMORY, "out of host memory")                \
+    X(SGRT_ERR_IO, "input/output error")                           \
+    X(SGRT_ERR_PARSE, "malformed input")                           \
+    X(SGRT_ERR_UNSUPPORTED, "unsupported")                         \
+    X(SGRT_ERR_LIMIT, "a structure or size limit would be exceeded") \
+    X(SGRT_ERR_OPENCL, "OpenCL error")                             \
+    X(SGRT_ERR_KERNEL_BUILD, "kernel build failed")                \
+    X(SGRT_ERR_NO_DEVICE, "no matching OpenCL device")             \
+    X(SGRT_ERR_INTERRUPTED, "interrupted")                         \
+    X(SGRT_ERR_MISMATCH, "result differs from the oracle")
+
+/** Result of every fallible call. */
+typedef enum sgrt_status {
+#define SGRT_STATUS_ENUM_(name, text) name,
+    SGRT_STATUS_LIST(SGRT_STATUS_ENUM_)
+#undef SGRT_STATUS_ENUM_
+    SGRT_STATUS_COUNT
+} sgrt_status;
+
+/** Short text for a status code ("malformed input"); never NULL. */
+const char *sgrt_status_string(sgrt_status status);
+/** Identifier of a status code ("SGRT_ERR_PARSE"); never NULL. */
+const char *sgrt_status_name(sgrt_status status);
+/** Message of the last failure on this thread, "" if none. */
+const char *sgrt_last_error(void);
+/** Status of the last failure on this thread, SGRT_OK if none. */
+sgrt_status sgrt_last_status(void);
+/** Forget the last failure on this thread. */
+void sgrt_clear_error(void);
+
+/* ---- scenes ------------------------------------------------------------ */
+/** A loaded scene: triangles, materials, camera, lights, image size. */
+typedef struct sgrt_scene sgrt_scene;
+
+/** Options for loading; NULL means defaults. */
+typedef struct sgrt_load_options {
+    uint32_t subdivide; /**< split each triangle into subdivide^2 (0 or 1: off) */
+    int quiet;          /**< non-zero: no warnings on stderr */
+} sgrt_load_options;
+
+/** Load a scene file (.json) or a bare mesh (.obj, .obj.gz, .ply). A bare
+ *  mesh gets a framing camera, a default light and the default image size.
+ *  A relative mesh path is searched in SGRT_SCENE_PATH, then next to the
+ *  scene file, then in ../shared/scenes relative to the source tree. */
+sgrt_status sgrt_scene_load(const char *path, const sgrt_load_options *options,
+                            sgrt_scene **out);
+/** Create a built-in scene by name: "cornell", "teapot-in-stadium",
+ *  "random:N" and the others listed by sgrt_scene_builtin_names(). */
+sgrt_status sgrt_scene_builtin(const char *name, sgrt_scene **out);
+/** Comma-separated names of the built-in scenes, for help texts. */
+const char *sgrt_scene_builtin_names(void);
+/** Free a scene; NULL is a no-op. */
+void sgrt_scene_destroy(sgrt_scene *scene);
+
+/** Figures of a scene (sgrt info). */
+typedef struct sgrt_scene_info {
+    uint32_t num_triangles;    /**< triangles after fan triangulation */
+    uint32_t num_vertices;     /**< vertex positions */
+    uint32_t num_materials;    /**< materials (at least 1: the default) */
+    uint32_t num_lights;       /**< point lights */
+    uint32_t num_emissive;     /**< triangles with non-zero Ke */
+    uint32_t num_degenerate;   /**< zero-area triangles (legal, counted) */
+    uint32_t width, height;    /**< image size */
+    float bounds_min[3];       /**< bounding box of all vertices used */
+    float bounds_max[3];
+    double load_seconds;       /**< wall time of parsing and validation */
+} sgrt_scene_info;
+
+/** Fill *info for a scene. */
+void sgrt_scene_get_info(const sgrt_scene *scene, sgrt_scene_info *info);
+/** Override the image size (0 keeps the scene's value). */
+sgrt_status sgrt_scene_set_size(sgrt_scene *scene, uint32_t width, uint32_t height);
+
+/* ---- OpenCL context ---------------------------------------------------- */
+/** An OpenCL platform, device, context and queue, and the kernel cache. */
+typedef struct sgrt_context sgrt_context;
+
+/** Options for sgrt_context_create; NULL means defaults. */
+typedef struct sgrt_context_options {
+    const char *device;   /**< index ("1") or name substring; NULL: first GPU, else first CPU */
+    const char *cache_dir; /**< kernel binary cache; NULL: $SGRT_CACHE_DIR or ~/.cache/sgrt */
+    int no_cache;          /**< non-zero: never read or write the binary cache */
+    int verbose;           /**< non-zero: print build options and buffers on stderr */
+} sgrt_context_options;
+
+/** Open a device. */
+sgrt_status sgrt_context_create(const sgrt_context_options *options, sgrt_context **out);
+/** Close a device; NULL is a no-op. */
+void sgrt_context_destroy(sgrt_context *ctx);
+/** Human-readable "device name (platform, driver version)". */
+const char *sgrt_context_device_description(const sgrt_context *ctx);
+/** Print every platform and device with its index to the given FILE*. */
+sgrt_status sgrt_devices_print(void *file);
+
+/* ---- acceleration structures ------------------------------------------ */
+/** Which structure: SGRT_ACCEL_* of layout.h. */
+typedef uint32_t sgrt_accel_type;
+
+/** Parse "brute", "sg", "sg-sah", ... into an accel type. */
+sgrt_status sgrt_accel_type_parse(const char *name, sgrt_accel_type *out);
+/** Name of an accel type ("sg-sah"); "?" if unknown. */
+const char *sgrt_accel_type_name(sgrt_accel_type type);
+/** Non-zero when this build of the library implements the accel. */
+int sgrt_accel_type_available(sgrt_accel_type type);
+
+/** Build parameters; 0 fields take the structure's defaults (seed values). */
+typedef struct sgrt_accel_params {
+    uint32_t resolution;  /**< grid resolution (uniform) or maximum (SAH) */
+    uint32_t max_depth;   /**< depth limit */
+    uint32_t leaf_size;   /**< make a leaf at or below this many primitives */
+    float cost_traversal; /**< T of the SAH */
+    float cost_intersect; /**< I of the SAH */
+    float big_threshold;  /**< LSG: relative extent above which a primitive stays inner */
+    uint32_t threads;     /**< builder threads; 0: all cores */
+} sgrt_accel_params;
+
+/** A built structure over one scene. */
+typedef struct sgrt_accel sgrt_accel;
+
+/** Build a structure over the scene's triangles on the host. The scene must
+ *  outlive the accel. */
+sgrt_status sgrt_accel_build(const sgrt_scene *scene, sgrt_accel_type type,
+                             const sgrt_accel_params *params, sgrt_accel **out);
+/** Free a structure; NULL is a no-op. */
+void sgrt_accel_destroy(sgrt_accel *accel);
+
+/** Figures of a built structure (sgrt info, DESIGN.md §6). */
+typedef struct sgrt_accel_info {
+    sgrt_accel_type type;
+    sgrt_accel_params params;   /**< parameters actually used */
+    uint64_t num_nodes, num_inner, num_leaves;
+    uint32_t max_depth;         /**< deepest leaf */
+    double mean_leaf_depth;
+    uint64_t num_references;    /**< primitive references in leaves (and inner nodes) */
+    uint64_t bytes_nodes, bytes_indices, bytes_planes; /**< traversal buffers */
+    uint64_t bytes_triangles;   /**< triangle buffer, reported separately */
+    double surface_area;        /**< sum of node box areas (seed appendix VI) */
+    double sah_cost;            /**< SAH cost normalised by the root area */
+    uint32_t stack_size;        /**< stack entries the traversal needs */
+    double build_seconds;       /**< host build wall time */
+} sgrt_accel_info;
+
+/** Fill *info for a built structure. */
+void sgrt_accel_get_info(const sgrt_accel *accel, sgrt_accel_info *info);
+
+/* ---- tracing ----------------------------------------------------------- */
+/** Trace rays on the device: closest hit, or any hit when occluded != 0
+ *  (then a hit record holds some hit before tmax, a miss record otherwise). */
+sgrt_status sgrt_trace(sgrt_context *ctx, const sgrt_accel *accel, const sgrt_ray *rays,
+                       uint32_t count, int occluded, sgrt_hit *hits);
+
+/* ---- rendering --------------------------------------------------------- */
+/** Render modes. */
+typedef enum sgrt_render_mode {
+    SGRT_MODE_RAYCAST = 0, /**< primary rays, shadow rays, Lambert (Whitted) */
+    SGRT_MODE_PATHTRACE = 1 /**< path tracing (later issue) */
+} sgrt_render_mode;
+
+/** Options for sgrt_render; NULL means defaults. */
+typedef struct sgrt_render_options {
+    sgrt_render_mode mode;
+    uint32_t spp;       /**< samples per pixel (path tracing) */
+    uint32_t bounces;   /**< path depth (path tracing) */
+    uint32_t seed;      /**< random seed */
+    int progress;       /**< non-zero: progress line on stderr for long work */
+} sgrt_render_options;
+
+/** An RGBA float image, rows top to bottom. */
+typedef struct sgrt_image {
+    uint32_t width, height;
+    float *rgba; /**< width * height * 4 floats */
+} sgrt_image;
+
+/** Allocate a zeroed image. */
+sgrt_status sgrt_image_create(uint32_t width, uint32_t height, sgrt_image **out);
+/** Free an image; NULL is a no-op. */
+void sgrt_image_destroy(sgrt_image *image);
+/** Write OpenEXR (half when half != 0, else float), to a temporary name then renamed. */
+sgrt_status sgrt_image_write_exr(const sgrt_image *image, const char *path, int half);
+/** Read an OpenEXR RGBA image (reference images). */
+sgrt_status sgrt_image_read_exr(const char *path, sgrt_image **out);
+/** Write a tone-mapped (clamp, sRGB) 8-bit PNG, to a temporary name then renamed. */
+sgrt_status sgrt_image_write_png(const sgrt_image *image, const char *path);
+
+/** Render the scene with the accel into a new image of the scene's size. */
+sgrt_status sgrt_render(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
+                        const sgrt_render_options *options, sgrt_image **out);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* SGRT_SGRT_H */

@@ -1,0 +1,101 @@
+/* accel_brute.h — every ray against every triangle: the kernel-side oracle.
+ *
+ * The contract every kernels/accel_<name>.h fulfils (see also sgrt.cl):
+ *   SGRT_ACCEL_KERNEL_PARAMS  leading-comma parameter list of the structure's
+ *                             buffers, in the order of accel->buffers on the host
+ *   SGRT_ACCEL_KERNEL_ARGS    the same names as arguments
+ *   void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle *tris,
+ *                           uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
+ *                           sgrt_hit *hit SGRT_CTR_PARAM)
+ *       closest hit in [ray->tmin, ray->tmax); shrinks ray->tmax; on a miss
+ *       hit->prim = SGRT_NO_HIT and hit->t = INFINITY.
+ *   int sgrt_accel_any(...same...)  1 when something is hit in [tmin, tmax),
+ *       *hit then holds that hit; 0 and a miss record otherwise.
+ * Optionally (defining SGRT_ACCEL_HAS_PACKET), the packet variants of
+ * packet.h, which must return exactly the hits of the single-ray ones:
+ *   void sgrt_accel_closest_packet(sgrt_kpacket *p, tris, num_triangles
+ *                                  SGRT_ACCEL_KERNEL_PARAMS, sgrt_kpacket_hit *h SGRT_CTR_PARAM)
+ *   void sgrt_accel_any_packet(...same...)   (h->prim != SGRT_NO_HIT: occluded)
+ * Ties between equal t keep the first found; tests compare t, not ids, there. */
+#ifndef SGRT_K_ACCEL_BRUTE_H
+#define SGRT_K_ACCEL_BRUTE_H
+
+/* No buffers of its own: the triangle buffer and count are common to all. */
+#define SGRT_ACCEL_KERNEL_PARAMS
+#define SGRT_ACCEL_KERNEL_ARGS
+
+inline void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle *tris,
+                               uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
+                               sgrt_hit *hit SGRT_CTR_PARAM)
+{
+    hit->t = INFINITY;
+    hit->prim = SGRT_NO_HIT;
+    hit->u = hit->v = 0.0f;
+    for (uint i = 0; i < num_triangles; ++i) {
+        float t, u, v;
+        SGRT_COUNT(pit, 1);
+        if (sgrt_intersect_id(ray, tris, i, &t, &u, &v)) {
+            ray->tmax = t;
+            hit->t = t;
+            hit->prim = i;
+            hit->u = u;
+            hit->v = v;
+        }
+    }
+}
+
+inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
+                          uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
+                          sgrt_hit *hit SGRT_CTR_PARAM)
+{
+    hit->t = INFINITY;
+    hit->prim = SGRT_NO_HIT;
+    hit->u = hit->v = 0.0f;
+    for (uint i = 0; i < num_triangles; ++i) {
+        float t, u, v;
+        SGRT_COUNT(pit, 1);
+        if (sgrt_intersect_id(ray, tris, i, &t, &u, &v)) {
+            hit->t = t;
+            hit->prim = i;
+            hit->u = u;
+            hit->v = v;
+            return 1;
+        }
+    }
+    return 0;
+}
+
+#define SGRT_ACCEL_HAS_PACKET 1
+
+inline void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
+                                      uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
+                                      sgrt_kpacket_hit *h SGRT_CTR_PARAM)
+{
+    h->t = (float16)INFINITY;
+    h->u = h->v = (float16)0.0f;
+    h->prim = (uint16)SGRT_NO_HIT;
+    for (uint i = 0; i < num_triangles; ++i) {
+        sgrt_triangle tri = tris[i];
+        SGRT_COUNT(pit, 1);
+        int16 hit = sgrt_intersect16(p, tri.v0.xyz, tri.v1.xyz, tri.v2.xyz, &h->t, &h->u, &h->v);
+        p->tmax = select(p->tmax, h->t, hit);
+        h->prim = select(h->prim, (uint16)i, as_uint16(hit));
+    }
+}
+
+inline void sgrt_accel_any_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
+                                  uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_kpacket_hit *h SGRT_CTR_PARAM)
+{
+    h->t = (float16)INFINITY;
+    h->u = h->v = (float16)0.0f;
+    h->prim = (uint16)SGRT_NO_HIT;
+    for (uint i = 0; i < num_triangles && any(p->active); ++i) {
+        sgrt_triangle tri = tris[i];
+        SGRT_COUNT(pit, 1);
+        int16 hit = sgrt_intersect16(p, tri.v0.xyz, tri.v1.xyz, tri.v2.xyz, &h->t, &h->u, &h->v);
+        h->prim = select(h->prim, (uint16)i, as_uint16(hit));
+        p->active &= ~hit; /* a lane is done at its first hit */
+    }
+}
+
+#endif

@@ -1,0 +1,43 @@
+/* features.h — maps the host's build options to the guards kernels test.
+ *
+ * The host passes (host/cl/features.c):
+ *   -DSGRT_FEATURES=<mask of SGRT_FEATURE_* from sgrt/layout.h>
+ *   -DSGRT_ACCEL=<SGRT_ACCEL_* id>
+ *   -DSGRT_STACK_SIZE=<entries the built tree needs>   (structures with a stack)
+ * plus the structure's own options (accel->defines). This is the only header
+ * that interprets SGRT_FEATURES; every other kernel file tests the SGRT_HAS_*
+ * guards below, so an absent feature compiles out in one place. */
+#ifndef SGRT_K_FEATURES_H
+#define SGRT_K_FEATURES_H
+
+#include "sgrt/layout.h"
+
+#ifndef SGRT_FEATURES
+#error "SGRT_FEATURES must be given by the host (-DSGRT_FEATURES=...)"
+#endif
+#ifndef SGRT_ACCEL
+#error "SGRT_ACCEL must be given by the host (-DSGRT_ACCEL=...)"
+#endif
+
+#define SGRT_HAS_ANY_HIT ((SGRT_FEATURES & SGRT_FEATURE_ANY_HIT) != 0)
+#define SGRT_HAS_MATERIALS ((SGRT_FEATURES & SGRT_FEATURE_MATERIALS) != 0)
+#define SGRT_HAS_POINT_LIGHTS ((SGRT_FEATURES & SGRT_FEATURE_POINT_LIGHTS) != 0)
+#define SGRT_HAS_EMITTERS ((SGRT_FEATURES & SGRT_FEATURE_EMITTERS) != 0)
+#define SGRT_HAS_STATS ((SGRT_FEATURES & SGRT_FEATURE_STATS) != 0)
+#define SGRT_HAS_MIRROR ((SGRT_FEATURES & SGRT_FEATURE_MIRROR) != 0)
+#define SGRT_HAS_INNER_PRIMS ((SGRT_FEATURES & SGRT_FEATURE_INNER_PRIMS) != 0)
+
+/* Counters: compiled out unless statistics are asked for. Traversal code
+ * takes `SGRT_CTR_PARAM` as its last parameter and counts with
+ * SGRT_COUNT(field, n); both vanish in timed builds. */
+#if SGRT_HAS_STATS
+#define SGRT_CTR_PARAM , sgrt_counters *ctr
+#define SGRT_CTR_ARG , ctr
+#define SGRT_COUNT(field, n) (ctr->field += (n))
+#else
+#define SGRT_CTR_PARAM
+#define SGRT_CTR_ARG
+#define SGRT_COUNT(field, n) ((void)0)
+#endif
+
+#endif

@@ -1,0 +1,62 @@
+/* shading.h — camera rays, surface data and ray offsets shared by the
+ * raycast and path-tracing kernels. */
+#ifndef SGRT_K_SHADING_H
+#define SGRT_K_SHADING_H
+
+#if SGRT_HAS_MATERIALS
+#define SGRT_MATERIAL_KERNEL_PARAMS \
+    , __global const sgrt_material *materials, __global const uint *tri_material
+#define SGRT_MATERIAL_KERNEL_ARGS , materials, tri_material
+#else
+#define SGRT_MATERIAL_KERNEL_PARAMS
+#define SGRT_MATERIAL_KERNEL_ARGS
+#endif
+#if SGRT_HAS_POINT_LIGHTS
+#define SGRT_LIGHT_KERNEL_PARAMS , __global const sgrt_point_light *lights
+#else
+#define SGRT_LIGHT_KERNEL_PARAMS
+#endif
+
+/** Direction of the primary ray through the centre of pixel (x, y), row 0 on top. */
+inline float3 sgrt_camera_dir(const sgrt_camera *cam, float px, float py)
+{
+    float sx = 2.0f * px / (float)cam->size.x - 1.0f;
+    float sy = 1.0f - 2.0f * py / (float)cam->size.y;
+    return cam->forward.xyz + sx * cam->right.xyz + sy * cam->up.xyz;
+}
+
+/** Hit point from the barycentrics: exact on the triangle's plane up to
+ *  the rounding of its own coordinates, unlike o + t d, whose error scales
+ *  with the ray origin; the ray offset below relies on that. */
+inline float3 sgrt_hit_point(__global const sgrt_triangle *tris, const sgrt_hit *hit)
+{
+    sgrt_triangle tri = tris[hit->prim];
+    return (1.0f - hit->u - hit->v) * tri.v0.xyz + hit->u * tri.v1.xyz + hit->v * tri.v2.xyz;
+}
+
+/** Geometric unit normal of a triangle, facing against the ray direction. */
+inline float3 sgrt_facing_normal(__global const sgrt_triangle *tris, uint prim, float3 dir)
+{
+    sgrt_triangle tri = tris[prim];
+    float3 n = cross(tri.v1.xyz - tri.v0.xyz, tri.v2.xyz - tri.v0.xyz);
+    float len = length(n);
+    n = len > 0.0f ? n / len : (float3)(0.0f, 0.0f, 1.0f);
+    return dot(n, dir) > 0.0f ? -n : n;
+}
+
+/** Offset a surface point along its normal so that a new ray does not hit
+ *  the surface it starts on. The watertight test's t carries an absolute
+ *  error of a few ulp of the largest coordinate involved, so the offset is
+ *  relative to the hit point's largest coordinate magnitude (2^-16, about
+ *  128 ulp of it) rather than to each coordinate as in Waechter and Binder
+ *  (Ray Tracing Gems, 2019, ch. 6): their per-component offset fails for a
+ *  wall through x = 0 in a scene whose other coordinates are in the
+ *  hundreds (the Cornell box). Scale-free, so it holds at 1e-7 and 1e7. */
+inline float3 sgrt_offset_ray(float3 p, float3 n)
+{
+    float s = fabs(p.x) > fabs(p.y) ? fabs(p.x) : fabs(p.y);
+    s = s > fabs(p.z) ? s : fabs(p.z);
+    return p + n * (s * 0x1p-16f + 0x1p-100f);
+}
+
+#endif

@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# scripts/setup.sh — install what sgrt needs (Debian packages) and configure
+# a build directory. Sourced by demo.sh, test.sh and bench scripts; safe to
+# run again (it only installs what is missing).
+#   SGRT_BUILD_DIR   build directory (default: build)
+#   SGRT_BUILD_TYPE  CMake build type (default: Release)
+#   SGRT_CMAKE_ARGS  extra CMake arguments (e.g. -DSGRT_SANITIZE=address,undefined)
+set -euo pipefail
+
+SGRT_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+SGRT_BUILD_DIR="${SGRT_BUILD_DIR:-$SGRT_ROOT/build}"
+SGRT_BUILD_TYPE="${SGRT_BUILD_TYPE:-Release}"
+
+# Debian packages: compiler and build tools, OpenCL (PoCL on the CPU and the
+# ICD loader), OpenEXR 3 (C API), libpng, zlib, cJSON, cmocka; Embree 3 is
+# the optional comparison and oracle.
+SGRT_PACKAGES=(build-essential cmake pkg-config ocl-icd-opencl-dev opencl-c-headers pocl-opencl-icd
+               libopenexr-dev libpng-dev zlib1g-dev libcjson-dev libcmocka-dev libembree-dev)
+
+sgrt_missing_packages() {
+    local missing=()
+    for p in "${SGRT_PACKAGES[@]}"; do
+        dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+    done
+    echo "${missing[@]:-}"
+}
+
+sgrt_install() {
+    local missing
+    missing="$(sgrt_missing_packages)"
+    if [ -z "$missing" ]; then
+        return 0
+    fi
+    if [ "$(id -u)" -eq 0 ]; then
+        echo "setup: installing $missing" >&2
+        export DEBIAN_FRONTEND=noninteractive
+        apt-get update -qq
+        # shellcheck disable=SC2086
+        apt-get install -y -qq --no-install-recommends $missing >/dev/null
+    else
+        echo "setup: missing Debian packages. Run:" >&2
+        echo "  sudo apt-get install -y $missing" >&2
+        exit 1
+    fi
+}
+
+sgrt_configure() {
+    local extra=()
+    if [ -n "${SGRT_CMAKE_ARGS:-}" ]; then
+        # shellcheck disable=SC2206
+        extra=(${SGRT_CMAKE_ARGS})
+    fi
+    cmake -S "$SGRT_ROOT" -B "$SGRT_BUILD_DIR" -DCMAKE_BUILD_TYPE="$SGRT_BUILD_TYPE" "${extra[@]}" >/dev/null
+}
+
+sgrt_build() {
+    cmake --build "$SGRT_BUILD_DIR" -j "$(nproc)" "$@"
+}
+
+sgrt_install
+sgrt_configure

@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# scripts/test.sh — set up, build (warnings are errors), and run every test
+# with CTest. Extra arguments go to ctest (e.g. -L unit, -R brute).
+#   SGRT_BUILD_DIR, SGRT_BUILD_TYPE, SGRT_CMAKE_ARGS as in scripts/setup.sh
+set -euo pipefail
+SGRT_CMAKE_ARGS="-DSGRT_WERROR=ON ${SGRT_CMAKE_ARGS:-}"
+source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
+sgrt_build
+# Kernel binaries of this build go to a cache inside the build directory.
+export SGRT_CACHE_DIR="$SGRT_BUILD_DIR/kernel-cache"
+cd "$SGRT_BUILD_DIR"
+ctest --output-on-failure --timeout 1200 "$@"

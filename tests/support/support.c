@@ -1,0 +1,239 @@
+/* support.c — helpers shared by the cmocka tests. */
+#define _POSIX_C_SOURCE 200809L
+#include "support.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+static char tmpdir[256];
+
+static void remove_tmpdir(void)
+{
+    char cmd[300];
+    if (tmpdir[0] && !getenv("SGRT_TEST_KEEP")) {
+        snprintf(cmd, sizeof cmd, "rm -rf '%s'", tmpdir);
+        if (system(cmd) != 0)
+            fprintf(stderr, "warning: could not remove %s\n", tmpdir);
+    }
+}
+
+const char *sgrt_test_tmpdir(void)
+{
+    if (!tmpdir[0]) {
+        const char *base = getenv("TMPDIR");
+        snprintf(tmpdir, sizeof tmpdir, "%s/sgrt-test-XXXXXX", base ? base : "/tmp");
+        if (!mkdtemp(tmpdir)) {
+            perror("mkdtemp");
+            tmpdir[0] = '\0';
+            return "/tmp";
+        }
+        atexit(remove_tmpdir);
+    }
+    return tmpdir;
+}
+
+const char *sgrt_test_write_file(const char *name, const void *data, size_t bytes)
+{
+    static char ring[8][512];
+    static int next;
+    char *path = ring[next++ & 7];
+    snprintf(path, 512, "%s/%s", sgrt_test_tmpdir(), name);
+    FILE *f = fopen(path, "wb");
+    if (!f || fwrite(data, 1, bytes, f) != bytes)
+        fail_msg("cannot write %s", path);
+    fclose(f);
+    return path;
+}
+
+const char *sgrt_test_write_text(const char *name, const char *text)
+{
+    return sgrt_test_write_file(name, text, strlen(text));
+}
+
+int sgrt_test_run(const char *cmd, char *out, size_t cap)
+{
+    char full[4096];
+    snprintf(full, sizeof full, "%s 2>&1", cmd);
+    FILE *p = popen(full, "r");
+    if (!p)
+        return -1;
+    size_t n = 0;
+    if (out && cap) {
+        n = fread(out, 1, cap - 1, p);
+        out[n] = '\0';
+    }
+    char sink[4096];
+    while (fread(sink, 1, sizeof sink, p) > 0) {
+    }
+    int st = pclose(p);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : 128;
+}
+
+sgrt_context *sgrt_test_context(void)
+{
+    static sgrt_context *ctx;
+    if (!ctx) {
+        sgrt_context_options opt = {0};
+        opt.device = getenv("SGRT_TEST_DEVICE");
+        if (sgrt_context_create(&opt, &ctx) != SGRT_OK) {
+            print_message("no OpenCL device: %s\n", sgrt_last_error());
+            ctx = NULL;
+        }
+    }
+    return ctx;
+}
+
+float sgrt_test_rand(uint64_t *state)
+{
+    uint64_t z = (*state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return (float)(z >> 40) * (1.0f / 16777216.0f);
+}
+
+/* ---- structure checks against the host oracle ------------------------- */
+#include <math.h>
+
+#include "build/accel.h"
+#include "build/oracle.h"
+#include "cl/trace_internal.h"
+#include "scene/scene.h"
+
+sgrt_ray *sgrt_test_random_rays(const sgrt_scene *scene, uint32_t count, uint64_t seed)
+{
+    float lo[3], hi[3];
+    sgrt_scene_bounds(scene, lo, hi);
+    for (int k = 0; k < 3; ++k)
+        if (!(lo[k] <= hi[k]))
+            lo[k] = -1.0f, hi[k] = 1.0f;
+    sgrt_ray *rays = calloc(count ? count : 1, sizeof *rays);
+    assert_non_null(rays);
+    /* A flat scene gets some thickness, so that origins do not all lie in
+     * its plane (rays starting on a surface are a case of their own). */
+    float maxext = fmaxf(hi[0] - lo[0], fmaxf(hi[1] - lo[1], hi[2] - lo[2]));
+    if (!(maxext > 0.0f))
+        maxext = 1.0f;
+    for (uint32_t i = 0; i < count; ++i) {
+        float o[3], d[3];
+        for (int k = 0; k < 3; ++k) {
+            float ext = fmaxf(hi[k] - lo[k], 0.25f * maxext);
+            o[k] = lo[k] - 0.1f * ext + 1.2f * ext * sgrt_test_rand(&seed);
+        }
+        float z = 2.0f * sgrt_test_rand(&seed) - 1.0f, phi = 6.2831853f * sgrt_test_rand(&seed);
+        float r = sqrtf(fmaxf(0.0f, 1.0f - z * z));
+        d[0] = r * cosf(phi);
+        d[1] = r * sinf(phi);
+        d[2] = z;
+        rays[i] = (sgrt_ray){o[0], o[1], o[2], 0.0f, d[0], d[1], d[2], INFINITY};
+    }
+    return rays;
+}
+
+sgrt_ray *sgrt_test_camera_rays(const sgrt_scene *scene, uint32_t w, uint32_t h)
+{
+    sgrt_camera cam = sgrt_scene_kernel_camera(scene);
+    sgrt_ray *rays = calloc(w && h ? (size_t)w * h : 1, sizeof *rays);
+    assert_non_null(rays);
+    uint32_t i = 0;
+    for (uint32_t ty = 0; ty < h; ty += 4)
+        for (uint32_t tx = 0; tx < w; tx += 4)
+            for (uint32_t y = ty; y < ty + 4; ++y)
+                for (uint32_t x = tx; x < tx + 4; ++x) {
+                    float sx = 2.0f * ((float)x + 0.5f) / (float)w - 1.0f;
+                    float sy = 1.0f - 2.0f * ((float)y + 0.5f) / (float)h;
+                    rays[i++] = (sgrt_ray){cam.eye.x, cam.eye.y, cam.eye.z, 0.0f,
+                                           cam.forward.x + sx * cam.right.x + sy * cam.up.x,
+                                           cam.forward.y + sx * cam.right.y + sy * cam.up.y,
+                                           cam.forward.z + sx * cam.right.z + sy * cam.up.z, INFINITY};
+                }
+    return rays;
+}
+
+/* Smallest barycentric weight of the oracle's hit on triangle prim (how
+ * close the ray passes to an edge), or of the nearest miss: a ray whose
+ * margin is tiny may legitimately differ between float and double. */
+static double edge_margin(const sgrt_scene *s, const sgrt_ray *ray)
+{
+    double best = INFINITY;
+    for (uint32_t i = 0; i < s->num_triangles; ++i) {
+        const float *a = &s->vertices[3 * s->indices[3 * i]], *b = &s->vertices[3 * s->indices[3 * i + 1]],
+                    *c = &s->vertices[3 * s->indices[3 * i + 2]];
+        /* Barycentrics of the ray's closest approach in the triangle plane. */
+        double e1[3], e2[3], n[3], o[3] = {ray->ox - a[0], ray->oy - a[1], ray->oz - a[2]};
+        double d[3] = {ray->dx, ray->dy, ray->dz};
+        for (int k = 0; k < 3; ++k)
+            e1[k] = (double)b[k] - a[k], e2[k] = (double)c[k] - a[k];
+        n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+        n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+        n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+        double dn = d[0] * n[0] + d[1] * n[1] + d[2] * n[2];
+        if (fabs(dn) < 1e-300)
+            continue;
+        double t = -(o[0] * n[0] + o[1] * n[1] + o[2] * n[2]) / dn;
+        if (t < ray->tmin - 1e-6 * fabs(t) || t > ray->tmax * (1 + 1e-6))
+            continue;
+        double p[3] = {o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]};
+        double d00 = e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2], d01 = e1[0] * e2[0] + e1[1] * e2[1] + e1[2] * e2[2];
+        double d11 = e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2];
+        double d20 = p[0] * e1[0] + p[1] * e1[1] + p[2] * e1[2], d21 = p[0] * e2[0] + p[1] * e2[1] + p[2] * e2[2];
+        double den = d00 * d11 - d01 * d01;
+        if (fabs(den) < 1e-300)
+            continue;
+        double v = (d11 * d20 - d01 * d21) / den, w = (d00 * d21 - d01 * d20) / den, u = 1.0 - v - w;
+        double m = fabs(u) < fabs(v) ? fabs(u) : fabs(v);
+        m = m < fabs(w) ? m : fabs(w);
+        if (m < best)
+            best = m;
+    }
+    return best;
+}
+
+void sgrt_test_check_accel(sgrt_context *ctx, const sgrt_scene *scene, sgrt_accel_type type,
+                           const sgrt_accel_params *params, const sgrt_ray *rays, uint32_t count, int occluded,
+                           int packet, uint32_t max_grazing)
+{
+    sgrt_accel *accel = NULL;
+    sgrt_device_scene *ds = NULL;
+    SGRT_ASSERT_OK(sgrt_accel_build(scene, type, params, &accel));
+    SGRT_ASSERT_OK(sgrt_device_scene_create(ctx, scene, accel, occluded ? SGRT_FEATURE_ANY_HIT : 0u, &ds));
+    sgrt_hit *hits = calloc(count ? count : 1, sizeof *hits);
+    assert_non_null(hits);
+    SGRT_ASSERT_OK(sgrt_trace_device(ds, rays, count, packet, hits, NULL, NULL));
+    uint32_t grazing = 0;
+    for (uint32_t i = 0; i < count; ++i) {
+        sgrt_hit ref;
+        int ref_hit = occluded ? sgrt_oracle_any(scene, &rays[i], &ref)
+                               : (sgrt_oracle_closest(scene, &rays[i], &ref), ref.prim != SGRT_NO_HIT);
+        int got_hit = hits[i].prim != SGRT_NO_HIT;
+        int ok = ref_hit == got_hit;
+        if (ok && got_hit && !occluded) {
+            /* Float t carries the rounding of the coordinates it comes from:
+             * relative 1e-5 of the larger of t and the hit's coordinate
+             * magnitude measured in units of the ray direction. */
+            double dl = sqrt((double)rays[i].dx * rays[i].dx + (double)rays[i].dy * rays[i].dy +
+                             (double)rays[i].dz * rays[i].dz);
+            double om = fmax(fabs(rays[i].ox), fmax(fabs(rays[i].oy), fabs(rays[i].oz)));
+            double scale = fmax(fabs(ref.t), (om + fabs(ref.t) * dl) / dl);
+            ok = fabs((double)hits[i].t - ref.t) <= 1e-5 * scale;
+        }
+        if (ok && got_hit && occluded)
+            ok = hits[i].t >= rays[i].tmin && hits[i].t < rays[i].tmax && hits[i].prim < scene->num_triangles;
+        if (!ok && edge_margin(scene, &rays[i]) < 1e-6 && ++grazing <= max_grazing)
+            continue;
+        if (!ok)
+            fail_msg("%s%s%s: ray %u (o %.9g %.9g %.9g, d %.9g %.9g %.9g, [%g, %g]): kernel %s t=%.9g prim %u, "
+                     "oracle %s t=%.9g prim %u",
+                     sgrt_accel_type_name(type), packet ? " packet" : "", occluded ? " any-hit" : "", i,
+                     (double)rays[i].ox, (double)rays[i].oy, (double)rays[i].oz, (double)rays[i].dx,
+                     (double)rays[i].dy, (double)rays[i].dz, (double)rays[i].tmin, (double)rays[i].tmax,
+                     got_hit ? "hit" : "miss", (double)hits[i].t, hits[i].prim, ref_hit ? "hit" : "miss",
+                     (double)ref.t, ref.prim);
+    }
+    free(hits);
+    sgrt_device_scene_destroy(ds);
+    sgrt_accel_destroy(accel);
+}
