@@ -1,0 +1,154 @@
+/* test_rayfile.c — the .rays and .hits formats of DESIGN.md §5, byte for
+ * byte, and every malformed-file class with its message. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "support.h"
+#include "util/rayfile.h"
+
+static void put32(unsigned char *p, uint32_t u)
+{
+    for (int i = 0; i < 4; ++i)
+        p[i] = (unsigned char)(u >> (8 * i));
+}
+
+static void putf(unsigned char *p, float f)
+{
+    uint32_t u;
+    memcpy(&u, &f, 4);
+    put32(p, u);
+}
+
+static void test_rays_exact_bytes(void **state)
+{
+    (void)state;
+    sgrt_ray rays[2] = {{1, 2, 3, 0.5f, -0.0f, 0.0f, 1.0f, INFINITY}, {-1e7f, 1e-7f, 0, 0, 1, 1, 1, 10}};
+    const char *path = sgrt_test_write_text("a.rays", "");
+    SGRT_ASSERT_OK(sgrt_rays_write(path, rays, 2));
+    unsigned char expect[16 + 64];
+    memcpy(expect, "SGRAYS1\0", 8);
+    put32(expect + 8, 2);
+    put32(expect + 12, 0);
+    const float *f = (const float *)rays;
+    for (int i = 0; i < 16; ++i)
+        putf(expect + 16 + 4 * i, f[i]);
+    FILE *fp = fopen(path, "rb");
+    unsigned char got[sizeof expect + 8];
+    size_t n = fread(got, 1, sizeof got, fp);
+    fclose(fp);
+    assert_int_equal(n, sizeof expect);
+    assert_memory_equal(got, expect, sizeof expect);
+    sgrt_ray *back = NULL;
+    uint32_t count = 0;
+    SGRT_ASSERT_OK(sgrt_rays_read(path, &back, &count));
+    assert_int_equal(count, 2);
+    assert_memory_equal(back, rays, sizeof rays);
+    assert_true(signbit(back[0].dx)); /* -0.0 survives */
+    free(back);
+}
+
+static void test_hits_exact_bytes(void **state)
+{
+    (void)state;
+    sgrt_hit hits[2] = {{2.5f, 7, 0.25f, 0.5f}, {INFINITY, SGRT_NO_HIT, 0, 0}};
+    const char *path = sgrt_test_write_text("a.hits", "");
+    SGRT_ASSERT_OK(sgrt_hits_write(path, hits, 2));
+    unsigned char expect[16 + 32];
+    memcpy(expect, "SGHITS1\0", 8);
+    put32(expect + 8, 2);
+    put32(expect + 12, 0);
+    putf(expect + 16, 2.5f);
+    put32(expect + 20, 7);
+    putf(expect + 24, 0.25f);
+    putf(expect + 28, 0.5f);
+    putf(expect + 32, INFINITY);
+    put32(expect + 36, 0xFFFFFFFFu);
+    putf(expect + 40, 0.0f);
+    putf(expect + 44, 0.0f);
+    FILE *fp = fopen(path, "rb");
+    unsigned char got[sizeof expect + 8];
+    size_t n = fread(got, 1, sizeof got, fp);
+    fclose(fp);
+    assert_int_equal(n, sizeof expect);
+    assert_memory_equal(got, expect, sizeof expect);
+    sgrt_hit *back = NULL;
+    uint32_t count = 0;
+    SGRT_ASSERT_OK(sgrt_hits_read(path, &back, &count));
+    assert_int_equal(count, 2);
+    assert_memory_equal(back, hits, sizeof hits);
+    free(back);
+}
+
+static void expect_parse_error(const unsigned char *data, size_t bytes, const char *needle)
+{
+    sgrt_ray *rays = NULL;
+    uint32_t count = 0;
+    sgrt_status st = sgrt_rays_parse(data, bytes, "bad.rays", &rays, &count);
+    assert_int_equal(st, SGRT_ERR_PARSE);
+    assert_null(rays);
+    const char *msg = sgrt_last_error();
+    if (!strstr(msg, "bad.rays") || !strstr(msg, needle))
+        fail_msg("message '%s' lacks 'bad.rays' or '%s'", msg, needle);
+}
+
+static void test_rays_bad_input(void **state)
+{
+    (void)state;
+    unsigned char buf[16 + 64];
+    memset(buf, 0, sizeof buf);
+    memcpy(buf, "SGRAYS1\0", 8);
+    put32(buf + 8, 2);
+    for (int i = 0; i < 16; ++i)
+        putf(buf + 16 + 4 * i, 1.0f);
+    expect_parse_error(buf, 10, "shorter than the 16-byte header");
+    expect_parse_error(buf, sizeof buf - 1, "truncated");
+    unsigned char big[sizeof buf + 4];
+    memcpy(big, buf, sizeof buf);
+    expect_parse_error(big, sizeof big, "trailing bytes");
+    unsigned char magic[sizeof buf];
+    memcpy(magic, buf, sizeof buf);
+    magic[0] = 'X';
+    expect_parse_error(magic, sizeof magic, "wrong magic");
+    unsigned char flags[sizeof buf];
+    memcpy(flags, buf, sizeof buf);
+    put32(flags + 12, 3);
+    expect_parse_error(flags, sizeof flags, "flags");
+    unsigned char nan[sizeof buf];
+    memcpy(nan, buf, sizeof buf);
+    putf(nan + 16 + 32 + 4, NAN); /* ray 1, oy */
+    expect_parse_error(nan, sizeof nan, "byte 52: ray 1 has a non-finite oy");
+    unsigned char inf[sizeof buf];
+    memcpy(inf, buf, sizeof buf);
+    putf(inf + 16 + 16, INFINITY); /* ray 0, dx */
+    expect_parse_error(inf, sizeof inf, "non-finite dx");
+    /* A count that would overflow 32-bit sizes is just "truncated". */
+    unsigned char huge[16];
+    memcpy(huge, buf, 16);
+    put32(huge + 8, 0xFFFFFFFFu);
+    expect_parse_error(huge, sizeof huge, "truncated");
+}
+
+static void test_unreadable_paths(void **state)
+{
+    (void)state;
+    sgrt_ray *rays = NULL;
+    uint32_t count = 0;
+    assert_int_equal(sgrt_rays_read("/nonexistent/dir/x.rays", &rays, &count), SGRT_ERR_IO);
+    assert_non_null(strstr(sgrt_last_error(), "/nonexistent/dir/x.rays"));
+    sgrt_hit h = {1, 2, 3, 4};
+    assert_int_equal(sgrt_hits_write("/nonexistent/dir/x.hits", &h, 1), SGRT_ERR_IO);
+    assert_non_null(strstr(sgrt_last_error(), "/nonexistent/dir/x.hits"));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_rays_exact_bytes),
+        cmocka_unit_test(test_hits_exact_bytes),
+        cmocka_unit_test(test_rays_bad_input),
+        cmocka_unit_test(test_unreadable_paths),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
