@@ -1,0 +1,159 @@
+/* test_cli.c — the sgrt command end to end: help texts, render writes a
+ * valid EXR and PNG, trace agrees with the host oracle through the files of
+ * DESIGN.md §5, info, and bad input gets a non-zero exit, a message naming
+ * the problem, and no output file. */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "build/oracle.h"
+#include "scene/scene.h"
+#include "support.h"
+#include "util/rayfile.h"
+
+static char out[1 << 16];
+
+static int run(const char *args)
+{
+    char cmd[4096];
+    snprintf(cmd, sizeof cmd, "'%s' %s", SGRT_CLI, args);
+    return sgrt_test_run(cmd, out, sizeof out);
+}
+
+static void expect(const char *args, int status, const char *needle)
+{
+    int st = run(args);
+    if (st != status || (needle && !strstr(out, needle)))
+        fail_msg("sgrt %s: exit %d (want %d), output:\n%s\n(want '%s')", args, st, status, out, needle ? needle : "");
+}
+
+static void test_help(void **state)
+{
+    (void)state;
+    expect("--help", 0, "render");
+    expect("render --help", 0, "--accel");
+    expect("trace --help", 0, "SGHITS1");
+    expect("info --help", 0, "--devices");
+    expect("", 2, "usage");
+    expect("frobnicate", 2, "unknown command 'frobnicate'");
+    expect("render --frob", 2, "unknown option '--frob'");
+    expect("render --builtin cornell --width -5", 2, "--width: '-5'");
+    expect("render --builtin cornell --accel nope", 1, "unknown accel 'nope'");
+}
+
+static void test_render_writes_images(void **state)
+{
+    (void)state;
+    if (!sgrt_test_context())
+        skip();
+    char args[2048], exr[1024], png[1024];
+    snprintf(exr, sizeof exr, "%s/c.exr", sgrt_test_tmpdir());
+    snprintf(png, sizeof png, "%s/c.png", sgrt_test_tmpdir());
+    snprintf(args, sizeof args, "render --builtin cornell --width 64 --height 48 -o '%s'", exr);
+    expect(args, 0, "wrote");
+    sgrt_image *img = NULL;
+    SGRT_ASSERT_OK(sgrt_image_read_exr(exr, &img));
+    assert_int_equal(img->width, 64);
+    assert_int_equal(img->height, 48);
+    /* The centre of the Cornell box is lit and finite. */
+    float *c = &img->rgba[4 * (24 * 64 + 32)];
+    assert_true(c[0] > 0.01f && isfinite(c[0]) && c[3] == 1.0f);
+    sgrt_image_destroy(img);
+    assert_int_equal(access(png, R_OK), 0);
+}
+
+static void test_bad_input_leaves_no_output(void **state)
+{
+    (void)state;
+    char args[2048], exr[1024];
+    snprintf(exr, sizeof exr, "%s/bad.exr", sgrt_test_tmpdir());
+    const char *bad = sgrt_test_write_text("bad.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n");
+    snprintf(args, sizeof args, "render '%s' -o '%s'", bad, exr);
+    expect(args, 1, "bad.obj:4");
+    assert_int_not_equal(access(exr, F_OK), 0);
+    snprintf(args, sizeof args, "render /nonexistent/scene.obj -o '%s'", exr);
+    expect(args, 1, "/nonexistent/scene.obj");
+    assert_int_not_equal(access(exr, F_OK), 0);
+    snprintf(args, sizeof args, "trace --builtin cornell --rays /nonexistent.rays --hits '%s'", exr);
+    expect(args, 1, "/nonexistent.rays");
+    expect("trace --builtin cornell", 2, "--rays");
+}
+
+static void test_trace_matches_oracle(void **state)
+{
+    (void)state;
+    if (!sgrt_test_context())
+        skip();
+    sgrt_scene *s = NULL;
+    SGRT_ASSERT_OK(sgrt_scene_builtin("cornell", &s));
+    /* Camera rays (they hit) and random rays (mostly misses). */
+    uint32_t n = 16 * 12 + 100;
+    sgrt_ray *rays = sgrt_test_camera_rays(s, 16, 12);
+    sgrt_ray *rnd = sgrt_test_random_rays(s, 100, 5);
+    rays = realloc(rays, n * sizeof *rays);
+    memcpy(rays + 16 * 12, rnd, 100 * sizeof *rnd);
+    free(rnd);
+    rays[0].tmax = 0.5f; /* a finite tmax too */
+    char rpath[1024], hpath[1024], args[3000];
+    snprintf(rpath, sizeof rpath, "%s/t.rays", sgrt_test_tmpdir());
+    snprintf(hpath, sizeof hpath, "%s/t.hits", sgrt_test_tmpdir());
+    SGRT_ASSERT_OK(sgrt_rays_write(rpath, rays, n));
+    for (int occluded = 0; occluded < 2; ++occluded) {
+        snprintf(args, sizeof args, "trace --builtin cornell --accel brute --rays '%s' --hits '%s'%s", rpath, hpath,
+                 occluded ? " --occluded" : "");
+        expect(args, 0, NULL);
+        sgrt_hit *hits = NULL;
+        uint32_t m = 0;
+        SGRT_ASSERT_OK(sgrt_hits_read(hpath, &hits, &m));
+        assert_int_equal(m, n);
+        uint32_t nhit = 0;
+        for (uint32_t i = 0; i < n; ++i) {
+            sgrt_hit ref;
+            int ref_hit = occluded ? sgrt_oracle_any(s, &rays[i], &ref)
+                                   : (sgrt_oracle_closest(s, &rays[i], &ref), ref.prim != SGRT_NO_HIT);
+            assert_int_equal(ref_hit, hits[i].prim != SGRT_NO_HIT);
+            if (!ref_hit) {
+                assert_true(isinf(hits[i].t) && hits[i].t > 0);
+                continue;
+            }
+            ++nhit;
+            if (!occluded) {
+                assert_int_equal(hits[i].prim, ref.prim);
+                assert_true(fabsf(hits[i].t - ref.t) <= 1e-5f * fmaxf(1.0f, ref.t));
+                assert_true(fabsf(hits[i].u - ref.u) < 1e-4f && fabsf(hits[i].v - ref.v) < 1e-4f);
+            } else {
+                assert_true(hits[i].t >= rays[i].tmin && hits[i].t < rays[i].tmax);
+            }
+        }
+        assert_true(nhit > n / 10); /* the test means something */
+        free(hits);
+    }
+    free(rays);
+    sgrt_scene_destroy(s);
+}
+
+static void test_info(void **state)
+{
+    (void)state;
+    expect("info --builtin cornell", 0, "triangles        32");
+    if (!sgrt_test_context())
+        skip();
+    expect("info --devices", 0, "0: ");
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_help),
+        cmocka_unit_test(test_render_writes_images),
+        cmocka_unit_test(test_bad_input_leaves_no_output),
+        cmocka_unit_test(test_trace_matches_oracle),
+        cmocka_unit_test(test_info),
+    };
+    int rc = cmocka_run_group_tests(tests, NULL, NULL);
+    sgrt_context_destroy(sgrt_test_context());
+    return rc;
+}
