@@ -97,6 +97,10 @@ configure_package_config_file(cmake/sgrtConfig.cmake.in ${CMAKE_BINARY_DIR}/sgrt
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/sgrtConfigVersion.cmake COMPATIBILITY SameMajorVersion)
 install(FILES ${CMAKE_BINARY_DIR}/sgrtConfig.cmake ${CMAKE_BINARY_DIR}/sgrtConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sgrt)
+set(SGRT_PC_EMBREE "")
+if(SGRT_HAVE_EMBREE)
+  set(SGRT_PC_EMBREE "-lembree3")
+endif()
 configure_file(cmake/sgrt.pc.in ${CMAKE_BINARY_DIR}/sgrt.pc @ONLY)
 install(FILES ${CMAKE_BINARY_DIR}/sgrt.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 
@@ -121,4 +125,9 @@ if(SGRT_BUILD_TESTS)
         ENVIRONMENT "SGRT_CACHE_DIR=${CMAKE_BINARY_DIR}/kernel-cache")
     endforeach()
   endforeach()
+  # The install target: a consumer links libsgrt through the CMake package
+  # config and through pkg-config; the installed sgrt finds its kernels.
+  add_test(NAME install_consumer
+    COMMAND ${CMAKE_SOURCE_DIR}/tests/install/check-install.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+  set_tests_properties(install_consumer PROPERTIES LABELS unit TIMEOUT 300)
 endif()
