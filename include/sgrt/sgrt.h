@@ -70,8 +70,9 @@ typedef struct sgrt_load_options {
 
 /** Load a scene file (.json) or a bare mesh (.obj, .obj.gz, .ply). A bare
  *  mesh gets a framing camera, a default light and the default image size.
- *  A relative mesh path is searched in SGRT_SCENE_PATH, then next to the
- *  scene file, then in ../shared/scenes relative to the source tree. */
+ *  A relative mesh path in a scene file is searched next to the scene file,
+ *  then in each directory of $SGRT_SCENE_PATH, then in the project's scenes/
+ *  and ../shared/scenes (and scenes-extra) relative to the source tree. */
 sgrt_status sgrt_scene_load(const char *path, const sgrt_load_options *options,
                             sgrt_scene **out);
 /** Create a built-in scene by name: "cornell", "teapot-in-stadium",
