@@ -1,22 +1,21 @@
-/* raycast.c — sgrt_render in raycast mode: the image in bands of rows, so
- * that long renders (brute force on a big scene) show progress. */
+/* raycast.c — raycast mode (kernels/raycast.h): the image in bands of rows,
+ * so that long renders (brute force on a big scene) show progress. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cl/device_scene.h"
+#include "render/render_internal.h"
 #include "util/progress.h"
 
 #define SGRT_RAYCAST_LOCAL_X 8
 #define SGRT_RAYCAST_LOCAL_Y 8
 #define SGRT_RAYCAST_BAND_ROWS 64
 
-sgrt_status sgrt_render(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
-                        const sgrt_render_options *options, sgrt_image **out)
+sgrt_status sgrt_render_raycast(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
+                                const sgrt_render_options *opt, sgrt_image **out)
 {
-    sgrt_render_options defaults = {SGRT_MODE_RAYCAST, 4, 4, 0, 1};
-    const sgrt_render_options *opt = options ? options : &defaults;
     sgrt_status st;
     cl_int err = CL_SUCCESS;
     cl_kernel k = NULL;
@@ -24,11 +23,7 @@ sgrt_status sgrt_render(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_a
     sgrt_device_scene *ds = NULL;
     sgrt_image *image = NULL;
     sgrt_progress *progress = NULL;
-    if (!ctx || !scene || !accel || !out)
-        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "sgrt_render: NULL context, scene, accel or out");
     *out = NULL;
-    if (opt->mode != SGRT_MODE_RAYCAST)
-        return sgrt_fail(SGRT_ERR_UNSUPPORTED, "sgrt_render: path tracing is not implemented yet (use --mode raycast)");
     if ((st = sgrt_image_create(scene->width, scene->height, &image)) != SGRT_OK)
         return st;
     if ((st = sgrt_device_scene_create(ctx, scene, accel, sgrt_scene_shading_features(scene), &ds)) != SGRT_OK)

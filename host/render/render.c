@@ -1,0 +1,20 @@
+/* render.c — sgrt_render: argument checks and dispatch by mode. */
+#include "render/render_internal.h"
+#include "util/error.h"
+
+sgrt_status sgrt_render(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
+                        const sgrt_render_options *options, sgrt_image **out)
+{
+    sgrt_render_options defaults = {SGRT_MODE_RAYCAST, 4, 4, 0, 1};
+    const sgrt_render_options *opt = options ? options : &defaults;
+    if (!ctx || !scene || !accel || !out)
+        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "sgrt_render: NULL context, scene, accel or out");
+    *out = NULL;
+    switch (opt->mode) {
+    case SGRT_MODE_RAYCAST:
+        return sgrt_render_raycast(ctx, scene, accel, opt, out);
+    case SGRT_MODE_PATHTRACE:
+        return sgrt_render_pathtrace(ctx, scene, accel, opt, out);
+    }
+    return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "sgrt_render: unknown mode %d", (int)opt->mode);
+}
