@@ -127,7 +127,10 @@ if(SGRT_BUILD_TESTS)
   endforeach()
   # The install target: a consumer links libsgrt through the CMake package
   # config and through pkg-config; the installed sgrt finds its kernels.
-  add_test(NAME install_consumer
-    COMMAND ${CMAKE_SOURCE_DIR}/tests/install/check-install.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
-  set_tests_properties(install_consumer PROPERTIES LABELS unit TIMEOUT 300)
+  # (Not in sanitizer builds: the consumer is built without the runtime.)
+  if(NOT SGRT_SANITIZE)
+    add_test(NAME install_consumer
+      COMMAND ${CMAKE_SOURCE_DIR}/tests/install/check-install.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+    set_tests_properties(install_consumer PROPERTIES LABELS unit TIMEOUT 300)
+  endif()
 endif()

@@ -25,6 +25,14 @@ typedef struct sgrt_cli_options {
     const char *rays, *hits;  /**< --rays --hits */
     int occluded;             /**< --occluded */
     int devices;              /**< info --devices */
+    const char *modes;        /**< bench --mode list: primary,shadow,diffuse,raycast */
+    uint32_t warmup, runs;    /**< bench --warmup --runs */
+    uint32_t builds;          /**< bench --builds: construction time = median of this many builds */
+    uint32_t check;           /**< bench --check: rays compared with the oracle before timing */
+    const char *json;         /**< bench --json OUT.json */
+    int stats;                /**< bench --stats: counters from a statistics build (untimed) */
+    const char *kernel;       /**< bench --kernel single|packet|both */
+    int warmup_set, runs_set, builds_set, check_set; /**< the option was given */
 } sgrt_cli_options;
 
 /** Which options a subcommand accepts (bits). */
@@ -34,7 +42,8 @@ enum {
     SGRT_CLI_DEVICE = 1 << 2,
     SGRT_CLI_RENDER = 1 << 3,
     SGRT_CLI_TRACE = 1 << 4,
-    SGRT_CLI_INFO = 1 << 5
+    SGRT_CLI_INFO = 1 << 5,
+    SGRT_CLI_BENCH = 1 << 6
 };
 
 /** Parse argv[first..argc) into *o for a subcommand accepting `accepted`;
@@ -58,5 +67,6 @@ void sgrt_cli_error(const char *what);
 int sgrt_cmd_render(int argc, char **argv);
 int sgrt_cmd_trace(int argc, char **argv);
 int sgrt_cmd_info(int argc, char **argv);
+int sgrt_cmd_bench(int argc, char **argv);
 
 #endif

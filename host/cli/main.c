@@ -11,6 +11,7 @@ static const char *usage =
     "  render   render a scene to OpenEXR (and a PNG preview)\n"
     "  trace    trace a ray file, write a hit file (DESIGN.md section 5 formats)\n"
     "  info     scene and structure figures; --devices lists OpenCL devices\n"
+    "  bench    kernel micro-benchmarks: build time, memory, Mrays/s, counters\n"
     "\n"
     "`sgrt <command> --help` describes each command's options.\n";
 
@@ -35,6 +36,8 @@ int main(int argc, char **argv)
         return sgrt_cmd_trace(argc, argv);
     if (!strcmp(cmd, "info"))
         return sgrt_cmd_info(argc, argv);
+    if (!strcmp(cmd, "bench"))
+        return sgrt_cmd_bench(argc, argv);
     fprintf(stderr, "sgrt: unknown command '%s'\n\n%s", cmd, usage);
     return 2;
 }

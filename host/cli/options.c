@@ -55,7 +55,9 @@ static const opt_spec specs[] = {
     {"--png", SGRT_CLI_RENDER, 1},     {"--half", SGRT_CLI_RENDER, 0},     {"--mode", SGRT_CLI_RENDER, 1},
     {"--spp", SGRT_CLI_RENDER, 1},     {"--bounces", SGRT_CLI_RENDER, 1},  {"--seed", SGRT_CLI_RENDER, 1},
     {"--rays", SGRT_CLI_TRACE, 1},     {"--hits", SGRT_CLI_TRACE, 1},      {"--occluded", SGRT_CLI_TRACE, 0},
-    {"--devices", SGRT_CLI_INFO, 0},
+    {"--devices", SGRT_CLI_INFO, 0},   {"--warmup", SGRT_CLI_BENCH, 1},   {"--runs", SGRT_CLI_BENCH, 1},
+    {"--builds", SGRT_CLI_BENCH, 1},   {"--check", SGRT_CLI_BENCH, 1},    {"--json", SGRT_CLI_BENCH, 1},
+    {"--stats", SGRT_CLI_BENCH, 0},    {"--kernel", SGRT_CLI_BENCH, 1},
 };
 
 int sgrt_cli_parse(int argc, char **argv, int first, unsigned accepted, const char *usage, sgrt_cli_options *o)
@@ -146,6 +148,20 @@ int sgrt_cli_parse(int argc, char **argv, int first, unsigned accepted, const ch
             o->occluded = 1;
         else if (!strcmp(a, "--devices"))
             o->devices = 1;
+        else if (!strcmp(a, "--warmup"))
+            ok = parse_u32(a, v, 0, &o->warmup), o->warmup_set = 1;
+        else if (!strcmp(a, "--runs"))
+            ok = parse_u32(a, v, 1, &o->runs), o->runs_set = 1;
+        else if (!strcmp(a, "--builds"))
+            ok = parse_u32(a, v, 1, &o->builds), o->builds_set = 1;
+        else if (!strcmp(a, "--check"))
+            ok = parse_u32(a, v, 0, &o->check), o->check_set = 1;
+        else if (!strcmp(a, "--json"))
+            o->json = v;
+        else if (!strcmp(a, "--stats"))
+            o->stats = 1;
+        else if (!strcmp(a, "--kernel"))
+            o->kernel = v;
         if (!ok)
             return 2;
     }

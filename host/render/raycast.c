@@ -51,20 +51,25 @@ sgrt_status sgrt_render_raycast(sgrt_context *ctx, const sgrt_scene *scene, cons
     if ((st = sgrt_device_scene_geometry_args(ds, k, &arg)) != SGRT_OK ||
         (st = sgrt_device_scene_shading_args(ds, k, &arg)) != SGRT_OK)
         goto done;
+    double kernel_seconds = 0.0;
     if (opt->progress)
         progress = sgrt_progress_start("raycast", scene->height);
     for (uint32_t y0 = 0; y0 < scene->height; y0 += SGRT_RAYCAST_BAND_ROWS) {
         size_t rows = scene->height - y0 < SGRT_RAYCAST_BAND_ROWS ? scene->height - y0 : SGRT_RAYCAST_BAND_ROWS;
         size_t offset[2] = {0, y0}, global[2] = {scene->width, rows};
         size_t local[2] = {SGRT_RAYCAST_LOCAL_X, SGRT_RAYCAST_LOCAL_Y};
-        if ((st = sgrt_run_kernel(ctx, k, 2, offset, global, local, NULL)) != SGRT_OK)
+        double seconds = 0.0;
+        if ((st = sgrt_run_kernel(ctx, k, 2, offset, global, local, &seconds)) != SGRT_OK)
             goto done;
+        kernel_seconds += seconds;
         if (progress)
             sgrt_progress_update(progress, y0 + rows);
     }
     SGRT_CL_TRY(clEnqueueReadBuffer(ctx->queue, img, CL_TRUE, 0, pixels * 4 * sizeof(float), image->rgba, 0, NULL,
                                     NULL),
                 st, done);
+    if (opt->kernel_seconds)
+        *opt->kernel_seconds = kernel_seconds;
     *out = image;
     image = NULL;
 done:

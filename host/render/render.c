@@ -5,7 +5,7 @@
 sgrt_status sgrt_render(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
                         const sgrt_render_options *options, sgrt_image **out)
 {
-    sgrt_render_options defaults = {SGRT_MODE_RAYCAST, 4, 4, 0, 1};
+    sgrt_render_options defaults = {.mode = SGRT_MODE_RAYCAST, .spp = 4, .bounces = 4, .progress = 1};
     const sgrt_render_options *opt = options ? options : &defaults;
     if (!ctx || !scene || !accel || !out)
         return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "sgrt_render: NULL context, scene, accel or out");

@@ -194,6 +194,7 @@ typedef struct sgrt_render_options {
     uint32_t bounces;   /**< path depth (path tracing) */
     uint32_t seed;      /**< random seed */
     int progress;       /**< non-zero: progress line on stderr for long work */
+    double *kernel_seconds; /**< out, when not NULL: device time of the render's kernels */
 } sgrt_render_options;
 
 /** An RGBA float image, rows top to bottom. */

@@ -101,6 +101,7 @@ float sgrt_test_rand(uint64_t *state)
 #include "build/accel.h"
 #include "build/oracle.h"
 #include "cl/trace_internal.h"
+#include "render/rays.h"
 #include "scene/scene.h"
 
 sgrt_ray *sgrt_test_random_rays(const sgrt_scene *scene, uint32_t count, uint64_t seed)
@@ -135,21 +136,10 @@ sgrt_ray *sgrt_test_random_rays(const sgrt_scene *scene, uint32_t count, uint64_
 
 sgrt_ray *sgrt_test_camera_rays(const sgrt_scene *scene, uint32_t w, uint32_t h)
 {
-    sgrt_camera cam = sgrt_scene_kernel_camera(scene);
-    sgrt_ray *rays = calloc(w && h ? (size_t)w * h : 1, sizeof *rays);
-    assert_non_null(rays);
-    uint32_t i = 0;
-    for (uint32_t ty = 0; ty < h; ty += 4)
-        for (uint32_t tx = 0; tx < w; tx += 4)
-            for (uint32_t y = ty; y < ty + 4; ++y)
-                for (uint32_t x = tx; x < tx + 4; ++x) {
-                    float sx = 2.0f * ((float)x + 0.5f) / (float)w - 1.0f;
-                    float sy = 1.0f - 2.0f * ((float)y + 0.5f) / (float)h;
-                    rays[i++] = (sgrt_ray){cam.eye.x, cam.eye.y, cam.eye.z, 0.0f,
-                                           cam.forward.x + sx * cam.right.x + sy * cam.up.x,
-                                           cam.forward.y + sx * cam.right.y + sy * cam.up.y,
-                                           cam.forward.z + sx * cam.right.z + sy * cam.up.z, INFINITY};
-                }
+    sgrt_ray *rays = NULL;
+    uint32_t n = 0;
+    SGRT_ASSERT_OK(sgrt_rays_primary(scene, w, h, &rays, &n));
+    assert_int_equal(n, w * h);
     return rays;
 }
 

@@ -1,0 +1,105 @@
+/* bench.c — kernel timing, oracle checks and counter totals for benchmarks. */
+#include "cl/bench.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "build/oracle.h"
+#include "cl/trace_internal.h"
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+double sgrt_median(double *v, uint32_t n)
+{
+    if (n == 0)
+        return NAN;
+    qsort(v, n, sizeof *v, cmp_double);
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+sgrt_status sgrt_bench_time(sgrt_device_scene *ds, const sgrt_ray *rays, uint32_t count, int packet, uint32_t warmup,
+                            uint32_t runs, sgrt_hit *hits, sgrt_bench_timing *out)
+{
+    if (runs == 0)
+        runs = 1;
+    double *t = sgrt_malloc(runs * sizeof *t, "timings");
+    if (!t)
+        return SGRT_ERR_OUT_OF_MEMORY;
+    sgrt_status st = SGRT_OK;
+    for (uint32_t i = 0; i < warmup + runs && st == SGRT_OK; ++i) {
+        double s = 0.0;
+        st = sgrt_trace_device(ds, rays, count, packet, hits, NULL, &s);
+        if (i >= warmup)
+            t[i - warmup] = s;
+    }
+    if (st == SGRT_OK) {
+        out->runs = runs;
+        out->min = out->max = t[0];
+        for (uint32_t i = 1; i < runs; ++i) {
+            out->min = t[i] < out->min ? t[i] : out->min;
+            out->max = t[i] > out->max ? t[i] : out->max;
+        }
+        out->median = sgrt_median(t, runs);
+    }
+    free(t);
+    return st;
+}
+
+uint32_t sgrt_bench_check(const sgrt_scene *scene, const sgrt_ray *rays, const sgrt_hit *hits, uint32_t count,
+                          int occluded, uint32_t samples, char *first, size_t cap)
+{
+    uint32_t bad = 0;
+    if (first && cap)
+        first[0] = '\0';
+    if (count == 0)
+        return 0;
+    if (samples > count)
+        samples = count;
+    for (uint32_t s = 0; s < samples; ++s) {
+        uint32_t i = (uint32_t)(((uint64_t)s * count) / samples);
+        sgrt_hit ref;
+        int ref_hit = occluded ? sgrt_oracle_any(scene, &rays[i], &ref)
+                               : (sgrt_oracle_closest(scene, &rays[i], &ref), ref.prim != SGRT_NO_HIT);
+        int got = hits[i].prim != SGRT_NO_HIT;
+        int ok = ref_hit == got;
+        if (ok && got && !occluded) {
+            double dl = sqrt((double)rays[i].dx * rays[i].dx + (double)rays[i].dy * rays[i].dy +
+                             (double)rays[i].dz * rays[i].dz);
+            double om = fmax(fabs(rays[i].ox), fmax(fabs(rays[i].oy), fabs(rays[i].oz)));
+            ok = fabs((double)hits[i].t - ref.t) <= 1e-5 * fmax(fabs(ref.t), (om + fabs(ref.t) * dl) / dl);
+        }
+        if (!ok && bad++ == 0 && first)
+            snprintf(first, cap, "ray %u: got %s t=%.9g prim %u, oracle %s t=%.9g prim %u", i, got ? "hit" : "miss",
+                     (double)hits[i].t, hits[i].prim, ref_hit ? "hit" : "miss", (double)ref.t, ref.prim);
+    }
+    return bad;
+}
+
+sgrt_status sgrt_bench_count(sgrt_device_scene *ds, const sgrt_ray *rays, uint32_t count, int packet,
+                             sgrt_bench_counters *out)
+{
+    uint32_t items = packet ? (count + 15) / 16 : count;
+    sgrt_hit *hits = sgrt_malloc((size_t)(count ? count : 1) * sizeof *hits, "hits");
+    sgrt_counters *c = sgrt_calloc(items ? items : 1, sizeof *c, "counters");
+    sgrt_status st = (hits && c) ? SGRT_OK : SGRT_ERR_OUT_OF_MEMORY;
+    if (st == SGRT_OK)
+        st = sgrt_trace_device(ds, rays, count, packet, hits, c, NULL);
+    *out = (sgrt_bench_counters){0, 0, 0, 0, 0, 0, 0};
+    for (uint32_t i = 0; st == SGRT_OK && i < items; ++i) {
+        out->pit += c[i].pit;
+        out->tin += c[i].tin;
+        out->tln += c[i].tln;
+        out->push += c[i].push;
+        out->pop += c[i].pop;
+        out->stack_bytes += c[i].stack_bytes;
+        out->node_bytes += c[i].node_bytes;
+    }
+    free(hits);
+    free(c);
+    return st;
+}
