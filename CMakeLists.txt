@@ -12,6 +12,7 @@ option(SGRT_WERROR "Treat host warnings as errors" OFF)
 set(SGRT_SANITIZE "" CACHE STRING "Sanitizers for host code, e.g. address,undefined")
 option(SGRT_WITH_EMBREE "Use Embree 3 as an optional comparison when found" ON)
 option(SGRT_BUILD_TESTS "Build the cmocka tests" ON)
+option(SGRT_BUILD_FUZZ "Build the fuzzing harnesses of tests/fuzz (clang/libFuzzer or AFL++)" OFF)
 
 include(GNUInstallDirs)
 
@@ -133,4 +134,8 @@ if(SGRT_BUILD_TESTS)
       COMMAND ${CMAKE_SOURCE_DIR}/tests/install/check-install.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
     set_tests_properties(install_consumer PROPERTIES LABELS unit TIMEOUT 300)
   endif()
+endif()
+
+if(SGRT_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

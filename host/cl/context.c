@@ -175,6 +175,7 @@ sgrt_status sgrt_context_create(const sgrt_context_options *options, sgrt_contex
     ctx->device = devs[pick].device;
     ctx->type = devs[pick].type;
     ctx->verbose = opt->verbose;
+    ctx->generic = opt->generic;
     clGetDeviceInfo(ctx->device, CL_DEVICE_NAME, sizeof ctx->device_name, ctx->device_name, NULL);
     clGetPlatformInfo(ctx->platform, CL_PLATFORM_NAME, sizeof ctx->platform_name, ctx->platform_name, NULL);
     clGetDeviceInfo(ctx->device, CL_DRIVER_VERSION, sizeof ctx->driver_version, ctx->driver_version, NULL);

@@ -29,6 +29,7 @@ struct sgrt_context {
     cl_device_type type;
     char cache_dir[1024];         /**< "" when caching is off */
     int verbose;
+    int generic;                  /**< build every shading feature (no specialisation) */
     sgrt_program_slot programs[SGRT_PROGRAM_CACHE_SLOTS]; /**< in-process program cache */
     unsigned next_slot;
     double last_build_seconds;    /**< wall time of the last sgrt_program_get */

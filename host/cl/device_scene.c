@@ -87,6 +87,10 @@ sgrt_status sgrt_device_scene_create(sgrt_context *ctx, const sgrt_scene *scene,
     ds->ctx = ctx;
     ds->scene = scene;
     ds->accel = accel;
+    /* Without specialisation every shading feature is compiled in and its
+     * buffers are uploaded, whether the scene needs them or not. */
+    if (ctx->generic)
+        features |= SGRT_FEATURE_GENERIC_SET;
     ds->features = features | accel->features;
     if ((st = sgrt_build_options(accel, features, ds->options, sizeof ds->options)) != SGRT_OK)
         goto fail;

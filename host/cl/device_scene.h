@@ -38,6 +38,10 @@ typedef struct sgrt_device_scene {
     uint64_t bytes_uploaded;
 } sgrt_device_scene;
 
+/** The shading features a generic (unspecialised) build always has. */
+#define SGRT_FEATURE_GENERIC_SET \
+    (SGRT_FEATURE_MATERIALS | SGRT_FEATURE_POINT_LIGHTS | SGRT_FEATURE_EMITTERS | SGRT_FEATURE_MIRROR)
+
 /** Features the scene's shading needs in raycast mode: materials (more than
  *  one distinct material), point lights, emitters, mirrors. */
 uint32_t sgrt_scene_shading_features(const sgrt_scene *scene);

@@ -16,12 +16,16 @@ typedef struct sgrt_cli_options {
     const char *device;       /**< --device */
     int verbose;              /**< --verbose */
     int no_cache;             /**< --no-cache */
+    int generic;              /**< --generic: no specialisation of kernels and uploads */
     const char *output;       /**< -o OUT.exr */
     const char *png;          /**< --png OUT.png */
     int half;                 /**< --half */
     uint32_t width, height;   /**< --width --height */
     const char *mode;         /**< --mode raycast|pathtrace */
     uint32_t spp, bounces, seed;
+    const char *reference;    /**< --reference REF.exr (error against it after each pass) */
+    const char *error_log;    /**< --error-log LOG.csv (one row per pass) */
+    uint32_t pass_spp;        /**< --pass-spp N (samples per pixel per pass) */
     const char *rays, *hits;  /**< --rays --hits */
     int occluded;             /**< --occluded */
     int devices;              /**< info --devices */

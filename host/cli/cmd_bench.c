@@ -35,7 +35,9 @@ static const char *usage =
     "  --width N --height N   ray set resolution (default: the scene's)\n"
     "  --res N --depth N --leaf N --cost-t X --cost-i X --big X --threads N  structure parameters\n"
     "  --subdivide N      split every triangle into N*N at load time\n"
-    "  --device D         OpenCL device index or name substring\n";
+    "  --device D         OpenCL device index or name substring\n"
+    "  --generic          no specialisation: every shading feature and buffer (baseline)\n"
+    "  --no-cache         do not use the kernel binary cache\n";
 
 /** One ray set of the benchmark. */
 typedef struct ray_set {

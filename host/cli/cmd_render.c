@@ -1,5 +1,6 @@
 /* cmd_render.c — sgrt render. */
 #define _POSIX_C_SOURCE 200809L
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -17,11 +18,26 @@ static const char *usage =
     "                     structure parameters (sgrt info shows the values used)\n"
     "  --mode MODE        raycast (default) or pathtrace\n"
     "  --spp N --bounces N --seed N   path tracing parameters\n"
+    "  --pass-spp N       path tracing: samples per pixel per pass (default 1); Ctrl-C stops\n"
+    "                     after the current pass and writes what has accumulated\n"
+    "  --reference REF.exr  path tracing: RMSE and relative MSE against REF after each pass\n"
+    "  --error-log LOG.csv  one row per pass: pass,spp,elapsed_s,kernel_s,rmse,rel_mse\n"
     "  --width N --height N           override the scene's image size\n"
     "  --subdivide N      split every triangle into N*N at load time\n"
     "  --device D         OpenCL device index or name substring (sgrt info --devices)\n"
     "  --no-cache         do not use the kernel binary cache\n"
+    "  --generic         build every shading feature and upload its buffers (no specialisation)\n"
     "  --verbose          print device, build options and buffers\n";
+
+/* Ctrl-C: the path tracer polls this flag between passes (sgrt_render_options.cancel). */
+_Static_assert(_Generic((sig_atomic_t)0, int: 1, default: 0), "sig_atomic_t must be int for the cancel flag");
+static volatile sig_atomic_t render_interrupted;
+
+static void on_sigint(int sig)
+{
+    (void)sig;
+    render_interrupted = 1;
+}
 
 int sgrt_cmd_render(int argc, char **argv)
 {
@@ -35,6 +51,19 @@ int sgrt_cmd_render(int argc, char **argv)
         ro.mode = SGRT_MODE_PATHTRACE;
     else if (o.mode && strcmp(o.mode, "raycast")) {
         fprintf(stderr, "sgrt: --mode '%s': expected raycast or pathtrace\n", o.mode);
+        return 2;
+    }
+    ro.pass_spp = o.pass_spp;
+    ro.error_log = o.error_log;
+    ro.cancel = &render_interrupted;
+    uint32_t samples_done = 0;
+    ro.samples_done = &samples_done;
+    if ((o.reference || o.error_log) && ro.mode != SGRT_MODE_PATHTRACE) {
+        fprintf(stderr, "sgrt: --reference and --error-log need --mode pathtrace\n");
+        return 2;
+    }
+    if (o.error_log && !o.reference) {
+        fprintf(stderr, "sgrt: --error-log needs --reference REF.exr\n");
         return 2;
     }
     const char *out = o.output ? o.output : "out.exr";
@@ -53,9 +82,24 @@ int sgrt_cmd_render(int argc, char **argv)
     sgrt_context *ctx = NULL;
     sgrt_accel *accel = NULL;
     sgrt_image *image = NULL;
+    sgrt_image *reference = NULL;
     int status = 1;
+    /* The first Ctrl-C stops after the current pass; the handler resets, so a second one kills. */
+    struct sigaction sa, old_sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_sigint;
+    sa.sa_flags = SA_RESETHAND;
+    sigemptyset(&sa.sa_mask);
+    int handler_set = ro.mode == SGRT_MODE_PATHTRACE && sigaction(SIGINT, &sa, &old_sa) == 0;
     if (!scene)
         goto done;
+    if (o.reference) {
+        if (sgrt_image_read_exr(o.reference, &reference) != SGRT_OK) {
+            sgrt_cli_error("reading the reference image");
+            goto done;
+        }
+        ro.reference = reference;
+    }
     if (!(accel = sgrt_cli_build_accel(&o, scene)) || !(ctx = sgrt_cli_context(&o)))
         goto done;
     if (o.verbose) {
@@ -67,6 +111,9 @@ int sgrt_cmd_render(int argc, char **argv)
         sgrt_cli_error("render");
         goto done;
     }
+    if (render_interrupted)
+        fprintf(stderr, "sgrt: interrupted: writing the %u of %u samples per pixel accumulated so far\n",
+                samples_done, ro.spp);
     if (sgrt_image_write_exr(image, out, o.half) != SGRT_OK || sgrt_image_write_png(image, png) != SGRT_OK) {
         sgrt_cli_error("writing the image");
         goto done;
@@ -74,6 +121,9 @@ int sgrt_cmd_render(int argc, char **argv)
     fprintf(stderr, "sgrt: wrote %s and %s (%ux%u)\n", out, png, image->width, image->height);
     status = 0;
 done:
+    if (handler_set)
+        sigaction(SIGINT, &old_sa, NULL);
+    sgrt_image_destroy(reference);
     sgrt_image_destroy(image);
     sgrt_accel_destroy(accel);
     sgrt_context_destroy(ctx);

@@ -14,6 +14,7 @@ static const char *usage =
     "  --subdivide N    split every triangle into N*N at load time\n"
     "  --device D       OpenCL device index or name substring\n"
     "  --no-cache       do not use the kernel binary cache\n"
+    "  --generic       build every shading feature and upload its buffers (no specialisation)\n"
     "  --verbose        print device, build options and buffers\n"
     "\n"
     "Triangle ids follow the fan triangulation of the input in file order.\n"

@@ -51,9 +51,11 @@ static const opt_spec specs[] = {
     {"--height", SGRT_CLI_SCENE, 1},   {"--accel", SGRT_CLI_ACCEL, 1},     {"--res", SGRT_CLI_ACCEL, 1},
     {"--depth", SGRT_CLI_ACCEL, 1},    {"--leaf", SGRT_CLI_ACCEL, 1},      {"--cost-t", SGRT_CLI_ACCEL, 1},
     {"--cost-i", SGRT_CLI_ACCEL, 1},   {"--big", SGRT_CLI_ACCEL, 1},       {"--threads", SGRT_CLI_ACCEL, 1},
-    {"--device", SGRT_CLI_DEVICE, 1},  {"--no-cache", SGRT_CLI_DEVICE, 0}, {"-o", SGRT_CLI_RENDER, 1},
+    {"--device", SGRT_CLI_DEVICE, 1},  {"--no-cache", SGRT_CLI_DEVICE, 0},
+    {"--generic", SGRT_CLI_DEVICE, 0}, {"-o", SGRT_CLI_RENDER, 1},
     {"--png", SGRT_CLI_RENDER, 1},     {"--half", SGRT_CLI_RENDER, 0},     {"--mode", SGRT_CLI_RENDER, 1},
     {"--spp", SGRT_CLI_RENDER, 1},     {"--bounces", SGRT_CLI_RENDER, 1},  {"--seed", SGRT_CLI_RENDER, 1},
+    {"--reference", SGRT_CLI_RENDER, 1}, {"--error-log", SGRT_CLI_RENDER, 1}, {"--pass-spp", SGRT_CLI_RENDER, 1},
     {"--rays", SGRT_CLI_TRACE, 1},     {"--hits", SGRT_CLI_TRACE, 1},      {"--occluded", SGRT_CLI_TRACE, 0},
     {"--devices", SGRT_CLI_INFO, 0},   {"--warmup", SGRT_CLI_BENCH, 1},   {"--runs", SGRT_CLI_BENCH, 1},
     {"--builds", SGRT_CLI_BENCH, 1},   {"--check", SGRT_CLI_BENCH, 1},    {"--json", SGRT_CLI_BENCH, 1},
@@ -126,6 +128,8 @@ int sgrt_cli_parse(int argc, char **argv, int first, unsigned accepted, const ch
             o->device = v;
         else if (!strcmp(a, "--no-cache"))
             o->no_cache = 1;
+        else if (!strcmp(a, "--generic"))
+            o->generic = 1;
         else if (!strcmp(a, "-o"))
             o->output = v;
         else if (!strcmp(a, "--png"))
@@ -140,6 +144,12 @@ int sgrt_cli_parse(int argc, char **argv, int first, unsigned accepted, const ch
             ok = parse_u32(a, v, 0, &o->bounces);
         else if (!strcmp(a, "--seed"))
             ok = parse_u32(a, v, 0, &o->seed);
+        else if (!strcmp(a, "--reference"))
+            o->reference = v;
+        else if (!strcmp(a, "--error-log"))
+            o->error_log = v;
+        else if (!strcmp(a, "--pass-spp"))
+            ok = parse_u32(a, v, 1, &o->pass_spp);
         else if (!strcmp(a, "--rays"))
             o->rays = v;
         else if (!strcmp(a, "--hits"))
@@ -204,6 +214,7 @@ sgrt_context *sgrt_cli_context(const sgrt_cli_options *o)
     sgrt_context *ctx = NULL;
     co.device = o->device;
     co.no_cache = o->no_cache;
+    co.generic = o->generic;
     co.verbose = o->verbose;
     if (sgrt_context_create(&co, &ctx) != SGRT_OK) {
         sgrt_cli_error("opening the OpenCL device");

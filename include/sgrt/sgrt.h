@@ -112,6 +112,8 @@ typedef struct sgrt_context_options {
     const char *cache_dir; /**< kernel binary cache; NULL: $SGRT_CACHE_DIR or ~/.cache/sgrt */
     int no_cache;          /**< non-zero: never read or write the binary cache */
     int verbose;           /**< non-zero: print build options and buffers on stderr */
+    int generic;           /**< non-zero: no specialisation: every shading feature and its
+                                buffers, whatever the scene needs (the baseline of issue 9) */
 } sgrt_context_options;
 
 /** Open a device. */
@@ -195,6 +197,13 @@ typedef struct sgrt_render_options {
     uint32_t seed;      /**< random seed */
     int progress;       /**< non-zero: progress line on stderr for long work */
     double *kernel_seconds; /**< out, when not NULL: device time of the render's kernels */
+    /* Path tracing (docs/pathtrace.md); zero / NULL fields keep the defaults. */
+    volatile int *cancel;         /**< polled between passes: non-zero stops and returns what has accumulated */
+    const struct sgrt_image *reference; /**< when not NULL: RMSE and relative MSE against it after each pass */
+    const char *error_log;        /**< CSV path, one row per pass (needs reference); NULL: none */
+    uint32_t pass_spp;            /**< samples per pixel per kernel launch (0: 1) */
+    uint32_t *samples_done;       /**< out, when not NULL: samples per pixel accumulated (< spp after cancel) */
+    uint64_t *nonfinite_samples;  /**< out, when not NULL: samples dropped for NaN or Inf (0 expected) */
 } sgrt_render_options;
 
 /** An RGBA float image, rows top to bottom. */
