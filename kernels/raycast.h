@@ -45,7 +45,7 @@ __kernel void sgrt_raycast(__global float4 *image, const sgrt_camera cam, const 
 #endif
         float3 p = sgrt_hit_point(tris, &hit);
         float3 n = sgrt_facing_normal(tris, hit.prim, dir);
-        float3 p_off = sgrt_offset_ray(p, n);
+        float3 p_off = sgrt_offset_ray(p, n, tris, hit.prim);
         float3 direct = frame.ambient.xyz;
 #if SGRT_HAS_POINT_LIGHTS
         for (uint l = 0; l < frame.num_lights; ++l) {

@@ -46,16 +46,29 @@ inline float3 sgrt_facing_normal(__global const sgrt_triangle *tris, uint prim, 
 
 /** Offset a surface point along its normal so that a new ray does not hit
  *  the surface it starts on. The watertight test's t carries an absolute
- *  error of a few ulp of the largest coordinate involved, so the offset is
- *  relative to the hit point's largest coordinate magnitude (2^-16, about
- *  128 ulp of it) rather than to each coordinate as in Waechter and Binder
- *  (Ray Tracing Gems, 2019, ch. 6): their per-component offset fails for a
- *  wall through x = 0 in a scene whose other coordinates are in the
- *  hundreds (the Cornell box). Scale-free, so it holds at 1e-7 and 1e7. */
-inline float3 sgrt_offset_ray(float3 p, float3 n)
+ *  error of a few ulp of the largest coordinate it works with: those of the
+ *  origin and of the vertices relative to it. So the offset is 2^-16 (about
+ *  128 ulp) of max(|p|, |v_k - p|) in the max-norm, over the hit triangle's
+ *  vertices v_k, rather than per component as in Waechter and Binder (Ray
+ *  Tracing Gems, 2019, ch. 6): theirs fails for a wall through x = 0 in a
+ *  scene whose other coordinates are in the hundreds (the Cornell box) and
+ *  for rays leaving a huge floor next to a small object (teapot in a
+ *  stadium). Scale-free, so it holds at 1e-7 and 1e7. host/render/rays.c
+ *  mirrors it for the benchmark ray sets. */
+inline float sgrt_maxabs3(float3 v)
 {
-    float s = fabs(p.x) > fabs(p.y) ? fabs(p.x) : fabs(p.y);
-    s = s > fabs(p.z) ? s : fabs(p.z);
+    float a = fabs(v.x) > fabs(v.y) ? fabs(v.x) : fabs(v.y);
+    return a > fabs(v.z) ? a : fabs(v.z);
+}
+
+inline float3 sgrt_offset_ray(float3 p, float3 n, __global const sgrt_triangle *tris, uint prim)
+{
+    sgrt_triangle tri = tris[prim];
+    float s = sgrt_maxabs3(p);
+    float s0 = sgrt_maxabs3(tri.v0.xyz - p), s1 = sgrt_maxabs3(tri.v1.xyz - p), s2 = sgrt_maxabs3(tri.v2.xyz - p);
+    s = s > s0 ? s : s0;
+    s = s > s1 ? s : s1;
+    s = s > s2 ? s : s2;
     return p + n * (s * 0x1p-16f + 0x1p-100f);
 }
 

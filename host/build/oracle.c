@@ -54,6 +54,24 @@ static void tri(const sgrt_scene *s, uint32_t i, const float **a, const float **
     *c = &s->vertices[3 * s->indices[3 * i + 2]];
 }
 
+static double maxabs3(double x, double y, double z)
+{
+    return fmax(fabs(x), fmax(fabs(y), fabs(z)));
+}
+
+double sgrt_oracle_t_tolerance(const sgrt_scene *scene, const sgrt_ray *ray, const sgrt_hit *ref)
+{
+    double dl = sqrt((double)ray->dx * ray->dx + (double)ray->dy * ray->dy + (double)ray->dz * ray->dz);
+    double om = maxabs3(ray->ox, ray->oy, ray->oz), vm = 0.0;
+    if (ref->prim < scene->num_triangles)
+        for (int k = 0; k < 3; ++k) {
+            const float *v = &scene->vertices[3 * scene->indices[3 * ref->prim + k]];
+            vm = fmax(vm, maxabs3((double)v[0] - ray->ox, (double)v[1] - ray->oy, (double)v[2] - ray->oz));
+        }
+    double t = fabs((double)ref->t);
+    return 1e-5 * fmax(t, (om + t * dl + vm) / dl);
+}
+
 void sgrt_oracle_closest(const sgrt_scene *scene, const sgrt_ray *ray, sgrt_hit *hit)
 {
     double best = INFINITY, bu = 0.0, bv = 0.0;

@@ -67,12 +67,8 @@ uint32_t sgrt_bench_check(const sgrt_scene *scene, const sgrt_ray *rays, const s
                                : (sgrt_oracle_closest(scene, &rays[i], &ref), ref.prim != SGRT_NO_HIT);
         int got = hits[i].prim != SGRT_NO_HIT;
         int ok = ref_hit == got;
-        if (ok && got && !occluded) {
-            double dl = sqrt((double)rays[i].dx * rays[i].dx + (double)rays[i].dy * rays[i].dy +
-                             (double)rays[i].dz * rays[i].dz);
-            double om = fmax(fabs(rays[i].ox), fmax(fabs(rays[i].oy), fabs(rays[i].oz)));
-            ok = fabs((double)hits[i].t - ref.t) <= 1e-5 * fmax(fabs(ref.t), (om + fabs(ref.t) * dl) / dl);
-        }
+        if (ok && got && !occluded)
+            ok = fabs((double)hits[i].t - ref.t) <= sgrt_oracle_t_tolerance(scene, &rays[i], &ref);
         if (!ok && bad++ == 0 && first)
             snprintf(first, cap, "ray %u: got %s t=%.9g prim %u, oracle %s t=%.9g prim %u", i, got ? "hit" : "miss",
                      (double)hits[i].t, hits[i].prim, ref_hit ? "hit" : "miss", (double)ref.t, ref.prim);

@@ -29,6 +29,7 @@ typedef struct sgrt_cli_options {
     const char *rays, *hits;  /**< --rays --hits */
     int occluded;             /**< --occluded */
     int devices;              /**< info --devices */
+    int accels;               /**< info --accels */
     const char *modes;        /**< bench --mode list: primary,shadow,diffuse,raycast */
     uint32_t warmup, runs;    /**< bench --warmup --runs */
     uint32_t builds;          /**< bench --builds: construction time = median of this many builds */

@@ -7,11 +7,13 @@
 static const char *usage =
     "usage: sgrt info (SCENE.json | MESH | --builtin NAME) [--accel NAME [parameters]]\n"
     "       sgrt info --devices\n"
+    "       sgrt info --accels\n"
     "\n"
     "  --accel NAME     also build the structure and print its figures (DESIGN.md section 6)\n"
     "  --res N --depth N --leaf N --cost-t X --cost-i X --big X --threads N  structure parameters\n"
     "  --subdivide N    split every triangle into N*N at load time\n"
     "  --devices        list OpenCL platforms and devices with their indices for --device\n"
+    "  --accels         list the structures this build implements, one per line\n"
     "  --device D       with --devices --verbose: also open D and print the kernel cache location\n";
 
 static void print_accel(const sgrt_accel_info *a)
@@ -41,6 +43,13 @@ int sgrt_cmd_info(int argc, char **argv)
                             usage, &o);
     if (rc)
         return rc == 1 ? 0 : 2;
+    if (o.accels) {
+        for (sgrt_accel_type t = 0; t < SGRT_ACCEL_COUNT; ++t)
+            if (sgrt_accel_type_available(t))
+                printf("%s\n", sgrt_accel_type_name(t));
+        if (!o.devices && !o.scene_path && !o.builtin)
+            return 0;
+    }
     if (o.devices) {
         if (sgrt_devices_print(stdout) != SGRT_OK) {
             sgrt_cli_error(NULL);

@@ -57,7 +57,7 @@ static const opt_spec specs[] = {
     {"--spp", SGRT_CLI_RENDER, 1},     {"--bounces", SGRT_CLI_RENDER, 1},  {"--seed", SGRT_CLI_RENDER, 1},
     {"--reference", SGRT_CLI_RENDER, 1}, {"--error-log", SGRT_CLI_RENDER, 1}, {"--pass-spp", SGRT_CLI_RENDER, 1},
     {"--rays", SGRT_CLI_TRACE, 1},     {"--hits", SGRT_CLI_TRACE, 1},      {"--occluded", SGRT_CLI_TRACE, 0},
-    {"--devices", SGRT_CLI_INFO, 0},   {"--warmup", SGRT_CLI_BENCH, 1},   {"--runs", SGRT_CLI_BENCH, 1},
+    {"--devices", SGRT_CLI_INFO, 0},   {"--accels", SGRT_CLI_INFO, 0},   {"--warmup", SGRT_CLI_BENCH, 1},   {"--runs", SGRT_CLI_BENCH, 1},
     {"--builds", SGRT_CLI_BENCH, 1},   {"--check", SGRT_CLI_BENCH, 1},    {"--json", SGRT_CLI_BENCH, 1},
     {"--stats", SGRT_CLI_BENCH, 0},    {"--kernel", SGRT_CLI_BENCH, 1},
 };
@@ -158,6 +158,8 @@ int sgrt_cli_parse(int argc, char **argv, int first, unsigned accepted, const ch
             o->occluded = 1;
         else if (!strcmp(a, "--devices"))
             o->devices = 1;
+        else if (!strcmp(a, "--accels"))
+            o->accels = 1;
         else if (!strcmp(a, "--warmup"))
             ok = parse_u32(a, v, 0, &o->warmup), o->warmup_set = 1;
         else if (!strcmp(a, "--runs"))

@@ -43,9 +43,13 @@ void sgrt_hit_frame(const sgrt_scene *s, const sgrt_ray *r, const sgrt_hit *h, f
     if (nn[0] * r->dx + nn[1] * r->dy + nn[2] * r->dz > 0.0f)
         nn[0] = -nn[0], nn[1] = -nn[1], nn[2] = -nn[2];
     float w0 = 1.0f - h->u - h->v, p[3], m = 0.0f;
-    for (int k = 0; k < 3; ++k) {
+    for (int k = 0; k < 3; ++k)
         p[k] = w0 * a[k] + h->u * b[k] + h->v * c[k];
+    for (int k = 0; k < 3; ++k) {
         m = fabsf(p[k]) > m ? fabsf(p[k]) : m;
+        m = fabsf(a[k] - p[k]) > m ? fabsf(a[k] - p[k]) : m;
+        m = fabsf(b[k] - p[k]) > m ? fabsf(b[k] - p[k]) : m;
+        m = fabsf(c[k] - p[k]) > m ? fabsf(c[k] - p[k]) : m;
     }
     float eps = m * 0x1p-16f + 0x1p-100f; /* kernels/shading.h, sgrt_offset_ray */
     for (int k = 0; k < 3; ++k) {

@@ -200,16 +200,8 @@ void sgrt_test_check_accel(sgrt_context *ctx, const sgrt_scene *scene, sgrt_acce
                                : (sgrt_oracle_closest(scene, &rays[i], &ref), ref.prim != SGRT_NO_HIT);
         int got_hit = hits[i].prim != SGRT_NO_HIT;
         int ok = ref_hit == got_hit;
-        if (ok && got_hit && !occluded) {
-            /* Float t carries the rounding of the coordinates it comes from:
-             * relative 1e-5 of the larger of t and the hit's coordinate
-             * magnitude measured in units of the ray direction. */
-            double dl = sqrt((double)rays[i].dx * rays[i].dx + (double)rays[i].dy * rays[i].dy +
-                             (double)rays[i].dz * rays[i].dz);
-            double om = fmax(fabs(rays[i].ox), fmax(fabs(rays[i].oy), fabs(rays[i].oz)));
-            double scale = fmax(fabs(ref.t), (om + fabs(ref.t) * dl) / dl);
-            ok = fabs((double)hits[i].t - ref.t) <= 1e-5 * scale;
-        }
+        if (ok && got_hit && !occluded)
+            ok = fabs((double)hits[i].t - ref.t) <= sgrt_oracle_t_tolerance(scene, &rays[i], &ref);
         if (ok && got_hit && occluded)
             ok = hits[i].t >= rays[i].tmin && hits[i].t < rays[i].tmax && hits[i].prim < scene->num_triangles;
         if (!ok && edge_margin(scene, &rays[i]) < 1e-6 && ++grazing <= max_grazing)

@@ -42,8 +42,8 @@ sgrt_ray *sgrt_test_random_rays(const sgrt_scene *scene, uint32_t count, uint64_
 sgrt_ray *sgrt_test_camera_rays(const sgrt_scene *scene, uint32_t w, uint32_t h);
 /** Build `type` over the scene, trace the rays on the device (closest, or
  *  any hit when occluded; packet kernel when packet), and compare with the
- *  double-precision oracle: hit/miss identical, t within 1e-5 relative to
- *  max(t, (|origin| + t |d|) / |d|), the scale float rounding works at (any
+ *  double-precision oracle: hit/miss identical, t within
+ *  sgrt_oracle_t_tolerance (1e-5 of the scale float rounding works at; any
  *  hit: occlusion identical and the hit's t in range). A disagreement on a
  *  ray that grazes an edge within 1e-6 of the oracle's barycentric margin
  *  is counted as grazing, not as an error, and at most max_grazing are
