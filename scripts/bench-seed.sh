@@ -1,0 +1,64 @@
+#!/usr/bin/env bash
+# scripts/bench-seed.sh — the study's tables (seed appendices I-VIII) for
+# every scene of ../shared/scenes, written to docs/results.md, with the JSON
+# beside it (docs/results.json) and plots in docs/plots/.
+#
+#   scripts/bench-seed.sh            full protocol: 1024x768, 5 runs, 3 builds (< 30 min here)
+#   scripts/bench-seed.sh --quick    256x192, 3 runs, 1 build, depth sweep without the dragon (< 5 min)
+#   extra arguments after the flags go to every `sgrt bench` call (e.g. --device 1)
+#
+# Raw records go to out/bench/<scene>.json; scripts/results.py turns them
+# into the tables. Run scripts/test.sh first on a fresh clone (or let this
+# script build: it sources scripts/setup.sh).
+set -euo pipefail
+quick=0
+if [ "${1:-}" = "--quick" ]; then quick=1; shift; fi
+source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
+if ! /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
+    if [ "$(id -u)" -eq 0 ]; then
+        DEBIAN_FRONTEND=noninteractive apt-get install -y -qq python3-matplotlib >/dev/null
+    else
+        echo "bench-seed: plots need python3-matplotlib: sudo apt-get install -y python3-matplotlib" >&2
+    fi
+fi
+sgrt_build --target sgrt_cli
+sgrt="$SGRT_BUILD_DIR/sgrt"
+out="$SGRT_ROOT/out/bench"
+mkdir -p "$out"
+rm -f "$out"/*.json "$out"/*.txt
+
+accels=$("$sgrt" info --accels | grep -v '^brute$' | paste -sd, -)
+if [ "$quick" = 1 ]; then
+    size=(--width 256 --height 192); reps=(--runs 3 --warmup 1 --builds 1 --check 128)
+else
+    size=(); reps=(--runs 5 --warmup 1 --builds 3 --check 256)
+fi
+modes=raycast,primary,shadow,diffuse
+if "$sgrt" bench --help | grep -q pathtrace; then modes="$modes,pathtrace"; fi
+start=$(date +%s)
+for scene in head crytek-sponza dabrovic-sponza sibenik stanford-dragon; do
+    echo "bench-seed: $scene ($accels; $modes)" >&2
+    "$sgrt" bench "$SGRT_ROOT/scenes/$scene.json" --accel "$accels" --mode "$modes" "${size[@]}" "${reps[@]}" \
+        --json "$out/$scene.json" "$@" | tee "$out/$scene.txt"
+    # Counters (appendices VI and VII) from statistics builds: primary and shadow rays, single-ray kernels.
+    "$sgrt" bench "$SGRT_ROOT/scenes/$scene.json" --accel "$accels" --mode primary,shadow --kernel single \
+        --stats --runs 1 --warmup 0 --builds 1 --check 0 "${size[@]}" --json "$out/$scene.stats.json" "$@" \
+        > "$out/$scene.stats.txt"
+done
+# Appendix VIII: SG (uniform) memory against depth.
+depth_scenes=(head crytek-sponza sibenik stanford-dragon)
+[ "$quick" = 1 ] && depth_scenes=(head crytek-sponza sibenik)
+if echo ",$accels," | grep -q ",sg,"; then
+    for scene in "${depth_scenes[@]}"; do
+        for d in 4 11 18; do
+            # A depth whose tree cannot be built within limits is recorded as refused.
+            if r=$(timeout 600 "$sgrt" info "$SGRT_ROOT/scenes/$scene.json" --accel sg --depth "$d" 2>&1); then
+                echo "$r" | awk -v s="$scene" -v d="$d" '/^memory/ {print s, d, $2}' >> "$out/depth.txt"
+            else
+                echo "$scene $d refused: $(echo "$r" | tail -1 | tr -d '\n')" >> "$out/depth.txt"
+            fi
+        done
+    done
+fi
+echo "bench-seed: measured in $(( $(date +%s) - start )) s" >&2
+/usr/bin/python3 "$SGRT_ROOT/scripts/results.py" --in "$out" --out "$SGRT_ROOT/docs" $([ "$quick" = 1 ] && echo --quick)

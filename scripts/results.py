@@ -1,0 +1,309 @@
+#!/usr/bin/env python3
+"""results.py — turn `sgrt bench` records (out/bench/*.json) into the study's
+tables (seed appendices I-VIII) in docs/results.md, the merged records in
+docs/results.json, and PNG plots in docs/plots/.
+
+Figures are copied from the records as measured; nothing is rounded up or
+filled in: a figure that was not measured is written as "n/m"."""
+import argparse
+import glob
+import json
+import os
+import platform
+import statistics
+import subprocess
+
+# The seed's figures (../shared/seed/splitted-grid-slides.txt, appendices I-V,
+# VI, VII, VIII), per seed scene. mem in kB as printed there.
+SEED = {
+    "Head": {"tris": 17684,
+             "trav1": [0.068, 0.068, 0.095, 0.088, 0.076, 0.070],
+             "trav2": [0.864, 0.846, 1.212, 1.214, 0.868, 0.856],
+             "constr": [0.154, 0.123, 0.018, 0.042, 0.029, 0.170],
+             "mem": [5086, 779, 221, 201, 421, 1592]},
+    "Sponza": {"tris": 279163,
+               "trav1": [0.186, 0.187, 0.675, 0.848, 0.214, 0.166],
+               "trav2": [9.734, 13.681, 49.812, 62.715, 10.788, 11.277],
+               "constr": [2.339, 1.653, 0.364, 0.812, 0.510, 1.276],
+               "mem": [64955, 6916, 4183, 3198, 6341, 12568]},
+    "Sibenik": {"tris": 76521,
+                "trav1": [0.177, 0.173, 0.631, 1.015, 0.179, 0.149],
+                "trav2": [9.488, 11.594, 37.129, 69.796, 13.372, 14.252],
+                "constr": [0.719, 0.437, 0.096, 0.215, 0.135, 0.375],
+                "mem": [21229, 2041, 1133, 897, 1827, 3018]},
+    "Dragon": {"tris": 7900000,
+               "trav1": [0.339, 0.213, 0.252, 0.244, 0.189, 0.288],
+               "trav2": [9.163, 5.300, 6.335, 6.546, 4.027, 7.920],
+               "constr": [16.419, 36.507, 10.257, 22.394, 15.256, 16.774],
+               "mem": [88925, 118660, 89093, 79855, 172102, 53233]},
+}
+SEED_COLS = ["sg", "sg-sah", "lsg", "lsg-sah", "bvh", "kd"]
+SEED_VI = {  # sa, pit, tin, tln for SG, SG-SAH, LSG, LSG-SAH
+    "Head": [(2682, 1256137, 2450626, 85934), (2582, 1554753, 2396075, 52751),
+             (2309, 3674168, 4850796, 701910), (2115, 4083506, 4903404, 374400)],
+    "Sponza": [(2502832128, 7148465, 30844931, 4511333), (1884039552, 16816158, 18765122, 6165578),
+               (3608101120, 55767103, 121796021, 13622717), (2301579008, 137306763, 80391290, 28324701)],
+    "Sibenik": [(77896, 7408410, 21771987, 4009849), (58381, 11329798, 25467874, 3931449),
+                (108004, 56683329, 106762892, 17754913), (93804, 151301282, 116277187, 49498327)],
+    "Dragon": [(3910959, 59099747, 18462513, 2550212), (4867261, 19836105, 20300633, 3198146),
+               (4805505, 10710582, 30761915, 5524866), (4596750, 10512202, 30392431, 4071065)],
+}
+SEED_VII = {  # push, pop, stack MB, node MB for SG, SG-SAH, LSG, LSG-SAH, BVH
+    "Head": [(3716016, 2014812, 65.58, 56.75), (3397572, 1799482, 59.48, 55.24), (7886493, 5228711, 150.09, 190.40),
+             (7561195, 4835030, 141.86, 189.91), (4249241, 4249241, 32.42, 143.01)],
+    "Sponza": [(40116784, 20391289, 692.46, 740.40), (30600991, 18697816, 564.18, 476.54),
+               (141342441, 70213106, 2421.06, 4750.08), (112668664, 73521058, 2130.77, 3282.79),
+               (37851327, 37851327, 288.78, 1225.62)],
+    "Sibenik": [(30364763, 16295460, 533.98, 528.91), (34311111, 22591815, 651.20, 612.91),
+                (131615155, 64894307, 2248.87, 4208.14), (168300563, 115881741, 3252.21, 4813.26),
+                (27459098, 27459098, 209.50, 901.68)],
+    "Dragon": [(24004047, 14492154, 440.55, 442.03), (27985104, 18751708, 534.87, 489.04),
+               (47836258, 31671835, 909.90, 1215.63), (45899883, 29835165, 866.72, 1190.44),
+               (22821350, 22821350, 174.11, 739.84)],
+}
+SEED_VIII = {"Head": (273, 2276, 4109), "Sponza": (2300, 37709, 65835), "Sibenik": (627, 11237, 20104),
+             "Dragon": (37336, 705242, None)}  # kB at depth 4, 11, 18 (Dragon 18: > 1,500,000 kB)
+SCENES = [("head", "Head"), ("crytek-sponza", "Sponza"), ("dabrovic-sponza", None), ("sibenik", "Sibenik"),
+          ("stanford-dragon", "Dragon")]
+ACCELS = ["sg", "sg-sah", "lsg", "lsg-sah", "bvh", "kd", "embree"]
+
+
+def load(path):
+    with open(path) as f:
+        return json.load(f)
+
+
+def fmt(x, unit=""):
+    if x is None:
+        return "n/m"
+    if isinstance(x, float):
+        if x >= 100:
+            return f"{x:.0f}{unit}"
+        if x >= 1:
+            return f"{x:.3f}{unit}"
+        return f"{x:.4f}{unit}"
+    return f"{x:,}{unit}"
+
+
+def ratio(a, b):
+    return None if a is None or b is None or b == 0 else a / b
+
+
+def machine():
+    cpu = "unknown CPU"
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    return f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}"
+
+
+def pick(records, accel, mode, kernel=None):
+    for r in records:
+        if r["accel"] == accel and r["mode"] == mode and (kernel is None or r["kernel"] == kernel) \
+                and r.get("verdict") == "ok" and "kernel_s_median" in r:
+            return r
+    return None
+
+
+def any_record(records, accel):
+    for r in records:
+        if r["accel"] == accel:
+            return r
+    return None
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--in", dest="inp", required=True)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--quick", action="store_true")
+    a = ap.parse_args()
+    os.makedirs(os.path.join(a.out, "plots"), exist_ok=True)
+    allrec, md = [], []
+    device = None
+    md.append("# Results: the study's tables, measured by sgrt\n")
+    md.append("Written by `scripts/bench-seed.sh%s` (do not edit by hand). Seed figures come from "
+              "`../shared/seed/splitted-grid-slides.txt` (Intel Core i7-3720QM, C++, JUNO framework, CPU); ours "
+              "from the machine below. Absolute times are not comparable across machines: compare the **ratios** "
+              "table. `n/m` = not measured (structure not built in this copy, or a run that failed its oracle "
+              "check — `sgrt bench` refuses to time a structure whose hits differ from the oracle).\n"
+              % (" --quick" if a.quick else ""))
+    tables = {}
+    for scene, seed_name in SCENES:
+        p = os.path.join(a.inp, scene + ".json")
+        if not os.path.exists(p):
+            continue
+        rec = load(p)
+        stats = load(os.path.join(a.inp, scene + ".stats.json")) if os.path.exists(
+            os.path.join(a.inp, scene + ".stats.json")) else []
+        allrec += rec + stats
+        if rec:
+            device = rec[0]["device"]
+        tables[scene] = (rec, stats, seed_name)
+    md.append(f"**Machine**: {machine()}; OpenCL device: {device or 'n/m'}.\n")
+    md.append("**Protocol** (DESIGN.md §6): the scene files of `scenes/`; trav1 = device time of the raycast "
+              "kernel (1 primary ray per pixel + 1 any-hit shadow ray per light, Lambert); trav2 = path tracing "
+              "(4 spp, 4 bounces) where measured; constr = median host build time; mem = bytes of nodes + "
+              "indices + planes (triangles excluded); times are medians of the runs after a warm-up. "
+              "Mrays/s for primary rays with the single-ray and the packet kernel.\n")
+
+    ratio_rows = []
+    for scene, (rec, stats, seed_name) in tables.items():
+        tris = rec[0]["triangles"] if rec else 0
+        w, h = (rec[0]["width"], rec[0]["height"]) if rec else (0, 0)
+        md.append(f"\n## {scene} ({tris:,} triangles, {w}x{h})" + (f" — seed: {seed_name}" if seed_name else "") + "\n")
+        cols = [x for x in ACCELS if any_record(rec, x)]
+        md.append("| figure | " + " | ".join(c.upper() for c in cols) + " |")
+        md.append("|---" * (len(cols) + 1) + "|")
+        row = {}
+        for c in cols:
+            r = any_record(rec, c)
+            rc = pick(rec, c, "raycast")
+            pt = pick(rec, c, "pathtrace")
+            ps = pick(rec, c, "primary", "single")
+            pp = pick(rec, c, "primary", "packet")
+            ds = pick(rec, c, "diffuse", "single")
+            prm = r["params"]
+            row[c] = {
+                "trav1": rc["kernel_s_median"] if rc else None,
+                "trav2": pt["kernel_s_median"] if pt else None,
+                "constr": r["build_s_median"],
+                "mem": r["mem_bytes"],
+                "bpt": r["mem_bytes"] / tris if tris else None,
+                "param": (f"r={prm['res']} d={prm['depth']}" if c.startswith(("sg", "lsg")) else f"d={prm['depth']}"),
+                "prim1": ps["mrays_per_s"] if ps else None,
+                "primP": pp["mrays_per_s"] if pp else None,
+                "diff1": ds["mrays_per_s"] if ds else None,
+            }
+        for key, label, unit in [("trav1", "trav1 (s)", ""), ("trav2", "trav2 (s)", ""), ("constr", "constr (s)", ""),
+                                 ("mem", "mem (KiB)", ""), ("bpt", "mem / triangle (B)", ""), ("param", "param", ""),
+                                 ("prim1", "primary Mrays/s, single", ""), ("primP", "primary Mrays/s, packet", ""),
+                                 ("diff1", "diffuse Mrays/s, single", "")]:
+            vals = []
+            for c in cols:
+                v = row[c][key]
+                if key == "mem":
+                    v = round(v / 1024.0, 1)
+                vals.append(v if isinstance(v, str) else fmt(v, unit))
+            md.append(f"| {label} | " + " | ".join(vals) + " |")
+        if seed_name:
+            sd = SEED[seed_name]
+            md.append(f"\nSeed ({seed_name}, {sd['tris']:,} triangles): " + "; ".join(
+                f"{c.upper()} trav1 {sd['trav1'][i]} s, constr {sd['constr'][i]} s, mem {sd['mem'][i]} kB "
+                f"({sd['mem'][i] * 1000 / sd['tris']:.1f} B/tri)" for i, c in enumerate(SEED_COLS)) + ".\n")
+            # Ratios comparable across machines.
+            def ours(c, k):
+                return row.get(c, {}).get(k)
+            def seed(c, k):
+                return sd[k][SEED_COLS.index(c)]
+            for num, den, k in [("sg", "bvh", "trav1"), ("sg-sah", "bvh", "trav1"), ("lsg", "bvh", "trav1"),
+                                ("lsg-sah", "bvh", "trav1"), ("kd", "bvh", "trav1"), ("sg", "bvh", "trav2"),
+                                ("sg-sah", "bvh", "mem"), ("sg", "bvh", "mem"), ("lsg", "bvh", "mem"),
+                                ("sg-sah", "kd", "constr"), ("sg", "kd", "constr"), ("lsg", "bvh", "constr")]:
+                ratio_rows.append((scene, f"{num.upper()}/{den.upper()} {k}", ratio(ours(num, k), ours(den, k)),
+                                   ratio(seed(num, k), seed(den, k))))
+        # Appendix VI and VII from the statistics records.
+        if stats:
+            md.append("\nCounters (statistics build, primary + shadow rays, single-ray kernels; sa = surface-area "
+                      "metric, sah = normalised SAH cost):\n")
+            md.append("| accel | sa | sah | pit | tin | tln | push | pop | stack MB | node MB |")
+            md.append("|---|---|---|---|---|---|---|---|---|---|")
+            for c in cols:
+                rs = [r for r in stats if r["accel"] == c and "pit" in r]
+                if not rs:
+                    continue
+                tot = {k: sum(r[k] for r in rs) for k in ["pit", "tin", "tln", "push", "pop", "stack_bytes",
+                                                          "node_bytes"]}
+                md.append(f"| {c.upper()} | {rs[0]['surface_area']:.6g} | {rs[0]['sah_cost']:.4g} | {tot['pit']:,} | "
+                          f"{tot['tin']:,} | {tot['tln']:,} | {tot['push']:,} | {tot['pop']:,} | "
+                          f"{tot['stack_bytes'] / 1e6:.2f} | {tot['node_bytes'] / 1e6:.2f} |")
+            if seed_name:
+                vi, vii = SEED_VI[seed_name], SEED_VII[seed_name]
+                md.append(f"\nSeed {seed_name} (appendix VI, VII): " + "; ".join(
+                    f"{c.upper()} sa {vi[i][0]:,} pit {vi[i][1]:,} tin {vi[i][2]:,} tln {vi[i][3]:,}"
+                    for i, c in enumerate(SEED_COLS[:4])) + "; " + "; ".join(
+                    f"{c.upper()} push {vii[i][0]:,} pop {vii[i][1]:,} stack {vii[i][2]} MB node {vii[i][3]} MB"
+                    for i, c in enumerate(SEED_COLS[:4] + ["bvh"])) + ".\n")
+        plot_bars(a.out, scene, cols, row)
+
+    if ratio_rows:
+        md.append("\n## Ratios against the seed (machine-independent)\n")
+        md.append("| scene | ratio | ours | seed |")
+        md.append("|---|---|---|---|")
+        for scene, name, o, s in ratio_rows:
+            md.append(f"| {scene} | {name} | {fmt(o)} | {fmt(s)} |")
+
+    depth = os.path.join(a.inp, "depth.txt")
+    if os.path.exists(depth):
+        md.append("\n## Appendix VIII: SG (uniform) memory against depth\n")
+        md.append("| scene | depth 4 | depth 11 | depth 18 | seed (4, 11, 18) |")
+        md.append("|---|---|---|---|---|")
+        per = {}
+        with open(depth) as f:
+            for line in f:
+                parts = line.split()
+                if len(parts) >= 3:
+                    per.setdefault(parts[0], {})[parts[1]] = (f"{int(parts[2]) / 1024:.0f} KiB"
+                                                              if parts[2].isdigit() else " ".join(parts[2:])[:80])
+        for scene, seed_name in SCENES:
+            if scene in per:
+                sv = SEED_VIII.get(seed_name or "", ())
+                md.append(f"| {scene} | " + " | ".join(per[scene].get(d, "n/m") for d in ("4", "11", "18")) +
+                          " | " + (", ".join(f"{v} kB" if v else "> 1,500,000 kB" for v in sv) if sv else "-") + " |")
+        plot_depth(a.out, per)
+
+    with open(os.path.join(a.out, "results.md"), "w") as f:
+        f.write("\n".join(md) + "\n")
+    with open(os.path.join(a.out, "results.json"), "w") as f:
+        json.dump(allrec, f, indent=1)
+    print(f"results: wrote {os.path.join(a.out, 'results.md')}")
+
+
+def plot_bars(out, scene, cols, row):
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.5))
+    for ax, key, label in zip(axes, ["trav1", "constr", "bpt"], ["trav1 (s)", "construction (s)", "bytes / triangle"]):
+        xs = [c for c in cols if isinstance(row[c][key], (int, float))]
+        ax.bar([c.upper() for c in xs], [row[c][key] for c in xs], color="#4a7ab5")
+        ax.set_title(label)
+        ax.tick_params(axis="x", rotation=45)
+    fig.suptitle(scene)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "plots", f"{scene}.png"), dpi=90)
+    plt.close(fig)
+
+
+def plot_depth(out, per):
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return
+    fig, ax = plt.subplots(figsize=(5, 3.5))
+    for scene, vals in per.items():
+        pts = [(int(d), float(v.split()[0])) for d, v in vals.items() if v.endswith("KiB")]
+        if pts:
+            pts.sort()
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", label=scene)
+    ax.set_yscale("log")
+    ax.set_xlabel("SG depth")
+    ax.set_ylabel("memory (KiB)")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "plots", "sg-memory-depth.png"), dpi=90)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    main()
