@@ -145,4 +145,191 @@ typedef struct sgrt_counters {
 /** Words the probe kernel may write; the last holds the entry count. */
 #define SGRT_LAYOUT_PROBE_WORDS 64u
 
+/* ---- BVH layout -------------------------------------------------------- *
+ * Binary SAH BVH (host/build/bvh*.c, kernels/accel_bvh.h). Buffers: nodes
+ * (sgrt_bvh_node[]), indices (uint triangle ids in leaf order). No planes.
+ * Node 0 is the root; the two children of an inner node are adjacent
+ * (first, first + 1), so one 64-byte read gives both child boxes, their
+ * kinds and their offsets. One 32-byte node per box:
+ *   bytes  0..15: lo_x, lo_y, lo_z (box minimum), word0
+ *   bytes 16..31: hi_x, hi_y, hi_z (box maximum), word1
+ * word0: inner: index of the first child node; leaf: offset of the first
+ *        primitive index in the index array.
+ * word1: bit  31    SGRT_BVH_LEAF_FLAG, set for a leaf
+ *        leaf:  bits 0..30  primitive count (SGRT_BVH_COUNT_MASK)
+ *        inner: bits 0..1   split axis (0 x, 1 y, 2 z; SGRT_BVH_AXIS_MASK),
+ *               bits 2..30  zero
+ * The kernels index the node as 8 floats: near plane of axis k is float k
+ * (lo) or k + 4 (hi), the far plane the other one (index ^ 4). */
+#ifdef __OPENCL_C_VERSION__
+#define SGRT_BVH_INLINE inline
+#else
+#define SGRT_BVH_INLINE static inline
+#endif
+
+/** One BVH node: a box and two words (see above). 32 bytes. */
+typedef struct sgrt_bvh_node {
+    sgrt_f32 lo_x, lo_y, lo_z; /**< box minimum */
+    sgrt_u32 word0;            /**< first child (inner) or first index (leaf) */
+    sgrt_f32 hi_x, hi_y, hi_z; /**< box maximum */
+    sgrt_u32 word1;            /**< leaf flag, count (leaf) or split axis (inner) */
+} sgrt_bvh_node;
+
+#define SGRT_BVH_LEAF_SHIFT 31u                          /**< word1 bit of the leaf flag */
+#define SGRT_BVH_LEAF_FLAG (1u << SGRT_BVH_LEAF_SHIFT)   /**< word1: node is a leaf */
+#define SGRT_BVH_COUNT_SHIFT 0u                          /**< word1: leaf primitive count, lowest bit */
+#define SGRT_BVH_COUNT_MASK 0x7FFFFFFFu                  /**< word1: leaf primitive count (31 bits) */
+#define SGRT_BVH_AXIS_SHIFT 0u                           /**< word1: inner split axis, lowest bit */
+#define SGRT_BVH_AXIS_MASK 3u                            /**< word1: inner split axis (2 bits) */
+#define SGRT_BVH_NODE_BYTES 32u                          /**< sizeof(sgrt_bvh_node) on both sides */
+
+/** Non-zero when word1 marks a leaf. */
+SGRT_BVH_INLINE sgrt_u32 sgrt_bvh_is_leaf(sgrt_u32 word1) { return (word1 & SGRT_BVH_LEAF_FLAG) != 0u; }
+/** Primitive count of a leaf's word1. */
+SGRT_BVH_INLINE sgrt_u32 sgrt_bvh_leaf_count(sgrt_u32 word1)
+{
+    return (word1 >> SGRT_BVH_COUNT_SHIFT) & SGRT_BVH_COUNT_MASK;
+}
+/** Split axis of an inner node's word1. */
+SGRT_BVH_INLINE sgrt_u32 sgrt_bvh_inner_axis(sgrt_u32 word1)
+{
+    return (word1 >> SGRT_BVH_AXIS_SHIFT) & SGRT_BVH_AXIS_MASK;
+}
+/** word1 of a leaf with `count` primitives (count <= SGRT_BVH_COUNT_MASK). */
+SGRT_BVH_INLINE sgrt_u32 sgrt_bvh_leaf_word(sgrt_u32 count)
+{
+    return SGRT_BVH_LEAF_FLAG | ((count & SGRT_BVH_COUNT_MASK) << SGRT_BVH_COUNT_SHIFT);
+}
+/** word1 of an inner node split along `axis`. */
+SGRT_BVH_INLINE sgrt_u32 sgrt_bvh_inner_word(sgrt_u32 axis)
+{
+    return (axis & SGRT_BVH_AXIS_MASK) << SGRT_BVH_AXIS_SHIFT;
+}
+/* ---- end of BVH layout ---- */
+
+/* ---- kD layout --------------------------------------------------------- *
+ * SAH kD-tree (host/build/kd.c, kernels/accel_kd.h). Buffers, in kernel
+ * parameter order: nodes (sgrt_kd_node[]), indices (uint triangle ids of
+ * the leaves with two or more primitives), box (8 floats: root box lo_x,
+ * lo_y, lo_z, 0, hi_x, hi_y, hi_z, 0; reported as the structure's planes).
+ * Node 0 is the root; the two children of an inner node are adjacent
+ * (left = first, right = first + 1; left holds coordinates <= split).
+ * One node is two 32-bit words, 8 bytes (the seed's claim):
+ *   word0: inner: split position, the bits of a float (as_float / memcpy)
+ *          leaf, count == 1: the triangle id itself (no index entry)
+ *          leaf, count >= 2: offset of the first of `count` ids in indices
+ *          leaf, count == 0: 0 (empty leaf)
+ *   word1: bits 0..1  SGRT_KD_AXIS_MASK: split axis (0 x, 1 y, 2 z), or
+ *                     SGRT_KD_LEAF (3) for a leaf
+ *          bits 2..31 (SGRT_KD_PAYLOAD_SHIFT, SGRT_KD_PAYLOAD_MASK):
+ *                     inner: index of the left child; leaf: primitive count */
+#ifdef __OPENCL_C_VERSION__
+#define SGRT_KD_INLINE inline
+#else
+#define SGRT_KD_INLINE static inline
+#endif
+
+/** One kD-tree node: two words (see above). 8 bytes. */
+typedef struct sgrt_kd_node {
+    sgrt_u32 word0; /**< split (float bits), triangle id or index offset */
+    sgrt_u32 word1; /**< axis or leaf tag (bits 0..1), child index or count (bits 2..31) */
+} sgrt_kd_node;
+
+#define SGRT_KD_AXIS_MASK 3u          /**< word1 bits 0..1: split axis or SGRT_KD_LEAF */
+#define SGRT_KD_LEAF 3u               /**< word1 & SGRT_KD_AXIS_MASK of a leaf */
+#define SGRT_KD_PAYLOAD_SHIFT 2u      /**< word1: lowest bit of child index / count */
+#define SGRT_KD_PAYLOAD_MASK 0x3FFFFFFFu /**< word1 >> shift: 30 bits of child index / count */
+#define SGRT_KD_NODE_BYTES 8u         /**< sizeof(sgrt_kd_node) on both sides */
+#define SGRT_KD_BOX_FLOATS 8u         /**< floats in the box buffer */
+
+/** Non-zero when word1 marks a leaf. */
+SGRT_KD_INLINE sgrt_u32 sgrt_kd_is_leaf(sgrt_u32 word1) { return (word1 & SGRT_KD_AXIS_MASK) == SGRT_KD_LEAF; }
+/** Split axis of an inner node's word1 (0, 1, 2). */
+SGRT_KD_INLINE sgrt_u32 sgrt_kd_axis(sgrt_u32 word1) { return word1 & SGRT_KD_AXIS_MASK; }
+/** Left child index (inner) or primitive count (leaf) of word1. */
+SGRT_KD_INLINE sgrt_u32 sgrt_kd_payload(sgrt_u32 word1)
+{
+    return (word1 >> SGRT_KD_PAYLOAD_SHIFT) & SGRT_KD_PAYLOAD_MASK;
+}
+/** word1 of an inner node split along `axis` with children first, first + 1. */
+SGRT_KD_INLINE sgrt_u32 sgrt_kd_inner_word(sgrt_u32 axis, sgrt_u32 first)
+{
+    return ((first & SGRT_KD_PAYLOAD_MASK) << SGRT_KD_PAYLOAD_SHIFT) | (axis & SGRT_KD_AXIS_MASK);
+}
+/** word1 of a leaf with `count` primitives (count <= SGRT_KD_PAYLOAD_MASK). */
+SGRT_KD_INLINE sgrt_u32 sgrt_kd_leaf_word(sgrt_u32 count)
+{
+    return ((count & SGRT_KD_PAYLOAD_MASK) << SGRT_KD_PAYLOAD_SHIFT) | SGRT_KD_LEAF;
+}
+/* ---- end of kD layout ---- */
+
+/* ---- SG layout ----------------------------------------------------------
+ * Splitted Grid (issue 3; DESIGN.md §3, seed "Memory Layout"). Three flat
+ * arrays, the kernel parameters of kernels/accel_sg.h in this order:
+ *   nodes    2 x u32 per node (8 bytes), root at index 0; the r children of an
+ *            inner node are r consecutive nodes starting at its first child;
+ *   indices  u32 triangle ids, each leaf owns a contiguous range;
+ *   planes   f32: a 32-byte header (root box: lo.x lo.y lo.z 0 hi.x hi.y hi.z 0)
+ *            followed by SGRT_SG_PLANE_STRIDE floats per inner node at
+ *            SGRT_SG_PLANE_HEADER + stride * plane index: [0] lower and [1]
+ *            upper bounding plane along the node's axis (the extent of the
+ *            node's primitives, clipped to the node). The Loose Splitted Grid
+ *            (issue 4) uses the same layout with stride 4: [2], [3] = how far
+ *            the children's primitives reach beyond their slabs.
+ *
+ * Word 0 of an inner node (leaf flag clear):
+ *   bit  31      SGRT_SG_LEAF_FLAG = 0
+ *   bits 0..1    axis (0 = x, 1 = y, 2 = z)            SGRT_SG_AXIS_SHIFT/MASK
+ *   bits 2..6    resolution - 1 (r = 1..32)             SGRT_SG_RES_SHIFT/MASK
+ *   bits 7..30   plane index (< 2^24 inner nodes)       SGRT_SG_PLANE_SHIFT/MASK
+ * Word 1 of an inner node: index of the first child node (32 bits).
+ * Word 0 of a leaf (leaf flag set):
+ *   bit  31      SGRT_SG_LEAF_FLAG = 1
+ *   bits 0..30   primitive count (< 2^31)               SGRT_SG_COUNT_SHIFT/MASK
+ * Word 1 of a leaf: offset of its first entry in the index array (32 bits).
+ * A leaf with count 0 is an empty cell. A build whose counts would overflow a
+ * field is refused (SGRT_ERR_LIMIT naming the field), never wrapped. */
+#define SGRT_SG_LEAF_FLAG 0x80000000u   /**< word 0, bit 31: node is a leaf */
+#define SGRT_SG_AXIS_SHIFT 0u           /**< inner word 0: split axis */
+#define SGRT_SG_AXIS_MASK 0x3u          /**< 2 bits: 0, 1, 2 */
+#define SGRT_SG_RES_SHIFT 2u            /**< inner word 0: resolution - 1 */
+#define SGRT_SG_RES_MASK 0x1Fu          /**< 5 bits */
+#define SGRT_SG_MAX_RES 32u             /**< largest resolution the field holds */
+#define SGRT_SG_PLANE_SHIFT 7u          /**< inner word 0: plane index */
+#define SGRT_SG_PLANE_MASK 0xFFFFFFu    /**< 24 bits */
+#define SGRT_SG_MAX_INNER 0x1000000u    /**< inner nodes the plane index can address (2^24) */
+#define SGRT_SG_COUNT_SHIFT 0u          /**< leaf word 0: primitive count */
+#define SGRT_SG_COUNT_MASK 0x7FFFFFFFu  /**< 31 bits */
+#define SGRT_SG_PLANE_HEADER 8u         /**< floats before the first inner node's planes */
+#define SGRT_SG_PLANE_STRIDE 2u         /**< floats per inner node in the SG (LSG: 4) */
+#define SGRT_SG_NODE_BYTES 8u           /**< bytes per node */
+
+#ifdef __OPENCL_C_VERSION__
+#define SGRT_SG_INLINE inline
+#else
+#define SGRT_SG_INLINE static inline
+#endif
+/** Non-zero when word 0 is a leaf's. */
+SGRT_SG_INLINE sgrt_u32 sgrt_sg_is_leaf(sgrt_u32 w0) { return (w0 & SGRT_SG_LEAF_FLAG) != 0u; }
+/** Split axis of an inner node. */
+SGRT_SG_INLINE sgrt_u32 sgrt_sg_axis(sgrt_u32 w0) { return (w0 >> SGRT_SG_AXIS_SHIFT) & SGRT_SG_AXIS_MASK; }
+/** Resolution (number of children) of an inner node. */
+SGRT_SG_INLINE sgrt_u32 sgrt_sg_res(sgrt_u32 w0) { return ((w0 >> SGRT_SG_RES_SHIFT) & SGRT_SG_RES_MASK) + 1u; }
+/** Plane index of an inner node. */
+SGRT_SG_INLINE sgrt_u32 sgrt_sg_plane(sgrt_u32 w0) { return (w0 >> SGRT_SG_PLANE_SHIFT) & SGRT_SG_PLANE_MASK; }
+/** Primitive count of a leaf. */
+SGRT_SG_INLINE sgrt_u32 sgrt_sg_count(sgrt_u32 w0) { return (w0 >> SGRT_SG_COUNT_SHIFT) & SGRT_SG_COUNT_MASK; }
+/** Word 0 of an inner node (axis < 3, 1 <= res <= 32, plane < 2^24). */
+SGRT_SG_INLINE sgrt_u32 sgrt_sg_inner_word(sgrt_u32 axis, sgrt_u32 res, sgrt_u32 plane)
+{
+    return ((axis & SGRT_SG_AXIS_MASK) << SGRT_SG_AXIS_SHIFT) | (((res - 1u) & SGRT_SG_RES_MASK) << SGRT_SG_RES_SHIFT) |
+           ((plane & SGRT_SG_PLANE_MASK) << SGRT_SG_PLANE_SHIFT);
+}
+/** Word 0 of a leaf with `count` primitives (count < 2^31). */
+SGRT_SG_INLINE sgrt_u32 sgrt_sg_leaf_word(sgrt_u32 count)
+{
+    return SGRT_SG_LEAF_FLAG | ((count & SGRT_SG_COUNT_MASK) << SGRT_SG_COUNT_SHIFT);
+}
+/* ---- end of SG layout ---- */
+
 #endif /* SGRT_LAYOUT_H */
