@@ -12,7 +12,17 @@
  * paper's double-precision fallback for U, V or W exactly 0 is not needed for
  * that reason; it would only refine which triangle wins a tie.
  * Zero and -0.0 direction components never divide: kz is the largest |d|
- * component, and a ray with d = 0 is rejected by the callers' setup. */
+ * component, and a ray with d = 0 is rejected by the callers' setup.
+ *
+ * Grazing guard: when the ray is (nearly) edge-on to the triangle, U, V and
+ * W are all rounding noise, so the signs may agree by chance and t = T/det
+ * is noise over noise: a "hit" at an arbitrary point of the ray, possibly
+ * far from the triangle. The rounding error of each edge function is about
+ * eps * m * e, with m the largest vertex coordinate relative to the origin
+ * and e the largest sheared coordinate, so a |det| below 2^-21 m e (about
+ * 4 eps m e: t would be off by more than ~25%) is treated as edge-on, a
+ * miss. A ray crossing a closed mesh there still hits the neighbouring
+ * triangle, which it does not graze. */
 #ifndef SGRT_K_INTERSECT_H
 #define SGRT_K_INTERSECT_H
 
@@ -81,7 +91,10 @@ inline int sgrt_intersect(const sgrt_kray *r, float3 v0, float3 v1, float3 v2, f
     if ((eu < 0.0f || ev < 0.0f || ew < 0.0f) && (eu > 0.0f || ev > 0.0f || ew > 0.0f))
         return 0;
     float det = eu + ev + ew;
-    if (det == 0.0f)
+    float m = fmax(fmax(fmax(fabs(a.x), fabs(a.y)), fmax(fabs(a.z), fabs(b.x))),
+                   fmax(fmax(fabs(b.y), fabs(b.z)), fmax(fmax(fabs(c.x), fabs(c.y)), fabs(c.z))));
+    float e = fmax(fmax(fmax(fabs(ax), fabs(ay)), fmax(fabs(bx), fabs(by))), fmax(fabs(cx), fabs(cy)));
+    if (!(fabs(det) > 0x1p-21f * m * e))
         return 0;
     float tt = (eu * az + ev * bz + ew * cz) * r->sz;
     float rcp = 1.0f / det;

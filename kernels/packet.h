@@ -80,10 +80,15 @@ inline int16 sgrt_intersect16(const sgrt_kpacket *p, float3 v0, float3 v1, float
     int16 neg = (eu < zero) | (ev < zero) | (ew < zero);
     int16 pos = (eu > zero) | (ev > zero) | (ew > zero);
     float16 det = eu + ev + ew;
+    /* The grazing guard of intersect.h, lane by lane. */
+    float16 m = fmax(fmax(fmax(fabs(a_x), fabs(a_y)), fmax(fabs(a_z), fabs(b_x))),
+                     fmax(fmax(fabs(b_y), fabs(b_z)), fmax(fmax(fabs(c_x), fabs(c_y)), fabs(c_z))));
+    float16 e = fmax(fmax(fmax(fabs(ax), fabs(ay)), fmax(fabs(bx), fabs(by))), fmax(fabs(cx), fabs(cy)));
     float16 tt = (eu * az + ev * bz + ew * cz) * p->sz;
     float16 rcp = (float16)1.0f / det;
     float16 th = tt * rcp;
-    int16 hit = p->active & ~(neg & pos) & (det != zero) & (th >= p->tmin) & (th < p->tmax);
+    int16 hit = p->active & ~(neg & pos) & (fabs(det) > (float16)0x1p-21f * m * e) & (th >= p->tmin) &
+                (th < p->tmax);
     *t = select(*t, th, hit);
     *u = select(*u, ev * rcp, hit);
     *v = select(*v, ew * rcp, hit);
