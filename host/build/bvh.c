@@ -1,8 +1,244 @@
-/* bvh.c — SAH BVH (issue 5): not implemented yet in this copy. */
-#include "build/accel.h"
+/* bvh.c — the SAH BVH baseline (issue 5, DESIGN.md §3), `--accel bvh`.
+ *
+ * Parameters (sgrt_accel_params; defaults in accel.c: d = 25, leaf 4,
+ * T = 1, I = 1):
+ *   resolution  SAH bins: 0 = SGRT_BVH_DEFAULT_BINS (32), 2..256 bins, or
+ *               SGRT_BVH_SWEEP (1) for the full-sweep SAH (higher quality)
+ *   max_depth   leaf at this depth (root = depth 0), at most 64
+ *   leaf_size   leaf at or below this many primitives
+ *   cost_traversal, cost_intersect   T and I of the SAH
+ *   threads     OpenMP threads, 0 = all cores (same tree for any count)
+ * Buffers: nodes (sgrt_bvh_node, layout.h "BVH layout"), indices. Phases:
+ * bvh_internal.h. */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <omp.h>
+#include <stddef.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "build/bvh_internal.h"
 #include "util/error.h"
+
+_Static_assert(sizeof(sgrt_bvh_node) == SGRT_BVH_NODE_BYTES, "sgrt_bvh_node must be 32 bytes");
+_Static_assert(offsetof(sgrt_bvh_node, word0) == 12, "word0 at byte 12");
+_Static_assert(offsetof(sgrt_bvh_node, hi_x) == 16, "hi_x at byte 16");
+_Static_assert(offsetof(sgrt_bvh_node, word1) == 28, "word1 at byte 28");
+
+/** Figures gathered while flattening. */
+typedef struct flat_stats {
+    uint64_t inner, leaves, depth_sum;
+    uint32_t max_depth;
+    double area_sum, sah_sum; /* sah_sum: sum of T A (inner) + I n A (leaf) */
+} flat_stats;
+
+typedef struct flattener {
+    const bvh_slot *slots;
+    sgrt_bvh_node *out;
+    uint32_t next;
+    float cost_t, cost_i;
+    flat_stats st;
+} flattener;
+
+static double area_d(const float lo[3], const float hi[3])
+{
+    double dx = (double)hi[0] - lo[0], dy = (double)hi[1] - lo[1], dz = (double)hi[2] - lo[2];
+    if (!(dx >= 0.0 && dy >= 0.0 && dz >= 0.0))
+        return 0.0;
+    return 2.0 * (dx * dy + dy * dz + dz * dx);
+}
+
+/** Count the nodes reachable from a slot (host recursion, depth <= 64). */
+static uint64_t count_nodes(const bvh_slot *slots, uint32_t s)
+{
+    if (slots[s].leaf)
+        return 1;
+    return 1 + count_nodes(slots, slots[s].first) + count_nodes(slots, slots[s].first + 1);
+}
+
+/** Copy slot s to node i, children depth first with siblings adjacent. */
+static void place(flattener *f, uint32_t s, uint32_t i, uint32_t depth)
+{
+    const bvh_slot *sl = &f->slots[s];
+    sgrt_bvh_node *n = &f->out[i];
+    n->lo_x = sl->lo[0];
+    n->lo_y = sl->lo[1];
+    n->lo_z = sl->lo[2];
+    n->hi_x = sl->hi[0];
+    n->hi_y = sl->hi[1];
+    n->hi_z = sl->hi[2];
+    double a = area_d(sl->lo, sl->hi);
+    f->st.area_sum += a;
+    if (sl->leaf) {
+        n->word0 = sl->first;
+        n->word1 = sgrt_bvh_leaf_word(sl->count);
+        f->st.leaves++;
+        f->st.depth_sum += depth;
+        if (depth > f->st.max_depth)
+            f->st.max_depth = depth;
+        f->st.sah_sum += (double)f->cost_i * (double)sl->count * a;
+        return;
+    }
+    uint32_t c = f->next;
+    f->next += 2;
+    n->word0 = c;
+    n->word1 = sgrt_bvh_inner_word(sl->count);
+    f->st.inner++;
+    f->st.sah_sum += (double)f->cost_t * a;
+    place(f, sl->first, c, depth + 1);
+    place(f, sl->first + 1, c + 1, depth + 1);
+}
 
 sgrt_status sgrt_build_bvh(const sgrt_scene *scene, const sgrt_accel_params *params, struct sgrt_accel *accel)
 {
-    return sgrt_fail(SGRT_ERR_UNSUPPORTED, "accel 'bvh' (SAH BVH (issue 5)) is not implemented in this build");
+    if (!scene || !params || !accel)
+        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "bvh: NULL scene, parameters or accel");
+    uint32_t n = scene->num_triangles;
+    uint32_t bins = params->resolution ? params->resolution : SGRT_BVH_DEFAULT_BINS;
+    if (bins > SGRT_BVH_MAX_BINS)
+        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT,
+                         "bvh: resolution (SAH bins) %u out of range: 0 (default %u), 1 (full sweep) or 2..%u",
+                         bins, SGRT_BVH_DEFAULT_BINS, SGRT_BVH_MAX_BINS);
+    if (params->max_depth < 1 || params->max_depth > SGRT_BVH_DEPTH_LIMIT)
+        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "bvh: max depth %u out of range 1..%u", params->max_depth,
+                         SGRT_BVH_DEPTH_LIMIT);
+    if (!(params->cost_traversal >= 0.0f) || !(params->cost_intersect > 0.0f) ||
+        !isfinite(params->cost_traversal) || !isfinite(params->cost_intersect))
+        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "bvh: SAH costs T = %g, I = %g must be finite, T >= 0, I > 0",
+                         (double)params->cost_traversal, (double)params->cost_intersect);
+    /* 2n - 1 slots and node indices must fit the 32-bit words. */
+    if (n > SGRT_BVH_COUNT_MASK)
+        return sgrt_fail(SGRT_ERR_LIMIT, "bvh: %u triangles exceed the 32-bit node indices (at most %u)", n,
+                         SGRT_BVH_COUNT_MASK);
+    int threads = params->threads ? (int)params->threads : omp_get_num_procs();
+    if (threads < 1)
+        threads = 1;
+
+    sgrt_status st = SGRT_OK;
+    bvh_prim *prims = NULL;
+    bvh_slot *slots = NULL;
+    void *block = NULL;
+    uint32_t nslots = n ? 2 * n - 1 : 1;
+    if (n) {
+        prims = sgrt_malloc((size_t)n * sizeof *prims, "bvh primitives");
+        slots = sgrt_malloc((size_t)nslots * sizeof *slots, "bvh build nodes");
+        if (!prims || !slots) {
+            st = SGRT_ERR_OUT_OF_MEMORY;
+            goto done;
+        }
+        /* Phase 1: triangle boxes (non-finite vertices are rejected). */
+        int bad = 0;
+        const float *vtx = scene->vertices;
+        const uint32_t *idx = scene->indices;
+        uint32_t nv = scene->num_vertices;
+#pragma omp parallel for num_threads(threads) schedule(static) reduction(| : bad)
+        for (int64_t t = 0; t < (int64_t)n; ++t) {
+            bvh_prim *p = &prims[t];
+            p->id = (uint32_t)t;
+            for (int k = 0; k < 3; ++k) {
+                p->lo[k] = INFINITY;
+                p->hi[k] = -INFINITY;
+            }
+            for (int c = 0; c < 3; ++c) {
+                uint32_t vi = idx[3 * t + c];
+                if (vi >= nv) {
+                    bad = 1;
+                    continue;
+                }
+                for (int k = 0; k < 3; ++k) {
+                    float x = vtx[3 * (size_t)vi + k];
+                    if (!isfinite(x))
+                        bad = 1;
+                    p->lo[k] = x < p->lo[k] ? x : p->lo[k];
+                    p->hi[k] = x > p->hi[k] ? x : p->hi[k];
+                }
+            }
+        }
+        if (bad) {
+            for (uint32_t t = 0; t < n; ++t)
+                for (int c = 0; c < 3; ++c) {
+                    uint32_t vi = idx[3 * t + c];
+                    if (vi >= nv) {
+                        st = sgrt_fail(SGRT_ERR_INVALID_ARGUMENT,
+                                       "bvh: triangle %u uses vertex %u of %u (out of range)", t, vi, nv);
+                        goto done;
+                    }
+                    for (int k = 0; k < 3; ++k)
+                        if (!isfinite(vtx[3 * (size_t)vi + k])) {
+                            st = sgrt_fail(SGRT_ERR_INVALID_ARGUMENT,
+                                           "bvh: triangle %u has a non-finite coordinate (vertex %u: %g)", t, vi,
+                                           (double)vtx[3 * (size_t)vi + k]);
+                            goto done;
+                        }
+                }
+        }
+        /* Phase 2: the SAH build. */
+        bvh_build_ctx ctx = {0};
+        ctx.prims = prims;
+        ctx.num_prims = n;
+        ctx.slots = slots;
+        ctx.bins = bins;
+        ctx.max_depth = params->max_depth;
+        ctx.leaf_size = params->leaf_size ? params->leaf_size : 1;
+        ctx.cost_t = params->cost_traversal;
+        ctx.cost_i = params->cost_intersect;
+        ctx.threads = (uint32_t)threads;
+        if ((st = sgrt_bvh_build_slots(&ctx)) != SGRT_OK)
+            goto done;
+    }
+
+    /* Phase 3: flatten into one block: nodes, then indices. */
+    {
+        uint64_t num_nodes = n ? count_nodes(slots, 0) : 1;
+        size_t node_bytes = (size_t)num_nodes * sizeof(sgrt_bvh_node);
+        size_t index_bytes = (size_t)(n ? n : 1) * sizeof(uint32_t);
+        block = sgrt_malloc(node_bytes + index_bytes, "bvh nodes and indices");
+        if (!block) {
+            st = SGRT_ERR_OUT_OF_MEMORY;
+            goto done;
+        }
+        sgrt_bvh_node *nodes = block;
+        uint32_t *indices = (uint32_t *)((char *)block + node_bytes);
+        flattener f = {slots, nodes, 1, params->cost_traversal, params->cost_intersect, {0}};
+        double root_area = 0.0;
+        if (n) {
+            place(&f, 0, 0, 0);
+            for (uint32_t i = 0; i < n; ++i)
+                indices[i] = prims[i].id;
+            root_area = area_d(slots[0].lo, slots[0].hi);
+        } else {
+            /* Empty scene: one empty leaf whose box no ray enters. */
+            nodes[0] = (sgrt_bvh_node){INFINITY, INFINITY, INFINITY, 0u, -INFINITY, -INFINITY, -INFINITY,
+                                       sgrt_bvh_leaf_word(0)};
+            indices[0] = 0;
+            f.st.leaves = 1;
+        }
+        sgrt_accel_info *info = &accel->info;
+        info->num_nodes = num_nodes;
+        info->num_inner = f.st.inner;
+        info->num_leaves = f.st.leaves;
+        info->max_depth = f.st.max_depth;
+        info->mean_leaf_depth = f.st.leaves ? (double)f.st.depth_sum / (double)f.st.leaves : 0.0;
+        info->num_references = n;
+        info->bytes_nodes = node_bytes;
+        info->bytes_indices = (uint64_t)n * sizeof(uint32_t);
+        info->bytes_planes = 0;
+        info->surface_area = f.st.area_sum;
+        info->sah_cost = root_area > 0.0 ? f.st.sah_sum / root_area : (double)params->cost_intersect * n;
+        /* Stack bound (kernels/accel_bvh.h): a near-first descent pushes at
+         * most one sibling per level below the root, so the stack never
+         * holds more entries than the deepest leaf's depth. */
+        info->stack_size = f.st.max_depth > 0 ? f.st.max_depth : 1;
+        accel->data = block;
+        accel->destroy_data = NULL;
+        accel->defines[0] = '\0';
+        sgrt_accel_add_buffer(accel, "bvh_nodes", nodes, node_bytes);
+        sgrt_accel_add_buffer(accel, "bvh_indices", indices, index_bytes);
+        block = NULL;
+    }
+done:
+    free(block);
+    free(slots);
+    free(prims);
+    return st;
 }

@@ -1,0 +1,70 @@
+/* bvh_internal.h — the BVH builder's phases (host/build/bvh*.c).
+ *
+ * Phase order (sgrt_build_bvh in bvh.c):
+ *   1. bvh.c        validate the scene, one bvh_prim (box + id) per triangle
+ *   2. bvh_build.c  top-down SAH build into a slot array (binned, Wald 2007,
+ *                   or full sweep), OpenMP tasks over subtrees
+ *   3. bvh.c        flatten: depth-first, siblings adjacent, holes removed;
+ *                   figures (depth, areas, SAH cost, stack size)
+ *
+ * Determinism: every node of the slot tree owns a fixed range of slots
+ * derived from its primitive count alone (a subtree over n primitives has at
+ * most 2n - 1 nodes), and every partition is in place inside the node's own
+ * primitive range, so the tree is the same for any number of threads. */
+#ifndef SGRT_HOST_BVH_INTERNAL_H
+#define SGRT_HOST_BVH_INTERNAL_H
+
+#include <stdint.h>
+
+#include "build/accel.h"
+
+/** Default number of SAH bins (params->resolution == 0). */
+#define SGRT_BVH_DEFAULT_BINS 32u
+/** params->resolution value that selects the full-sweep SAH build. */
+#define SGRT_BVH_SWEEP 1u
+/** Largest bin count accepted. */
+#define SGRT_BVH_MAX_BINS 256u
+/** The SAH may stop splitting (leaf cost <= split cost) only up to this
+ *  many primitives; larger nodes are split even when the SAH sees no gain
+ *  (e.g. many triangles with one centroid), until the depth limit. */
+#define SGRT_BVH_SAH_LEAF_MAX 16u
+/** Subtrees over more primitives than this become OpenMP tasks. */
+#define SGRT_BVH_TASK_CUTOFF 4096u
+/** Hard depth limit of the layout (the traversal stack is sized from the
+ *  built depth, this only bounds the parameter). */
+#define SGRT_BVH_DEPTH_LIMIT 64u
+
+/** A primitive during the build: its box and triangle id. 28 bytes. */
+typedef struct bvh_prim {
+    float lo[3], hi[3];
+    uint32_t id;
+} bvh_prim;
+
+/** A node of the slot tree (before flattening). */
+typedef struct bvh_slot {
+    float lo[3], hi[3];
+    uint32_t leaf;   /**< 1 leaf, 0 inner */
+    uint32_t first;  /**< inner: slot of the first child (second = first + 1); leaf: first prim */
+    uint32_t count;  /**< leaf: primitives; inner: split axis */
+    uint32_t pad;
+} bvh_slot;
+
+/** Build settings and shared state of one build. */
+typedef struct bvh_build_ctx {
+    bvh_prim *prims;      /**< num_prims primitives, partitioned in place */
+    uint32_t num_prims;
+    bvh_slot *slots;      /**< 2 * num_prims - 1 slots (1 when empty) */
+    uint32_t bins;        /**< SAH bins, or SGRT_BVH_SWEEP */
+    uint32_t max_depth;   /**< leaf at this depth (root = 0) */
+    uint32_t leaf_size;   /**< leaf at or below this many primitives */
+    float cost_t, cost_i; /**< SAH traversal and intersection cost */
+    uint32_t threads;     /**< OpenMP threads (>= 1) */
+    int failed;           /**< set (atomically) when a task ran out of memory */
+} bvh_build_ctx;
+
+/** Build the slot tree over ctx->prims (ctx->num_prims >= 1); slot 0 is
+ *  the root. Returns SGRT_ERR_OUT_OF_MEMORY (message set) when scratch
+ *  memory of the sweep build could not be allocated. */
+sgrt_status sgrt_bvh_build_slots(bvh_build_ctx *ctx);
+
+#endif

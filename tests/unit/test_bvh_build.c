@@ -1,0 +1,281 @@
+/* test_bvh_build.c — the BVH builder on the host: structural invariants, the
+ * figures of sgrt_accel_info, determinism over thread counts, the sweep
+ * build, the depth limit and the stack bound, and argument errors. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "support.h"
+
+#include "build/accel.h"
+#include "build/bvh_internal.h"
+#include "scene/scene.h"
+
+/** A scene from raw arrays (copied). */
+static sgrt_scene *make_scene(const float *v, uint32_t nv, const uint32_t *idx, uint32_t nt)
+{
+    sgrt_scene *s = sgrt_scene_alloc("test:bvh");
+    assert_non_null(s);
+    s->num_vertices = nv;
+    s->num_triangles = nt;
+    s->vertices = malloc(3 * sizeof(float) * (nv ? nv : 1));
+    s->indices = malloc(3 * sizeof(uint32_t) * (nt ? nt : 1));
+    s->tri_material = calloc(nt ? nt : 1, sizeof(uint32_t));
+    assert_true(s->vertices && s->indices && s->tri_material);
+    memcpy(s->vertices, v, 3 * sizeof(float) * nv);
+    memcpy(s->indices, idx, 3 * sizeof(uint32_t) * nt);
+    return s;
+}
+
+/** n triangles in the planes x = 1.5^k: every level of the SAH peels the
+ *  farthest few off, so the tree is a spine deeper than the default limit
+ *  (the SAH never builds a pure chain: peeling one primitive off is the
+ *  cheapest split only when neighbours differ by a factor of about n, so
+ *  the kernel test of the 64-deep stack uses a hand-made tree). */
+static sgrt_scene *chain_scene(uint32_t n)
+{
+    float *v = malloc(sizeof(float) * 9 * n);
+    uint32_t *idx = malloc(sizeof(uint32_t) * 3 * n);
+    assert_true(v && idx);
+    for (uint32_t k = 0; k < n; ++k) {
+        float x = powf(1.5f, (float)k);
+        float tri[9] = {x, -1.0f, -1.0f, x, 3.0f, -1.0f, x, -1.0f, 3.0f};
+        memcpy(v + 9 * k, tri, sizeof tri);
+        for (int c = 0; c < 3; ++c)
+            idx[3 * k + c] = 3 * k + (uint32_t)c;
+    }
+    sgrt_scene *s = make_scene(v, 3 * n, idx, n);
+    free(v);
+    free(idx);
+    return s;
+}
+
+typedef struct walk {
+    const sgrt_bvh_node *nodes;
+    uint64_t num_nodes;
+    const uint32_t *indices;
+    const sgrt_scene *scene;
+    uint32_t *seen;
+    uint64_t inner, leaves, refs;
+    uint32_t max_depth;
+    double area;
+} walk;
+
+static int contains(const sgrt_bvh_node *outer, const float lo[3], const float hi[3])
+{
+    return outer->lo_x <= lo[0] && outer->lo_y <= lo[1] && outer->lo_z <= lo[2] && outer->hi_x >= hi[0] &&
+           outer->hi_y >= hi[1] && outer->hi_z >= hi[2];
+}
+
+static void walk_node(walk *w, uint32_t i, uint32_t depth)
+{
+    assert_true(i < w->num_nodes);
+    const sgrt_bvh_node *n = &w->nodes[i];
+    double dx = (double)n->hi_x - n->lo_x, dy = (double)n->hi_y - n->lo_y, dz = (double)n->hi_z - n->lo_z;
+    w->area += 2.0 * (dx * dy + dy * dz + dz * dx);
+    if (sgrt_bvh_is_leaf(n->word1)) {
+        w->leaves++;
+        if (depth > w->max_depth)
+            w->max_depth = depth;
+        uint32_t cnt = sgrt_bvh_leaf_count(n->word1);
+        for (uint32_t k = 0; k < cnt; ++k) {
+            uint32_t id = w->indices[n->word0 + k];
+            assert_true(id < w->scene->num_triangles);
+            w->seen[id]++;
+            w->refs++;
+            float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+            for (int c = 0; c < 3; ++c)
+                for (int a = 0; a < 3; ++a) {
+                    float x = w->scene->vertices[3 * w->scene->indices[3 * id + c] + a];
+                    lo[a] = fminf(lo[a], x);
+                    hi[a] = fmaxf(hi[a], x);
+                }
+            assert_true(contains(n, lo, hi));
+        }
+        return;
+    }
+    w->inner++;
+    assert_true(sgrt_bvh_inner_axis(n->word1) < 3);
+    uint32_t c = n->word0;
+    assert_true(c > i && c + 1 < w->num_nodes);
+    for (uint32_t k = 0; k < 2; ++k) {
+        const sgrt_bvh_node *ch = &w->nodes[c + k];
+        float lo[3] = {ch->lo_x, ch->lo_y, ch->lo_z}, hi[3] = {ch->hi_x, ch->hi_y, ch->hi_z};
+        assert_true(contains(n, lo, hi));
+        walk_node(w, c + k, depth + 1);
+    }
+}
+
+/** Build and check every invariant; returns the accel (caller destroys). */
+static sgrt_accel *build_checked(const sgrt_scene *s, const sgrt_accel_params *params)
+{
+    sgrt_accel *a = NULL;
+    SGRT_ASSERT_OK(sgrt_accel_build(s, SGRT_ACCEL_BVH, params, &a));
+    sgrt_accel_info info;
+    sgrt_accel_get_info(a, &info);
+    assert_int_equal(a->num_buffers, 2);
+    assert_int_equal(a->buffers[0].bytes % sizeof(sgrt_bvh_node), 0);
+    walk w = {0};
+    w.nodes = a->buffers[0].data;
+    w.num_nodes = a->buffers[0].bytes / sizeof(sgrt_bvh_node);
+    w.indices = a->buffers[1].data;
+    w.scene = s;
+    w.seen = calloc(s->num_triangles ? s->num_triangles : 1, sizeof *w.seen);
+    assert_non_null(w.seen);
+    walk_node(&w, 0, 0);
+    for (uint32_t t = 0; t < s->num_triangles; ++t)
+        assert_int_equal(w.seen[t], 1); /* every triangle exactly once */
+    free(w.seen);
+    assert_int_equal(info.num_nodes, w.num_nodes);
+    assert_int_equal(info.num_nodes, w.inner + w.leaves);
+    assert_int_equal(info.num_inner, w.inner);
+    assert_int_equal(info.num_leaves, w.leaves);
+    assert_int_equal(info.num_references, s->num_triangles);
+    assert_int_equal(info.max_depth, w.max_depth);
+    assert_true(info.max_depth <= info.params.max_depth);
+    assert_int_equal(info.stack_size, w.max_depth ? w.max_depth : 1);
+    assert_int_equal(info.bytes_nodes, w.num_nodes * sizeof(sgrt_bvh_node));
+    assert_int_equal(info.bytes_indices, (uint64_t)s->num_triangles * 4u);
+    assert_int_equal(info.bytes_planes, 0);
+    if (s->num_triangles) {
+        assert_true(fabs(info.surface_area - w.area) <= 1e-9 * fabs(w.area) + 1e-30);
+        assert_true(info.sah_cost > 0.0);
+        assert_true(info.mean_leaf_depth <= info.max_depth);
+    }
+    return a;
+}
+
+static void test_available(void **state)
+{
+    (void)state;
+    assert_true(sgrt_accel_type_available(SGRT_ACCEL_BVH));
+    assert_int_equal(sgrt_build_bvh(NULL, NULL, NULL), SGRT_ERR_INVALID_ARGUMENT);
+}
+
+static void test_builtin_invariants(void **state)
+{
+    (void)state;
+    const char *names[] = {"cornell", "teapot-in-stadium", "random:3000", "sphere:3", "plane-grid", "point",
+                           "needles", "huge", "tiny", "cube", "one-triangle", "empty"};
+    for (size_t i = 0; i < sizeof names / sizeof names[0]; ++i) {
+        sgrt_scene *s = NULL;
+        SGRT_ASSERT_OK(sgrt_scene_builtin(names[i], &s));
+        sgrt_accel_destroy(build_checked(s, NULL));
+        sgrt_accel_params sweep = {0};
+        sweep.resolution = SGRT_BVH_SWEEP;
+        sgrt_accel_destroy(build_checked(s, &sweep));
+        sgrt_accel_params leaf1 = {0};
+        leaf1.leaf_size = 1;
+        leaf1.resolution = 8;
+        sgrt_accel_destroy(build_checked(s, &leaf1));
+        sgrt_scene_destroy(s);
+    }
+}
+
+/* Same tree for 1 and 2 threads (and for the default, all cores), above
+ * the task cut-off so that tasks really run. */
+static void test_deterministic(void **state)
+{
+    (void)state;
+    sgrt_scene *s = NULL;
+    SGRT_ASSERT_OK(sgrt_scene_builtin("random:20000", &s));
+    for (uint32_t mode = 0; mode < 2; ++mode) {
+        sgrt_accel *a[3];
+        for (uint32_t t = 0; t < 3; ++t) {
+            sgrt_accel_params p = {0};
+            p.threads = t == 2 ? 0 : t + 1;
+            p.resolution = mode ? SGRT_BVH_SWEEP : 0;
+            a[t] = build_checked(s, &p);
+        }
+        for (uint32_t t = 1; t < 3; ++t)
+            for (uint32_t b = 0; b < 2; ++b) {
+                assert_int_equal(a[0]->buffers[b].bytes, a[t]->buffers[b].bytes);
+                assert_memory_equal(a[0]->buffers[b].data, a[t]->buffers[b].data, a[0]->buffers[b].bytes);
+            }
+        for (uint32_t t = 0; t < 3; ++t)
+            sgrt_accel_destroy(a[t]);
+    }
+    sgrt_scene_destroy(s);
+}
+
+/* The sweep evaluates a superset of the binned borders at every node; its
+ * tree is not worse overall on a typical scene (a small margin for the
+ * greedy top-down choice). */
+static void test_sweep_quality(void **state)
+{
+    (void)state;
+    sgrt_scene *s = NULL;
+    SGRT_ASSERT_OK(sgrt_scene_builtin("random:3000", &s));
+    sgrt_accel_params sweep = {0};
+    sweep.resolution = SGRT_BVH_SWEEP;
+    sgrt_accel *a = build_checked(s, NULL), *b = build_checked(s, &sweep);
+    sgrt_accel_info ia, ib;
+    sgrt_accel_get_info(a, &ia);
+    sgrt_accel_get_info(b, &ib);
+    print_message("random:3000 (%u triangles) SAH cost: binned %.4f, sweep %.4f\n", s->num_triangles,
+                  ia.sah_cost, ib.sah_cost);
+    assert_true(ib.sah_cost <= 1.05 * ia.sah_cost);
+    sgrt_accel_destroy(a);
+    sgrt_accel_destroy(b);
+    sgrt_scene_destroy(s);
+}
+
+/* The depth limit holds, and the stack size is the depth actually built:
+ * the default d = 25, and the largest allowed limit, 64. */
+static void test_depth_limit(void **state)
+{
+    (void)state;
+    sgrt_scene *s = chain_scene(200);
+    sgrt_accel_params p = {0};
+    p.leaf_size = 1;
+    sgrt_accel *a = build_checked(s, &p);
+    sgrt_accel_info info;
+    sgrt_accel_get_info(a, &info);
+    print_message("chain of 200: depth %u (limit 25)\n", info.max_depth);
+    assert_int_equal(info.max_depth, 25);
+    assert_int_equal(info.stack_size, 25);
+    sgrt_accel_destroy(a);
+    p.max_depth = SGRT_BVH_DEPTH_LIMIT;
+    a = build_checked(s, &p);
+    sgrt_accel_get_info(a, &info);
+    print_message("chain of 200: depth %u (limit %u)\n", info.max_depth, SGRT_BVH_DEPTH_LIMIT);
+    assert_true(info.max_depth > 25 && info.max_depth <= SGRT_BVH_DEPTH_LIMIT);
+    assert_int_equal(info.stack_size, info.max_depth);
+    sgrt_accel_destroy(a);
+    sgrt_scene_destroy(s);
+}
+
+static void test_errors(void **state)
+{
+    (void)state;
+    sgrt_scene *s = NULL;
+    SGRT_ASSERT_OK(sgrt_scene_builtin("cornell", &s));
+    sgrt_accel *a = NULL;
+    sgrt_accel_params p = {0};
+    p.resolution = SGRT_BVH_MAX_BINS + 1;
+    assert_int_equal(sgrt_accel_build(s, SGRT_ACCEL_BVH, &p, &a), SGRT_ERR_INVALID_ARGUMENT);
+    assert_null(a);
+    assert_non_null(strstr(sgrt_last_error(), "bins"));
+    p.resolution = 0;
+    p.max_depth = SGRT_BVH_DEPTH_LIMIT + 1;
+    assert_int_equal(sgrt_accel_build(s, SGRT_ACCEL_BVH, &p, &a), SGRT_ERR_INVALID_ARGUMENT);
+    assert_non_null(strstr(sgrt_last_error(), "depth"));
+    /* Non-finite input is rejected with the triangle named. */
+    s->vertices[3 * s->indices[3 * 5 + 1] + 2] = NAN;
+    assert_int_equal(sgrt_accel_build(s, SGRT_ACCEL_BVH, NULL, &a), SGRT_ERR_INVALID_ARGUMENT);
+    assert_non_null(strstr(sgrt_last_error(), "non-finite"));
+    s->vertices[3 * s->indices[3 * 5 + 1] + 2] = INFINITY;
+    assert_int_equal(sgrt_accel_build(s, SGRT_ACCEL_BVH, NULL, &a), SGRT_ERR_INVALID_ARGUMENT);
+    assert_null(a);
+    sgrt_scene_destroy(s);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_available),   cmocka_unit_test(test_builtin_invariants),
+        cmocka_unit_test(test_deterministic), cmocka_unit_test(test_sweep_quality),
+        cmocka_unit_test(test_depth_limit), cmocka_unit_test(test_errors),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
