@@ -19,7 +19,7 @@ typedef struct accel_entry {
     sgrt_accel_params defaults;
 } accel_entry;
 
-static const accel_entry accel_table[SGRT_ACCEL_COUNT] = {
+static const accel_entry accel_table[SGRT_ACCEL_TYPES] = {
     {SGRT_ACCEL_BRUTE, "brute", sgrt_build_brute, "accel_brute.h", {0, 0, 0, 0.0f, 0.0f, 0.0f, 0}},
     {SGRT_ACCEL_SG, "sg", sgrt_build_sg, "accel_sg.h", {8, 10, 4, 1.0f, 1.0f, 0.0f, 0}},
     {SGRT_ACCEL_SG_SAH, "sg-sah", sgrt_build_sg, "accel_sg.h", {16, 6, 4, 1.0f, 1.0f, 0.0f, 0}},
@@ -27,6 +27,7 @@ static const accel_entry accel_table[SGRT_ACCEL_COUNT] = {
     {SGRT_ACCEL_LSG_SAH, "lsg-sah", sgrt_build_lsg, "accel_lsg.h", {4, 25, 4, 1.0f, 1.0f, 0.5f, 0}},
     {SGRT_ACCEL_BVH, "bvh", sgrt_build_bvh, "accel_bvh.h", {0, 25, 4, 1.0f, 1.0f, 0.0f, 0}},
     {SGRT_ACCEL_KD, "kd", sgrt_build_kd, "accel_kd.h", {0, 25, 2, 1.0f, 1.5f, 0.0f, 0}},
+    {SGRT_ACCEL_EMBREE, "embree", sgrt_build_embree, NULL, {0, 0, 0, 0.0f, 0.0f, 0.0f, 0}},
 };
 
 double sgrt_now(void)
@@ -38,36 +39,36 @@ double sgrt_now(void)
 
 sgrt_status sgrt_accel_type_parse(const char *name, sgrt_accel_type *out)
 {
-    for (unsigned i = 0; i < SGRT_ACCEL_COUNT; ++i)
+    for (unsigned i = 0; i < SGRT_ACCEL_TYPES; ++i)
         if (name && strcmp(name, accel_table[i].name) == 0) {
             *out = accel_table[i].type;
             return SGRT_OK;
         }
     return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT,
-                     "unknown accel '%s' (brute, sg, sg-sah, lsg, lsg-sah, bvh, kd)", name ? name : "(null)");
+                     "unknown accel '%s' (brute, sg, sg-sah, lsg, lsg-sah, bvh, kd, embree)", name ? name : "(null)");
 }
 
 const char *sgrt_accel_type_name(sgrt_accel_type type)
 {
-    return type < SGRT_ACCEL_COUNT ? accel_table[type].name : "?";
+    return type < SGRT_ACCEL_TYPES ? accel_table[type].name : "?";
 }
 
 const char *sgrt_accel_kernel_header(sgrt_accel_type type)
 {
-    return type < SGRT_ACCEL_COUNT ? accel_table[type].kernel_header : NULL;
+    return type < SGRT_ACCEL_TYPES ? accel_table[type].kernel_header : NULL;
 }
 
 sgrt_accel_params sgrt_accel_default_params(sgrt_accel_type type)
 {
     sgrt_accel_params p = {0};
-    if (type < SGRT_ACCEL_COUNT)
+    if (type < SGRT_ACCEL_TYPES)
         p = accel_table[type].defaults;
     return p;
 }
 
 int sgrt_accel_type_available(sgrt_accel_type type)
 {
-    if (type >= SGRT_ACCEL_COUNT)
+    if (type >= SGRT_ACCEL_TYPES)
         return 0;
     /* A builder that is not implemented in this copy answers UNSUPPORTED
      * for a NULL scene; an implemented one answers INVALID_ARGUMENT. */
@@ -88,7 +89,7 @@ sgrt_status sgrt_accel_build(const sgrt_scene *scene, sgrt_accel_type type, cons
     if (!scene || !out)
         return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "sgrt_accel_build: NULL scene or out");
     *out = NULL;
-    if (type >= SGRT_ACCEL_COUNT)
+    if (type >= SGRT_ACCEL_TYPES)
         return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "sgrt_accel_build: unknown accel type %u", type);
     const accel_entry *e = &accel_table[type];
     /* Zero fields take the structure's defaults. */

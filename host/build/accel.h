@@ -51,6 +51,11 @@ sgrt_status sgrt_build_sg(const sgrt_scene *scene, const sgrt_accel_params *para
 sgrt_status sgrt_build_lsg(const sgrt_scene *scene, const sgrt_accel_params *params, struct sgrt_accel *accel);
 sgrt_status sgrt_build_bvh(const sgrt_scene *scene, const sgrt_accel_params *params, struct sgrt_accel *accel);
 sgrt_status sgrt_build_kd(const sgrt_scene *scene, const sgrt_accel_params *params, struct sgrt_accel *accel);
+/** Embree on the host (host/build/embree.c): accel->data is the sgrt_embree. */
+sgrt_status sgrt_build_embree(const sgrt_scene *scene, const sgrt_accel_params *params, struct sgrt_accel *accel);
+
+/** Number of rows of the registry: the device structures and Embree. */
+#define SGRT_ACCEL_TYPES (SGRT_ACCEL_COUNT + 1u)
 
 /** Default parameters of a structure (the seed's values). */
 sgrt_accel_params sgrt_accel_default_params(sgrt_accel_type type);

@@ -296,3 +296,27 @@ void sgrt_embree_info(const sgrt_embree *e, double *build_seconds, uint64_t *byt
 void sgrt_embree_destroy(sgrt_embree *e) { (void)e; }
 
 #endif
+
+/* ---- Embree as an accel (sgrt_accel_build(..., SGRT_ACCEL_EMBREE, ...)) -- */
+#include "build/accel.h"
+
+static void destroy_embree_data(void *data) { sgrt_embree_destroy(data); }
+
+sgrt_status sgrt_build_embree(const sgrt_scene *scene, const sgrt_accel_params *params, struct sgrt_accel *accel)
+{
+    if (!scene || !accel)
+        return SGRT_HAVE_EMBREE ? sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "embree: NULL scene")
+                                : sgrt_fail(SGRT_ERR_UNSUPPORTED, "embree: this build has no Embree 3");
+    sgrt_embree *e = NULL;
+    sgrt_status st = sgrt_embree_create(scene, params ? params->threads : 0, &e);
+    if (st != SGRT_OK)
+        return st;
+    double seconds = 0.0;
+    uint64_t bytes = 0;
+    sgrt_embree_info(e, &seconds, &bytes);
+    accel->data = e;
+    accel->destroy_data = destroy_embree_data;
+    accel->info.bytes_nodes = bytes; /* Embree's structure, geometry buffers excluded */
+    accel->info.num_references = scene->num_triangles;
+    return SGRT_OK;
+}

@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
+#include "build/embree.h"
 #include "build/oracle.h"
 #include "cl/trace_internal.h"
 
@@ -22,8 +23,23 @@ double sgrt_median(double *v, uint32_t n)
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-sgrt_status sgrt_bench_time(sgrt_device_scene *ds, const sgrt_ray *rays, uint32_t count, int packet, uint32_t warmup,
-                            uint32_t runs, sgrt_hit *hits, sgrt_bench_timing *out)
+/* One timed trace: the device kernel, or Embree on the host. */
+typedef struct bench_target {
+    sgrt_device_scene *ds;
+    sgrt_embree *embree;
+    int occluded;
+} bench_target;
+
+static sgrt_status trace_once(const bench_target *t, const sgrt_ray *rays, uint32_t count, int packet, sgrt_hit *hits,
+                              double *seconds)
+{
+    if (t->embree)
+        return sgrt_embree_trace(t->embree, rays, count, t->occluded, packet, hits, seconds);
+    return sgrt_trace_device(t->ds, rays, count, packet, hits, NULL, seconds);
+}
+
+static sgrt_status time_runs(const bench_target *target, const sgrt_ray *rays, uint32_t count, int packet,
+                             uint32_t warmup, uint32_t runs, sgrt_hit *hits, sgrt_bench_timing *out)
 {
     if (runs == 0)
         runs = 1;
@@ -33,7 +49,7 @@ sgrt_status sgrt_bench_time(sgrt_device_scene *ds, const sgrt_ray *rays, uint32_
     sgrt_status st = SGRT_OK;
     for (uint32_t i = 0; i < warmup + runs && st == SGRT_OK; ++i) {
         double s = 0.0;
-        st = sgrt_trace_device(ds, rays, count, packet, hits, NULL, &s);
+        st = trace_once(target, rays, count, packet, hits, &s);
         if (i >= warmup)
             t[i - warmup] = s;
     }
@@ -48,6 +64,20 @@ sgrt_status sgrt_bench_time(sgrt_device_scene *ds, const sgrt_ray *rays, uint32_
     }
     free(t);
     return st;
+}
+
+sgrt_status sgrt_bench_time(sgrt_device_scene *ds, const sgrt_ray *rays, uint32_t count, int packet, uint32_t warmup,
+                            uint32_t runs, sgrt_hit *hits, sgrt_bench_timing *out)
+{
+    bench_target t = {ds, NULL, 0};
+    return time_runs(&t, rays, count, packet, warmup, runs, hits, out);
+}
+
+sgrt_status sgrt_bench_time_embree(void *embree, const sgrt_ray *rays, uint32_t count, int occluded, int packet16,
+                                   uint32_t warmup, uint32_t runs, sgrt_hit *hits, sgrt_bench_timing *out)
+{
+    bench_target t = {NULL, embree, occluded};
+    return time_runs(&t, rays, count, packet16, warmup, runs, hits, out);
 }
 
 uint32_t sgrt_bench_check(const sgrt_scene *scene, const sgrt_ray *rays, const sgrt_hit *hits, uint32_t count,

@@ -22,6 +22,10 @@ typedef struct sgrt_bench_counters {
 sgrt_status sgrt_bench_time(sgrt_device_scene *ds, const sgrt_ray *rays, uint32_t count, int packet, uint32_t warmup,
                             uint32_t runs, sgrt_hit *hits, sgrt_bench_timing *out);
 
+/** The same for Embree on the host (wall time of the tracing loop). */
+sgrt_status sgrt_bench_time_embree(void *embree, const sgrt_ray *rays, uint32_t count, int occluded, int packet16,
+                                   uint32_t warmup, uint32_t runs, sgrt_hit *hits, sgrt_bench_timing *out);
+
 /** Compare hits with the double-precision host oracle on `samples` rays
  *  spread evenly over the set (closest hit, or any hit when occluded).
  *  Returns the number of disagreements; the first is described in `first`. */

@@ -81,6 +81,9 @@ sgrt_status sgrt_device_scene_create(sgrt_context *ctx, const sgrt_scene *scene,
 {
     sgrt_status st;
     *out = NULL;
+    if (accel->type >= SGRT_ACCEL_COUNT)
+        return sgrt_fail(SGRT_ERR_UNSUPPORTED, "accel '%s' traces on the host and has no device kernel",
+                         sgrt_accel_type_name(accel->type));
     sgrt_device_scene *ds = sgrt_calloc(1, sizeof *ds, "device scene");
     if (!ds)
         return SGRT_ERR_OUT_OF_MEMORY;

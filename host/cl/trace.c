@@ -3,6 +3,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "build/embree.h"
 #include "cl/device_scene.h"
 #include "cl/trace_internal.h"
 
@@ -75,6 +76,8 @@ sgrt_status sgrt_trace(sgrt_context *ctx, const sgrt_accel *accel, const sgrt_ra
 {
     if (!ctx || !accel || (count && (!rays || !hits)))
         return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "sgrt_trace: NULL context, accel, rays or hits");
+    if (accel->type == SGRT_ACCEL_EMBREE) /* host-side comparison */
+        return sgrt_embree_trace(accel->data, rays, count, occluded, 0, hits, NULL);
     sgrt_device_scene *ds = NULL;
     sgrt_status st = sgrt_device_scene_create(ctx, accel->scene, accel, occluded ? SGRT_FEATURE_ANY_HIT : 0u, &ds);
     if (st == SGRT_OK)

@@ -12,6 +12,7 @@
 #include <time.h>
 
 #include "build/accel.h"
+#include "build/embree.h"
 #include "cl/bench.h"
 #include "cl/trace_internal.h"
 #include "cli/cli.h"
@@ -21,7 +22,9 @@
 static const char *usage =
     "usage: sgrt bench (SCENE.json | MESH | --builtin NAME) [options]\n"
     "\n"
-    "  --accel LIST       comma-separated structures (default bvh if available, else brute)\n"
+    "  --accel LIST       comma-separated structures (default bvh if available, else brute);\n"
+    "                     embree (when built with Embree 3) traces on the host with the same threads:\n"
+    "                     wall time of rtcIntersect1/rtcOccluded1, packet16 = rtcIntersect16/rtcOccluded16\n"
     "  --mode LIST        comma-separated: primary, shadow, diffuse, raycast (default primary)\n"
     "  --rays FILE        time this .rays file instead of generated rays (mode 'file')\n"
     "  --occluded         with --rays: any-hit\n"
@@ -220,6 +223,9 @@ int sgrt_cmd_bench(int argc, char **argv)
                     continue;
                 if (is_raycast && packet)
                     continue; /* the raycast kernel is one kernel: timed once */
+                int host = types[a] == SGRT_ACCEL_EMBREE; /* traced on the host, no kernel */
+                if (is_raycast && host)
+                    continue;
                 sgrt_device_scene *ds = NULL;
                 sgrt_bench_timing tm = {0, 0, 0, 0};
                 sgrt_bench_counters ctr = {0, 0, 0, 0, 0, 0, 0};
@@ -252,14 +258,16 @@ int sgrt_cmd_bench(int argc, char **argv)
                 } else {
                     sgrt_hit *hits = malloc((size_t)(count ? count : 1) * sizeof *hits);
                     uint32_t feat = sets[r].occluded ? SGRT_FEATURE_ANY_HIT : 0u;
-                    if (!hits || sgrt_device_scene_create(ctx, scene, accel[a], feat, &ds) != SGRT_OK) {
+                    if (!hits || (!host && sgrt_device_scene_create(ctx, scene, accel[a], feat, &ds) != SGRT_OK)) {
                         sgrt_cli_error(sgrt_accel_type_name(types[a]));
                         free(hits);
                         status = 1;
                         goto done;
                     }
                     /* Check before timing: one untimed run, the oracle on a sample. */
-                    sgrt_status st = sgrt_trace_device(ds, sets[r].rays, count, packet, hits, NULL, NULL);
+                    sgrt_status st = host ? sgrt_embree_trace(accel[a]->data, sets[r].rays, count, sets[r].occluded,
+                                                              packet, hits, NULL)
+                                          : sgrt_trace_device(ds, sets[r].rays, count, packet, hits, NULL, NULL);
                     if (st == SGRT_ERR_UNSUPPORTED) {
                         sgrt_device_scene_destroy(ds);
                         free(hits);
@@ -275,11 +283,14 @@ int sgrt_cmd_bench(int argc, char **argv)
                         status = 3;
                         fprintf(stderr, "sgrt: %s %s%s: %u of %u checked rays differ from the oracle (%s); no figure\n",
                                 sgrt_accel_type_name(types[a]), sets[r].mode, packet ? " packet" : "", bad, check, why);
-                    } else if (sgrt_bench_time(ds, sets[r].rays, count, packet, warmup, runs, hits, &tm) != SGRT_OK) {
+                    } else if ((host ? sgrt_bench_time_embree(accel[a]->data, sets[r].rays, count, sets[r].occluded,
+                                                              packet, warmup, runs, hits, &tm)
+                                     : sgrt_bench_time(ds, sets[r].rays, count, packet, warmup, runs, hits, &tm)) !=
+                               SGRT_OK) {
                         sgrt_cli_error("timing");
                         status = 1;
                     }
-                    if (!bad && o.stats) {
+                    if (!bad && o.stats && !host) {
                         sgrt_device_scene *sds = NULL;
                         if (sgrt_device_scene_create(ctx, scene, accel[a], feat | SGRT_FEATURE_STATS, &sds) != SGRT_OK ||
                             sgrt_bench_count(sds, sets[r].rays, count, packet, &ctr) != SGRT_OK) {
@@ -291,7 +302,7 @@ int sgrt_cmd_bench(int argc, char **argv)
                     free(hits);
                 }
                 const char *mode = is_raycast ? "raycast" : sets[r].mode;
-                const char *kname = is_raycast ? "render" : (packet ? "packet" : "single");
+                const char *kname = is_raycast ? "render" : (packet ? (host ? "packet16" : "packet") : "single");
                 int have = !strcmp(verdict, "ok") && tm.runs > 0;
                 double mrays = have && tm.median > 0 ? count / tm.median * 1e-6 : 0.0;
                 if (have)

@@ -44,7 +44,7 @@ int sgrt_cmd_info(int argc, char **argv)
     if (rc)
         return rc == 1 ? 0 : 2;
     if (o.accels) {
-        for (sgrt_accel_type t = 0; t < SGRT_ACCEL_COUNT; ++t)
+        for (sgrt_accel_type t = 0; t <= SGRT_ACCEL_EMBREE; ++t)
             if (sgrt_accel_type_available(t))
                 printf("%s\n", sgrt_accel_type_name(t));
         if (!o.devices && !o.scene_path && !o.builtin)

@@ -1,4 +1,5 @@
 /* render.c — sgrt_render: argument checks and dispatch by mode. */
+#include "build/accel.h"
 #include "render/render_internal.h"
 #include "util/error.h"
 
@@ -10,6 +11,10 @@ sgrt_status sgrt_render(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_a
     if (!ctx || !scene || !accel || !out)
         return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "sgrt_render: NULL context, scene, accel or out");
     *out = NULL;
+    if (accel->type >= SGRT_ACCEL_COUNT)
+        return sgrt_fail(SGRT_ERR_UNSUPPORTED,
+                         "accel '%s' traces rays on the host only: use it with sgrt trace or sgrt bench",
+                         sgrt_accel_type_name(accel->type));
     switch (opt->mode) {
     case SGRT_MODE_RAYCAST:
         return sgrt_render_raycast(ctx, scene, accel, opt, out);

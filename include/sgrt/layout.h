@@ -39,7 +39,10 @@ typedef struct sgrt_uint4 { _Alignas(16) uint32_t x; uint32_t y, z, w; } sgrt_ui
 #define SGRT_ACCEL_LSG_SAH 4u /**< Loose Splitted Grid, SAH build */
 #define SGRT_ACCEL_BVH 5u    /**< binned SAH BVH (baseline) */
 #define SGRT_ACCEL_KD 6u     /**< SAH kD-tree (baseline) */
-#define SGRT_ACCEL_COUNT 7u
+#define SGRT_ACCEL_COUNT 7u   /**< device structures: ids 0 .. SGRT_ACCEL_COUNT - 1 */
+/** Embree 3 on the host (optional comparison and oracle, no kernel): traced
+ *  by sgrt trace and sgrt bench, never uploaded. Outside SGRT_ACCEL_COUNT. */
+#define SGRT_ACCEL_EMBREE 7u
 
 /* ---- feature bits (SGRT_FEATURES build option) --------------------------
  * The host derives one mask from scene, accel and mode (host/cl/features.c);
