@@ -36,11 +36,13 @@ uint32_t sgrt_scene_shading_features(const sgrt_scene *scene)
     return f;
 }
 
-sgrt_status sgrt_build_options(const sgrt_accel *accel, uint32_t features, char *out, size_t cap)
+sgrt_status sgrt_build_options(const sgrt_accel *accel, uint32_t features, int generic, char *out, size_t cap)
 {
+    uint32_t stack = accel->info.stack_size ? accel->info.stack_size : 1u;
+    if (generic && stack < SGRT_GENERIC_STACK_SIZE)
+        stack = SGRT_GENERIC_STACK_SIZE;
     int n = snprintf(out, cap, "-cl-std=CL1.2 -DSGRT_FEATURES=0x%xu -DSGRT_ACCEL=%uu -DSGRT_STACK_SIZE=%u%s%s",
-                     features | accel->features, accel->type, accel->info.stack_size ? accel->info.stack_size : 1u,
-                     accel->defines[0] ? " " : "", accel->defines);
+                     features | accel->features, accel->type, stack, accel->defines[0] ? " " : "", accel->defines);
     if (n < 0 || (size_t)n >= cap)
         return sgrt_fail(SGRT_ERR_LIMIT, "kernel build options longer than %zu bytes", cap);
     return SGRT_OK;
@@ -95,7 +97,7 @@ sgrt_status sgrt_device_scene_create(sgrt_context *ctx, const sgrt_scene *scene,
     if (ctx->generic)
         features |= SGRT_FEATURE_GENERIC_SET;
     ds->features = features | accel->features;
-    if ((st = sgrt_build_options(accel, features, ds->options, sizeof ds->options)) != SGRT_OK)
+    if ((st = sgrt_build_options(accel, features, ctx->generic, ds->options, sizeof ds->options)) != SGRT_OK)
         goto fail;
     if ((st = sgrt_program_get(ctx, ds->options, &ds->program)) != SGRT_OK)
         goto fail;

@@ -46,9 +46,14 @@ typedef struct sgrt_device_scene {
  *  one distinct material), point lights, emitters, mirrors. */
 uint32_t sgrt_scene_shading_features(const sgrt_scene *scene);
 
+/** Stack entries of a generic build: the deepest tree any builder accepts. */
+#define SGRT_GENERIC_STACK_SIZE 64u
+
 /** Build the option string for a configuration: -DSGRT_FEATURES, -DSGRT_ACCEL,
- *  -DSGRT_STACK_SIZE, the accel's own defines, -cl-std=CL1.2. */
-sgrt_status sgrt_build_options(const sgrt_accel *accel, uint32_t features, char *out, size_t cap);
+ *  -DSGRT_STACK_SIZE, the accel's own defines, -cl-std=CL1.2. generic: the
+ *  stack is sized for the deepest tree any builder accepts instead of the
+ *  built one (the unspecialised baseline). */
+sgrt_status sgrt_build_options(const sgrt_accel *accel, uint32_t features, int generic, char *out, size_t cap);
 
 /** Upload what `features` needs and build the program. */
 sgrt_status sgrt_device_scene_create(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,

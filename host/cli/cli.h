@@ -26,6 +26,7 @@ typedef struct sgrt_cli_options {
     const char *reference;    /**< --reference REF.exr (error against it after each pass) */
     const char *error_log;    /**< --error-log LOG.csv (one row per pass) */
     uint32_t pass_spp;        /**< --pass-spp N (samples per pixel per pass) */
+    int bounces_given;        /**< --bounces was given (0 is a valid count: direct lighting) */
     const char *rays, *hits;  /**< --rays --hits */
     int occluded;             /**< --occluded */
     int devices;              /**< info --devices */

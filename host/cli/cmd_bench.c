@@ -212,6 +212,7 @@ int sgrt_cmd_bench(int argc, char **argv)
         goto done;
     }
     int want_raycast = o.mode && strstr(o.mode, "raycast");
+    char raycast_options[SGRT_OPTIONS_MAX] = "";
     for (unsigned a = 0; a < ntypes; ++a) {
         const sgrt_accel_info *ai = &accel[a]->info;
         uint64_t mem = ai->bytes_nodes + ai->bytes_indices + ai->bytes_planes;
@@ -232,7 +233,21 @@ int sgrt_cmd_bench(int argc, char **argv)
                 const char *verdict = "ok";
                 char why[512] = "";
                 uint32_t count = is_raycast ? scene->width * scene->height : sets[r].count;
+                /* The program and uploads of this configuration (issue 9 figures):
+                 * kernel build time, whether it came from a cache, bytes uploaded. */
+                double kbuild = 0.0;
+                int kcached = 0;
+                uint64_t uploaded = 0;
                 if (is_raycast) {
+                    sgrt_device_scene *probe = NULL;
+                    if (sgrt_device_scene_create(ctx, scene, accel[a], sgrt_scene_shading_features(scene), &probe) ==
+                        SGRT_OK) {
+                        kbuild = ctx->last_build_seconds;
+                        kcached = ctx->last_build_cached;
+                        uploaded = probe->bytes_uploaded;
+                        snprintf(raycast_options, sizeof raycast_options, "%s", probe->options);
+                    }
+                    sgrt_device_scene_destroy(probe);
                     double times[64];
                     uint32_t nr = runs > 64 ? 64 : runs;
                     for (uint32_t i = 0; i < warmup + nr; ++i) {
@@ -263,6 +278,11 @@ int sgrt_cmd_bench(int argc, char **argv)
                         free(hits);
                         status = 1;
                         goto done;
+                    }
+                    if (ds) {
+                        kbuild = ctx->last_build_seconds;
+                        kcached = ctx->last_build_cached;
+                        uploaded = ds->bytes_uploaded;
                     }
                     /* Check before timing: one untimed run, the oracle on a sample. */
                     sgrt_status st = host ? sgrt_embree_trace(accel[a]->data, sets[r].rays, count, sets[r].occluded,
@@ -351,8 +371,12 @@ int sgrt_cmd_bench(int argc, char **argv)
                                 (unsigned long long)ctr.pit, (unsigned long long)ctr.tin, (unsigned long long)ctr.tln,
                                 (unsigned long long)ctr.push, (unsigned long long)ctr.pop,
                                 (unsigned long long)ctr.stack_bytes, (unsigned long long)ctr.node_bytes);
+                    fprintf(json, " \"kernel_build_s\": %.6f, \"kernel_from_cache\": \"%s\", \"uploaded_bytes\": %llu,"
+                                  " \"generic\": %s,",
+                            kbuild, kcached == 2 ? "process" : (kcached == 1 ? "disk" : "none"),
+                            (unsigned long long)uploaded, o.generic ? "true" : "false");
                     fprintf(json, " \"build_options\": ");
-                    json_string(json, ds ? ds->options : "");
+                    json_string(json, ds ? ds->options : (is_raycast ? raycast_options : ""));
                     fprintf(json, ", \"device\": ");
                     json_string(json, sgrt_context_device_description(ctx));
                     fprintf(json, ", \"date\": \"%s\"}", date);

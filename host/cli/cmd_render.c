@@ -46,7 +46,7 @@ int sgrt_cmd_render(int argc, char **argv)
                             usage, &o);
     if (rc)
         return rc == 1 ? 0 : 2;
-    sgrt_render_options ro = {.mode = SGRT_MODE_RAYCAST, .spp = o.spp ? o.spp : 4, .bounces = o.bounces ? o.bounces : 4, .seed = o.seed, .progress = 1};
+    sgrt_render_options ro = {.mode = SGRT_MODE_RAYCAST, .spp = o.spp ? o.spp : 4, .bounces = o.bounces_given ? o.bounces : 4, .seed = o.seed, .progress = 1};
     if (o.mode && !strcmp(o.mode, "pathtrace"))
         ro.mode = SGRT_MODE_PATHTRACE;
     else if (o.mode && strcmp(o.mode, "raycast")) {

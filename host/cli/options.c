@@ -141,7 +141,7 @@ int sgrt_cli_parse(int argc, char **argv, int first, unsigned accepted, const ch
         else if (!strcmp(a, "--spp"))
             ok = parse_u32(a, v, 1, &o->spp);
         else if (!strcmp(a, "--bounces"))
-            ok = parse_u32(a, v, 0, &o->bounces);
+            ok = parse_u32(a, v, 0, &o->bounces), o->bounces_given = 1;
         else if (!strcmp(a, "--seed"))
             ok = parse_u32(a, v, 0, &o->seed);
         else if (!strcmp(a, "--reference"))

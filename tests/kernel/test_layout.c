@@ -28,7 +28,7 @@ static void test_layout_matches_device(void **state)
     SGRT_ASSERT_OK(sgrt_scene_builtin("one-triangle", &scene));
     SGRT_ASSERT_OK(sgrt_accel_build(scene, SGRT_ACCEL_BRUTE, &params, &accel));
     char options[SGRT_OPTIONS_MAX];
-    SGRT_ASSERT_OK(sgrt_build_options(accel, 0, options, sizeof options));
+    SGRT_ASSERT_OK(sgrt_build_options(accel, 0, 0, options, sizeof options));
     cl_program program;
     SGRT_ASSERT_OK(sgrt_program_get(ctx, options, &program));
     cl_int err;

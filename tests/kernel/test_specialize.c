@@ -66,6 +66,11 @@ static void test_options_and_buffers(void **state)
             if (!strstr(ds->options, expect))
                 fail_msg("%s%s: options '%s' lack '%s'", cases[i].scene, g ? " generic" : "", ds->options, expect);
             assert_int_equal(ds->features, want);
+            /* The generic stack is sized for the deepest tree any builder accepts. */
+            if (g)
+                assert_non_null(strstr(ds->options, "-DSGRT_STACK_SIZE=64"));
+            else
+                assert_non_null(strstr(ds->options, "-DSGRT_STACK_SIZE=1"));
             buffer_names(ds, names, sizeof names);
             const char *want_buffers = g ? "triangles,materials,tri_material,lights," : cases[i].buffers;
             if (strcmp(names, want_buffers))
