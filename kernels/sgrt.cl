@@ -22,4 +22,5 @@
 
 #include "trace.h"
 #include "raycast.h"
+#include "pathtrace.h"
 #include "layout_probe.h"
