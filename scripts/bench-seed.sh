@@ -34,14 +34,20 @@ else
     size=(); reps=(--runs 5 --warmup 1 --builds 3 --check 256)
 fi
 modes=raycast,primary,shadow,diffuse
-if "$sgrt" bench --help | grep -q pathtrace; then modes="$modes,pathtrace"; fi
+# Path tracing (trav2: 4 spp, 4 bounces) is timed once per structure at a
+# reduced size to stay inside the time budget; the table says which size.
+if [ "$quick" = 1 ]; then pt_size=(--width 128 --height 96); else pt_size=(--width 512 --height 384); fi
 start=$(date +%s)
 for scene in head crytek-sponza dabrovic-sponza sibenik stanford-dragon; do
     echo "bench-seed: $scene ($accels; $modes)" >&2
     "$sgrt" bench "$SGRT_ROOT/scenes/$scene.json" --accel "$accels" --mode "$modes" "${size[@]}" "${reps[@]}" \
         --json "$out/$scene.json" "$@" | tee "$out/$scene.txt"
+    "$sgrt" bench "$SGRT_ROOT/scenes/$scene.json" --accel "$(echo "$accels" | sed 's/,embree//')" --mode pathtrace \
+        --spp 4 --bounces 4 "${pt_size[@]}" --runs 1 --warmup 0 --builds 1 --json "$out/$scene.pt.json" "$@" \
+        | tee -a "$out/$scene.txt"
     # Counters (appendices VI and VII) from statistics builds: primary and shadow rays, single-ray kernels.
-    "$sgrt" bench "$SGRT_ROOT/scenes/$scene.json" --accel "$accels" --mode primary,shadow --kernel single \
+    "$sgrt" bench "$SGRT_ROOT/scenes/$scene.json" --accel "$(echo "$accels" | sed 's/,embree//')" \
+        --mode primary,shadow --kernel single \
         --stats --runs 1 --warmup 0 --builds 1 --check 0 "${size[@]}" --json "$out/$scene.stats.json" "$@" \
         > "$out/$scene.stats.txt"
 done

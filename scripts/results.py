@@ -139,6 +139,9 @@ def main():
         if not os.path.exists(p):
             continue
         rec = load(p)
+        ptp = os.path.join(a.inp, scene + ".pt.json")
+        if os.path.exists(ptp):
+            rec += load(ptp)
         stats = load(os.path.join(a.inp, scene + ".stats.json")) if os.path.exists(
             os.path.join(a.inp, scene + ".stats.json")) else []
         allrec += rec + stats
@@ -180,7 +183,9 @@ def main():
                 "primP": pp["mrays_per_s"] if pp else None,
                 "diff1": ds["mrays_per_s"] if ds else None,
             }
-        for key, label, unit in [("trav1", "trav1 (s)", ""), ("trav2", "trav2 (s)", ""), ("constr", "constr (s)", ""),
+        ptr = next((r for r in rec if r["mode"] == "pathtrace"), None)
+        trav2_label = f"trav2 (s, {ptr['width']}x{ptr['height']}, 4 spp, 4 bounces)" if ptr else "trav2 (s)"
+        for key, label, unit in [("trav1", "trav1 (s)", ""), ("trav2", trav2_label, ""), ("constr", "constr (s)", ""),
                                  ("mem", "mem (KiB)", ""), ("bpt", "mem / triangle (B)", ""), ("param", "param", ""),
                                  ("prim1", "primary Mrays/s, single", ""), ("primP", "primary Mrays/s, packet", ""),
                                  ("diff1", "diffuse Mrays/s, single", "")]:

@@ -25,7 +25,9 @@ static const char *usage =
     "  --accel LIST       comma-separated structures (default bvh if available, else brute);\n"
     "                     embree (when built with Embree 3) traces on the host with the same threads:\n"
     "                     wall time of rtcIntersect1/rtcOccluded1, packet16 = rtcIntersect16/rtcOccluded16\n"
-    "  --mode LIST        comma-separated: primary, shadow, diffuse, raycast (default primary)\n"
+    "  --mode LIST        comma-separated: primary, shadow, diffuse, raycast, pathtrace (default primary);\n"
+    "                     raycast and pathtrace time the whole render kernel (pathtrace: --spp, --bounces,\n"
+    "                     default 4 and 4, seed 1; its 'rays' column counts camera samples)\n"
     "  --rays FILE        time this .rays file instead of generated rays (mode 'file')\n"
     "  --occluded         with --rays: any-hit\n"
     "  --kernel K         single, packet or both (default both where a packet kernel exists)\n"
@@ -156,8 +158,9 @@ int sgrt_cmd_bench(int argc, char **argv)
         char modes[256];
         snprintf(modes, sizeof modes, "%s", o.mode);
         for (char *save = NULL, *t = strtok_r(modes, ",", &save); t; t = strtok_r(NULL, ",", &save))
-            if (strcmp(t, "primary") && strcmp(t, "shadow") && strcmp(t, "diffuse") && strcmp(t, "raycast")) {
-                fprintf(stderr, "sgrt: --mode '%s': expected primary, shadow, diffuse or raycast\n", t);
+            if (strcmp(t, "primary") && strcmp(t, "shadow") && strcmp(t, "diffuse") && strcmp(t, "raycast") &&
+                strcmp(t, "pathtrace")) {
+                fprintf(stderr, "sgrt: --mode '%s': expected primary, shadow, diffuse, raycast or pathtrace\n", t);
                 return 2;
             }
     }
@@ -211,14 +214,22 @@ int sgrt_cmd_bench(int argc, char **argv)
         status = 1;
         goto done;
     }
-    int want_raycast = o.mode && strstr(o.mode, "raycast");
+    /* Whole-render modes after the ray sets: the raycast and path tracing
+     * kernels, timed by their device time (sgrt_render_options.kernel_seconds). */
+    sgrt_render_mode render_modes[2];
+    unsigned nrender = 0;
+    if (o.mode && strstr(o.mode, "raycast"))
+        render_modes[nrender++] = SGRT_MODE_RAYCAST;
+    if (o.mode && strstr(o.mode, "pathtrace"))
+        render_modes[nrender++] = SGRT_MODE_PATHTRACE;
     char raycast_options[SGRT_OPTIONS_MAX] = "";
     for (unsigned a = 0; a < ntypes; ++a) {
         const sgrt_accel_info *ai = &accel[a]->info;
         uint64_t mem = ai->bytes_nodes + ai->bytes_indices + ai->bytes_planes;
         double per_tri = scene->num_triangles ? (double)mem / scene->num_triangles : 0.0;
-        for (unsigned r = 0; r < nsets + (want_raycast ? 1u : 0u); ++r) {
-            int is_raycast = r == nsets;
+        for (unsigned r = 0; r < nsets + nrender; ++r) {
+            int is_raycast = r >= nsets; /* a whole-render mode */
+            sgrt_render_mode rmode = is_raycast ? render_modes[r - nsets] : SGRT_MODE_RAYCAST;
             for (int packet = 0; packet < 2; ++packet) {
                 if ((packet && !strcmp(kernel, "single")) || (!packet && !strcmp(kernel, "packet")))
                     continue;
@@ -232,7 +243,9 @@ int sgrt_cmd_bench(int argc, char **argv)
                 sgrt_bench_counters ctr = {0, 0, 0, 0, 0, 0, 0};
                 const char *verdict = "ok";
                 char why[512] = "";
-                uint32_t count = is_raycast ? scene->width * scene->height : sets[r].count;
+                uint32_t spp = o.spp ? o.spp : 4, bounces = o.bounces_given ? o.bounces : 4;
+                uint32_t count = is_raycast ? scene->width * scene->height * (rmode == SGRT_MODE_PATHTRACE ? spp : 1u)
+                                            : sets[r].count;
                 /* The program and uploads of this configuration (issue 9 figures):
                  * kernel build time, whether it came from a cache, bytes uploaded. */
                 double kbuild = 0.0;
@@ -253,9 +266,10 @@ int sgrt_cmd_bench(int argc, char **argv)
                     for (uint32_t i = 0; i < warmup + nr; ++i) {
                         sgrt_image *img = NULL;
                         double ks = 0.0;
-                        sgrt_render_options ro = {.mode = SGRT_MODE_RAYCAST, .kernel_seconds = &ks};
+                        sgrt_render_options ro = {.mode = rmode, .spp = spp, .bounces = bounces, .seed = 1,
+                                                  .kernel_seconds = &ks};
                         if (sgrt_render(ctx, scene, accel[a], &ro, &img) != SGRT_OK) {
-                            sgrt_cli_error("raycast");
+                            sgrt_cli_error(rmode == SGRT_MODE_PATHTRACE ? "pathtrace" : "raycast");
                             status = 1;
                             goto done;
                         }
@@ -321,7 +335,7 @@ int sgrt_cmd_bench(int argc, char **argv)
                     }
                     free(hits);
                 }
-                const char *mode = is_raycast ? "raycast" : sets[r].mode;
+                const char *mode = is_raycast ? (rmode == SGRT_MODE_PATHTRACE ? "pathtrace" : "raycast") : sets[r].mode;
                 const char *kname = is_raycast ? "render" : (packet ? (host ? "packet16" : "packet") : "single");
                 int have = !strcmp(verdict, "ok") && tm.runs > 0;
                 double mrays = have && tm.median > 0 ? count / tm.median * 1e-6 : 0.0;

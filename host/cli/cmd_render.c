@@ -119,7 +119,9 @@ int sgrt_cmd_render(int argc, char **argv)
         goto done;
     }
     fprintf(stderr, "sgrt: wrote %s and %s (%ux%u)\n", out, png, image->width, image->height);
-    status = 0;
+    /* An interrupted render wrote a valid image of what accumulated, but it
+     * is not the render that was asked for: exit 130 as a shell would. */
+    status = render_interrupted ? 130 : 0;
 done:
     if (handler_set)
         sigaction(SIGINT, &old_sa, NULL);

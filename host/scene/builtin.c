@@ -132,7 +132,10 @@ static sgrt_status build_cornell(mesh_builder *b)
     sgrt_scene *s = b->s;
     uint32_t white, red, green, light;
     const float kw[3] = {0.73f, 0.73f, 0.73f}, kr[3] = {0.63f, 0.065f, 0.05f}, kg[3] = {0.14f, 0.45f, 0.091f};
-    const float kl[3] = {0.78f, 0.78f, 0.78f}, zero[3] = {0, 0, 0}, ke[3] = {17.0f, 12.0f, 4.0f};
+    /* The emitter reflects nothing (Kd 0): with the point light 8 units below
+     * it, a reflecting quad would be a tiny, very bright secondary source
+     * that only random bounces find, and path tracing would converge slowly. */
+    const float kl[3] = {0.0f, 0.0f, 0.0f}, zero[3] = {0, 0, 0}, ke[3] = {17.0f, 12.0f, 4.0f};
     sgrt_status st;
     if ((st = sgrt_scene_add_material(s, "white", kw, zero, 0, &white)) != SGRT_OK ||
         (st = sgrt_scene_add_material(s, "red", kr, zero, 0, &red)) != SGRT_OK ||
