@@ -32,15 +32,8 @@ inline void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle *tri
     hit->prim = SGRT_NO_HIT;
     hit->u = hit->v = 0.0f;
     for (uint i = 0; i < num_triangles; ++i) {
-        float t, u, v;
         SGRT_COUNT(pit, 1);
-        if (sgrt_intersect_id(ray, tris, i, &t, &u, &v)) {
-            ray->tmax = t;
-            hit->t = t;
-            hit->prim = i;
-            hit->u = u;
-            hit->v = v;
-        }
+        sgrt_test_prim(ray, tris, i, hit);
     }
 }
 
@@ -52,15 +45,9 @@ inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
     hit->prim = SGRT_NO_HIT;
     hit->u = hit->v = 0.0f;
     for (uint i = 0; i < num_triangles; ++i) {
-        float t, u, v;
         SGRT_COUNT(pit, 1);
-        if (sgrt_intersect_id(ray, tris, i, &t, &u, &v)) {
-            hit->t = t;
-            hit->prim = i;
-            hit->u = u;
-            hit->v = v;
+        if (sgrt_test_prim(ray, tris, i, hit))
             return 1;
-        }
     }
     return 0;
 }

@@ -159,15 +159,8 @@ inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tris, __
         SGRT_COUNT(tln, 1);
         uint end = w0 + (w1 & SGRT_BVH_COUNT_MASK);
         for (uint i = w0; i < end; ++i) {
-            uint id = indices[i];
-            float t, u, v;
             SGRT_COUNT(pit, 1);
-            if (sgrt_intersect_id(ray, tris, id, &t, &u, &v)) {
-                ray->tmax = t;
-                hit->t = t;
-                hit->prim = id;
-                hit->u = u;
-                hit->v = v;
+            if (sgrt_test_prim(ray, tris, indices[i], hit)) {
                 found = 1;
                 if (anyhit)
                     return 1;

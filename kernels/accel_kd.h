@@ -139,14 +139,8 @@ inline int sgrt_kd_trace(sgrt_kray *ray, __global const sgrt_triangle *tris,
         uint count = sgrt_kd_payload(n.word1);
         for (uint i = 0; i < count; ++i) {
             uint prim = count == 1 ? n.word0 : kd_indices[n.word0 + i];
-            float t, u, v;
             SGRT_COUNT(pit, 1);
-            if (sgrt_intersect_id(ray, tris, prim, &t, &u, &v)) {
-                ray->tmax = t;
-                hit->t = t;
-                hit->prim = prim;
-                hit->u = u;
-                hit->v = v;
+            if (sgrt_test_prim(ray, tris, prim, hit)) {
                 found = 1;
                 if (anyhit)
                     return 1;

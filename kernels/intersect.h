@@ -115,4 +115,19 @@ inline int sgrt_intersect_id(const sgrt_kray *r, __global const sgrt_triangle *t
     return sgrt_intersect(r, tri.v0.xyz, tri.v1.xyz, tri.v2.xyz, t, u, v);
 }
 
+/** Test triangle `id` and, on a hit nearer than the ray's tmax, record it:
+ *  shrink tmax and fill *hit. The leaf step every traversal shares. */
+inline int sgrt_test_prim(sgrt_kray *r, __global const sgrt_triangle *tris, uint id, sgrt_hit *hit)
+{
+    float t, u, v;
+    if (!sgrt_intersect_id(r, tris, id, &t, &u, &v))
+        return 0;
+    r->tmax = t;
+    hit->t = t;
+    hit->prim = id;
+    hit->u = u;
+    hit->v = v;
+    return 1;
+}
+
 #endif
