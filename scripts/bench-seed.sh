@@ -5,14 +5,23 @@
 #
 #   scripts/bench-seed.sh            full protocol: 1024x768, 5 runs, 3 builds (< 30 min here)
 #   scripts/bench-seed.sh --quick    256x192, 3 runs, 1 build, depth sweep without the dragon (< 5 min)
+#   scripts/bench-seed.sh --append   keep earlier records (with SGRT_BENCH_ACCELS=lsg,lsg-sah, say,
+#                                    to add structures to an earlier run)
 #   extra arguments after the flags go to every `sgrt bench` call (e.g. --device 1)
+#   SGRT_BENCH_ACCELS  comma-separated structures (default: every one `sgrt info --accels` lists)
 #
 # Raw records go to out/bench/<scene>.json; scripts/results.py turns them
 # into the tables. Run scripts/test.sh first on a fresh clone (or let this
 # script build: it sources scripts/setup.sh).
 set -euo pipefail
-quick=0
-if [ "${1:-}" = "--quick" ]; then quick=1; shift; fi
+quick=0 append=0
+while [ $# -gt 0 ]; do
+    case "$1" in
+        --quick) quick=1; shift ;;
+        --append) append=1; shift ;;
+        *) break ;;
+    esac
+done
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 if ! /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
     if [ "$(id -u)" -eq 0 ]; then
@@ -25,9 +34,9 @@ sgrt_build --target sgrt_cli
 sgrt="$SGRT_BUILD_DIR/sgrt"
 out="$SGRT_ROOT/out/bench"
 mkdir -p "$out"
-rm -f "$out"/*.json "$out"/*.txt
-
-accels=$("$sgrt" info --accels | grep -v '^brute$' | paste -sd, -)
+[ "$append" = 1 ] || rm -f "$out"/*.json "$out"/*.txt
+accels="${SGRT_BENCH_ACCELS:-$("$sgrt" info --accels | grep -v '^brute$' | paste -sd, -)}"
+tag=$(echo "$accels" | tr ',' '-')
 if [ "$quick" = 1 ]; then
     size=(--width 256 --height 192); reps=(--runs 3 --warmup 1 --builds 1 --check 128)
 else
@@ -41,20 +50,21 @@ start=$(date +%s)
 for scene in head crytek-sponza dabrovic-sponza sibenik stanford-dragon; do
     echo "bench-seed: $scene ($accels; $modes)" >&2
     "$sgrt" bench "$SGRT_ROOT/scenes/$scene.json" --accel "$accels" --mode "$modes" "${size[@]}" "${reps[@]}" \
-        --json "$out/$scene.json" "$@" | tee "$out/$scene.txt"
+        --json "$out/$scene.$tag.json" "$@" | tee "$out/$scene.$tag.txt"
     "$sgrt" bench "$SGRT_ROOT/scenes/$scene.json" --accel "$(echo "$accels" | sed 's/,embree//')" --mode pathtrace \
-        --spp 4 --bounces 4 "${pt_size[@]}" --runs 1 --warmup 0 --builds 1 --json "$out/$scene.pt.json" "$@" \
-        | tee -a "$out/$scene.txt"
+        --spp 4 --bounces 4 "${pt_size[@]}" --runs 1 --warmup 0 --builds 1 --json "$out/$scene.$tag.pt.json" "$@" \
+        | tee -a "$out/$scene.$tag.txt"
     # Counters (appendices VI and VII) from statistics builds: primary and shadow rays, single-ray kernels.
     "$sgrt" bench "$SGRT_ROOT/scenes/$scene.json" --accel "$(echo "$accels" | sed 's/,embree//')" \
         --mode primary,shadow --kernel single \
-        --stats --runs 1 --warmup 0 --builds 1 --check 0 "${size[@]}" --json "$out/$scene.stats.json" "$@" \
-        > "$out/$scene.stats.txt"
+        --stats --runs 1 --warmup 0 --builds 1 --check 0 "${size[@]}" --json "$out/$scene.$tag.stats.json" "$@" \
+        > "$out/$scene.$tag.stats.txt"
 done
 # Appendix VIII: SG (uniform) memory against depth.
 depth_scenes=(head crytek-sponza sibenik stanford-dragon)
 [ "$quick" = 1 ] && depth_scenes=(head crytek-sponza sibenik)
 if echo ",$accels," | grep -q ",sg,"; then
+    rm -f "$out/depth.txt"
     for scene in "${depth_scenes[@]}"; do
         for d in 4 11 18; do
             # A depth whose tree cannot be built within limits is recorded as refused.

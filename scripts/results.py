@@ -135,15 +135,13 @@ def main():
               % (" --quick" if a.quick else ""))
     tables = {}
     for scene, seed_name in SCENES:
-        p = os.path.join(a.inp, scene + ".json")
-        if not os.path.exists(p):
+        # Every record file of the scene: <scene>.<accels>[.pt|.stats].json
+        files = sorted(glob.glob(os.path.join(a.inp, scene + ".*json")))
+        rec, stats = [], []
+        for p in files:
+            (stats if p.endswith(".stats.json") else rec).extend(load(p))
+        if not rec:
             continue
-        rec = load(p)
-        ptp = os.path.join(a.inp, scene + ".pt.json")
-        if os.path.exists(ptp):
-            rec += load(ptp)
-        stats = load(os.path.join(a.inp, scene + ".stats.json")) if os.path.exists(
-            os.path.join(a.inp, scene + ".stats.json")) else []
         allrec += rec + stats
         if rec:
             device = rec[0]["device"]
