@@ -493,6 +493,13 @@ static sgrt_status ply_faces(sgrt_scene *s, ply_cursor *c, const ply_element *el
                                (unsigned long long)r, cv);
                 break;
             }
+            /* Every index takes at least one byte (binary: its size), so a
+             * count beyond the rest of the file is a truncated file, not an
+             * allocation of up to 16 GiB (found by tests/fuzz/fuzz_ply). */
+            if (cv > (double)((c->f->len - c->off) / (c->f->ascii ? 1u : ply_size[pr->type]))) {
+                st = ply_truncated(c);
+                break;
+            }
             size_t n = (size_t)cv;
             if (n > pcap) {
                 uint32_t *np = sgrt_malloc(n * sizeof *np, "polygon");

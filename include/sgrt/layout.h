@@ -335,4 +335,58 @@ SGRT_SG_INLINE sgrt_u32 sgrt_sg_leaf_word(sgrt_u32 count)
 }
 /* ---- end of SG layout ---- */
 
+/* ---- LSG layout ---------------------------------------------------------
+ * Loose Splitted Grid (issue 4; DESIGN.md §3; seed "Loose Splitted Grid
+ * I/II"; host/build/lsg*.c, kernels/accel_lsg.h). Node words are those of
+ * the SG layout above (sgrt_sg_is_leaf, sgrt_sg_axis, sgrt_sg_res,
+ * sgrt_sg_count, sgrt_sg_leaf_word) with two differences: the plane field
+ * of an inner node is not used (the loose intervals are indexed by node, see
+ * below) and bit 7 marks an inner node that keeps big primitives. Buffers,
+ * the kernel parameters of kernels/accel_lsg.h in this order:
+ *   nodes    2 x u32 per node (8 bytes), root at index 0; the r children of an
+ *            inner node are r consecutive nodes starting at its first child,
+ *            followed by one more child (index r of the group: a leaf or a
+ *            subtree) holding the node's big primitives when
+ *            SGRT_LSG_INNER_FLAG is set;
+ *   indices  u32 triangle ids; every triangle exactly once (leaves and the
+ *            big-primitive leaves own contiguous ranges);
+ *   planes   f32: a 32-byte header (root box: lo.x lo.y lo.z 0 hi.x hi.y hi.z 0)
+ *            followed by SGRT_LSG_NODE_PLANES floats per node at
+ *            SGRT_SG_PLANE_HEADER + 2 * node: the node's loose interval
+ *            [lo, hi] along its parent's split axis, i.e. the extent of the
+ *            primitives stored below it, rounded outward (per-child loose
+ *            planes). An empty leaf has [+inf, +inf] (no ray can enter it);
+ *            the root's pair is unused (0, 0).
+ *
+ * Word 0 of an inner node (leaf flag clear):
+ *   bit  31      SGRT_SG_LEAF_FLAG = 0
+ *   bits 0..1    axis (0 = x, 1 = y, 2 = z)            SGRT_SG_AXIS_SHIFT/MASK
+ *   bits 2..6    resolution - 1 (r = 1..32)             SGRT_SG_RES_SHIFT/MASK
+ *   bit  7       SGRT_LSG_INNER_FLAG: child r holds the big primitives, its
+ *                interval their extent; visited first when the ray enters
+ *                it (kernels read it only with SGRT_FEATURE_INNER_PRIMS)
+ *   bits 8..30   zero
+ * Word 1 of an inner node: index of the first child node (32 bits).
+ * A leaf is an SG leaf: bit 31 set, bits 0..30 count, word 1 index offset. */
+#define SGRT_LSG_INNER_SHIFT 7u                         /**< inner word 0: big-primitive flag bit */
+#define SGRT_LSG_INNER_FLAG (1u << SGRT_LSG_INNER_SHIFT) /**< inner word 0: child r holds big primitives */
+#define SGRT_LSG_NODE_PLANES 2u                          /**< floats per node in the planes array */
+
+#ifdef __OPENCL_C_VERSION__
+#define SGRT_LSG_INLINE inline
+#else
+#define SGRT_LSG_INLINE static inline
+#endif
+/** Non-zero when an inner node's word 0 says child r holds big primitives. */
+SGRT_LSG_INLINE sgrt_u32 sgrt_lsg_has_inner(sgrt_u32 w0) { return (w0 & SGRT_LSG_INNER_FLAG) != 0u; }
+/** Word 0 of an LSG inner node (axis < 3, 1 <= res <= 32, inner: big primitives). */
+SGRT_LSG_INLINE sgrt_u32 sgrt_lsg_inner_word(sgrt_u32 axis, sgrt_u32 res, sgrt_u32 inner)
+{
+    return ((axis & SGRT_SG_AXIS_MASK) << SGRT_SG_AXIS_SHIFT) | (((res - 1u) & SGRT_SG_RES_MASK) << SGRT_SG_RES_SHIFT) |
+           (inner ? SGRT_LSG_INNER_FLAG : 0u);
+}
+/** Offset, in floats, of node `node`'s loose interval in the planes array. */
+SGRT_LSG_INLINE sgrt_u32 sgrt_lsg_plane_offset(sgrt_u32 node) { return SGRT_SG_PLANE_HEADER + SGRT_LSG_NODE_PLANES * node; }
+/* ---- end of LSG layout ---- */
+
 #endif /* SGRT_LAYOUT_H */

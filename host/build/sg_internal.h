@@ -1,0 +1,220 @@
+/* sg_internal.h — the Splitted Grid builder (issue 3) and the hooks the
+ * Loose Splitted Grid (issue 4) plugs into.
+ *
+ * Phases, in order (one file each):
+ *   sg.c        entry points (sgrt_build_sg), parameter checks, the
+ *               recursive build over subtrees (OpenMP tasks), the merge of
+ *               the per-task chunks into the three flat arrays of
+ *               include/sgrt/layout.h ("SG layout"), and the figures of
+ *               sgrt_accel_info;
+ *   sg_split.c  the choice of a split at one node: the bounding planes (the
+ *               extent of the node's primitives along an axis) and the
+ *               resolution and axis, uniform (round robin, fixed r) or SAH
+ *               (seed slide "SAH construction algorithm");
+ *   sg_clip.c   exact clipping of a triangle to a box (Sutherland-Hodgman in
+ *               double, rounded outward), so that a reference is duplicated
+ *               only into the cells the triangle really overlaps.
+ *
+ * Robustness contract between builder and kernel (kernels/accel_sg.h):
+ *  - a node's box is the region the traversal can reach in it: the root box,
+ *    cut by every ancestor's planes and cell slab along that ancestor's axis;
+ *  - every reference carries the bounding box of its triangle clipped to the
+ *    node's box grown by sg_pad() (a few ulp of the coordinates' magnitude);
+ *  - the planes of an inner node enclose all of its references' boxes along
+ *    the axis, grown by sg_pad(); the cell boundaries are
+ *    sg_boundary(p0, p1, r, i) in float, the same expression as the kernel;
+ *  - a reference goes to every cell its box meets when grown by sg_pad();
+ *  - an axis is split only when a cell is at least SG_MIN_CELL_PADS pads wide,
+ *    so a zero-width axis (all primitives in a plane or a point) is never
+ *    split and no width is ever divided by zero.
+ * The kernel pads its ray intervals by a few ulp of t; together these keep
+ * every hit point inside some visited cell that references its triangle.
+ *
+ * How the Loose Splitted Grid reuses this (issue 4):
+ *  - the node layout is the same ("SG layout" of layout.h) with
+ *    SGRT_SG_PLANE_STRIDE 4: planes [2], [3] of an inner node are how far its
+ *    children's primitives reach below and above their slabs (the loose
+ *    planes); the kernel widens each child's slab by them;
+ *  - sg_variant.distribute is the one hook where a primitive goes: SG
+ *    duplicates it into every overlapped cell (sg_distribute_split); LSG
+ *    puts it in the cell of its midpoint, records the reach in the loose
+ *    planes, and keeps big primitives in the inner node (for example as an
+ *    extra leaf child at index r of the children group, read when the node is
+ *    visited with SGRT_FEATURE_INNER_PRIMS);
+ *  - the split choice (sg_choose_split), the chunked parallel recursion and
+ *    the merge are shared unchanged; the kernel's per-node cell-range
+ *    computation (sgrt_sg_cells in kernels/accel_sg.h) takes the interval
+ *    along the axis, which LSG widens by the loose planes.
+ */
+#ifndef SGRT_HOST_SG_INTERNAL_H
+#define SGRT_HOST_SG_INTERNAL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "build/accel.h"
+
+/** Deepest tree the builder makes (the depth parameter is refused above). */
+#define SG_MAX_DEPTH 64u
+/** Subtrees with more references than this are built as OpenMP tasks. The
+ *  cut-off depends on the tree only, never on the thread count, so the output
+ *  is the same for any number of threads. */
+#define SG_TASK_CUTOFF 2048u
+/** A cell must be at least this many pads wide for its axis to be split. */
+#define SG_MIN_CELL_PADS 64.0f
+
+/** Axis-aligned box, float like the kernel. */
+typedef struct sg_box {
+    float lo[3], hi[3];
+} sg_box;
+
+/** One primitive reference at a node: triangle id and the bounds of the
+ *  triangle clipped to the node's (padded) box. 28 bytes. */
+typedef struct sg_ref {
+    uint32_t prim;
+    float lo[3], hi[3];
+} sg_ref;
+
+/** The split chosen at one inner node. */
+typedef struct sg_split {
+    uint32_t axis;  /**< 0, 1, 2 */
+    uint32_t res;   /**< number of cells, 2 .. SGRT_SG_MAX_RES */
+    float p0, p1;   /**< bounding planes along axis (padded) */
+    float pad;      /**< sg_pad of the axis */
+} sg_split;
+
+/** Figures accumulated per chunk and summed in chunk order (deterministic). */
+typedef struct sg_stats {
+    uint64_t inner, leaves, refs;
+    uint64_t leaf_depth_sum;
+    uint32_t max_depth;
+    uint32_t max_stack;   /**< max over inner nodes of the sum of (r - 1) on its root path, itself included */
+    double area;          /**< sum of node box areas */
+    double sah;           /**< sum of area * cost (not yet normalised) */
+} sg_stats;
+
+struct sg_chunk;
+
+/** A sub-chunk hanging at a slot of its parent chunk's node array. */
+typedef struct sg_ext {
+    uint32_t slot;
+    struct sg_chunk *child;
+} sg_ext;
+
+/** The nodes, indices and planes of one subtree, built by one task with
+ *  chunk-local offsets; the merge rebases them. The subtree's root is kept
+ *  apart (root_w) because it lands in its parent's children group. */
+typedef struct sg_chunk {
+    uint32_t *nodes;       /**< 2 words per node */
+    uint64_t num_nodes, cap_nodes;
+    uint32_t *indices;
+    uint64_t num_indices, cap_indices;
+    float *planes;         /**< stride floats per inner node */
+    uint64_t num_inner, cap_inner;
+    sg_ext *ext;
+    uint64_t num_ext, cap_ext;
+    uint32_t root_w[2];
+    sg_stats stats;
+    /* merge: global bases */
+    uint64_t node_base, index_base, plane_base;
+} sg_chunk;
+
+struct sg_ctx;
+
+/** The variant hooks (SG now, LSG later). */
+typedef struct sg_variant {
+    uint32_t plane_stride; /**< floats per inner node in the planes array */
+    /** Split refs[0..n) of a node with box `box` by `split` into res child
+     *  arrays (allocated here, owned by the caller afterwards); out_counts[i]
+     *  gets the size of child i. Writes the node's extra plane floats (LSG) to
+     *  planes_extra. Returns 0 on failure (error recorded in ctx). */
+    int (*distribute)(struct sg_ctx *c, const sg_ref *refs, uint32_t n, const sg_box *box,
+                      const sg_split *split, sg_ref **out_refs, uint32_t *out_counts, float *planes_extra);
+} sg_variant;
+
+/** Build context shared by all tasks. */
+typedef struct sg_ctx {
+    const sgrt_scene *scene;
+    sgrt_accel_params params;
+    int sah;                   /**< SAH build (else uniform) */
+    const sg_variant *variant;
+    /* error from any task: first one wins */
+    int failed;
+    sgrt_status status;
+    char message[512];
+    uint64_t inner_total;      /**< atomic: inner nodes so far (limit check) */
+    uint64_t ref_total;        /**< atomic: leaf references so far */
+    uint64_t node_total;       /**< atomic: nodes so far */
+} sg_ctx;
+
+/** Padding of an axis with coordinates up to |lo|, |hi|: 2^-21 of the
+ *  magnitude (about 8 ulp), never zero. */
+static inline float sg_pad(float lo, float hi)
+{
+    float m = lo < 0.0f ? -lo : lo, h = hi < 0.0f ? -hi : hi;
+    m = m > h ? m : h;
+    float p = m * 0x1p-21f;
+    return p > 0x1p-120f ? p : 0x1p-120f;
+}
+
+/** Boundary i (0..r) of the cells between planes p0 and p1: the same float
+ *  expression as the kernel (FP contraction is off in both). */
+static inline float sg_boundary(float p0, float p1, uint32_t r, uint32_t i)
+{
+    if (i == 0)
+        return p0;
+    if (i >= r)
+        return p1;
+    float w = (p1 - p0) / (float)r;
+    return p0 + (float)i * w;
+}
+
+/** Cell of coordinate x, clamped to [0, r-1]. */
+static inline uint32_t sg_cell(float p0, float p1, uint32_t r, double x)
+{
+    double u = (x - (double)p0) * (double)r / ((double)p1 - (double)p0);
+    if (!(u >= 0.0))
+        return 0;
+    if (u >= (double)(r - 1))
+        return r - 1;
+    uint32_t c = (uint32_t)u;
+    return c;
+}
+
+/** Surface area of a box (double). */
+double sg_box_area(const sg_box *b);
+
+/** Record a failure from any thread (first wins). */
+void sg_ctx_fail(sg_ctx *c, sgrt_status status, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+
+/** Choose the split of a node with n references, or return 0 for a leaf.
+ *  Uniform: axis round robin from depth % 3 (skipping axes too thin to
+ *  split), resolution params.resolution. SAH: min over axes and r in
+ *  2..params.resolution of r*T + I * sum_i (A_i / A) p_i; 0 when no split is
+ *  cheaper than I * n. */
+int sg_choose_split(sg_ctx *c, const sg_ref *refs, uint32_t n, const sg_box *box, uint32_t depth,
+                    sg_split *out);
+
+/** Bounds of triangle `prim` clipped to `box` (already grown by the pads);
+ *  falls back to the triangle's bounds intersected with the box when the
+ *  clipped polygon vanishes numerically, so a primitive is never lost. */
+void sg_clip_triangle(const sgrt_scene *scene, uint32_t prim, const sg_box *box, float lo[3], float hi[3]);
+
+/** SG's distribute hook: duplicate each reference into every cell it
+ *  overlaps, re-clipping those that span several cells. */
+int sg_distribute_split(sg_ctx *c, const sg_ref *refs, uint32_t n, const sg_box *box, const sg_split *split,
+                        sg_ref **out_refs, uint32_t *out_counts, float *planes_extra);
+
+/** Lower the inner-node limit (tests only: reaching 2^24 inner nodes takes
+ *  gigabytes); 0 restores SGRT_SG_MAX_INNER. The error still names the field. */
+void sg_set_inner_limit_for_tests(uint64_t limit);
+
+/** The shared driver: build over the scene with the variant, fill accel. */
+sgrt_status sg_build_common(const sgrt_scene *scene, const sgrt_accel_params *params, int sah,
+                            const sg_variant *variant, const char *name, struct sgrt_accel *accel);
+
+#endif
