@@ -17,12 +17,15 @@
  * Grazing guard: when the ray is (nearly) edge-on to the triangle, U, V and
  * W are all rounding noise, so the signs may agree by chance and t = T/det
  * is noise over noise: a "hit" at an arbitrary point of the ray, possibly
- * far from the triangle. The rounding error of each edge function is about
- * eps * m * e, with m the largest vertex coordinate relative to the origin
- * and e the largest sheared coordinate, so a |det| below 2^-21 m e (about
- * 4 eps m e: t would be off by more than ~25%) is treated as edge-on, a
- * miss. A ray crossing a closed mesh there still hits the neighbouring
- * triangle, which it does not graze. */
+ * far from the triangle. A sheared coordinate qx = Q[kx] - Sx Q[kz] carries
+ * an error of a few eps times mx = |Q[kx]| + |Sx Q[kz]| (the magnitudes it
+ * is computed from; likewise my for qy), so each edge function is uncertain
+ * by a few eps * e * (mx + my), e the largest sheared coordinate. A |det|
+ * below 2^-20 e (mx + my) (about 8 eps) is treated as edge-on, a miss.
+ * The bound uses the per-axis magnitudes, not the distance to the origin:
+ * an axis-parallel ray has an exact shear, and a tiny triangle far away is
+ * still hit (a 1e-7 triangle seen from 1 unit). A ray crossing a closed mesh
+ * where it grazes one triangle still hits the neighbour it does not graze. */
 #ifndef SGRT_K_INTERSECT_H
 #define SGRT_K_INTERSECT_H
 
@@ -91,10 +94,12 @@ inline int sgrt_intersect(const sgrt_kray *r, float3 v0, float3 v1, float3 v2, f
     if ((eu < 0.0f || ev < 0.0f || ew < 0.0f) && (eu > 0.0f || ev > 0.0f || ew > 0.0f))
         return 0;
     float det = eu + ev + ew;
-    float m = fmax(fmax(fmax(fabs(a.x), fabs(a.y)), fmax(fabs(a.z), fabs(b.x))),
-                   fmax(fmax(fabs(b.y), fabs(b.z)), fmax(fmax(fabs(c.x), fabs(c.y)), fabs(c.z))));
+    float mx = fmax(fmax(fabs(sgrt_comp(a, r->kx)) + fabs(r->sx * az), fabs(sgrt_comp(b, r->kx)) + fabs(r->sx * bz)),
+                    fabs(sgrt_comp(c, r->kx)) + fabs(r->sx * cz));
+    float my = fmax(fmax(fabs(sgrt_comp(a, r->ky)) + fabs(r->sy * az), fabs(sgrt_comp(b, r->ky)) + fabs(r->sy * bz)),
+                    fabs(sgrt_comp(c, r->ky)) + fabs(r->sy * cz));
     float e = fmax(fmax(fmax(fabs(ax), fabs(ay)), fmax(fabs(bx), fabs(by))), fmax(fabs(cx), fabs(cy)));
-    if (!(fabs(det) > 0x1p-21f * m * e))
+    if (!(fabs(det) > 0x1p-20f * e * (mx + my)))
         return 0;
     float tt = (eu * az + ev * bz + ew * cz) * r->sz;
     float rcp = 1.0f / det;

@@ -81,13 +81,17 @@ inline int16 sgrt_intersect16(const sgrt_kpacket *p, float3 v0, float3 v1, float
     int16 pos = (eu > zero) | (ev > zero) | (ew > zero);
     float16 det = eu + ev + ew;
     /* The grazing guard of intersect.h, lane by lane. */
-    float16 m = fmax(fmax(fmax(fabs(a_x), fabs(a_y)), fmax(fabs(a_z), fabs(b_x))),
-                     fmax(fmax(fabs(b_y), fabs(b_z)), fmax(fmax(fabs(c_x), fabs(c_y)), fabs(c_z))));
+    float16 mx = fmax(fmax(fabs(sgrt_comp16(a_x, a_y, a_z, p->kx)) + fabs(p->sx * az),
+                           fabs(sgrt_comp16(b_x, b_y, b_z, p->kx)) + fabs(p->sx * bz)),
+                      fabs(sgrt_comp16(c_x, c_y, c_z, p->kx)) + fabs(p->sx * cz));
+    float16 my = fmax(fmax(fabs(sgrt_comp16(a_x, a_y, a_z, p->ky)) + fabs(p->sy * az),
+                           fabs(sgrt_comp16(b_x, b_y, b_z, p->ky)) + fabs(p->sy * bz)),
+                      fabs(sgrt_comp16(c_x, c_y, c_z, p->ky)) + fabs(p->sy * cz));
     float16 e = fmax(fmax(fmax(fabs(ax), fabs(ay)), fmax(fabs(bx), fabs(by))), fmax(fabs(cx), fabs(cy)));
     float16 tt = (eu * az + ev * bz + ew * cz) * p->sz;
     float16 rcp = (float16)1.0f / det;
     float16 th = tt * rcp;
-    int16 hit = p->active & ~(neg & pos) & (fabs(det) > (float16)0x1p-21f * m * e) & (th >= p->tmin) &
+    int16 hit = p->active & ~(neg & pos) & (fabs(det) > (float16)0x1p-20f * e * (mx + my)) & (th >= p->tmin) &
                 (th < p->tmax);
     *t = select(*t, th, hit);
     *u = select(*u, ev * rcp, hit);
