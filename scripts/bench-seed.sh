@@ -4,7 +4,7 @@
 # beside it (docs/results.json) and plots in docs/plots/.
 #
 #   scripts/bench-seed.sh            full protocol: 1024x768, 5 runs, 3 builds (< 30 min here)
-#   scripts/bench-seed.sh --quick    256x192, 3 runs, 1 build, depth sweep without the dragon (< 5 min)
+#   scripts/bench-seed.sh --quick    256x192, 3 runs, 1 build, no dragon (< 5 min)
 #   scripts/bench-seed.sh --append   keep earlier records (with SGRT_BENCH_ACCELS=lsg,lsg-sah, say,
 #                                    to add structures to an earlier run)
 #   extra arguments after the flags go to every `sgrt bench` call (e.g. --device 1)
@@ -45,33 +45,39 @@ fi
 modes=raycast,primary,shadow,diffuse
 # Path tracing (trav2: 4 spp, 4 bounces) is timed once per structure at a
 # reduced size to stay inside the time budget; the table says which size.
-if [ "$quick" = 1 ]; then pt_size=(--width 128 --height 96); else pt_size=(--width 512 --height 384); fi
+pt_size=(--width 512 --height 384)
 start=$(date +%s)
-for scene in head crytek-sponza dabrovic-sponza sibenik stanford-dragon; do
-    echo "bench-seed: $scene ($accels; $modes)" >&2
-    "$sgrt" bench "$SGRT_ROOT/scenes/$scene.json" --accel "$accels" --mode "$modes" "${size[@]}" "${reps[@]}" \
+scenes=(head crytek-sponza dabrovic-sponza sibenik stanford-dragon)
+[ "$quick" = 1 ] && scenes=(head crytek-sponza dabrovic-sponza sibenik)
+dev_accels=$(echo "$accels" | sed -e 's/,embree//' -e 's/^embree,//' -e 's/^embree$//')
+for scene in "${scenes[@]}"; do
+    echo "bench-seed: $scene ($accels)" >&2
+    # Timed modes, and the counters of appendices VI and VII (--stats: an
+    # extra untimed statistics build per ray set). With --quick, path tracing
+    # runs here too at the reduced size.
+    m=$modes; [ "$quick" = 1 ] && m="$modes,pathtrace"
+    "$sgrt" bench "$SGRT_ROOT/scenes/$scene.json" --accel "$accels" --mode "$m" --stats "${size[@]}" "${reps[@]}" \
         --json "$out/$scene.$tag.json" "$@" | tee "$out/$scene.$tag.txt"
-    "$sgrt" bench "$SGRT_ROOT/scenes/$scene.json" --accel "$(echo "$accels" | sed 's/,embree//')" --mode pathtrace \
-        --spp 4 --bounces 4 "${pt_size[@]}" --runs 1 --warmup 0 --builds 1 --json "$out/$scene.$tag.pt.json" "$@" \
-        | tee -a "$out/$scene.$tag.txt"
-    # Counters (appendices VI and VII) from statistics builds: primary and shadow rays, single-ray kernels.
-    "$sgrt" bench "$SGRT_ROOT/scenes/$scene.json" --accel "$(echo "$accels" | sed 's/,embree//')" \
-        --mode primary,shadow --kernel single \
-        --stats --runs 1 --warmup 0 --builds 1 --check 0 "${size[@]}" --json "$out/$scene.$tag.stats.json" "$@" \
-        > "$out/$scene.$tag.stats.txt"
+    if [ "$quick" = 0 ] && [ -n "$dev_accels" ]; then
+        "$sgrt" bench "$SGRT_ROOT/scenes/$scene.json" --accel "$dev_accels" --mode pathtrace --spp 4 --bounces 4 \
+            "${pt_size[@]}" --runs 1 --warmup 0 --builds 1 --json "$out/$scene.$tag.pt.json" "$@" \
+            | tee -a "$out/$scene.$tag.txt"
+    fi
 done
 # Appendix VIII: SG (uniform) memory against depth.
 depth_scenes=(head crytek-sponza sibenik stanford-dragon)
-[ "$quick" = 1 ] && depth_scenes=(head crytek-sponza sibenik)
+[ "$quick" = 1 ] && depth_scenes=(head sibenik)
 if echo ",$accels," | grep -q ",sg,"; then
     rm -f "$out/depth.txt"
     for scene in "${depth_scenes[@]}"; do
         for d in 4 11 18; do
             # A depth whose tree cannot be built within limits is recorded as refused.
-            if r=$(timeout 600 "$sgrt" info "$SGRT_ROOT/scenes/$scene.json" --accel sg --depth "$d" 2>&1); then
+            # At most 120 s per build: a deeper tree that takes longer is recorded as not measured.
+            if r=$(timeout 120 "$sgrt" info "$SGRT_ROOT/scenes/$scene.json" --accel sg --depth "$d" 2>&1); then
                 echo "$r" | awk -v s="$scene" -v d="$d" '/^memory/ {print s, d, $2}' >> "$out/depth.txt"
             else
-                echo "$scene $d refused: $(echo "$r" | tail -1 | tr -d '\n')" >> "$out/depth.txt"
+                why=$(echo "$r" | tail -1 | tr -d '\n'); [ -z "$why" ] && why="not built within 120 s"
+                echo "$scene $d refused: $why" >> "$out/depth.txt"
             fi
         done
     done

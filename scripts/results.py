@@ -139,7 +139,9 @@ def main():
         files = sorted(glob.glob(os.path.join(a.inp, scene + ".*json")))
         rec, stats = [], []
         for p in files:
-            (stats if p.endswith(".stats.json") else rec).extend(load(p))
+            rec.extend(load(p))
+        # Counters: the statistics figures of single-ray kernels.
+        stats = [r for r in rec if "pit" in r and r["kernel"] == "single"]
         if not rec:
             continue
         allrec += rec + stats
@@ -167,7 +169,7 @@ def main():
             rc = pick(rec, c, "raycast")
             pt = pick(rec, c, "pathtrace")
             ps = pick(rec, c, "primary", "single")
-            pp = pick(rec, c, "primary", "packet")
+            pp = pick(rec, c, "primary", "packet") or pick(rec, c, "primary", "packet16")
             ds = pick(rec, c, "diffuse", "single")
             prm = r["params"]
             row[c] = {
@@ -176,7 +178,8 @@ def main():
                 "constr": r["build_s_median"],
                 "mem": r["mem_bytes"],
                 "bpt": r["mem_bytes"] / tris if tris else None,
-                "param": (f"r={prm['res']} d={prm['depth']}" if c.startswith(("sg", "lsg")) else f"d={prm['depth']}"),
+                "param": (f"r={prm['res']} d={prm['depth']}" if c.startswith(("sg", "lsg")) else
+                          ("robust" if c == "embree" else f"d={prm['depth']}")),
                 "prim1": ps["mrays_per_s"] if ps else None,
                 "primP": pp["mrays_per_s"] if pp else None,
                 "diff1": ds["mrays_per_s"] if ds else None,
@@ -185,7 +188,7 @@ def main():
         trav2_label = f"trav2 (s, {ptr['width']}x{ptr['height']}, 4 spp, 4 bounces)" if ptr else "trav2 (s)"
         for key, label, unit in [("trav1", "trav1 (s)", ""), ("trav2", trav2_label, ""), ("constr", "constr (s)", ""),
                                  ("mem", "mem (KiB)", ""), ("bpt", "mem / triangle (B)", ""), ("param", "param", ""),
-                                 ("prim1", "primary Mrays/s, single", ""), ("primP", "primary Mrays/s, packet", ""),
+                                 ("prim1", "primary Mrays/s, single", ""), ("primP", "primary Mrays/s, packet (Embree: 16-ray packets)", ""),
                                  ("diff1", "diffuse Mrays/s, single", "")]:
             vals = []
             for c in cols:
