@@ -18,14 +18,15 @@
  * W are all rounding noise, so the signs may agree by chance and t = T/det
  * is noise over noise: a "hit" at an arbitrary point of the ray, possibly
  * far from the triangle. A sheared coordinate qx = Q[kx] - Sx Q[kz] carries
- * an error of a few eps times mx = |Q[kx]| + |Sx Q[kz]| (the magnitudes it
- * is computed from; likewise my for qy), so each edge function is uncertain
- * by a few eps * e * (mx + my), e the largest sheared coordinate. A |det|
- * below 2^-20 e (mx + my) (about 8 eps) is treated as edge-on, a miss.
- * The bound uses the per-axis magnitudes, not the distance to the origin:
- * an axis-parallel ray has an exact shear, and a tiny triangle far away is
- * still hit (a 1e-7 triangle seen from 1 unit). A ray crossing a closed mesh
- * where it grazes one triangle still hits the neighbour it does not graze. */
+ * an error of a few eps times Mqx = |Q[kx]| + |Sx Q[kz]|, the magnitudes it
+ * is computed from (likewise Mqy), so the edge function cx by - cy bx is
+ * uncertain by a few eps (|cx| Mby + |by| Mcx + |cy| Mbx + |bx| Mcy), and
+ * det by the sum E of those terms over the three edges. A |det| below
+ * 2^-21 E (8 units of rounding) is treated as edge-on, a miss. The bound
+ * follows each vertex and axis, not the distance to the origin: an
+ * axis-parallel ray has an exact shear, so a needle 2^-20 wide or a tiny
+ * triangle far away is still hit; a ray crossing a closed mesh where it
+ * grazes one triangle still hits the neighbour it does not graze. */
 #ifndef SGRT_K_INTERSECT_H
 #define SGRT_K_INTERSECT_H
 
@@ -94,12 +95,13 @@ inline int sgrt_intersect(const sgrt_kray *r, float3 v0, float3 v1, float3 v2, f
     if ((eu < 0.0f || ev < 0.0f || ew < 0.0f) && (eu > 0.0f || ev > 0.0f || ew > 0.0f))
         return 0;
     float det = eu + ev + ew;
-    float mx = fmax(fmax(fabs(sgrt_comp(a, r->kx)) + fabs(r->sx * az), fabs(sgrt_comp(b, r->kx)) + fabs(r->sx * bz)),
-                    fabs(sgrt_comp(c, r->kx)) + fabs(r->sx * cz));
-    float my = fmax(fmax(fabs(sgrt_comp(a, r->ky)) + fabs(r->sy * az), fabs(sgrt_comp(b, r->ky)) + fabs(r->sy * bz)),
-                    fabs(sgrt_comp(c, r->ky)) + fabs(r->sy * cz));
-    float e = fmax(fmax(fmax(fabs(ax), fabs(ay)), fmax(fabs(bx), fabs(by))), fmax(fabs(cx), fabs(cy)));
-    if (!(fabs(det) > 0x1p-20f * e * (mx + my)))
+    float max_ = fabs(sgrt_comp(a, r->kx)) + fabs(r->sx * az), may = fabs(sgrt_comp(a, r->ky)) + fabs(r->sy * az);
+    float mbx = fabs(sgrt_comp(b, r->kx)) + fabs(r->sx * bz), mby = fabs(sgrt_comp(b, r->ky)) + fabs(r->sy * bz);
+    float mcx = fabs(sgrt_comp(c, r->kx)) + fabs(r->sx * cz), mcy = fabs(sgrt_comp(c, r->ky)) + fabs(r->sy * cz);
+    float bound = fabs(cx) * mby + fabs(by) * mcx + fabs(cy) * mbx + fabs(bx) * mcy + fabs(ax) * mcy +
+                  fabs(cy) * max_ + fabs(ay) * mcx + fabs(cx) * may + fabs(bx) * may + fabs(ay) * mbx +
+                  fabs(by) * max_ + fabs(ax) * mby;
+    if (!(fabs(det) > 0x1p-21f * bound))
         return 0;
     float tt = (eu * az + ev * bz + ew * cz) * r->sz;
     float rcp = 1.0f / det;

@@ -81,17 +81,19 @@ inline int16 sgrt_intersect16(const sgrt_kpacket *p, float3 v0, float3 v1, float
     int16 pos = (eu > zero) | (ev > zero) | (ew > zero);
     float16 det = eu + ev + ew;
     /* The grazing guard of intersect.h, lane by lane. */
-    float16 mx = fmax(fmax(fabs(sgrt_comp16(a_x, a_y, a_z, p->kx)) + fabs(p->sx * az),
-                           fabs(sgrt_comp16(b_x, b_y, b_z, p->kx)) + fabs(p->sx * bz)),
-                      fabs(sgrt_comp16(c_x, c_y, c_z, p->kx)) + fabs(p->sx * cz));
-    float16 my = fmax(fmax(fabs(sgrt_comp16(a_x, a_y, a_z, p->ky)) + fabs(p->sy * az),
-                           fabs(sgrt_comp16(b_x, b_y, b_z, p->ky)) + fabs(p->sy * bz)),
-                      fabs(sgrt_comp16(c_x, c_y, c_z, p->ky)) + fabs(p->sy * cz));
-    float16 e = fmax(fmax(fmax(fabs(ax), fabs(ay)), fmax(fabs(bx), fabs(by))), fmax(fabs(cx), fabs(cy)));
+    float16 max_ = fabs(sgrt_comp16(a_x, a_y, a_z, p->kx)) + fabs(p->sx * az);
+    float16 may = fabs(sgrt_comp16(a_x, a_y, a_z, p->ky)) + fabs(p->sy * az);
+    float16 mbx = fabs(sgrt_comp16(b_x, b_y, b_z, p->kx)) + fabs(p->sx * bz);
+    float16 mby = fabs(sgrt_comp16(b_x, b_y, b_z, p->ky)) + fabs(p->sy * bz);
+    float16 mcx = fabs(sgrt_comp16(c_x, c_y, c_z, p->kx)) + fabs(p->sx * cz);
+    float16 mcy = fabs(sgrt_comp16(c_x, c_y, c_z, p->ky)) + fabs(p->sy * cz);
+    float16 bound = fabs(cx) * mby + fabs(by) * mcx + fabs(cy) * mbx + fabs(bx) * mcy + fabs(ax) * mcy +
+                    fabs(cy) * max_ + fabs(ay) * mcx + fabs(cx) * may + fabs(bx) * may + fabs(ay) * mbx +
+                    fabs(by) * max_ + fabs(ax) * mby;
     float16 tt = (eu * az + ev * bz + ew * cz) * p->sz;
     float16 rcp = (float16)1.0f / det;
     float16 th = tt * rcp;
-    int16 hit = p->active & ~(neg & pos) & (fabs(det) > (float16)0x1p-20f * e * (mx + my)) & (th >= p->tmin) &
+    int16 hit = p->active & ~(neg & pos) & (fabs(det) > (float16)0x1p-21f * bound) & (th >= p->tmin) &
                 (th < p->tmax);
     *t = select(*t, th, hit);
     *u = select(*u, ev * rcp, hit);
