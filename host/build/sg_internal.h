@@ -30,21 +30,11 @@
  * The kernel pads its ray intervals by a few ulp of t; together these keep
  * every hit point inside some visited cell that references its triangle.
  *
- * How the Loose Splitted Grid reuses this (issue 4):
- *  - the node layout is the same ("SG layout" of layout.h) with
- *    SGRT_SG_PLANE_STRIDE 4: planes [2], [3] of an inner node are how far its
- *    children's primitives reach below and above their slabs (the loose
- *    planes); the kernel widens each child's slab by them;
- *  - sg_variant.distribute is the one hook where a primitive goes: SG
- *    duplicates it into every overlapped cell (sg_distribute_split); LSG
- *    puts it in the cell of its midpoint, records the reach in the loose
- *    planes, and keeps big primitives in the inner node (for example as an
- *    extra leaf child at index r of the children group, read when the node is
- *    visited with SGRT_FEATURE_INNER_PRIMS);
- *  - the split choice (sg_choose_split), the chunked parallel recursion and
- *    the merge are shared unchanged; the kernel's per-node cell-range
- *    computation (sgrt_sg_cells in kernels/accel_sg.h) takes the interval
- *    along the axis, which LSG widens by the loose planes.
+ * The Loose Splitted Grid (issue 4) shares the node words of the SG layout,
+ * sg_pad, the clipping and the split-cost helpers, but has its own build
+ * driver: it needs r + 1 children (the big primitives' child) and a loose
+ * interval per child, which sg_build_common does not allow. See
+ * host/build/lsg_internal.h for what is shared and what differs.
  */
 #ifndef SGRT_HOST_SG_INTERNAL_H
 #define SGRT_HOST_SG_INTERNAL_H

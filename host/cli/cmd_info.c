@@ -2,6 +2,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
+#include "build/lsg_internal.h"
 #include "cli/cli.h"
 
 static const char *usage =
@@ -87,6 +88,16 @@ int sgrt_cmd_info(int argc, char **argv)
             sgrt_accel_info ai;
             sgrt_accel_get_info(accel, &ai);
             print_accel(&ai);
+            if (ai.num_references && scene->num_triangles)
+                printf("duplication      %.3f references per triangle\n",
+                       (double)ai.num_references / scene->num_triangles);
+            lsg_stats ls;
+            if ((ai.type == SGRT_ACCEL_LSG || ai.type == SGRT_ACCEL_LSG_SAH) && lsg_get_stats(accel, &ls)) {
+                printf("inner primitives %llu in %llu inner nodes\n", (unsigned long long)ls.inner_prims,
+                       (unsigned long long)ls.inner_with_prims);
+                printf("loose widening   mean %.4f, max %.4f of the slab width (%llu children)\n", ls.loose_mean,
+                       ls.loose_max, (unsigned long long)ls.loose_children);
+            }
             sgrt_accel_destroy(accel);
         } else {
             status = 1;
