@@ -32,11 +32,14 @@ static int packet_modes(void)
 static void check_all(sgrt_context *ctx, const sgrt_scene *s, const sgrt_accel_params *p, const sgrt_ray *rays,
                       uint32_t n)
 {
-    for (int sah = 0; sah < 2; ++sah)
+    for (int sah = 0; sah < 2; ++sah) {
+        sgrt_accel *a = NULL;
+        SGRT_ASSERT_OK(sgrt_accel_build(s, sah ? SGRT_ACCEL_SG_SAH : SGRT_ACCEL_SG, p, &a));
         for (int occluded = 0; occluded < 2; ++occluded)
             for (int packet = 0; packet < packet_modes(); ++packet)
-                sgrt_test_check_accel(ctx, s, sah ? SGRT_ACCEL_SG_SAH : SGRT_ACCEL_SG, p, rays, n, occluded,
-                                      packet, 4);
+                sgrt_test_check_built(ctx, s, a, rays, n, occluded, packet, 4);
+        sgrt_accel_destroy(a);
+    }
 }
 
 /* Same rays through the brute-force kernel and through `type`: the same
@@ -87,10 +90,14 @@ static void test_builtin_scenes(void **state)
         /* the oracle is O(triangles) per ray: fewer rays on the big scenes */
         int big = s->num_triangles > 5000;
         uint32_t w = big ? 16 : 32, h = big ? 12 : 24, nr = big ? 128 : 512;
+        /* Camera and random rays in one set: one build per structure. */
         sgrt_ray *cam = sgrt_test_camera_rays(s, w, h);
         sgrt_ray *rnd = sgrt_test_random_rays(s, nr, 11 + i);
-        check_all(ctx, s, NULL, cam, w * h);
-        check_all(ctx, s, NULL, rnd, nr);
+        sgrt_ray *all = malloc((w * h + nr) * sizeof *all);
+        memcpy(all, cam, w * h * sizeof *all);
+        memcpy(all + w * h, rnd, nr * sizeof *all);
+        check_all(ctx, s, NULL, all, w * h + nr);
+        free(all);
         free(cam);
         free(rnd);
         sgrt_scene_destroy(s);

@@ -187,8 +187,16 @@ void sgrt_test_check_accel(sgrt_context *ctx, const sgrt_scene *scene, sgrt_acce
                            int packet, uint32_t max_grazing)
 {
     sgrt_accel *accel = NULL;
-    sgrt_device_scene *ds = NULL;
     SGRT_ASSERT_OK(sgrt_accel_build(scene, type, params, &accel));
+    sgrt_test_check_built(ctx, scene, accel, rays, count, occluded, packet, max_grazing);
+    sgrt_accel_destroy(accel);
+}
+
+void sgrt_test_check_built(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
+                           const sgrt_ray *rays, uint32_t count, int occluded, int packet, uint32_t max_grazing)
+{
+    sgrt_accel_type type = accel->type;
+    sgrt_device_scene *ds = NULL;
     SGRT_ASSERT_OK(sgrt_device_scene_create(ctx, scene, accel, occluded ? SGRT_FEATURE_ANY_HIT : 0u, &ds));
     sgrt_hit *hits = calloc(count ? count : 1, sizeof *hits);
     assert_non_null(hits);
@@ -217,5 +225,4 @@ void sgrt_test_check_accel(sgrt_context *ctx, const sgrt_scene *scene, sgrt_acce
     }
     free(hits);
     sgrt_device_scene_destroy(ds);
-    sgrt_accel_destroy(accel);
 }
