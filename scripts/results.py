@@ -141,7 +141,7 @@ def main():
         for p in files:
             rec.extend(load(p))
         # Counters: the statistics figures of single-ray kernels.
-        stats = [r for r in rec if "pit" in r and r["kernel"] == "single"]
+        stats = [r for r in rec if "pit" in r and r["kernel"] == "single" and r["accel"] != "embree"]
         if not rec:
             continue
         allrec += rec + stats

@@ -346,7 +346,7 @@ int sgrt_cmd_bench(int argc, char **argv)
                 else
                     printf("%-10s %-8s %-7s %9u %10.4f %11llu %9.2f %10s\n", sgrt_accel_type_name(types[a]), mode,
                            kname, count, build_s[a], (unsigned long long)mem, per_tri, verdict);
-                if (o.stats && have && !is_raycast)
+                if (o.stats && have && !is_raycast && !host)
                     printf("           counters: pit %llu tin %llu tln %llu push %llu pop %llu stack %llu B node %llu B\n",
                            (unsigned long long)ctr.pit, (unsigned long long)ctr.tin, (unsigned long long)ctr.tln,
                            (unsigned long long)ctr.push, (unsigned long long)ctr.pop,
@@ -379,7 +379,7 @@ int sgrt_cmd_bench(int argc, char **argv)
                         fprintf(json, " \"runs\": %u, \"warmup\": %u, \"kernel_s_median\": %.9f, \"kernel_s_min\": %.9f,"
                                       " \"kernel_s_max\": %.9f, \"mrays_per_s\": %.6f,",
                                 tm.runs, warmup, tm.median, tm.min, tm.max, mrays);
-                    if (o.stats && have && !is_raycast)
+                    if (o.stats && have && !is_raycast && !host)
                         fprintf(json, " \"pit\": %llu, \"tin\": %llu, \"tln\": %llu, \"push\": %llu, \"pop\": %llu,"
                                       " \"stack_bytes\": %llu, \"node_bytes\": %llu,",
                                 (unsigned long long)ctr.pit, (unsigned long long)ctr.tin, (unsigned long long)ctr.tln,
