@@ -50,6 +50,8 @@ typedef struct ray_set {
     sgrt_ray *rays;
     uint32_t count;
     int occluded;
+    sgrt_bench_reference oracle; /**< the oracle on --check rays, made at the first check */
+    int have_oracle;
 } ray_set;
 
 static uint64_t scene_checksum(const sgrt_scene *s)
@@ -110,15 +112,15 @@ static sgrt_status make_sets(const sgrt_cli_options *o, const sgrt_scene *scene,
         sgrt_device_scene_destroy(ds);
     }
     if (st == SGRT_OK && strstr(modes, "primary"))
-        sets[(*nsets)++] = (ray_set){"primary", primary, np, 0}, primary = NULL;
+        sets[(*nsets)++] = (ray_set){.mode = "primary", .rays = primary, .count = np, .occluded = 0}, primary = NULL;
     if (st == SGRT_OK && want_shadow) {
         ray_set *r = &sets[(*nsets)++];
-        *r = (ray_set){"shadow", NULL, 0, 1};
+        *r = (ray_set){.mode = "shadow", .occluded = 1};
         st = sgrt_rays_shadow(scene, primary ? primary : sets[0].rays, hits, np, &r->rays, &r->count);
     }
     if (st == SGRT_OK && want_diffuse) {
         ray_set *r = &sets[(*nsets)++];
-        *r = (ray_set){"diffuse", NULL, 0, 0};
+        *r = (ray_set){.mode = "diffuse", .occluded = 0};
         st = sgrt_rays_diffuse(scene, primary ? primary : sets[0].rays, hits, np, 1234, &r->rays, &r->count);
     }
     free(primary);
@@ -171,6 +173,7 @@ int sgrt_cmd_bench(int argc, char **argv)
     sgrt_accel *accel[SGRT_ACCEL_COUNT] = {0};
     ray_set sets[4];
     unsigned nsets = 0;
+    memset(sets, 0, sizeof sets);
     FILE *json = NULL;
     int first_record = 1;
     if (!ctx)
@@ -307,8 +310,13 @@ int sgrt_cmd_bench(int argc, char **argv)
                         free(hits);
                         continue; /* no packet kernel for this structure */
                     }
-                    uint32_t bad = st == SGRT_OK ? sgrt_bench_check(scene, sets[r].rays, hits, count, sets[r].occluded,
-                                                                    check, why, sizeof why)
+                    if (st == SGRT_OK && !sets[r].have_oracle) {
+                        st = sgrt_bench_reference_make(scene, sets[r].rays, count, sets[r].occluded, check,
+                                                       &sets[r].oracle);
+                        sets[r].have_oracle = st == SGRT_OK;
+                    }
+                    uint32_t bad = st == SGRT_OK ? sgrt_bench_check(scene, sets[r].rays, hits, &sets[r].oracle, why,
+                                                                    sizeof why)
                                                  : 1;
                     if (st != SGRT_OK)
                         snprintf(why, sizeof why, "%s", sgrt_last_error());
@@ -316,7 +324,8 @@ int sgrt_cmd_bench(int argc, char **argv)
                         verdict = "WRONG";
                         status = 3;
                         fprintf(stderr, "sgrt: %s %s%s: %u of %u checked rays differ from the oracle (%s); no figure\n",
-                                sgrt_accel_type_name(types[a]), sets[r].mode, packet ? " packet" : "", bad, check, why);
+                                sgrt_accel_type_name(types[a]), sets[r].mode, packet ? " packet" : "", bad,
+                                sets[r].oracle.samples, why);
                     } else if ((host ? sgrt_bench_time_embree(accel[a]->data, sets[r].rays, count, sets[r].occluded,
                                                               packet, warmup, runs, hits, &tm)
                                      : sgrt_bench_time(ds, sets[r].rays, count, packet, warmup, runs, hits, &tm)) !=
@@ -360,7 +369,7 @@ int sgrt_cmd_bench(int argc, char **argv)
                             (unsigned long long)checksum, scene->num_triangles, scene->width, scene->height);
                     fprintf(json, " \"accel\": \"%s\", \"mode\": \"%s\", \"kernel\": \"%s\", \"rays\": %u,",
                             sgrt_accel_type_name(types[a]), mode, kname, count);
-                    fprintf(json, " \"verdict\": \"%s\", \"checked_rays\": %u,", verdict, is_raycast ? 0 : check);
+                    fprintf(json, " \"verdict\": \"%s\", \"checked_rays\": %u,", verdict, is_raycast ? 0 : sets[r].oracle.samples);
                     fprintf(json, " \"params\": {\"res\": %u, \"depth\": %u, \"leaf\": %u, \"cost_t\": %g, \"cost_i\": %g,"
                                   " \"big\": %g, \"threads\": %u},",
                             p->resolution, p->max_depth, p->leaf_size, (double)p->cost_traversal,
@@ -404,8 +413,10 @@ done:
         fputs("\n]\n", json);
         fclose(json);
     }
-    for (unsigned r = 0; r < nsets; ++r)
+    for (unsigned r = 0; r < nsets; ++r) {
         free(sets[r].rays);
+        sgrt_bench_reference_free(&sets[r].oracle);
+    }
     for (unsigned a = 0; a < ntypes; ++a)
         sgrt_accel_destroy(accel[a]);
     sgrt_context_destroy(ctx);
