@@ -7,7 +7,7 @@
 # the time to reach relative MSE 0.01.
 #
 # usage: scripts/error_curves.sh SCENE [--spp N] [--ref-spp N] [--width W --height H]
-#                                [--accels "bvh kd sg sg-sah"] [--targets 0.01,0.001]
+#                                [--accels "bvh kd sg sg-sah lsg lsg-sah"] [--targets 0.01,0.001]
 #   SCENE as for reference.sh (head, builtin:cornell, ...).
 # Writes out/error/<scene>[-WxH]-<accel>.csv, the images beside them, and
 # out/error/<scene>[-WxH].png.
@@ -19,7 +19,7 @@ SCENE="${1:?usage: error_curves.sh SCENE [--spp N] [--ref-spp N] [--width W --he
 shift
 SPP=64
 REF_SPP=1024
-ACCELS="bvh kd sg sg-sah"
+ACCELS="bvh kd sg sg-sah lsg lsg-sah"
 TARGETS="0.01,0.001"
 SIZE=()
 TAG=""
