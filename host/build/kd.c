@@ -3,17 +3,24 @@
  * Build phases (one recursive pass, then a flattening pass):
  *  1. References: one (triangle id, clipped box) per triangle; non-finite
  *     vertices are rejected.
- *  2. Split search per node, exact SAH over all event positions (Wald and
- *     Havran, "On building fast kd-trees for ray tracing, and on doing that
- *     in O(N log^2 N)", 2006): per axis, the node's start / planar / end
- *     events are sorted and swept once. This is the O(N log^2 N) variant of
- *     the paper (events sorted at every node instead of merged from the
- *     parent's sorted lists); simpler, the same trees.
- *     Cost(split) = T + I * (A_L N_L + A_R N_R) / A, times 0.8 when one side
- *     is empty (empty-space bonus, W&H's lambda); leaf cost I * N. Planar
- *     triangles (box of zero width on the split axis, lying in the plane)
- *     go to the cheaper side. Only planes strictly inside the node box are
- *     candidates, so every split makes progress.
+ *  2. Split search per node. Cost(split) = T + I * (A_L N_L + A_R N_R) / A,
+ *     times 0.8 when one side is empty (empty-space bonus, W&H's lambda);
+ *     leaf cost I * N. Planar triangles (box of zero width on the split
+ *     axis, lying in the plane) go to the cheaper side. Only planes strictly
+ *     inside the node box are candidates, so every split makes progress.
+ *     - Nodes of at most KD_BIN_MIN references: exact SAH over all event
+ *       positions (Wald and Havran, "On building fast kd-trees for ray
+ *       tracing, and on doing that in O(N log^2 N)", 2006, section 4.2):
+ *       per axis the start / planar / end events, packed into 34-bit integer
+ *       keys, are radix sorted (insertion sort when few) and swept once.
+ *     - Larger nodes: min/max binning (Popov et al. 2006, Shevtsov et al.
+ *       2007), KD_BINS bins per axis with exact counts at the bin borders,
+ *       then the exact sweep over only the events strictly between the two
+ *       borders next to each axis's best border.
+ *     Per tree level that is O(N) for the binned nodes and O(N) radix passes
+ *     (O(n log n) insertion sorts for tiny nodes) below, so about O(N log N)
+ *     in all. Against the exact sweep everywhere the SAH cost moved by
+ *     -0.03 % (dragon), -0.06 % (Crytek Sponza), 0 % (head); see docs/notes.md.
  *  3. Leaf when N <= leaf_size, at the depth limit, or when no split beats
  *     the leaf cost.
  *  4. Perfect splits: a triangle straddling the plane is clipped to each
@@ -46,6 +53,10 @@ _Static_assert(sizeof(sgrt_kd_node) == SGRT_KD_NODE_BYTES, "kD node is two words
 #define KD_EMPTY_BONUS 0.8     /* W&H 2006: cost factor of a split with one empty side */
 #define KD_MAX_DEPTH_LIMIT 64u /* hard limit of params->max_depth (stack entries) */
 #define KD_CLIP_REL_EPS 1e-6   /* clip box growth, relative to the coordinates */
+#define KD_BINS 64u            /* bins per axis of the binned split search */
+#define KD_BIN_MIN 1024u       /* references: larger nodes use the binned search */
+#define KD_SORT_SMALL 32u      /* events: insertion sort below, radix sort above */
+#define KD_SORT_DIGITS 5       /* 8-bit digits of the 34-bit event key */
 
 /** A triangle reference during the build: id and box of its part in the node. */
 typedef struct kd_ref {
@@ -63,11 +74,10 @@ typedef struct kd_bnode {
     float lo[3], hi[3]; /**< node box */
 } kd_bnode;
 
-/** Split event on one axis: position and kind (end < planar < start). */
-typedef struct kd_event {
-    float pos;
-    uint32_t type;
-} kd_event;
+/** Split event on one axis, packed for sorting: bits 2..33 the position
+ *  mapped to an unsigned key of the same order (kd_order_key), bits 0..1 the
+ *  kind (end < planar < start at one position). */
+typedef uint64_t kd_event;
 
 enum { KD_END = 0, KD_PLANAR = 1, KD_START = 2 };
 
@@ -170,12 +180,66 @@ static int clip_triangle(const sgrt_scene *s, uint32_t prim, const float lo[3], 
     return 1;
 }
 
-static int event_cmp(const void *pa, const void *pb)
+/* Unsigned key with the order of the float (finite values; -0 is taken as +0,
+ * which compares equal to it). */
+static uint32_t kd_order_key(float f)
 {
-    const kd_event *a = pa, *b = pb;
-    if (a->pos != b->pos)
-        return a->pos < b->pos ? -1 : 1;
-    return (int)a->type - (int)b->type;
+    uint32_t u;
+    if (f == 0.0f)
+        f = 0.0f;
+    memcpy(&u, &f, sizeof u);
+    return (u & 0x80000000u) ? ~u : (u | 0x80000000u);
+}
+
+static float kd_key_pos(uint32_t key)
+{
+    uint32_t u = (key & 0x80000000u) ? (key & 0x7fffffffu) : ~key;
+    float f;
+    memcpy(&f, &u, sizeof f);
+    return f;
+}
+
+static kd_event kd_event_make(float pos, uint32_t type) { return ((uint64_t)kd_order_key(pos) << 2) | type; }
+
+/* Sort events ascending: insertion sort below KD_SORT_SMALL, else an LSD
+ * radix sort over the 34 key bits in 8-bit digits, skipping digits that all
+ * events share (the exponent and top mantissa bits inside a small node).
+ * tmp: scratch for m events. */
+static void sort_events(kd_event *ev, size_t m, kd_event *tmp)
+{
+    if (m < KD_SORT_SMALL) {
+        for (size_t i = 1; i < m; ++i) {
+            kd_event x = ev[i];
+            size_t j = i;
+            for (; j > 0 && ev[j - 1] > x; --j)
+                ev[j] = ev[j - 1];
+            ev[j] = x;
+        }
+        return;
+    }
+    uint32_t hist[KD_SORT_DIGITS][256];
+    memset(hist, 0, sizeof hist);
+    for (size_t i = 0; i < m; ++i)
+        for (int d = 0; d < KD_SORT_DIGITS; ++d)
+            hist[d][(ev[i] >> (8 * d)) & 255u]++;
+    kd_event *src = ev, *dst = tmp;
+    for (int d = 0; d < KD_SORT_DIGITS; ++d) {
+        if (hist[d][(src[0] >> (8 * d)) & 255u] == m)
+            continue; /* every event has this digit */
+        uint32_t off = 0;
+        for (int b = 0; b < 256; ++b) {
+            uint32_t h = hist[d][b];
+            hist[d][b] = off;
+            off += h;
+        }
+        for (size_t i = 0; i < m; ++i)
+            dst[hist[d][(src[i] >> (8 * d)) & 255u]++] = src[i];
+        kd_event *t = src;
+        src = dst;
+        dst = t;
+    }
+    if (src != ev)
+        memcpy(ev, src, m * sizeof *ev);
 }
 
 /** Best split of a node: axis, position, planar side; cost. */
@@ -186,69 +250,199 @@ typedef struct kd_split {
     double cost;
 } kd_split;
 
-static double split_cost(const kd_ctx *c, const float lo[3], const float hi[3], int k, float p, uint32_t nl,
-                         uint32_t nr, double inv_area)
+/** SAH constants of one node and axis k: a child of width w along k has
+ *  area 2 (cap + ring w), cap and ring from the two other extents. */
+typedef struct kd_axis_cost {
+    int k;
+    float lo, hi;        /**< node extent on k */
+    double cap, ring;    /**< u v and u + v (u, v: the other two extents) */
+    double cost_t, scale; /**< T, and I * 2 / node area */
+} kd_axis_cost;
+
+static kd_axis_cost axis_cost(const kd_ctx *c, const float lo[3], const float hi[3], int k, double inv_area)
 {
-    float llo[3], lhi[3], rlo[3], rhi[3];
-    memcpy(llo, lo, sizeof llo);
-    memcpy(lhi, hi, sizeof lhi);
-    memcpy(rlo, lo, sizeof rlo);
-    memcpy(rhi, hi, sizeof rhi);
-    lhi[k] = p;
-    rlo[k] = p;
-    double cost = c->cost_t + c->cost_i * (box_area(llo, lhi) * nl + box_area(rlo, rhi) * nr) * inv_area;
+    double u = (double)hi[(k + 1) % 3] - lo[(k + 1) % 3], v = (double)hi[(k + 2) % 3] - lo[(k + 2) % 3];
+    return (kd_axis_cost){k, lo[k], hi[k], u * v, u + v, c->cost_t, c->cost_i * 2.0 * inv_area};
+}
+
+/* Cost = T + I * (A_L N_L + A_R N_R) / A, times KD_EMPTY_BONUS with an empty side. */
+static double split_cost(const kd_axis_cost *ac, float p, uint32_t nl, uint32_t nr)
+{
+    double wl = (double)p - ac->lo, wr = (double)ac->hi - p;
+    double cost = ac->cost_t + ac->scale * ((ac->cap + ac->ring * wl) * nl + (ac->cap + ac->ring * wr) * nr);
     if (nl == 0 || nr == 0)
         cost *= KD_EMPTY_BONUS;
     return cost;
 }
 
-/* Exact SAH sweep over every axis (W&H 2006, section 4.2). ev: scratch for 2n events. */
-static kd_split find_split(const kd_ctx *c, const kd_ref *refs, uint32_t n, const float lo[3], const float hi[3],
-                           kd_event *ev)
+/* Candidate plane p with nl references left of it, nr right of it and pp
+ * planar in it (placed on the cheaper side). Deterministic ties: the lower
+ * cost wins, else the candidate evaluated first. */
+static void try_split(const kd_axis_cost *ac, float p, uint32_t nl, uint32_t nr, uint32_t pp, kd_split *best)
 {
-    kd_split best = {-1, 0.0f, 0, INFINITY};
-    double area = box_area(lo, hi);
-    if (!(area > 0.0))
-        return best;
-    double inv_area = 1.0 / area;
+    double cl = split_cost(ac, p, nl + pp, nr);
+    double cr = split_cost(ac, p, nl, nr + pp);
+    if (cl < best->cost || cr < best->cost) {
+        best->axis = ac->k;
+        best->pos = p;
+        best->planar_left = cl <= cr;
+        best->cost = cl <= cr ? cl : cr;
+    }
+}
+
+/* Sweep sorted events of axis k (W&H 2006, section 4.2). nl: references with
+ * lo below the first event position, nr: references with hi at or above it
+ * (for the whole node: 0 and n). Only planes strictly inside the box count. */
+static void sweep_axis(const kd_axis_cost *ac, const kd_event *ev, size_t m, uint32_t nl, uint32_t nr,
+                       kd_split *best)
+{
+    for (size_t i = 0; i < m;) {
+        uint64_t key = ev[i] >> 2;
+        uint32_t cnt[3] = {0, 0, 0}; /* by kind at this position */
+        for (; i < m && (ev[i] >> 2) == key; ++i)
+            cnt[ev[i] & 3u]++;
+        float p = kd_key_pos((uint32_t)key);
+        nr -= cnt[KD_PLANAR] + cnt[KD_END];
+        if (p > ac->lo && p < ac->hi)
+            try_split(ac, p, nl, nr, cnt[KD_PLANAR], best);
+        nl += cnt[KD_START] + cnt[KD_PLANAR];
+    }
+}
+
+/* Exact SAH over every event position of every axis. ev, tmp: 2n events each. */
+static void find_exact(const kd_ctx *c, const kd_ref *refs, uint32_t n, const float lo[3], const float hi[3],
+                       double inv_area, kd_event *ev, kd_event *tmp, kd_split *best)
+{
     for (int k = 0; k < 3; ++k) {
         if (!(hi[k] > lo[k]))
             continue;
         size_t m = 0;
         for (uint32_t i = 0; i < n; ++i) {
             if (refs[i].lo[k] == refs[i].hi[k]) {
-                ev[m++] = (kd_event){refs[i].lo[k], KD_PLANAR};
+                ev[m++] = kd_event_make(refs[i].lo[k], KD_PLANAR);
             } else {
-                ev[m++] = (kd_event){refs[i].lo[k], KD_START};
-                ev[m++] = (kd_event){refs[i].hi[k], KD_END};
+                ev[m++] = kd_event_make(refs[i].lo[k], KD_START);
+                ev[m++] = kd_event_make(refs[i].hi[k], KD_END);
             }
         }
-        qsort(ev, m, sizeof *ev, event_cmp);
-        uint32_t nl = 0, nr = n;
-        for (size_t i = 0; i < m;) {
-            float p = ev[i].pos;
-            uint32_t pe = 0, pp = 0, ps = 0;
-            while (i < m && ev[i].pos == p && ev[i].type == KD_END)
-                ++pe, ++i;
-            while (i < m && ev[i].pos == p && ev[i].type == KD_PLANAR)
-                ++pp, ++i;
-            while (i < m && ev[i].pos == p && ev[i].type == KD_START)
-                ++ps, ++i;
-            nr -= pp + pe;
-            if (p > lo[k] && p < hi[k]) {
-                double cl = split_cost(c, lo, hi, k, p, nl + pp, nr, inv_area);
-                double cr = split_cost(c, lo, hi, k, p, nl, nr + pp, inv_area);
-                /* Deterministic ties: lower cost, then first axis / position (sweep order). */
-                if (cl < best.cost || cr < best.cost) {
-                    best.axis = k;
-                    best.pos = p;
-                    best.planar_left = cl <= cr;
-                    best.cost = cl <= cr ? cl : cr;
-                }
-            }
-            nl += ps + pp;
-        }
+        sort_events(ev, m, tmp);
+        kd_axis_cost ac = axis_cost(c, lo, hi, k, inv_area);
+        sweep_axis(&ac, ev, m, 0, n, best);
     }
+}
+
+/** Min/max bins of one axis (Popov et al. 2006, Shevtsov et al. 2007). Border
+ *  b (1 <= b < KD_BINS) is the plane between bins b - 1 and b; a value x lies
+ *  in bin "number of borders <= x". Counts are exact for the border planes. */
+typedef struct kd_bins {
+    float border[KD_BINS];    /**< border positions, non-decreasing; [0] unused */
+    uint32_t start[KD_BINS];  /**< references whose lo has b borders <= it */
+    uint32_t end[KD_BINS];    /**< references whose hi has b borders < it */
+    uint32_t planar[KD_BINS]; /**< planar references lying on border b (the last of equal borders) */
+} kd_bins;
+
+/* Number of borders <= x; g: the estimate from the uniform spacing. */
+static uint32_t bins_le(const kd_bins *bn, float x, double g)
+{
+    uint32_t b = !(g > 0.0) ? 0u : (g >= (double)(KD_BINS - 1) ? KD_BINS - 1 : (uint32_t)g);
+    while (b < KD_BINS - 1 && bn->border[b + 1] <= x)
+        ++b;
+    while (b > 0 && bn->border[b] > x)
+        --b;
+    return b;
+}
+
+/* Number of borders < x, given le = number of borders <= x. */
+static uint32_t bins_lt(const kd_bins *bn, float x, uint32_t le)
+{
+    while (le > 0 && bn->border[le] >= x)
+        --le;
+    return le;
+}
+
+/* Binned SAH per axis, then the exact sweep over the events strictly between
+ * the two borders next to the axis's best border (the exact optimum is almost
+ * always there; bins alone would only see KD_BINS - 1 planes). ev, tmp: 2n
+ * events each. */
+static void find_binned(const kd_ctx *c, const kd_ref *refs, uint32_t n, const float lo[3], const float hi[3],
+                        double inv_area, kd_event *ev, kd_event *tmp, kd_split *best)
+{
+    kd_bins bn;
+    for (int k = 0; k < 3; ++k) {
+        double ext = (double)hi[k] - (double)lo[k];
+        if (!(ext > 0.0))
+            continue;
+        double scale = (double)KD_BINS / ext;
+        bn.border[0] = -INFINITY;
+        for (uint32_t b = 1; b < KD_BINS; ++b)
+            bn.border[b] = (float)((double)lo[k] + ext * (double)b / (double)KD_BINS);
+        memset(bn.start, 0, sizeof bn.start);
+        memset(bn.end, 0, sizeof bn.end);
+        memset(bn.planar, 0, sizeof bn.planar);
+        for (uint32_t i = 0; i < n; ++i) {
+            float a = refs[i].lo[k], z = refs[i].hi[k];
+            uint32_t s = bins_le(&bn, a, ((double)a - (double)lo[k]) * scale);
+            uint32_t e = a == z ? bins_lt(&bn, z, s) : bins_lt(&bn, z, bins_le(&bn, z, ((double)z - lo[k]) * scale));
+            bn.start[s]++;
+            bn.end[e]++;
+            if (a == z && e < s)
+                bn.planar[s]++;
+        }
+        kd_axis_cost ac = axis_cost(c, lo, hi, k, inv_area);
+        kd_split axis_best = {-1, 0.0f, 0, INFINITY};
+        uint32_t best_b = 0, nl = bn.start[0], nr = n - bn.end[0];
+        for (uint32_t b = 1; b < KD_BINS; ++b) {
+            float p = bn.border[b];
+            if (p > lo[k] && p < hi[k] && (b == KD_BINS - 1 || bn.border[b + 1] != p)) {
+                double before = axis_best.cost;
+                try_split(&ac, p, nl, nr, bn.planar[b], &axis_best);
+                if (axis_best.cost < before)
+                    best_b = b;
+            }
+            nl += bn.start[b];
+            nr -= bn.end[b];
+        }
+        if (best_b == 0)
+            continue;
+        /* Exact sweep over (A, B) around the best border. */
+        float A = best_b > 1 ? bn.border[best_b - 1] : lo[k], B = best_b < KD_BINS - 1 ? bn.border[best_b + 1] : hi[k];
+        A = A > lo[k] ? A : lo[k];
+        B = B < hi[k] ? B : hi[k];
+        size_t m = 0;
+        uint32_t nl0 = 0, nr0 = 0;
+        for (uint32_t i = 0; i < n; ++i) {
+            float a = refs[i].lo[k], z = refs[i].hi[k];
+            nl0 += a <= A;
+            nr0 += z > A;
+            if (a == z) {
+                if (a > A && a < B)
+                    ev[m++] = kd_event_make(a, KD_PLANAR);
+                continue;
+            }
+            if (a > A && a < B)
+                ev[m++] = kd_event_make(a, KD_START);
+            if (z > A && z < B)
+                ev[m++] = kd_event_make(z, KD_END);
+        }
+        sort_events(ev, m, tmp);
+        sweep_axis(&ac, ev, m, nl0, nr0, &axis_best);
+        if (axis_best.cost < best->cost)
+            *best = axis_best;
+    }
+}
+
+/* Best split of a node: binned above KD_BIN_MIN references, exact below. */
+static kd_split find_split(const kd_ctx *c, const kd_ref *refs, uint32_t n, const float lo[3], const float hi[3],
+                           kd_event *ev, kd_event *tmp)
+{
+    kd_split best = {-1, 0.0f, 0, INFINITY};
+    double area = box_area(lo, hi);
+    if (!(area > 0.0))
+        return best;
+    if (n > KD_BIN_MIN)
+        find_binned(c, refs, n, lo, hi, 1.0 / area, ev, tmp, &best);
+    else
+        find_exact(c, refs, n, lo, hi, 1.0 / area, ev, tmp, &best);
     return best;
 }
 
@@ -277,14 +471,14 @@ static kd_bnode *build_node(kd_ctx *c, kd_ref *refs, uint32_t n, const float lo[
     memcpy(b->hi, hi, sizeof b->hi);
     kd_split sp = {-1, 0.0f, 0, INFINITY};
     if (n > c->leaf_size && depth < c->max_depth) {
-        kd_event *ev = malloc(2 * (size_t)n * sizeof *ev);
+        kd_event *ev = malloc(4 * (size_t)n * sizeof *ev);
         if (!ev) {
             kd_fail(c);
             free(refs);
             free(b);
             return NULL;
         }
-        sp = find_split(c, refs, n, lo, hi, ev);
+        sp = find_split(c, refs, n, lo, hi, ev, ev + 2 * (size_t)n);
         free(ev);
     }
     if (sp.axis < 0 || !(sp.cost < c->cost_i * n)) {

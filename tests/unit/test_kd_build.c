@@ -1,7 +1,8 @@
 /* test_kd_build.c — the SAH kD-tree builder on the host: structure
  * invariants, figures, every triangle reachable at its own centroid,
  * deterministic output for 1 and 2 threads, the depth limit and the stack
- * bound, degenerate and flat inputs, and the errors. */
+ * bound, degenerate and flat inputs, the binned search on ties at its bin
+ * borders, and the errors. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -275,6 +276,60 @@ static void test_flat_and_point(void **state)
     sgrt_scene_destroy(s);
 }
 
+/* A lattice of unit quads in the planes z = 0..64 over [0, 4]^2: 2080
+ * triangles, so the top nodes take the binned split search, with planar
+ * triangles and triangle edges lying exactly on bin borders (the root box
+ * is 4 x 4 x 64 and the borders fall on integers there). */
+static sgrt_scene *kd_lattice_scene(void)
+{
+    const uint32_t layers = 65, side = 4, n = layers * side * side * 2;
+    sgrt_scene *s = sgrt_scene_alloc("test:lattice");
+    assert_non_null(s);
+    s->num_vertices = 3 * n;
+    s->num_triangles = n;
+    s->vertices = calloc(9 * (size_t)n, sizeof(float));
+    s->indices = calloc(3 * (size_t)n, sizeof(uint32_t));
+    s->tri_material = calloc(n, sizeof(uint32_t));
+    assert_non_null(s->vertices);
+    uint32_t t = 0;
+    for (uint32_t z = 0; z < layers; ++z)
+        for (uint32_t y = 0; y < side; ++y)
+            for (uint32_t x = 0; x < side; ++x) {
+                float X = (float)x, Y = (float)y, Z = (float)z;
+                float q[2][9] = {{X, Y, Z, X + 1, Y, Z, X + 1, Y + 1, Z}, {X, Y, Z, X + 1, Y + 1, Z, X, Y + 1, Z}};
+                for (int h = 0; h < 2; ++h, ++t) {
+                    memcpy(&s->vertices[9 * (size_t)t], q[h], sizeof q[h]);
+                    for (int k = 0; k < 3; ++k)
+                        s->indices[3 * t + k] = 3 * t + (uint32_t)k;
+                }
+            }
+    sgrt_scene_frame_camera(s);
+    return s;
+}
+
+/* The binned search (large nodes): invariants, thread-count determinism, and
+ * a useful cost on a scene full of ties on the bin borders. */
+static void test_binned_lattice(void **state)
+{
+    (void)state;
+    sgrt_scene *s = kd_lattice_scene();
+    sgrt_accel_params p1 = {0}, p2 = {0};
+    p1.threads = 1;
+    p2.threads = 2;
+    sgrt_accel *a = build(s, &p1), *b = build(s, &p2);
+    check_tree(s, a);
+    assert_true(a->info.sah_cost > 0.0 && a->info.sah_cost < 0.1 * 1.5 * s->num_triangles);
+    for (uint32_t k = 0; k < a->num_buffers; ++k) {
+        assert_int_equal(a->buffers[k].bytes, b->buffers[k].bytes);
+        assert_memory_equal(a->buffers[k].data, b->buffers[k].data, a->buffers[k].bytes);
+    }
+    /* The root splits the 64-unit axis: the other two are only 4 wide. */
+    assert_int_equal(sgrt_kd_axis(nodes_of(a)[0].word1), 2);
+    sgrt_accel_destroy(a);
+    sgrt_accel_destroy(b);
+    sgrt_scene_destroy(s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -285,6 +340,7 @@ int main(void)
         cmocka_unit_test(test_depth_limit),
         cmocka_unit_test(test_non_finite_rejected),
         cmocka_unit_test(test_flat_and_point),
+        cmocka_unit_test(test_binned_lattice),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
