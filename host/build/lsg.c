@@ -182,19 +182,12 @@ sgrt_status sgrt_build_lsg(const sgrt_scene *scene, const sgrt_accel_params *par
         return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "lsg: NULL scene, parameters or accel");
     int sah = accel->type == SGRT_ACCEL_LSG_SAH;
     const char *name = sah ? "lsg-sah" : "lsg";
-    if (params->resolution < 2 || params->resolution > SGRT_SG_MAX_RES)
-        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "%s: resolution %u out of range 2..%u (--res)", name,
-                         params->resolution, SGRT_SG_MAX_RES);
-    if (params->max_depth > SG_MAX_DEPTH)
-        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "%s: depth %u above the limit %u (--depth)", name,
-                         params->max_depth, SG_MAX_DEPTH);
+    sgrt_status pst = sg_check_params(params, sah, name);
+    if (pst != SGRT_OK)
+        return pst;
     if (!(params->big_threshold > 0.0f) || !isfinite(params->big_threshold))
         return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "%s: big-primitive threshold must be positive and finite (--big %g)",
                          name, (double)params->big_threshold);
-    if (sah && !(params->cost_traversal > 0.0f && params->cost_intersect > 0.0f &&
-                 isfinite(params->cost_traversal) && isfinite(params->cost_intersect)))
-        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "%s: SAH costs must be positive and finite (--cost-t %g, --cost-i %g)",
-                         name, (double)params->cost_traversal, (double)params->cost_intersect);
     uint32_t nt = scene->num_triangles;
     lsg_ctx c;
     memset(&c, 0, sizeof c);
@@ -214,45 +207,14 @@ sgrt_status sgrt_build_lsg(const sgrt_scene *scene, const sgrt_accel_params *par
     sgrt_status st = SGRT_OK;
     lsg_tnode top;
     memset(&top, 0, sizeof top);
-    sg_box root = {{0.0f, 0.0f, 0.0f}, {0.0f, 0.0f, 0.0f}};
-    for (int k = 0; k < 3; ++k)
-        root.lo[k] = INFINITY, root.hi[k] = -INFINITY;
+    sg_box root = {{INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY}};
     for (uint32_t i = 0; i < nt; ++i) {
         d->indices[i] = i;
-        for (int v = 0; v < 3; ++v) {
-            uint32_t vi = scene->indices[3 * (size_t)i + v];
-            if (vi >= scene->num_vertices) {
-                st = sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "%s: triangle %u uses vertex %u of %u", name, i, vi,
-                               scene->num_vertices);
-                goto fail;
-            }
-            const float *p = &scene->vertices[3 * (size_t)vi];
-            for (int k = 0; k < 3; ++k) {
-                if (!isfinite(p[k])) {
-                    st = sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "%s: triangle %u has a non-finite vertex (%g)", name,
-                                   i, (double)p[k]);
-                    goto fail;
-                }
-                if (v == 0 || p[k] < pb[i].lo[k])
-                    pb[i].lo[k] = p[k];
-                if (v == 0 || p[k] > pb[i].hi[k])
-                    pb[i].hi[k] = p[k];
-            }
-        }
-        for (int k = 0; k < 3; ++k) {
-            root.lo[k] = pb[i].lo[k] < root.lo[k] ? pb[i].lo[k] : root.lo[k];
-            root.hi[k] = pb[i].hi[k] > root.hi[k] ? pb[i].hi[k] : root.hi[k];
-        }
+        if ((st = sg_triangle_box(scene, i, name, &pb[i])) != SGRT_OK)
+            goto fail;
+        sg_box_grow(&root, &pb[i]);
     }
-    for (int k = 0; k < 3; ++k) {
-        if (nt == 0) {
-            root.lo[k] = root.hi[k] = 0.0f;
-            continue;
-        }
-        float pad = sg_pad(root.lo[k], root.hi[k]);
-        root.lo[k] -= pad;
-        root.hi[k] += pad;
-    }
+    sg_root_finish(&root, nt);
     c.prim_box = pb;
     c.ids = d->indices;
 

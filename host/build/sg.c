@@ -293,11 +293,8 @@ static void sg_data_free(void *p)
     free(d);
 }
 
-sgrt_status sg_build_common(const sgrt_scene *scene, const sgrt_accel_params *params, int sah,
-                            const sg_variant *variant, const char *name, struct sgrt_accel *accel)
+sgrt_status sg_check_params(const sgrt_accel_params *params, int sah, const char *name)
 {
-    if (!scene || !params || !accel)
-        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "%s: NULL scene, parameters or accel", name);
     if (params->resolution < 2 || params->resolution > SGRT_SG_MAX_RES)
         return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "%s: resolution %u out of range 2..%u (--res)", name,
                          params->resolution, SGRT_SG_MAX_RES);
@@ -308,6 +305,51 @@ sgrt_status sg_build_common(const sgrt_scene *scene, const sgrt_accel_params *pa
                  isfinite(params->cost_traversal) && isfinite(params->cost_intersect)))
         return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "%s: SAH costs must be positive and finite (--cost-t %g, --cost-i %g)",
                          name, (double)params->cost_traversal, (double)params->cost_intersect);
+    return SGRT_OK;
+}
+
+sgrt_status sg_triangle_box(const sgrt_scene *scene, uint32_t i, const char *name, sg_box *out)
+{
+    for (int v = 0; v < 3; ++v) {
+        uint32_t vi = scene->indices[3 * (size_t)i + v];
+        if (vi >= scene->num_vertices)
+            return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "%s: triangle %u uses vertex %u of %u", name, i, vi,
+                             scene->num_vertices);
+        const float *p = &scene->vertices[3 * (size_t)vi];
+        for (int k = 0; k < 3; ++k) {
+            if (!isfinite(p[k]))
+                return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "%s: triangle %u has a non-finite vertex (%g)", name, i,
+                                 (double)p[k]);
+            if (v == 0 || p[k] < out->lo[k])
+                out->lo[k] = p[k];
+            if (v == 0 || p[k] > out->hi[k])
+                out->hi[k] = p[k];
+        }
+    }
+    return SGRT_OK;
+}
+
+void sg_root_finish(sg_box *root, uint32_t num_triangles)
+{
+    for (int k = 0; k < 3; ++k) {
+        if (num_triangles == 0) {
+            root->lo[k] = root->hi[k] = 0.0f;
+            continue;
+        }
+        float pad = sg_pad(root->lo[k], root->hi[k]);
+        root->lo[k] -= pad;
+        root->hi[k] += pad;
+    }
+}
+
+sgrt_status sg_build_common(const sgrt_scene *scene, const sgrt_accel_params *params, int sah,
+                            const sg_variant *variant, const char *name, struct sgrt_accel *accel)
+{
+    if (!scene || !params || !accel)
+        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "%s: NULL scene, parameters or accel", name);
+    sgrt_status pst = sg_check_params(params, sah, name);
+    if (pst != SGRT_OK)
+        return pst;
     uint32_t nt = scene->num_triangles;
     sg_ctx c = {0};
     c.scene = scene;
@@ -324,45 +366,20 @@ sgrt_status sg_build_common(const sgrt_scene *scene, const sgrt_accel_params *pa
         free(d);
         return sgrt_fail(SGRT_ERR_OUT_OF_MEMORY, "%s: out of memory for %u references", name, nt);
     }
-    sg_box root = {{0.0f, 0.0f, 0.0f}, {0.0f, 0.0f, 0.0f}};
-    for (int k = 0; k < 3; ++k)
-        root.lo[k] = INFINITY, root.hi[k] = -INFINITY;
+    sg_box root = {{INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY}};
     for (uint32_t i = 0; i < nt; ++i) {
+        sg_box b;
+        sgrt_status bst = sg_triangle_box(scene, i, name, &b);
+        if (bst != SGRT_OK) {
+            free(refs), free(top), free(d);
+            return bst;
+        }
         refs[i].prim = i;
-        for (int v = 0; v < 3; ++v) {
-            uint32_t vi = scene->indices[3 * (size_t)i + v];
-            if (vi >= scene->num_vertices) {
-                free(refs), free(top), free(d);
-                return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "%s: triangle %u uses vertex %u of %u", name, i, vi,
-                                 scene->num_vertices);
-            }
-            const float *p = &scene->vertices[3 * (size_t)vi];
-            for (int k = 0; k < 3; ++k) {
-                if (!isfinite(p[k])) {
-                    free(refs), free(top), free(d);
-                    return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "%s: triangle %u has a non-finite vertex (%g)", name,
-                                     i, (double)p[k]);
-                }
-                if (v == 0 || p[k] < refs[i].lo[k])
-                    refs[i].lo[k] = p[k];
-                if (v == 0 || p[k] > refs[i].hi[k])
-                    refs[i].hi[k] = p[k];
-            }
-        }
-        for (int k = 0; k < 3; ++k) {
-            root.lo[k] = refs[i].lo[k] < root.lo[k] ? refs[i].lo[k] : root.lo[k];
-            root.hi[k] = refs[i].hi[k] > root.hi[k] ? refs[i].hi[k] : root.hi[k];
-        }
+        memcpy(refs[i].lo, b.lo, sizeof b.lo);
+        memcpy(refs[i].hi, b.hi, sizeof b.hi);
+        sg_box_grow(&root, &b);
     }
-    for (int k = 0; k < 3; ++k) {
-        if (nt == 0) {
-            root.lo[k] = root.hi[k] = 0.0f;
-            continue;
-        }
-        float pad = sg_pad(root.lo[k], root.hi[k]);
-        root.lo[k] -= pad;
-        root.hi[k] += pad;
-    }
+    sg_root_finish(&root, nt);
 
     int threads = params->threads ? (int)params->threads : omp_get_num_procs();
 #pragma omp parallel num_threads(threads)

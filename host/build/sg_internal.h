@@ -31,7 +31,9 @@
  * every hit point inside some visited cell that references its triangle.
  *
  * The Loose Splitted Grid (issue 4) shares the node words of the SG layout,
- * sg_pad, the clipping and the split-cost helpers, but has its own build
+ * sg_pad, the parameter checks, the triangle bounds and root box
+ * (sg_check_params, sg_triangle_box, sg_root_finish), the clipping and the
+ * split-cost helpers, but has its own build
  * driver: it needs r + 1 children (the big primitives' child) and a loose
  * interval per child, which sg_build_common does not allow. See
  * host/build/lsg_internal.h for what is shared and what differs.
@@ -111,7 +113,8 @@ typedef struct sg_chunk {
 
 struct sg_ctx;
 
-/** The variant hooks (SG now, LSG later). */
+/** The variant hooks of sg_build_common (the SG's split and distribute;
+ *  the LSG has its own driver, see above). */
 typedef struct sg_variant {
     uint32_t plane_stride; /**< floats per inner node in the planes array */
     /** Split refs[0..n) of a node with box `box` by `split` into res child
@@ -173,6 +176,28 @@ static inline uint32_t sg_cell(float p0, float p1, uint32_t r, double x)
 
 /** Surface area of a box (double). */
 double sg_box_area(const sg_box *b);
+
+/** The parameter checks both grid builders share (resolution, depth, SAH
+ *  costs when sah), each refusal naming the option; `name` is the
+ *  structure's name for the message. */
+sgrt_status sg_check_params(const sgrt_accel_params *params, int sah, const char *name);
+
+/** Float bounds of triangle i (its vertex indices and finite coordinates
+ *  checked, the refusal naming the triangle). */
+sgrt_status sg_triangle_box(const sgrt_scene *scene, uint32_t i, const char *name, sg_box *out);
+
+/** Grow `root` (start: lo = +inf, hi = -inf) by a triangle's box. */
+static inline void sg_box_grow(sg_box *root, const sg_box *b)
+{
+    for (int k = 0; k < 3; ++k) {
+        root->lo[k] = b->lo[k] < root->lo[k] ? b->lo[k] : root->lo[k];
+        root->hi[k] = b->hi[k] > root->hi[k] ? b->hi[k] : root->hi[k];
+    }
+}
+
+/** The root box of both grids: the union of the triangles' boxes grown by
+ *  sg_pad on every axis; all zero for an empty scene. */
+void sg_root_finish(sg_box *root, uint32_t num_triangles);
 
 /** Record a failure from any thread (first wins). */
 void sg_ctx_fail(sg_ctx *c, sgrt_status status, const char *fmt, ...)
