@@ -82,5 +82,6 @@ if echo ",$accels," | grep -q ",sg,"; then
         done
     done
 fi
+"$sgrt" info --devices > "$out/devices.txt" 2>&1 || true
 echo "bench-seed: measured in $(( $(date +%s) - start )) s" >&2
 /usr/bin/python3 "$SGRT_ROOT/scripts/results.py" --in "$out" --out "$SGRT_ROOT/docs" $([ "$quick" = 1 ] && echo --quick)

@@ -244,6 +244,27 @@ def main():
         for scene, name, o, s in ratio_rows:
             md.append(f"| {scene} | {name} | {fmt(o)} | {fmt(s)} |")
 
+    # Issue 7, item 5: GPU figures, or why there are none.
+    devices = [r["device"] for r in allrec if r.get("device")]
+    listed = []
+    dev_file = os.path.join(a.inp, "devices.txt")
+    if os.path.exists(dev_file):
+        with open(dev_file) as f:
+            listed = [line.strip() for line in f if line.strip()]
+    # A listed line reads "N: platform / device name [TYPE] version ...".
+    gpu_names = [d.split(" / ", 1)[-1].split(" [")[0] for d in listed if "[GPU]" in d]
+    on_gpu = any(name and any(name in dev for dev in devices) for name in gpu_names)
+    md.append("\n## GPU\n")
+    if on_gpu:
+        md.append("The figures above were measured on the GPU named in the Machine line.\n")
+    else:
+        md.append("**Not measured.** Every figure above comes from the OpenCL device named in the Machine line "
+                  "(a CPU). " + ("The OpenCL platforms of that machine listed: " + "; ".join(f"`{d}`" for d in listed)
+                                 + ". " if listed else "") +
+                  "The kernels are plain OpenCL 1.2 C and `sgrt bench --device N` runs them on any platform the ICD "
+                  "loader finds; on a machine with a GPU, `scripts/bench-seed.sh --device N` (N from "
+                  "`sgrt info --devices`) fills these tables for it.\n")
+
     depth = os.path.join(a.inp, "depth.txt")
     if os.path.exists(depth):
         md.append("\n## Appendix VIII: SG (uniform) memory against depth\n")
