@@ -27,6 +27,18 @@ sgrt_status sgrt_cl_fail(cl_int code, const char *call, const char *file, int li
         }                                                                  \
     } while (0)
 
+/** SGRT_CL_TRY that also names the step in user terms (printf-style, e.g.
+ *  "reading %u hits back"): the message reads "step: call failed with ...". */
+#define SGRT_CL_TRY_STEP(call, st, label, ...)                             \
+    do {                                                                   \
+        cl_int rc_ = (call);                                               \
+        if (rc_ != CL_SUCCESS) {                                           \
+            (st) = sgrt_cl_fail(rc_, #call, __FILE__, __LINE__);            \
+            sgrt_error_prefix(__VA_ARGS__);                                \
+            goto label;                                                    \
+        }                                                                  \
+    } while (0)
+
 /** Check an errcode out-parameter after a call like clCreateBuffer. */
 #define SGRT_CL_TRY_ERR(err, what, st, label)                              \
     do {                                                                   \

@@ -48,34 +48,69 @@ sgrt_status sgrt_build_options(const sgrt_accel *accel, uint32_t features, int g
     return SGRT_OK;
 }
 
+sgrt_status sgrt_check_buffers(const sgrt_context *ctx, const sgrt_buffer_request *req, unsigned count)
+{
+    char msg[1024];
+    size_t len = 0;
+    for (unsigned i = 0; i < count; ++i) {
+        if (req[i].bytes <= ctx->max_alloc)
+            continue;
+        unsigned long long need = (unsigned long long)req[i].bytes;
+        unsigned long long over = (unsigned long long)(req[i].bytes - ctx->max_alloc);
+        int n = len == 0 ? snprintf(msg, sizeof msg,
+                                    "buffer '%s' needs %llu bytes, over the device's maximum allocation of %llu "
+                                    "bytes (by %llu bytes) on %s",
+                                    req[i].name, need, (unsigned long long)ctx->max_alloc, over, ctx->device_name)
+                         : snprintf(msg + len, sizeof msg - len, "; buffer '%s' needs %llu bytes (by %llu bytes)",
+                                    req[i].name, need, over);
+        if (n < 0 || (size_t)n >= sizeof msg - len)
+            break; /* cut: the head names the first buffer */
+        len += (size_t)n;
+    }
+    return len ? sgrt_fail(SGRT_ERR_LIMIT, "%s", msg) : SGRT_OK;
+}
+
+sgrt_status sgrt_create_buffer(sgrt_context *ctx, const char *name, cl_mem_flags flags, size_t bytes, void *host,
+                               cl_mem *out)
+{
+    sgrt_buffer_request req = {name, bytes};
+    sgrt_status st = sgrt_check_buffers(ctx, &req, 1);
+    if (st != SGRT_OK)
+        return st;
+    cl_int err = CL_SUCCESS;
+    *out = clCreateBuffer(ctx->context, flags, bytes, host, &err);
+    if (err != CL_SUCCESS) {
+        *out = NULL;
+        st = sgrt_cl_fail(err, "clCreateBuffer", __FILE__, __LINE__);
+        sgrt_error_prefix("allocating buffer '%s' (%zu bytes) on %s", name, bytes, ctx->device_name);
+    }
+    return st;
+}
+
 static sgrt_status upload(sgrt_device_scene *ds, const char *name, const void *data, size_t bytes, cl_mem *out)
 {
     sgrt_context *ctx = ds->ctx;
     static const unsigned char dummy[64];
-    if (bytes > ctx->max_alloc)
-        return sgrt_fail(SGRT_ERR_LIMIT,
-                         "buffer '%s' needs %zu bytes, over the device's maximum allocation of %llu bytes "
-                         "(by %llu bytes) on %s",
-                         name, bytes, (unsigned long long)ctx->max_alloc,
-                         (unsigned long long)(bytes - ctx->max_alloc), ctx->device_name);
+    sgrt_buffer_request req = {name, bytes};
+    sgrt_status st = sgrt_check_buffers(ctx, &req, 1);
+    if (st != SGRT_OK)
+        return st;
     /* OpenCL forbids empty buffers: an empty scene gets a small dummy. */
     if (bytes == 0 || !data) {
         data = dummy;
         bytes = sizeof dummy;
     }
-    cl_int err = CL_SUCCESS;
-    sgrt_status st = SGRT_OK;
-    *out = clCreateBuffer(ctx->context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, bytes, (void *)data, &err);
-    SGRT_CL_TRY_ERR(err, "clCreateBuffer", st, fail);
+    if ((st = sgrt_create_buffer(ctx, name, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, bytes, (void *)data, out)) !=
+        SGRT_OK) {
+        sgrt_error_prefix("uploading the scene");
+        return st;
+    }
     if (ds->num_buffers < SGRT_DEVICE_MAX_BUFFERS)
         ds->buffers[ds->num_buffers++] = (sgrt_device_buffer){name, *out, bytes};
     ds->bytes_uploaded += bytes;
     if (ctx->verbose)
         fprintf(stderr, "sgrt: buffer %-12s %12zu bytes\n", name, bytes);
     return SGRT_OK;
-fail:
-    sgrt_error_prefix("uploading '%s' (%zu bytes)", name, bytes);
-    return st;
 }
 
 sgrt_status sgrt_device_scene_create(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
@@ -168,6 +203,19 @@ fail:
     return st;
 }
 
+/* "512 x 64" from up to three sizes. */
+static void format_sizes(char *out, size_t cap, cl_uint dims, const size_t *v)
+{
+    size_t len = 0;
+    out[0] = '\0';
+    for (cl_uint d = 0; d < dims && len < cap; ++d) {
+        int n = snprintf(out + len, cap - len, d ? " x %zu" : "%zu", v[d]);
+        if (n < 0)
+            break;
+        len += (size_t)n;
+    }
+}
+
 sgrt_status sgrt_run_kernel(sgrt_context *ctx, cl_kernel kernel, cl_uint dims, const size_t *offset,
                             const size_t *global, const size_t *local, double *seconds)
 {
@@ -180,7 +228,18 @@ sgrt_status sgrt_run_kernel(sgrt_context *ctx, cl_kernel kernel, cl_uint dims, c
         if (rounded[d] == 0)
             return SGRT_OK; /* nothing to do (empty ray set) */
     SGRT_CL_TRY(clEnqueueNDRangeKernel(ctx->queue, kernel, dims, offset, rounded, local, 0, NULL, &ev), st, fail);
-    SGRT_CL_TRY(clWaitForEvents(1, &ev), st, fail);
+    cl_int rc = clWaitForEvents(1, &ev);
+    if (rc != CL_SUCCESS) {
+        /* The command's own status says why it did not complete
+         * (CL_OUT_OF_RESOURCES, ...) where the wait only says that it did not. */
+        cl_int exec = CL_SUCCESS;
+        if (clGetEventInfo(ev, CL_EVENT_COMMAND_EXECUTION_STATUS, sizeof exec, &exec, NULL) == CL_SUCCESS &&
+            exec < 0)
+            st = sgrt_cl_fail(exec, "kernel execution (clWaitForEvents)", __FILE__, __LINE__);
+        else
+            st = sgrt_cl_fail(rc, "clWaitForEvents", __FILE__, __LINE__);
+        goto fail;
+    }
     if (seconds) {
         cl_ulong t0 = 0, t1 = 0;
         clGetEventProfilingInfo(ev, CL_PROFILING_COMMAND_START, sizeof t0, &t0, NULL);
@@ -188,6 +247,15 @@ sgrt_status sgrt_run_kernel(sgrt_context *ctx, cl_kernel kernel, cl_uint dims, c
         *seconds = 1e-9 * (double)(t1 - t0);
     }
 fail:
+    if (st != SGRT_OK) {
+        char name[128] = "?", items[96], groups[96] = "chosen by the runtime";
+        if (clGetKernelInfo(kernel, CL_KERNEL_FUNCTION_NAME, sizeof name, name, NULL) != CL_SUCCESS)
+            snprintf(name, sizeof name, "?");
+        format_sizes(items, sizeof items, dims, rounded);
+        if (local)
+            format_sizes(groups, sizeof groups, dims, local);
+        sgrt_error_prefix("kernel %s over %s work-items, work-groups of %s", name, items, groups);
+    }
     if (ev)
         clReleaseEvent(ev);
     return st;

@@ -55,6 +55,24 @@ uint32_t sgrt_scene_shading_features(const sgrt_scene *scene);
  *  built one (the unspecialised baseline). */
 sgrt_status sgrt_build_options(const sgrt_accel *accel, uint32_t features, int generic, char *out, size_t cap);
 
+/** One buffer a step is about to allocate on the device. */
+typedef struct sgrt_buffer_request {
+    const char *name; /**< "hits", "image", ... as the message shows it */
+    uint64_t bytes;
+} sgrt_buffer_request;
+
+/** Refuse, before anything is allocated, the buffers of a step that exceed
+ *  the device's maximum allocation (CL_DEVICE_MAX_MEM_ALLOC_SIZE):
+ *  SGRT_ERR_LIMIT with a message naming each buffer over the limit, its
+ *  bytes and by how much, the limit and the device. Every clCreateBuffer of
+ *  the host goes through this check (sgrt_create_buffer). */
+sgrt_status sgrt_check_buffers(const sgrt_context *ctx, const sgrt_buffer_request *req, unsigned count);
+
+/** sgrt_check_buffers for one buffer, then clCreateBuffer(flags, bytes, host);
+ *  a CL failure is prefixed with the buffer's name and bytes. */
+sgrt_status sgrt_create_buffer(sgrt_context *ctx, const char *name, cl_mem_flags flags, size_t bytes, void *host,
+                               cl_mem *out);
+
 /** Upload what `features` needs and build the program. */
 sgrt_status sgrt_device_scene_create(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
                                      uint32_t features, sgrt_device_scene **out);
@@ -68,7 +86,10 @@ sgrt_status sgrt_device_scene_shading_args(const sgrt_device_scene *ds, cl_kerne
 
 /** Enqueue a kernel over `dims` dimensions (offset may be NULL; global is
  *  rounded up to a multiple of local, kernels guard their bounds), wait, and
- *  return its device time in seconds (profiling events) in *seconds when not NULL. */
+ *  return its device time in seconds (profiling events) in *seconds when not NULL.
+ *  A failure (enqueue, or the command's execution status) is prefixed with
+ *  the kernel's name and the work-items and groups; callers add the step
+ *  in user terms with sgrt_error_prefix. */
 sgrt_status sgrt_run_kernel(sgrt_context *ctx, cl_kernel kernel, cl_uint dims, const size_t *offset,
                             const size_t *global, const size_t *local, double *seconds);
 

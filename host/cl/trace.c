@@ -23,24 +23,29 @@ sgrt_status sgrt_trace_device(sgrt_device_scene *ds, const sgrt_ray *rays, uint3
         *kernel_seconds = 0.0;
     if (count == 0)
         return SGRT_OK;
-    if ((uint64_t)count * sizeof(sgrt_ray) > ctx->max_alloc)
-        return sgrt_fail(SGRT_ERR_LIMIT, "%u rays need %llu bytes, over the device's maximum allocation %llu",
-                         count, (unsigned long long)count * sizeof(sgrt_ray), (unsigned long long)ctx->max_alloc);
+    const char *accel = sgrt_accel_type_name(ds->accel->type);
+    uint32_t items = packet ? (count + SGRT_PACKET_RAYS - 1) / SGRT_PACKET_RAYS : count;
+    /* Every buffer of the launch is checked before the first is allocated. */
+    sgrt_buffer_request req[3] = {{"rays", (uint64_t)count * sizeof(sgrt_ray)},
+                                  {"hits", (uint64_t)count * sizeof(sgrt_hit)},
+                                  {"counters", (uint64_t)items * sizeof(sgrt_counters)}};
+    if ((st = sgrt_check_buffers(ctx, req, stats ? 3u : 2u)) != SGRT_OK) {
+        sgrt_error_prefix("tracing %u rays (%s)", count, accel);
+        return st;
+    }
     const char *name = packet ? "sgrt_trace_packet" : "sgrt_trace";
     k = clCreateKernel(ds->program, name, &err);
     if (err == CL_INVALID_KERNEL_NAME && packet)
-        return sgrt_fail(SGRT_ERR_UNSUPPORTED, "accel '%s' has no packet kernel",
-                         sgrt_accel_type_name(ds->accel->type));
+        return sgrt_fail(SGRT_ERR_UNSUPPORTED, "accel '%s' has no packet kernel", accel);
     SGRT_CL_TRY_ERR(err, name, st, done);
-    uint32_t items = packet ? (count + SGRT_PACKET_RAYS - 1) / SGRT_PACKET_RAYS : count;
-    rmem = clCreateBuffer(ctx->context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, count * sizeof(sgrt_ray),
-                          (void *)rays, &err);
-    SGRT_CL_TRY_ERR(err, "clCreateBuffer(rays)", st, done);
-    hmem = clCreateBuffer(ctx->context, CL_MEM_WRITE_ONLY, count * sizeof(sgrt_hit), NULL, &err);
-    SGRT_CL_TRY_ERR(err, "clCreateBuffer(hits)", st, done);
-    if (stats) {
-        cmem = clCreateBuffer(ctx->context, CL_MEM_WRITE_ONLY, items * sizeof(sgrt_counters), NULL, &err);
-        SGRT_CL_TRY_ERR(err, "clCreateBuffer(counters)", st, done);
+    if ((st = sgrt_create_buffer(ctx, "rays", CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, count * sizeof(sgrt_ray),
+                                 (void *)rays, &rmem)) != SGRT_OK ||
+        (st = sgrt_create_buffer(ctx, "hits", CL_MEM_WRITE_ONLY, count * sizeof(sgrt_hit), NULL, &hmem)) !=
+            SGRT_OK ||
+        (stats && (st = sgrt_create_buffer(ctx, "counters", CL_MEM_WRITE_ONLY, items * sizeof(sgrt_counters), NULL,
+                                           &cmem)) != SGRT_OK)) {
+        sgrt_error_prefix("tracing %u rays (%s)", count, accel);
+        goto done;
     }
     cl_uint arg = 0;
     SGRT_CL_TRY(clSetKernelArg(k, arg++, sizeof(cl_mem), &rmem), st, done);
@@ -51,14 +56,16 @@ sgrt_status sgrt_trace_device(sgrt_device_scene *ds, const sgrt_ray *rays, uint3
     if (stats)
         SGRT_CL_TRY(clSetKernelArg(k, arg++, sizeof(cl_mem), &cmem), st, done);
     size_t global = items, local = SGRT_TRACE_LOCAL;
-    if ((st = sgrt_run_kernel(ctx, k, 1, NULL, &global, &local, kernel_seconds)) != SGRT_OK)
+    if ((st = sgrt_run_kernel(ctx, k, 1, NULL, &global, &local, kernel_seconds)) != SGRT_OK) {
+        sgrt_error_prefix("%s kernel launch (%s, %u rays)", packet ? "packet trace" : "trace", accel, count);
         goto done;
-    SGRT_CL_TRY(clEnqueueReadBuffer(ctx->queue, hmem, CL_TRUE, 0, count * sizeof(sgrt_hit), hits, 0, NULL, NULL),
-                st, done);
+    }
+    SGRT_CL_TRY_STEP(clEnqueueReadBuffer(ctx->queue, hmem, CL_TRUE, 0, count * sizeof(sgrt_hit), hits, 0, NULL, NULL),
+                     st, done, "reading %u hits back (%s)", count, accel);
     if (stats && counters)
-        SGRT_CL_TRY(clEnqueueReadBuffer(ctx->queue, cmem, CL_TRUE, 0, items * sizeof(sgrt_counters), counters, 0,
-                                        NULL, NULL),
-                    st, done);
+        SGRT_CL_TRY_STEP(clEnqueueReadBuffer(ctx->queue, cmem, CL_TRUE, 0, items * sizeof(sgrt_counters), counters,
+                                             0, NULL, NULL),
+                         st, done, "reading %u traversal counters back (%s)", items, accel);
 done:
     if (cmem)
         clReleaseMemObject(cmem);

@@ -134,10 +134,16 @@ sgrt_status sgrt_render_pathtrace(sgrt_context *ctx, const sgrt_scene *scene, co
     if (opt->reference && (opt->reference->width != scene->width || opt->reference->height != scene->height))
         return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "reference image is %ux%u, the render is %ux%u",
                          opt->reference->width, opt->reference->height, scene->width, scene->height);
-    if ((st = sgrt_image_create(scene->width, scene->height, &image)) != SGRT_OK)
-        return st;
     size_t pixels = (size_t)scene->width * scene->height;
     size_t acc_bytes = pixels * 4 * sizeof(float);
+    /* The accumulation buffer is refused before anything is allocated. */
+    sgrt_buffer_request req = {"accumulation", (uint64_t)acc_bytes};
+    if ((st = sgrt_check_buffers(ctx, &req, 1)) != SGRT_OK) {
+        sgrt_error_prefix("path tracing render (%ux%u)", scene->width, scene->height);
+        return st;
+    }
+    if ((st = sgrt_image_create(scene->width, scene->height, &image)) != SGRT_OK)
+        return st;
     if (!(host_acc = sgrt_calloc(pixels * 4, sizeof(float), "accumulation buffer"))) {
         st = SGRT_ERR_OUT_OF_MEMORY;
         goto done;
@@ -152,8 +158,11 @@ sgrt_status sgrt_render_pathtrace(sgrt_context *ctx, const sgrt_scene *scene, co
     uint32_t features = sgrt_scene_shading_features(scene);
     if ((st = sgrt_device_scene_create(ctx, scene, accel, features, &ds)) != SGRT_OK)
         goto done;
-    acc_mem = clCreateBuffer(ctx->context, CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, acc_bytes, host_acc, &err);
-    SGRT_CL_TRY_ERR(err, "clCreateBuffer(accumulation)", st, done);
+    if ((st = sgrt_create_buffer(ctx, "accumulation", CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, acc_bytes, host_acc,
+                                 &acc_mem)) != SGRT_OK) {
+        sgrt_error_prefix("path tracing render (%ux%u)", scene->width, scene->height);
+        goto done;
+    }
     k = clCreateKernel(ds->program, "sgrt_pathtrace", &err);
     SGRT_CL_TRY_ERR(err, "clCreateKernel(sgrt_pathtrace)", st, done);
     sgrt_camera cam = sgrt_scene_kernel_camera(scene);
@@ -179,14 +188,15 @@ sgrt_status sgrt_render_pathtrace(sgrt_context *ctx, const sgrt_scene *scene, co
         /* OpenCL has no empty buffers: a list without entries gets one dummy. */
         static const uint32_t dummy_id = 0;
         static const float dummy_cdf = 1.0f;
-        em_ids = clCreateBuffer(ctx->context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
-                                (em.count ? em.count : 1) * sizeof(uint32_t), em.count ? (void *)em.ids : (void *)&dummy_id,
-                                &err);
-        SGRT_CL_TRY_ERR(err, "clCreateBuffer(emitters)", st, done);
-        em_cdf = clCreateBuffer(ctx->context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
-                                (em.count ? em.count : 1) * sizeof(float), em.count ? (void *)em.cdf : (void *)&dummy_cdf,
-                                &err);
-        SGRT_CL_TRY_ERR(err, "clCreateBuffer(emitter_cdf)", st, done);
+        if ((st = sgrt_create_buffer(ctx, "emitters", CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                                     (em.count ? em.count : 1) * sizeof(uint32_t),
+                                     em.count ? (void *)em.ids : (void *)&dummy_id, &em_ids)) != SGRT_OK ||
+            (st = sgrt_create_buffer(ctx, "emitter_cdf", CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                                     (em.count ? em.count : 1) * sizeof(float),
+                                     em.count ? (void *)em.cdf : (void *)&dummy_cdf, &em_cdf)) != SGRT_OK) {
+            sgrt_error_prefix("path tracing render (%ux%u)", scene->width, scene->height);
+            goto done;
+        }
         if (ctx->verbose)
             fprintf(stderr, "sgrt: %u emitters, power %g (area * luminance)\n", em.count, em.power);
         cl_uint count = em.count;
@@ -210,8 +220,11 @@ sgrt_status sgrt_render_pathtrace(sgrt_context *ctx, const sgrt_scene *scene, co
         size_t global[2] = {scene->width, scene->height}, local[2] = {SGRT_PT_LOCAL_X, SGRT_PT_LOCAL_Y};
         frame.spp = 0;
         SGRT_CL_TRY(clSetKernelArg(k, frame_arg, sizeof frame, &frame), st, done);
-        if ((st = sgrt_run_kernel(ctx, k, 2, NULL, global, local, NULL)) != SGRT_OK)
+        if ((st = sgrt_run_kernel(ctx, k, 2, NULL, global, local, NULL)) != SGRT_OK) {
+            sgrt_error_prefix("path tracing warm-up launch (%s, %ux%u)", sgrt_accel_type_name(accel->type),
+                              scene->width, scene->height);
             goto done;
+        }
     }
     if (opt->progress)
         progress = sgrt_progress_start("pathtrace", opt->spp);
@@ -223,16 +236,20 @@ sgrt_status sgrt_render_pathtrace(sgrt_context *ctx, const sgrt_scene *scene, co
         SGRT_CL_TRY(clSetKernelArg(k, frame_arg, sizeof frame, &frame), st, done);
         size_t global[2] = {scene->width, scene->height}, local[2] = {SGRT_PT_LOCAL_X, SGRT_PT_LOCAL_Y};
         double seconds = 0.0, t0 = sgrt_now();
-        if ((st = sgrt_run_kernel(ctx, k, 2, NULL, global, local, &seconds)) != SGRT_OK)
+        if ((st = sgrt_run_kernel(ctx, k, 2, NULL, global, local, &seconds)) != SGRT_OK) {
+            sgrt_error_prefix("path tracing kernel launch, pass %u (%s, %ux%u, samples %u to %u)", pass + 1,
+                              sgrt_accel_type_name(accel->type), scene->width, scene->height, done_spp,
+                              done_spp + frame.spp - 1);
             goto done;
+        }
         wall += sgrt_now() - t0;
         kernel_total += seconds;
         done_spp += frame.spp;
         ++pass;
         have_acc = 0;
         if (opt->reference) {
-            SGRT_CL_TRY(clEnqueueReadBuffer(ctx->queue, acc_mem, CL_TRUE, 0, acc_bytes, host_acc, 0, NULL, NULL), st,
-                        done);
+            SGRT_CL_TRY_STEP(clEnqueueReadBuffer(ctx->queue, acc_mem, CL_TRUE, 0, acc_bytes, host_acc, 0, NULL, NULL),
+                             st, done, "reading the accumulation buffer back after pass %u", pass);
             have_acc = 1;
             resolve(host_acc, done_spp, image, NULL);
             double rmse = sgrt_image_rmse(image, opt->reference);
@@ -249,8 +266,8 @@ sgrt_status sgrt_render_pathtrace(sgrt_context *ctx, const sgrt_scene *scene, co
             sgrt_progress_update(progress, done_spp);
     }
     if (!have_acc)
-        SGRT_CL_TRY(clEnqueueReadBuffer(ctx->queue, acc_mem, CL_TRUE, 0, acc_bytes, host_acc, 0, NULL, NULL), st,
-                    done);
+        SGRT_CL_TRY_STEP(clEnqueueReadBuffer(ctx->queue, acc_mem, CL_TRUE, 0, acc_bytes, host_acc, 0, NULL, NULL), st,
+                         done, "reading the accumulation buffer back (%u spp)", done_spp);
     uint64_t dropped = 0;
     resolve(host_acc, done_spp, image, &dropped);
     if (dropped)

@@ -24,13 +24,22 @@ sgrt_status sgrt_render_raycast(sgrt_context *ctx, const sgrt_scene *scene, cons
     sgrt_image *image = NULL;
     sgrt_progress *progress = NULL;
     *out = NULL;
+    size_t pixels = (size_t)scene->width * scene->height;
+    /* The image buffer is refused before the scene is uploaded. */
+    sgrt_buffer_request req = {"image", (uint64_t)pixels * 4 * sizeof(float)};
+    if ((st = sgrt_check_buffers(ctx, &req, 1)) != SGRT_OK) {
+        sgrt_error_prefix("raycast render (%ux%u)", scene->width, scene->height);
+        return st;
+    }
     if ((st = sgrt_image_create(scene->width, scene->height, &image)) != SGRT_OK)
         return st;
     if ((st = sgrt_device_scene_create(ctx, scene, accel, sgrt_scene_shading_features(scene), &ds)) != SGRT_OK)
         goto done;
-    size_t pixels = (size_t)scene->width * scene->height;
-    img = clCreateBuffer(ctx->context, CL_MEM_WRITE_ONLY, pixels * 4 * sizeof(float), NULL, &err);
-    SGRT_CL_TRY_ERR(err, "clCreateBuffer(image)", st, done);
+    if ((st = sgrt_create_buffer(ctx, "image", CL_MEM_WRITE_ONLY, pixels * 4 * sizeof(float), NULL, &img)) !=
+        SGRT_OK) {
+        sgrt_error_prefix("raycast render (%ux%u)", scene->width, scene->height);
+        goto done;
+    }
     k = clCreateKernel(ds->program, "sgrt_raycast", &err);
     SGRT_CL_TRY_ERR(err, "clCreateKernel(sgrt_raycast)", st, done);
     sgrt_camera cam = sgrt_scene_kernel_camera(scene);
@@ -59,15 +68,18 @@ sgrt_status sgrt_render_raycast(sgrt_context *ctx, const sgrt_scene *scene, cons
         size_t offset[2] = {0, y0}, global[2] = {scene->width, rows};
         size_t local[2] = {SGRT_RAYCAST_LOCAL_X, SGRT_RAYCAST_LOCAL_Y};
         double seconds = 0.0;
-        if ((st = sgrt_run_kernel(ctx, k, 2, offset, global, local, &seconds)) != SGRT_OK)
+        if ((st = sgrt_run_kernel(ctx, k, 2, offset, global, local, &seconds)) != SGRT_OK) {
+            sgrt_error_prefix("raycast kernel launch (%s, rows %u to %zu of %ux%u)", sgrt_accel_type_name(accel->type),
+                              y0, y0 + rows - 1, scene->width, scene->height);
             goto done;
+        }
         kernel_seconds += seconds;
         if (progress)
             sgrt_progress_update(progress, y0 + rows);
     }
-    SGRT_CL_TRY(clEnqueueReadBuffer(ctx->queue, img, CL_TRUE, 0, pixels * 4 * sizeof(float), image->rgba, 0, NULL,
-                                    NULL),
-                st, done);
+    SGRT_CL_TRY_STEP(clEnqueueReadBuffer(ctx->queue, img, CL_TRUE, 0, pixels * 4 * sizeof(float), image->rgba, 0,
+                                         NULL, NULL),
+                     st, done, "reading the %ux%u image back", scene->width, scene->height);
     if (opt->kernel_seconds)
         *opt->kernel_seconds = kernel_seconds;
     *out = image;

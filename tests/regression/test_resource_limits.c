@@ -3,7 +3,10 @@
  *     allocation is refused before any allocation, naming the buffer, the
  *     limit and by how much (a faked small CL_DEVICE_MAX_MEM_ALLOC_SIZE, as
  *     tests/kernel/test_runtime.c does for the triangles);
- *   - a ray batch over the limit is refused the same way;
+ *   - a ray batch over the limit is refused the same way, and so are the
+ *     per-launch output buffers (hits, counters, the raycast image, the
+ *     path tracing accumulation buffer);
+ *   - an OpenCL error from a launch or a read names the step;
  *   - build parameters beyond what the node fields or the stack can hold
  *     are refused before the build, naming the parameter;
  *   - a failed write (file size limit hit midway) leaves neither a
@@ -95,12 +98,191 @@ static void test_ray_batch_over_limit(void **state)
     sgrt_status st = sgrt_trace_device(ds, rays, 100, 0, hits, NULL, NULL);
     ctx->max_alloc = saved;
     assert_int_equal(st, SGRT_ERR_LIMIT);
-    assert_non_null(strstr(sgrt_last_error(), "100 rays need 3200 bytes"));
-    assert_non_null(strstr(sgrt_last_error(), "1000"));
+    assert_non_null(strstr(sgrt_last_error(), "tracing 100 rays"));
+    assert_non_null(strstr(sgrt_last_error(), "buffer 'rays' needs 3200 bytes"));
+    assert_non_null(strstr(sgrt_last_error(), "maximum allocation of 1000 bytes"));
     /* And the same batch goes through with the real limit. */
     SGRT_ASSERT_OK(sgrt_trace_device(ds, rays, 100, 0, hits, NULL, NULL));
     free(rays);
     free(hits);
+    sgrt_device_scene_destroy(ds);
+    sgrt_accel_destroy(a);
+    sgrt_scene_destroy(s);
+}
+
+/* The per-launch output buffers: hits and traversal counters are checked
+ * with the rays, before the first of them is allocated; the message names
+ * every buffer over the limit with its bytes and by how much. */
+static void test_hits_and_counters_over_limit(void **state)
+{
+    (void)state;
+    sgrt_context *ctx = sgrt_test_context();
+    if (!ctx)
+        skip();
+    sgrt_scene *s = NULL;
+    sgrt_accel *a = NULL;
+    sgrt_device_scene *ds = NULL;
+    SGRT_ASSERT_OK(sgrt_scene_builtin("one-triangle", &s));
+    SGRT_ASSERT_OK(sgrt_accel_build(s, SGRT_ACCEL_BRUTE, NULL, &a));
+    SGRT_ASSERT_OK(sgrt_device_scene_create(ctx, s, a, SGRT_FEATURE_STATS, &ds));
+    sgrt_ray *rays = sgrt_test_random_rays(s, 100, 2);
+    sgrt_hit *hits = calloc(100, sizeof *hits);
+    sgrt_counters *counters = calloc(100, sizeof *counters);
+    cl_ulong saved = ctx->max_alloc;
+    /* 100 rays: rays 3200 bytes, hits 1600, counters 3200. */
+    ctx->max_alloc = 1000;
+    sgrt_status st = sgrt_trace_device(ds, rays, 100, 0, hits, counters, NULL);
+    assert_int_equal(st, SGRT_ERR_LIMIT);
+    print_message("%s\n", sgrt_last_error());
+    assert_non_null(strstr(sgrt_last_error(), "buffer 'hits' needs 1600 bytes (by 600 bytes)"));
+    assert_non_null(strstr(sgrt_last_error(), "buffer 'counters' needs 3200 bytes (by 2200 bytes)"));
+    /* Under a limit of 2000 the hits fit: only rays and counters are named. */
+    ctx->max_alloc = 2000;
+    st = sgrt_trace_device(ds, rays, 100, 0, hits, counters, NULL);
+    assert_int_equal(st, SGRT_ERR_LIMIT);
+    assert_null(strstr(sgrt_last_error(), "'hits'"));
+    assert_non_null(strstr(sgrt_last_error(), "buffer 'rays' needs 3200 bytes"));
+    assert_non_null(strstr(sgrt_last_error(), "buffer 'counters' needs 3200 bytes (by 1200 bytes)"));
+    ctx->max_alloc = saved;
+    SGRT_ASSERT_OK(sgrt_trace_device(ds, rays, 100, 0, hits, counters, NULL));
+    free(counters);
+    free(rays);
+    free(hits);
+    sgrt_device_scene_destroy(ds);
+    sgrt_accel_destroy(a);
+    sgrt_scene_destroy(s);
+}
+
+/* The image of raycast mode and the accumulation buffer of path tracing:
+ * refused before the scene is uploaded, naming the buffer and by how much. */
+static void test_image_buffers_over_limit(void **state)
+{
+    (void)state;
+    sgrt_context *ctx = sgrt_test_context();
+    if (!ctx)
+        skip();
+    sgrt_scene *s = NULL;
+    sgrt_accel *a = NULL;
+    SGRT_ASSERT_OK(sgrt_scene_builtin("one-triangle", &s));
+    s->width = 64;
+    s->height = 32;
+    SGRT_ASSERT_OK(sgrt_accel_build(s, SGRT_ACCEL_BRUTE, NULL, &a));
+    const size_t need = 64u * 32u * 4u * sizeof(float);
+    static const struct {
+        sgrt_render_mode mode;
+        const char *buffer;
+    } cases[] = {{SGRT_MODE_RAYCAST, "image"}, {SGRT_MODE_PATHTRACE, "accumulation"}};
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; ++c) {
+        sgrt_render_options opt = {0};
+        opt.mode = cases[c].mode;
+        opt.spp = 1;
+        opt.bounces = 1;
+        sgrt_image *img = NULL;
+        cl_ulong saved = ctx->max_alloc;
+        ctx->max_alloc = need - 10;
+        sgrt_status st = sgrt_render(ctx, s, a, &opt, &img);
+        ctx->max_alloc = saved;
+        assert_int_equal(st, SGRT_ERR_LIMIT);
+        assert_null(img);
+        print_message("%s\n", sgrt_last_error());
+        char expect[160];
+        snprintf(expect, sizeof expect, "buffer '%s' needs %zu bytes", cases[c].buffer, need);
+        assert_non_null(strstr(sgrt_last_error(), expect));
+        assert_non_null(strstr(sgrt_last_error(), "(by 10 bytes)"));
+        assert_non_null(strstr(sgrt_last_error(), ctx->device_name));
+        /* and the same render goes through under the real limit */
+        SGRT_ASSERT_OK(sgrt_render(ctx, s, a, &opt, &img));
+        assert_non_null(img);
+        sgrt_image_destroy(img);
+    }
+    sgrt_accel_destroy(a);
+    sgrt_scene_destroy(s);
+}
+
+/* An OpenCL error from a launch or a read names the step in user terms.
+ * Without a mock of the OpenCL API the runtime cannot be made to fail a
+ * read or run out of resources on demand; what PoCL does refuse for real
+ * is a work-group larger than CL_DEVICE_MAX_WORK_GROUP_SIZE (launch), and
+ * a read past the end of a buffer (the SGRT_CL_TRY_STEP path every read
+ * of the host goes through). */
+static int starts_with(const char *s, const char *prefix) { return strncmp(s, prefix, strlen(prefix)) == 0; }
+
+static sgrt_status read_past_end(sgrt_context *ctx, cl_mem mem, void *dst)
+{
+    sgrt_status st = SGRT_OK;
+    SGRT_CL_TRY_STEP(clEnqueueReadBuffer(ctx->queue, mem, CL_TRUE, 16, 4096, dst, 0, NULL, NULL), st, done,
+                     "reading %d hits back", 256);
+done:
+    return st;
+}
+
+static void test_cl_errors_name_the_step(void **state)
+{
+    (void)state;
+    sgrt_context *ctx = sgrt_test_context();
+    if (!ctx)
+        skip();
+    sgrt_scene *s = NULL;
+    sgrt_accel *a = NULL;
+    sgrt_device_scene *ds = NULL;
+    SGRT_ASSERT_OK(sgrt_scene_builtin("one-triangle", &s));
+    SGRT_ASSERT_OK(sgrt_accel_build(s, SGRT_ACCEL_BRUTE, NULL, &a));
+    SGRT_ASSERT_OK(sgrt_device_scene_create(ctx, s, a, 0, &ds));
+    cl_int err = CL_SUCCESS;
+    cl_kernel k = clCreateKernel(ds->program, "sgrt_trace", &err);
+    assert_int_equal(err, CL_SUCCESS);
+    cl_mem mem = clCreateBuffer(ctx->context, CL_MEM_READ_WRITE, 4096, NULL, &err);
+    assert_int_equal(err, CL_SUCCESS);
+    /* A launch over a work-group twice the device's maximum. */
+    size_t local = 2 * ctx->max_work_group, global = 2 * local;
+    sgrt_status st = sgrt_run_kernel(ctx, k, 1, NULL, &global, &local, NULL);
+    assert_int_equal(st, SGRT_ERR_OPENCL);
+    print_message("%s\n", sgrt_last_error());
+    char expect[160];
+    snprintf(expect, sizeof expect, "kernel sgrt_trace over %zu work-items, work-groups of %zu: ", global, local);
+    assert_non_null(strstr(sgrt_last_error(), expect));
+    assert_non_null(strstr(sgrt_last_error(), "clEnqueueNDRangeKernel"));
+    assert_non_null(strstr(sgrt_last_error(), "CL_INVALID_WORK_GROUP_SIZE"));
+    /* The launches of tracing and of the renders, on a queue of another
+     * context (CL_INVALID_CONTEXT): the message starts with the step. */
+    cl_context other = clCreateContext(NULL, 1, &ctx->device, NULL, NULL, &err);
+    assert_int_equal(err, CL_SUCCESS);
+    cl_command_queue foreign = clCreateCommandQueue(other, ctx->device, CL_QUEUE_PROFILING_ENABLE, &err);
+    assert_int_equal(err, CL_SUCCESS);
+    cl_command_queue own = ctx->queue;
+    sgrt_ray *rays = sgrt_test_random_rays(s, 100, 3);
+    sgrt_hit hits[100];
+    ctx->queue = foreign;
+    st = sgrt_trace_device(ds, rays, 100, 0, hits, NULL, NULL);
+    ctx->queue = own;
+    assert_int_equal(st, SGRT_ERR_OPENCL);
+    print_message("%s\n", sgrt_last_error());
+    assert_true(starts_with(sgrt_last_error(), "trace kernel launch (brute, 100 rays): kernel sgrt_trace over 128 "
+                                               "work-items, work-groups of 64: clEnqueueNDRangeKernel"));
+    s->width = 16;
+    s->height = 8;
+    sgrt_render_options opt = {0};
+    sgrt_image *img = NULL;
+    ctx->queue = foreign;
+    st = sgrt_render(ctx, s, a, &opt, &img);
+    ctx->queue = own;
+    assert_int_equal(st, SGRT_ERR_OPENCL);
+    assert_null(img);
+    print_message("%s\n", sgrt_last_error());
+    assert_true(starts_with(sgrt_last_error(), "raycast kernel launch (brute, rows 0 to 7 of 16x8): kernel sgrt_raycast "
+                                               "over 16 x 8 work-items, work-groups of 8 x 8: "));
+    free(rays);
+    clReleaseCommandQueue(foreign);
+    clReleaseContext(other);
+    /* A read the runtime refuses. */
+    static unsigned char dst[4096];
+    st = read_past_end(ctx, mem, dst);
+    assert_int_equal(st, SGRT_ERR_OPENCL);
+    print_message("%s\n", sgrt_last_error());
+    assert_true(starts_with(sgrt_last_error(), "reading 256 hits back: clEnqueueReadBuffer"));
+    assert_non_null(strstr(sgrt_last_error(), "CL_INVALID_VALUE"));
+    clReleaseMemObject(mem);
+    clReleaseKernel(k);
     sgrt_device_scene_destroy(ds);
     sgrt_accel_destroy(a);
     sgrt_scene_destroy(s);
@@ -225,6 +407,9 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_structure_buffer_over_limit),
         cmocka_unit_test(test_ray_batch_over_limit),
+        cmocka_unit_test(test_hits_and_counters_over_limit),
+        cmocka_unit_test(test_image_buffers_over_limit),
+        cmocka_unit_test(test_cl_errors_name_the_step),
         cmocka_unit_test(test_parameters_over_field_limits),
         cmocka_unit_test(test_failed_write_leaves_old_file),
     };
