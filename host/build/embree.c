@@ -174,11 +174,21 @@ static void trace_packet(sgrt_embree *e, const sgrt_ray *r, uint32_t n, int occl
      * aligned vector loads. */
     _Alignas(64) struct RTCRayHit16 rh;
     _Alignas(64) int valid[16];
-    int any = 0;
+    /* Lanes off the mask (past n, or rays that can hit nothing) carry a copy
+     * of the first valid ray: no NaN, zero direction or empty interval ever
+     * reaches Embree's vector code, masked or not. */
+    const sgrt_ray *fill = NULL;
     for (uint32_t l = 0; l < 16; ++l) {
         valid[l] = l < n && ray_valid(&r[l]) ? -1 : 0;
-        any |= valid[l];
-        const sgrt_ray *x = &r[l < n ? l : 0];
+        if (valid[l] && !fill)
+            fill = &r[l];
+    }
+    for (uint32_t l = 0; l < n; ++l)
+        h[l] = miss_record;
+    if (!fill)
+        return;
+    for (uint32_t l = 0; l < 16; ++l) {
+        const sgrt_ray *x = valid[l] ? &r[l] : fill;
         rh.ray.org_x[l] = x->ox;
         rh.ray.org_y[l] = x->oy;
         rh.ray.org_z[l] = x->oz;
@@ -194,10 +204,6 @@ static void trace_packet(sgrt_embree *e, const sgrt_ray *r, uint32_t n, int occl
         rh.hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
         rh.hit.instID[0][l] = RTC_INVALID_GEOMETRY_ID;
     }
-    for (uint32_t l = 0; l < n; ++l)
-        h[l] = miss_record;
-    if (!any)
-        return;
     if (occluded) {
         rtcOccluded16(valid, e->scene, &ctx, &rh.ray);
         for (uint32_t l = 0; l < n; ++l)
