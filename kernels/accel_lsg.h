@@ -120,6 +120,7 @@ inline uint sgrt_sg_inner_step16(const sgrt_kpacket *p, __global const uint2 *no
     for (uint i = 0; i < nch; ++i) {
         uint c = child0 + (i == res ? res : (fwd ? res - 1u - i : i));
         float2 b = vload2(0, planes + sgrt_lsg_plane_offset(c));
+        SGRT_COUNT(node_bytes, 8);
         float16 cn, cf;
         sgrt_sg_slab16(o, iv, b.x, b.y, *tn, *tf, &cn, &cf);
         int16 inside = (o >= (float16)b.x) & (o <= (float16)b.y);

@@ -182,6 +182,7 @@ inline uint sgrt_sg_inner_step16(const sgrt_kpacket *p, __global const uint2 *no
     const float16 inf = (float16)INFINITY, ninf = (float16)(-INFINITY);
     uint axis = sgrt_sg_axis(nd.x), res = sgrt_sg_res(nd.x);
     float2 pl = vload2(0, planes + SGRT_SG_PLANE_HEADER + SGRT_SG_PLANE_STRIDE * sgrt_sg_plane(nd.x));
+    SGRT_COUNT(node_bytes, 8);
     float p0 = pl.x, p1 = pl.y;
     float16 o = sgrt_sg_lanes(p->ox, p->oy, p->oz, axis);
     float16 d = sgrt_sg_lanes(p->dx, p->dy, p->dz, axis);
@@ -235,6 +236,7 @@ inline uint sgrt_sg_inner_step16(const sgrt_kpacket *p, __global const uint2 *no
         }
         if (any(m)) {
             uint2 cnd = nodes[child0 + (uint)c];
+            SGRT_COUNT(node_bytes, 8);
             if (cnd.x != SGRT_SG_LEAF_FLAG)
                 sgrt_sg_push16(s, sp, child0 + (uint)c, cn, cf SGRT_CTR_ARG);
         }

@@ -44,6 +44,9 @@ typedef struct sgrt_sg_entry {
 
 /** The packet traversal's stack: per entry a node and the lanes' intervals
  *  (a lane that does not enter the node has [+inf, -inf]). */
+/** Bytes of one packet stack entry (node, then tn and tf of 16 lanes), the
+ *  statistics' stack traffic per push and per pop. */
+#define SGRT_SG_ENTRY16_BYTES 132
 typedef struct sgrt_sg_stack16 {
     uint node[SGRT_STACK_SIZE];
     float16 tn[SGRT_STACK_SIZE], tf[SGRT_STACK_SIZE];
@@ -214,6 +217,7 @@ inline void sgrt_sg_push16(sgrt_sg_stack16 *s, int *sp, uint node, float16 tn, f
     s->tf[*sp] = tf;
     ++*sp;
     SGRT_COUNT(push, 1);
+    SGRT_COUNT(stack_bytes, SGRT_SG_ENTRY16_BYTES);
 }
 
 /** Pop the next entry that can still hold a hit nearer than tmax (the
@@ -246,6 +250,7 @@ inline int sgrt_sg_pop16(const sgrt_sg_stack16 *s, int *sp, const sgrt_kpacket *
             return 0;
         --*sp;
         SGRT_COUNT(pop, 1);
+        SGRT_COUNT(stack_bytes, SGRT_SG_ENTRY16_BYTES);
         float16 cf = sgrt_sg_min16(s->tf[*sp], p->tmax);
         int16 l = p->active & (s->tn[*sp] <= cf);
         if (any(l)) {
@@ -325,6 +330,7 @@ inline void sgrt_sg_traverse16(sgrt_kpacket *p, __global const sgrt_triangle *tr
     for (;;) {
         uint2 nd = nodes[node];
         int alive = 1;
+        SGRT_COUNT(node_bytes, 8);
         while ((nd.x & SGRT_SG_LEAF_FLAG) == 0u) {
             SGRT_COUNT(tin, 1);
             node = sgrt_sg_inner_step16(p, nodes, planes, nd, &tn, &tf, &live, &stack, &sp SGRT_CTR_ARG);
@@ -333,6 +339,7 @@ inline void sgrt_sg_traverse16(sgrt_kpacket *p, __global const sgrt_triangle *tr
                 break;
             }
             nd = nodes[node];
+            SGRT_COUNT(node_bytes, 8);
         }
         if (alive && sgrt_sg_leaf16(p, tris, indices, nd, h, anyhit SGRT_CTR_ARG))
             return;
