@@ -17,13 +17,7 @@ set -euo pipefail
 quick=0
 if [ "${1:-}" = "--quick" ]; then quick=1; shift; fi
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
-if ! /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
-    if [ "$(id -u)" -eq 0 ]; then
-        DEBIAN_FRONTEND=noninteractive apt-get install -y -qq python3-matplotlib >/dev/null
-    else
-        echo "bench-scaling: plots need python3-matplotlib: sudo apt-get install -y python3-matplotlib" >&2
-    fi
-fi
+sgrt_need_matplotlib
 sgrt_build --target sgrt_cli
 sgrt="$SGRT_BUILD_DIR/sgrt"
 accels="${SGRT_BENCH_ACCELS:-$("$sgrt" info --accels | grep -v '^brute$' | paste -sd, -)}"

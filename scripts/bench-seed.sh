@@ -23,13 +23,7 @@ while [ $# -gt 0 ]; do
     esac
 done
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
-if ! /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
-    if [ "$(id -u)" -eq 0 ]; then
-        DEBIAN_FRONTEND=noninteractive apt-get install -y -qq python3-matplotlib >/dev/null
-    else
-        echo "bench-seed: plots need python3-matplotlib: sudo apt-get install -y python3-matplotlib" >&2
-    fi
-fi
+sgrt_need_matplotlib
 sgrt_build --target sgrt_cli
 sgrt="$SGRT_BUILD_DIR/sgrt"
 out="$SGRT_ROOT/out/bench"

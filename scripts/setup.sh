@@ -57,5 +57,16 @@ sgrt_build() {
     cmake --build "$SGRT_BUILD_DIR" -j "$(nproc)" "$@"
 }
 
+# Plots of the benchmark scripts: matplotlib for the system python3 (Debian's
+# python3-matplotlib); without it the scripts write their tables only.
+sgrt_need_matplotlib() {
+    /usr/bin/python3 -c "import matplotlib" 2>/dev/null && return 0
+    if [ "$(id -u)" -eq 0 ]; then
+        DEBIAN_FRONTEND=noninteractive apt-get install -y -qq python3-matplotlib >/dev/null
+    else
+        echo "setup: plots need python3-matplotlib: sudo apt-get install -y python3-matplotlib" >&2
+    fi
+}
+
 sgrt_install
 sgrt_configure

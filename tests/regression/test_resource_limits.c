@@ -28,6 +28,15 @@
 #include "support.h"
 #include "util/rayfile.h"
 
+/** The one-triangle scene, brute force, uploaded with `features`. */
+static void one_triangle_brute(sgrt_context *ctx, uint32_t features, sgrt_scene **s, sgrt_accel **a,
+                               sgrt_device_scene **ds)
+{
+    SGRT_ASSERT_OK(sgrt_scene_builtin("one-triangle", s));
+    SGRT_ASSERT_OK(sgrt_accel_build(*s, SGRT_ACCEL_BRUTE, NULL, a));
+    SGRT_ASSERT_OK(sgrt_device_scene_create(ctx, *s, *a, features, ds));
+}
+
 static void test_structure_buffer_over_limit(void **state)
 {
     (void)state;
@@ -88,9 +97,7 @@ static void test_ray_batch_over_limit(void **state)
     sgrt_scene *s = NULL;
     sgrt_accel *a = NULL;
     sgrt_device_scene *ds = NULL;
-    SGRT_ASSERT_OK(sgrt_scene_builtin("one-triangle", &s));
-    SGRT_ASSERT_OK(sgrt_accel_build(s, SGRT_ACCEL_BRUTE, NULL, &a));
-    SGRT_ASSERT_OK(sgrt_device_scene_create(ctx, s, a, 0, &ds));
+    one_triangle_brute(ctx, 0, &s, &a, &ds);
     sgrt_ray *rays = sgrt_test_random_rays(s, 100, 1);
     sgrt_hit *hits = calloc(100, sizeof *hits);
     cl_ulong saved = ctx->max_alloc;
@@ -122,9 +129,7 @@ static void test_hits_and_counters_over_limit(void **state)
     sgrt_scene *s = NULL;
     sgrt_accel *a = NULL;
     sgrt_device_scene *ds = NULL;
-    SGRT_ASSERT_OK(sgrt_scene_builtin("one-triangle", &s));
-    SGRT_ASSERT_OK(sgrt_accel_build(s, SGRT_ACCEL_BRUTE, NULL, &a));
-    SGRT_ASSERT_OK(sgrt_device_scene_create(ctx, s, a, SGRT_FEATURE_STATS, &ds));
+    one_triangle_brute(ctx, SGRT_FEATURE_STATS, &s, &a, &ds);
     sgrt_ray *rays = sgrt_test_random_rays(s, 100, 2);
     sgrt_hit *hits = calloc(100, sizeof *hits);
     sgrt_counters *counters = calloc(100, sizeof *counters);
@@ -225,9 +230,7 @@ static void test_cl_errors_name_the_step(void **state)
     sgrt_scene *s = NULL;
     sgrt_accel *a = NULL;
     sgrt_device_scene *ds = NULL;
-    SGRT_ASSERT_OK(sgrt_scene_builtin("one-triangle", &s));
-    SGRT_ASSERT_OK(sgrt_accel_build(s, SGRT_ACCEL_BRUTE, NULL, &a));
-    SGRT_ASSERT_OK(sgrt_device_scene_create(ctx, s, a, 0, &ds));
+    one_triangle_brute(ctx, 0, &s, &a, &ds);
     cl_int err = CL_SUCCESS;
     cl_kernel k = clCreateKernel(ds->program, "sgrt_trace", &err);
     assert_int_equal(err, CL_SUCCESS);
