@@ -145,9 +145,7 @@ static void flatten(lsg_flat *f, const lsg_tnode *nd, uint64_t slot, uint32_t de
 
 /* ---- driver ------------------------------------------------------------ */
 typedef struct lsg_data {
-    uint32_t *nodes;
-    uint32_t *indices;
-    float *planes;
+    sg_arrays a; /**< nodes, indices, planes (LSG layout) */
     lsg_stats stats;
 } lsg_data;
 
@@ -156,9 +154,7 @@ static void lsg_data_free(void *p)
     lsg_data *d = p;
     if (!d)
         return;
-    free(d->nodes);
-    free(d->indices);
-    free(d->planes);
+    sg_arrays_release(&d->a);
     free(d);
 }
 
@@ -198,8 +194,8 @@ sgrt_status sgrt_build_lsg(const sgrt_scene *scene, const sgrt_accel_params *par
     sg_box *pb = malloc((size_t)(nt ? nt : 1) * sizeof *pb);
     lsg_data *d = calloc(1, sizeof *d);
     if (d)
-        d->indices = malloc((size_t)(nt ? nt : 1) * sizeof(uint32_t));
-    if (!pb || !d || !d->indices) {
+        d->a.indices = malloc((size_t)(nt ? nt : 1) * sizeof(uint32_t));
+    if (!pb || !d || !d->a.indices) {
         free(pb);
         lsg_data_free(d);
         return sgrt_fail(SGRT_ERR_OUT_OF_MEMORY, "%s: out of memory for %u triangles", name, nt);
@@ -209,14 +205,14 @@ sgrt_status sgrt_build_lsg(const sgrt_scene *scene, const sgrt_accel_params *par
     memset(&top, 0, sizeof top);
     sg_box root = {{INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY}};
     for (uint32_t i = 0; i < nt; ++i) {
-        d->indices[i] = i;
+        d->a.indices[i] = i;
         if ((st = sg_triangle_box(scene, i, name, &pb[i])) != SGRT_OK)
             goto fail;
         sg_box_grow(&root, &pb[i]);
     }
     sg_root_finish(&root, nt);
     c.prim_box = pb;
-    c.ids = d->indices;
+    c.ids = d->a.indices;
 
     top.begin = 0;
     top.count = nt;
@@ -238,27 +234,23 @@ sgrt_status sgrt_build_lsg(const sgrt_scene *scene, const sgrt_accel_params *par
                        name, UINT32_MAX);
         goto fail_tree;
     }
-    d->nodes = malloc((size_t)total * 2 * sizeof(uint32_t));
-    d->planes = malloc(((size_t)SGRT_SG_PLANE_HEADER + (size_t)total * SGRT_LSG_NODE_PLANES) * sizeof(float));
-    if (!d->nodes || !d->planes) {
+    d->a.nodes = malloc((size_t)total * 2 * sizeof(uint32_t));
+    d->a.planes = malloc(((size_t)SGRT_SG_PLANE_HEADER + (size_t)total * SGRT_LSG_NODE_PLANES) * sizeof(float));
+    if (!d->a.nodes || !d->a.planes) {
         st = sgrt_fail(SGRT_ERR_OUT_OF_MEMORY, "%s: out of memory for %llu nodes", name, (unsigned long long)total);
         goto fail_tree;
     }
     lsg_flat f;
     memset(&f, 0, sizeof f);
-    f.nodes = d->nodes;
-    f.planes = d->planes;
+    f.nodes = d->a.nodes;
+    f.planes = d->a.planes;
     f.next = 1;
     f.T = params->cost_traversal;
     f.I = params->cost_intersect;
     f.x.mode = c.mode;
     top.lo = top.hi = 0.0f; /* the root's pair is unused */
     flatten(&f, &top, 0, 0, 0);
-    for (int k = 0; k < 3; ++k) {
-        d->planes[k] = root.lo[k];
-        d->planes[4 + k] = root.hi[k];
-    }
-    d->planes[3] = d->planes[7] = 0.0f;
+    sg_write_root_header(d->a.planes, &root);
     tree_free(&top);
     free(pb);
     pb = NULL;
@@ -284,9 +276,9 @@ sgrt_status sgrt_build_lsg(const sgrt_scene *scene, const sgrt_accel_params *par
     accel->features = f.x.inner_prims ? SGRT_FEATURE_INNER_PRIMS : 0u;
     accel->data = d;
     accel->destroy_data = lsg_data_free;
-    sgrt_accel_add_buffer(accel, "nodes", d->nodes, (size_t)info->bytes_nodes);
-    sgrt_accel_add_buffer(accel, "indices", d->indices, (size_t)(nt ? info->bytes_indices : 4));
-    sgrt_accel_add_buffer(accel, "planes", d->planes, (size_t)info->bytes_planes);
+    sgrt_accel_add_buffer(accel, "nodes", d->a.nodes, (size_t)info->bytes_nodes);
+    sgrt_accel_add_buffer(accel, "indices", d->a.indices, (size_t)(nt ? info->bytes_indices : 4));
+    sgrt_accel_add_buffer(accel, "planes", d->a.planes, (size_t)info->bytes_planes);
     return SGRT_OK;
 fail_tree:
     tree_free(&top);

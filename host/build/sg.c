@@ -276,21 +276,30 @@ static void copy_chunk(const sg_chunk *ch, uint32_t *nodes, uint32_t *indices, f
 }
 
 /* ---- driver ------------------------------------------------------------ */
-typedef struct sg_data {
-    uint32_t *nodes;
-    uint32_t *indices;
-    float *planes;
-} sg_data;
+void sg_arrays_release(sg_arrays *a)
+{
+    free(a->nodes);
+    free(a->indices);
+    free(a->planes);
+    a->nodes = a->indices = NULL;
+    a->planes = NULL;
+}
+
+void sg_write_root_header(float *planes, const sg_box *root)
+{
+    for (int k = 0; k < 3; ++k) {
+        planes[k] = root->lo[k];
+        planes[4 + k] = root->hi[k];
+    }
+    planes[3] = planes[7] = 0.0f;
+}
 
 static void sg_data_free(void *p)
 {
-    sg_data *d = p;
-    if (!d)
+    if (!p)
         return;
-    free(d->nodes);
-    free(d->indices);
-    free(d->planes);
-    free(d);
+    sg_arrays_release(p);
+    free(p);
 }
 
 sgrt_status sg_check_params(const sgrt_accel_params *params, int sah, const char *name)
@@ -359,7 +368,7 @@ sgrt_status sg_build_common(const sgrt_scene *scene, const sgrt_accel_params *pa
     c.node_total = 1;
     sg_ref *refs = malloc((size_t)(nt ? nt : 1) * sizeof *refs);
     sg_chunk *top = calloc(1, sizeof *top);
-    sg_data *d = calloc(1, sizeof *d);
+    sg_arrays *d = calloc(1, sizeof *d);
     if (!refs || !top || !d) {
         free(refs);
         free(top);
@@ -403,10 +412,7 @@ sgrt_status sg_build_common(const sgrt_scene *scene, const sgrt_accel_params *pa
     }
     rebase(top, top->root_w, d->nodes);
     copy_chunk(top, d->nodes, d->indices, d->planes, stride);
-    for (int k = 0; k < 3; ++k) {
-        d->planes[k] = root.lo[k];
-        d->planes[4 + k] = root.hi[k];
-    }
+    sg_write_root_header(d->planes, &root);
     chunk_free(top);
     top = NULL;
 

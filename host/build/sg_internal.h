@@ -174,6 +174,20 @@ static inline uint32_t sg_cell(float p0, float p1, uint32_t r, double x)
     return c;
 }
 
+/** The three flat arrays of a built grid (the SG layout, and the LSG's),
+ *  handed to the accel as its buffers. */
+typedef struct sg_arrays {
+    uint32_t *nodes;   /**< 2 words per node */
+    uint32_t *indices; /**< primitive references of the leaves (and LSG big children) */
+    float *planes;     /**< the root box header, then the per-node plane floats */
+} sg_arrays;
+
+/** Free the three arrays (not the struct holding them). */
+void sg_arrays_release(sg_arrays *a);
+
+/** Write the planes header: root box lo in [0..2], hi in [4..6], [3] = [7] = 0. */
+void sg_write_root_header(float *planes, const sg_box *root);
+
 /** Surface area of a box (double). */
 double sg_box_area(const sg_box *b);
 
