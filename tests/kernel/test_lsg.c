@@ -288,24 +288,10 @@ static void test_packet_equals_single(void **state)
         for (int occluded = 0; occluded < 2; ++occluded)
             for (int set = 0; set < 2; ++set) {
                 sgrt_accel *a = NULL;
-                sgrt_device_scene *ds = NULL;
                 uint32_t m = set ? n - 5 : n;
                 const sgrt_ray *rays = set ? rnd : cam;
-                sgrt_hit *h1 = calloc(m, sizeof *h1), *h2 = calloc(m, sizeof *h2);
                 SGRT_ASSERT_OK(sgrt_accel_build(s, sah ? SGRT_ACCEL_LSG_SAH : SGRT_ACCEL_LSG, NULL, &a));
-                SGRT_ASSERT_OK(sgrt_device_scene_create(ctx, s, a, occluded ? SGRT_FEATURE_ANY_HIT : 0u, &ds));
-                SGRT_ASSERT_OK(sgrt_trace_device(ds, rays, m, 0, h1, NULL, NULL));
-                SGRT_ASSERT_OK(sgrt_trace_device(ds, rays, m, 1, h2, NULL, NULL));
-                for (uint32_t i = 0; i < m; ++i) {
-                    if (occluded)
-                        assert_int_equal(h1[i].prim == SGRT_NO_HIT, h2[i].prim == SGRT_NO_HIT);
-                    else if (h1[i].t != h2[i].t && !(isinf(h1[i].t) && isinf(h2[i].t)))
-                        fail_msg("ray %u: single t=%.9g prim %u, packet t=%.9g prim %u", i, (double)h1[i].t,
-                                 h1[i].prim, (double)h2[i].t, h2[i].prim);
-                }
-                free(h1);
-                free(h2);
-                sgrt_device_scene_destroy(ds);
+                sgrt_test_packet_equals_single(ctx, s, a, rays, m, occluded);
                 sgrt_accel_destroy(a);
             }
     free(cam);

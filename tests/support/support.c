@@ -226,3 +226,24 @@ void sgrt_test_check_built(sgrt_context *ctx, const sgrt_scene *scene, const sgr
     free(hits);
     sgrt_device_scene_destroy(ds);
 }
+
+void sgrt_test_packet_equals_single(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
+                                    const sgrt_ray *rays, uint32_t count, int occluded)
+{
+    sgrt_device_scene *ds = NULL;
+    sgrt_hit *h1 = calloc(count ? count : 1, sizeof *h1), *h2 = calloc(count ? count : 1, sizeof *h2);
+    assert_true(h1 && h2);
+    SGRT_ASSERT_OK(sgrt_device_scene_create(ctx, scene, accel, occluded ? SGRT_FEATURE_ANY_HIT : 0u, &ds));
+    SGRT_ASSERT_OK(sgrt_trace_device(ds, rays, count, 0, h1, NULL, NULL));
+    SGRT_ASSERT_OK(sgrt_trace_device(ds, rays, count, 1, h2, NULL, NULL));
+    for (uint32_t i = 0; i < count; ++i) {
+        if (occluded)
+            assert_int_equal(h1[i].prim == SGRT_NO_HIT, h2[i].prim == SGRT_NO_HIT);
+        else if (h1[i].t != h2[i].t)
+            fail_msg("%s ray %u: single t=%.9g prim %u, packet t=%.9g prim %u", sgrt_accel_type_name(accel->type), i,
+                     (double)h1[i].t, h1[i].prim, (double)h2[i].t, h2[i].prim);
+    }
+    free(h1);
+    free(h2);
+    sgrt_device_scene_destroy(ds);
+}

@@ -51,6 +51,12 @@ sgrt_ray *sgrt_test_camera_rays(const sgrt_scene *scene, uint32_t w, uint32_t h)
 void sgrt_test_check_accel(sgrt_context *ctx, const sgrt_scene *scene, sgrt_accel_type type,
                            const sgrt_accel_params *params, const sgrt_ray *rays, uint32_t count, int occluded,
                            int packet, uint32_t max_grazing);
+/** Trace the rays with the single-ray and the packet kernel of a built
+ *  structure (closest hit, or any hit when occluded) and fail the test on
+ *  the first ray where they differ: the same t (closest hit), the same
+ *  hit/miss (any hit). */
+void sgrt_test_packet_equals_single(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
+                                    const sgrt_ray *rays, uint32_t count, int occluded);
 /** The same check on an already built structure (build once, check every
  *  mode: builds dominate the tests' time, under sanitizers above all). */
 void sgrt_test_check_built(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
