@@ -218,27 +218,6 @@ static void test_teapot_in_stadium(void **state)
     sgrt_scene_destroy(s);
 }
 
-sgrt_scene *lsg_test_deep_scene(uint32_t n);
-sgrt_scene *lsg_test_deep_scene(uint32_t n)
-{
-    sgrt_scene *s = sgrt_scene_alloc("test:lsg-deep");
-    assert_non_null(s);
-    static const float v[] = {1, 0.25f, 0.5f, 0.5f, 1, 0.25f, 0.25f, 0.5f, 1};
-    s->num_vertices = 3 * n;
-    s->vertices = malloc((size_t)9 * n * sizeof(float));
-    s->num_triangles = n;
-    s->indices = malloc((size_t)3 * n * sizeof(uint32_t));
-    s->tri_material = calloc(n, sizeof(uint32_t));
-    for (uint32_t i = 0; i < n; ++i) {
-        float sc = ldexpf(1.0f, -(int)i);
-        for (int j = 0; j < 9; ++j)
-            s->vertices[9 * i + j] = sc * v[j];
-        for (int j = 0; j < 3; ++j)
-            s->indices[3 * i + j] = 3 * i + (uint32_t)j;
-    }
-    return s;
-}
-
 /* The deepest tree (depth 64 with r = 2; stack 15 * 31 with r = 32): rays
  * through every level's triangle from all sides use the full stack. */
 static void test_deepest_tree(void **state)
@@ -248,7 +227,7 @@ static void test_deepest_tree(void **state)
     if (!ctx)
         skip();
     uint32_t nt = 80;
-    sgrt_scene *s = lsg_test_deep_scene(nt);
+    sgrt_scene *s = sgrt_test_lsg_deep_scene(nt);
     uint32_t n = 512;
     sgrt_ray *rays = calloc(n, sizeof *rays);
     uint64_t seed = 9;

@@ -276,23 +276,6 @@ static void test_primitives_on_planes(void **state)
     sgrt_scene_destroy(s);
 }
 
-sgrt_scene *sg_test_deep_scene(void);
-sgrt_scene *sg_test_deep_scene(void)
-{
-    sgrt_scene *s = sgrt_scene_alloc("test:deep");
-    assert_non_null(s);
-    static const float v[] = {0, 0, 0, 1, 0.25f, 0.5f, 0.5f, 1, 0.25f, -0.75f, -1, -0.5f, -1, 0.5f, -1};
-    static const uint32_t idx[] = {0, 1, 2, 0, 3, 4};
-    s->num_vertices = 5;
-    s->vertices = malloc(sizeof v);
-    memcpy(s->vertices, v, sizeof v);
-    s->num_triangles = 2;
-    s->indices = malloc(sizeof idx);
-    memcpy(s->indices, idx, sizeof idx);
-    s->tri_material = calloc(2, sizeof(uint32_t));
-    return s;
-}
-
 /* The deepest tree (depth 64, r = 32, stack 64 * 31 entries): rays at the
  * shared vertex from all sides exercise the full stack. */
 static void test_deepest_tree(void **state)
@@ -301,7 +284,7 @@ static void test_deepest_tree(void **state)
     sgrt_context *ctx = sgrt_test_context();
     if (!ctx)
         skip();
-    sgrt_scene *s = sg_test_deep_scene();
+    sgrt_scene *s = sgrt_test_sg_deep_scene();
     uint32_t n = 256;
     sgrt_ray *rays = calloc(n, sizeof *rays);
     uint64_t seed = 9;

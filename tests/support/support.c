@@ -247,3 +247,39 @@ void sgrt_test_packet_equals_single(sgrt_context *ctx, const sgrt_scene *scene, 
     free(h2);
     sgrt_device_scene_destroy(ds);
 }
+
+sgrt_scene *sgrt_test_sg_deep_scene(void)
+{
+    sgrt_scene *s = sgrt_scene_alloc("test:deep");
+    assert_non_null(s);
+    static const float v[] = {0, 0, 0, 1, 0.25f, 0.5f, 0.5f, 1, 0.25f, -0.75f, -1, -0.5f, -1, 0.5f, -1};
+    static const uint32_t idx[] = {0, 1, 2, 0, 3, 4};
+    s->num_vertices = 5;
+    s->vertices = malloc(sizeof v);
+    memcpy(s->vertices, v, sizeof v);
+    s->num_triangles = 2;
+    s->indices = malloc(sizeof idx);
+    memcpy(s->indices, idx, sizeof idx);
+    s->tri_material = calloc(2, sizeof(uint32_t));
+    return s;
+}
+
+sgrt_scene *sgrt_test_lsg_deep_scene(uint32_t n)
+{
+    sgrt_scene *s = sgrt_scene_alloc("test:lsg-deep");
+    assert_non_null(s);
+    static const float v[] = {1, 0.25f, 0.5f, 0.5f, 1, 0.25f, 0.25f, 0.5f, 1};
+    s->num_vertices = 3 * n;
+    s->vertices = malloc((size_t)9 * n * sizeof(float));
+    s->num_triangles = n;
+    s->indices = malloc((size_t)3 * n * sizeof(uint32_t));
+    s->tri_material = calloc(n, sizeof(uint32_t));
+    for (uint32_t i = 0; i < n; ++i) {
+        float sc = ldexpf(1.0f, -(int)i);
+        for (int j = 0; j < 9; ++j)
+            s->vertices[9 * i + j] = sc * v[j];
+        for (int j = 0; j < 3; ++j)
+            s->indices[3 * i + j] = 3 * i + (uint32_t)j;
+    }
+    return s;
+}

@@ -30,7 +30,13 @@ sgrt_context *sgrt_test_context(void);
 /** Uniform random float in [0, 1) from a 64-bit state (splitmix64). */
 float sgrt_test_rand(uint64_t *state);
 
-#endif
+/** Two triangles sharing a vertex at the origin keep a cell around the
+ *  vertex full at every level: the deepest Splitted Grid the builder can
+ *  make. Caller destroys. */
+sgrt_scene *sgrt_test_sg_deep_scene(void);
+/** n triangles at scales 2^-i around the origin: the LSG's midpoint grid
+ *  peels one off per level, so the tree reaches the depth limit. */
+sgrt_scene *sgrt_test_lsg_deep_scene(uint32_t n);
 
 /* ---- structure checks against the host oracle ------------------------- */
 /** Random rays: origins uniform in the scene's bounding box grown by 10%
@@ -61,3 +67,5 @@ void sgrt_test_packet_equals_single(sgrt_context *ctx, const sgrt_scene *scene, 
  *  mode: builds dominate the tests' time, under sanitizers above all). */
 void sgrt_test_check_built(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
                            const sgrt_ray *rays, uint32_t count, int occluded, int packet, uint32_t max_grazing);
+
+#endif

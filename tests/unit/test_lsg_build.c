@@ -305,33 +305,10 @@ static void test_per_node_mode(void **state)
     unsetenv("SGRT_LSG_LOOSE");
 }
 
-/* Triangles at scales 2^-i around the origin: the midpoint grid peels one
- * off per level, so the tree reaches the depth limit. */
-sgrt_scene *lsg_test_deep_scene(uint32_t n);
-sgrt_scene *lsg_test_deep_scene(uint32_t n)
-{
-    sgrt_scene *s = sgrt_scene_alloc("test:lsg-deep");
-    assert_non_null(s);
-    static const float v[] = {1, 0.25f, 0.5f, 0.5f, 1, 0.25f, 0.25f, 0.5f, 1};
-    s->num_vertices = 3 * n;
-    s->vertices = malloc((size_t)9 * n * sizeof(float));
-    s->num_triangles = n;
-    s->indices = malloc((size_t)3 * n * sizeof(uint32_t));
-    s->tri_material = calloc(n, sizeof(uint32_t));
-    for (uint32_t i = 0; i < n; ++i) {
-        float sc = ldexpf(1.0f, -(int)i);
-        for (int j = 0; j < 9; ++j)
-            s->vertices[9 * i + j] = sc * v[j];
-        for (int j = 0; j < 3; ++j)
-            s->indices[3 * i + j] = 3 * i + (uint32_t)j;
-    }
-    return s;
-}
-
 static void test_deepest_tree(void **state)
 {
     (void)state;
-    sgrt_scene *s = lsg_test_deep_scene(80);
+    sgrt_scene *s = sgrt_test_lsg_deep_scene(80);
     for (int pass = 0; pass < 2; ++pass) {
         sgrt_accel_params p = {0};
         p.resolution = pass ? 32 : 2;

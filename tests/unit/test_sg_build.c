@@ -296,29 +296,10 @@ static void test_limit_refused(void **state)
     sgrt_scene_destroy(s);
 }
 
-/* Two triangles sharing a vertex at the origin keep a cell around the
- * vertex full at every level: the deepest tree the builder can make. */
-sgrt_scene *sg_test_deep_scene(void);
-sgrt_scene *sg_test_deep_scene(void)
-{
-    sgrt_scene *s = sgrt_scene_alloc("test:deep");
-    assert_non_null(s);
-    static const float v[] = {0, 0, 0, 1, 0.25f, 0.5f, 0.5f, 1, 0.25f, -0.75f, -1, -0.5f, -1, 0.5f, -1};
-    static const uint32_t idx[] = {0, 1, 2, 0, 3, 4};
-    s->num_vertices = 5;
-    s->vertices = malloc(sizeof v);
-    memcpy(s->vertices, v, sizeof v);
-    s->num_triangles = 2;
-    s->indices = malloc(sizeof idx);
-    memcpy(s->indices, idx, sizeof idx);
-    s->tri_material = calloc(2, sizeof(uint32_t));
-    return s;
-}
-
 static void test_deepest_tree(void **state)
 {
     (void)state;
-    sgrt_scene *s = sg_test_deep_scene();
+    sgrt_scene *s = sgrt_test_sg_deep_scene();
     sgrt_accel *a = NULL;
     sgrt_accel_params p = {0};
     p.resolution = 32, p.max_depth = 64, p.leaf_size = 1;
