@@ -33,7 +33,10 @@
  * r - 1 pushed), so the same bound holds for it.
  *
  * The traversal loop, root box test, leaf tests and stack are those of
- * sg_common.h; this file adds the SG's inner step (its two hooks). */
+ * sg_common.h; this file adds the SG's inner step (its two hooks). Its
+ * functions are SGRT_FORCE_INLINE (features.h): as calls, PoCL passed
+ * their outputs through memory; inlined, single-ray SG-SAH time fell by
+ * 9 to 21 % on three scenes (docs/notes.md, "SG-SAH against the BVH"). */
 #ifndef SGRT_K_ACCEL_SG_H
 #define SGRT_K_ACCEL_SG_H
 
@@ -45,7 +48,7 @@
 #define SGRT_SG_EPS_CELL 1e-4f
 
 /** Cell of a coordinate in cell units, clamped to [0, res - 1] (NaN -> 0). */
-inline int sgrt_sg_cell(float u, uint res)
+SGRT_FORCE_INLINE int sgrt_sg_cell(float u, uint res)
 {
     float m = (float)(res - 1u);
     u = u > 0.0f ? u : 0.0f;
@@ -55,7 +58,7 @@ inline int sgrt_sg_cell(float u, uint res)
 
 /** Boundary i of the res cells between p0 and p1 (same expression as the
  *  host's sg_boundary). */
-inline float sgrt_sg_boundary(float p0, float p1, float w, int i, uint res)
+SGRT_FORCE_INLINE float sgrt_sg_boundary(float p0, float p1, float w, int i, uint res)
 {
     return i == 0 ? p0 : ((uint)i >= res ? p1 : p0 + (float)i * w);
 }
@@ -63,7 +66,7 @@ inline float sgrt_sg_boundary(float p0, float p1, float w, int i, uint res)
 /** Cell range of an inner node for one ray: clips [*tn, *tf] by the planes
  *  and returns 0 when the ray misses them; else *first (entry cell), *last
  *  (exit cell) and *step (+1 or -1, front to back). */
-inline int sgrt_sg_cells(float o, float d, float iv, float p0, float p1, uint res, float *tn, float *tf,
+SGRT_FORCE_INLINE int sgrt_sg_cells(float o, float d, float iv, float p0, float p1, uint res, float *tn, float *tf,
                          int *first, int *last, int *step)
 {
     float inv_w = (float)res / (p1 - p0);
@@ -100,7 +103,7 @@ inline int sgrt_sg_cells(float o, float d, float iv, float p0, float p1, uint re
 }
 
 /** Interval of cell c of a node whose clipped interval is [tn, tf]. */
-inline int sgrt_sg_cell_interval(float o, float iv, float p0, float p1, float w, uint res, int c, float tn,
+SGRT_FORCE_INLINE int sgrt_sg_cell_interval(float o, float iv, float p0, float p1, float w, uint res, int c, float tn,
                                  float tf, float *cn, float *cf)
 {
     if (isinf(iv)) {
@@ -115,7 +118,7 @@ inline int sgrt_sg_cell_interval(float o, float iv, float p0, float p1, float w,
 /** sg_common.h hook: the cells of inner node nd that the ray crosses, from
  *  its entry cell to its exit cell; the far non-empty ones are pushed (at
  *  most r - 1), the entry cell is returned. */
-inline uint sgrt_sg_inner_step(const sgrt_kray *ray, __global const uint2 *nodes, __global const float *planes,
+SGRT_FORCE_INLINE uint sgrt_sg_inner_step(const sgrt_kray *ray, __global const uint2 *nodes, __global const float *planes,
                                uint2 nd, float *tn, float *tf, sgrt_sg_entry *stack, int *sp SGRT_CTR_PARAM)
 {
     uint axis = sgrt_sg_axis(nd.x), res = sgrt_sg_res(nd.x);
@@ -150,21 +153,21 @@ inline uint sgrt_sg_inner_step(const sgrt_kray *ray, __global const uint2 *nodes
  * ranges, per lane the same arithmetic as the single-ray functions above,
  * so the hits are the same. */
 
-inline int sgrt_sg_hmin16(int16 v)
+SGRT_FORCE_INLINE int sgrt_sg_hmin16(int16 v)
 {
     int8 a = min(v.lo, v.hi);
     int4 b = min(a.lo, a.hi);
     int2 c = min(b.lo, b.hi);
     return min(c.x, c.y);
 }
-inline int sgrt_sg_hmax16(int16 v)
+SGRT_FORCE_INLINE int sgrt_sg_hmax16(int16 v)
 {
     int8 a = max(v.lo, v.hi);
     int4 b = max(a.lo, a.hi);
     int2 c = max(b.lo, b.hi);
     return max(c.x, c.y);
 }
-inline int16 sgrt_sg_cell16(float16 u, uint res)
+SGRT_FORCE_INLINE int16 sgrt_sg_cell16(float16 u, uint res)
 {
     float16 m = (float16)(float)(res - 1u);
     u = select((float16)0.0f, u, u > (float16)0.0f);
@@ -175,7 +178,7 @@ inline int16 sgrt_sg_cell16(float16 u, uint res)
 /** sg_common.h hook, packet: the union of the valid lanes' cell ranges,
  *  front to back by the lanes' majority direction; the far cells that any
  *  lane enters are pushed (at most r - 1), the first one is returned. */
-inline uint sgrt_sg_inner_step16(const sgrt_kpacket *p, __global const uint2 *nodes, __global const float *planes,
+SGRT_FORCE_INLINE uint sgrt_sg_inner_step16(const sgrt_kpacket *p, __global const uint2 *nodes, __global const float *planes,
                                  uint2 nd, float16 *tn, float16 *tf, int16 *live, sgrt_sg_stack16 *s,
                                  int *sp SGRT_CTR_PARAM)
 {

@@ -27,6 +27,20 @@
 #define SGRT_HAS_MIRROR ((SGRT_FEATURES & SGRT_FEATURE_MIRROR) != 0)
 #define SGRT_HAS_INNER_PRIMS ((SGRT_FEATURES & SGRT_FEATURE_INNER_PRIMS) != 0)
 
+/* SGRT_FORCE_INLINE: `inline` that the compiler must honour where it can
+ * (clang's always_inline, checked with __has_attribute; plain `inline`
+ * elsewhere). For hot helpers that PoCL otherwise keeps as calls with
+ * their outputs passed through memory (accel_sg.h; docs/notes.md has the
+ * measurement and why it is not used everywhere). */
+#if defined(__has_attribute)
+#if __has_attribute(always_inline)
+#define SGRT_FORCE_INLINE inline __attribute__((always_inline))
+#endif
+#endif
+#ifndef SGRT_FORCE_INLINE
+#define SGRT_FORCE_INLINE inline
+#endif
+
 /* Counters: compiled out unless statistics are asked for. Traversal code
  * takes `SGRT_CTR_PARAM` as its last parameter and counts with
  * SGRT_COUNT(field, n); both vanish in timed builds. */
