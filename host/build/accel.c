@@ -25,7 +25,7 @@ static const accel_entry accel_table[SGRT_ACCEL_TYPES] = {
     {SGRT_ACCEL_SG_SAH, "sg-sah", sgrt_build_sg, "accel_sg.h", {16, 6, 4, 1.0f, 1.0f, 0.0f, 0}},
     {SGRT_ACCEL_LSG, "lsg", sgrt_build_lsg, "accel_lsg.h", {4, 25, 4, 1.0f, 1.0f, 0.5f, 0}},
     {SGRT_ACCEL_LSG_SAH, "lsg-sah", sgrt_build_lsg, "accel_lsg.h", {4, 25, 4, 1.0f, 1.0f, 0.5f, 0}},
-    {SGRT_ACCEL_BVH, "bvh", sgrt_build_bvh, "accel_bvh.h", {0, 25, 4, 1.0f, 1.0f, 0.0f, 0}},
+    {SGRT_ACCEL_BVH, "bvh", sgrt_build_bvh, "accel_bvh.h", {0, 25, 5, 1.0f, 1.0f, 0.0f, 0}},
     {SGRT_ACCEL_KD, "kd", sgrt_build_kd, "accel_kd.h", {0, 25, 2, 1.0f, 1.5f, 0.0f, 0}},
     {SGRT_ACCEL_EMBREE, "embree", sgrt_build_embree, NULL, {0, 0, 0, 0.0f, 0.0f, 0.0f, 0}},
 };

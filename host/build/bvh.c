@@ -1,6 +1,6 @@
 /* bvh.c — the SAH BVH baseline (issue 5, DESIGN.md §3), `--accel bvh`.
  *
- * Parameters (sgrt_accel_params; defaults in accel.c: d = 25, leaf 4,
+ * Parameters (sgrt_accel_params; defaults in accel.c: d = 25, leaf 5,
  * T = 1, I = 1):
  *   resolution  SAH bins: 0 = SGRT_BVH_DEFAULT_BINS (32), 2..256 bins, or
  *               SGRT_BVH_SWEEP (1) for the full-sweep SAH (higher quality)
