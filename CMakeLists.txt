@@ -106,6 +106,9 @@ configure_file(cmake/sgrt.pc.in ${CMAKE_BINARY_DIR}/sgrt.pc @ONLY)
 install(FILES ${CMAKE_BINARY_DIR}/sgrt.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 
 # ---- tests: every tests/<kind>/test_*.c is one cmocka executable, labelled <kind>
+# Per-test limit in seconds (scripts/valgrind.sh raises it: under valgrind
+# the kernel tests run many times slower).
+set(SGRT_TEST_TIMEOUT 900 CACHE STRING "CTest timeout of each cmocka test, in seconds")
 if(SGRT_BUILD_TESTS)
   enable_testing()
   find_package(cmocka REQUIRED CONFIG)
@@ -122,7 +125,7 @@ if(SGRT_BUILD_TESTS)
         SGRT_CLI="$<TARGET_FILE:sgrt_cli>")
       target_link_libraries(${name} PRIVATE sgrt ${CMOCKA_LIBRARIES} cmocka m)
       add_test(NAME ${name} COMMAND ${name})
-      set_tests_properties(${name} PROPERTIES LABELS ${kind} TIMEOUT 900
+      set_tests_properties(${name} PROPERTIES LABELS ${kind} TIMEOUT ${SGRT_TEST_TIMEOUT}
         ENVIRONMENT "SGRT_CACHE_DIR=${CMAKE_BINARY_DIR}/kernel-cache")
     endforeach()
   endforeach()

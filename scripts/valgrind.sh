@@ -11,6 +11,9 @@
 #   SGRT_BUILD_DIR        build directory (default: build-valgrind)
 #   SGRT_VALGRIND_LABELS  ctest label regex (default: unit|regression; add
 #                         |kernel for the kernel tests, slow under valgrind)
+#   SGRT_VALGRIND_TIMEOUT per-test limit in seconds (default 7200; the test
+#                         property SGRT_TEST_TIMEOUT, which ctest --timeout
+#                         cannot raise)
 #   further arguments go to ctest (e.g. -R test_image)
 # The install_consumer test (a shell script) and child processes of a test
 # run without valgrind.
@@ -34,7 +37,9 @@ fi
 VALGRIND="$(command -v valgrind)"
 EMULATOR="$VALGRIND;--error-exitcode=1;--leak-check=full;--errors-for-leak-kinds=definite"
 EMULATOR="$EMULATOR;--suppressions=$ROOT/.ci/valgrind.supp;--num-callers=30;--quiet"
-SGRT_CMAKE_ARGS="-DSGRT_WERROR=ON -DSGRT_SANITIZE= -DCMAKE_CROSSCOMPILING_EMULATOR=$EMULATOR"
+TIMEOUT="${SGRT_VALGRIND_TIMEOUT:-7200}"
+SGRT_CMAKE_ARGS="-DSGRT_WERROR=ON -DSGRT_SANITIZE= -DSGRT_TEST_TIMEOUT=$TIMEOUT"
+SGRT_CMAKE_ARGS="$SGRT_CMAKE_ARGS -DCMAKE_CROSSCOMPILING_EMULATOR=$EMULATOR"
 export SGRT_CMAKE_ARGS
 # shellcheck source=scripts/setup.sh
 source "$ROOT/scripts/setup.sh"
@@ -49,4 +54,4 @@ fi
 export POCL_CACHE_DIR="$SGRT_BUILD_DIR/pocl-cache"
 mkdir -p "$POCL_CACHE_DIR"
 cd "$SGRT_BUILD_DIR"
-ctest --output-on-failure --timeout 1800 -L "$LABELS" "$@"
+ctest --output-on-failure -L "$LABELS" "$@"
