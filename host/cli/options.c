@@ -111,7 +111,7 @@ int sgrt_cli_parse(int argc, char **argv, int first, unsigned accepted, const ch
         else if (!strcmp(a, "--accel"))
             o->accel_name = v;
         else if (!strcmp(a, "--res"))
-            ok = parse_u32(a, v, 2, &o->params.resolution);
+            ok = parse_u32(a, v, 1, &o->params.resolution); /* the builder checks its range (bvh: 1 = full sweep) */
         else if (!strcmp(a, "--depth"))
             ok = parse_u32(a, v, 1, &o->params.max_depth);
         else if (!strcmp(a, "--leaf"))

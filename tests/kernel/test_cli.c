@@ -139,6 +139,11 @@ static void test_info(void **state)
 {
     (void)state;
     expect("info --builtin cornell", 0, "triangles        32");
+    /* --res reaches every builder's own range: 1 is the BVH's full sweep,
+     * out of range for the grids (a message naming the value) */
+    expect("info --builtin cornell --accel bvh --res 1", 0, "res 1");
+    expect("info --builtin cornell --accel sg-sah --res 1", 1, "resolution 1 out of range 2..32");
+    expect("info --builtin cornell --accel bvh --res 0", 2, "--res: '0'");
     if (!sgrt_test_context())
         skip();
     expect("info --devices", 0, "0: ");
