@@ -79,6 +79,11 @@ inline int16 sgrt_intersect16(const sgrt_kpacket *p, float3 v0, float3 v1, float
     float16 zero = (float16)0.0f;
     int16 neg = (eu < zero) | (ev < zero) | (ew < zero);
     int16 pos = (eu > zero) | (ev > zero) | (ew > zero);
+    /* Early out: most triangles of a leaf lie outside every lane, and the
+     * guard and the division below are the larger half of the work. */
+    int16 inside = p->active & ~(neg & pos);
+    if (!any(inside))
+        return (int16)0;
     float16 det = eu + ev + ew;
     /* The grazing guard of intersect.h, lane by lane. */
     float16 max_ = fabs(sgrt_comp16(a_x, a_y, a_z, p->kx)) + fabs(p->sx * az);
@@ -93,7 +98,7 @@ inline int16 sgrt_intersect16(const sgrt_kpacket *p, float3 v0, float3 v1, float
     float16 tt = (eu * az + ev * bz + ew * cz) * p->sz;
     float16 rcp = (float16)1.0f / det;
     float16 th = tt * rcp;
-    int16 hit = p->active & ~(neg & pos) & (fabs(det) > (float16)0x1p-21f * bound) & (th >= p->tmin) &
+    int16 hit = inside & (fabs(det) > (float16)0x1p-21f * bound) & (th >= p->tmin) &
                 (th < p->tmax);
     *t = select(*t, th, hit);
     *u = select(*u, ev * rcp, hit);
