@@ -92,9 +92,11 @@ inline int sgrt_intersect(const sgrt_kray *r, float3 v0, float3 v1, float3 v2, f
     float eu = cx * by - cy * bx;
     float ev = ax * cy - ay * cx;
     float ew = bx * ay - by * ax;
-    /* bitwise, not short-circuit: one well-predicted branch instead of up
-     * to six data-dependent ones */
-    if (((eu < 0.0f) | (ev < 0.0f) | (ew < 0.0f)) & ((eu > 0.0f) | (ev > 0.0f) | (ew > 0.0f)))
+    /* Outside when the signs differ: the smallest is < 0 and the largest
+     * > 0. fmin and fmax skip a NaN as the six comparisons of the paper
+     * do, so the test is theirs; two compares instead of up to six
+     * data-dependent branches (docs/notes.md, "Kernel micro-optimisations"). */
+    if (fmin(fmin(eu, ev), ew) < 0.0f && fmax(fmax(eu, ev), ew) > 0.0f)
         return 0;
     float det = eu + ev + ew;
     float max_ = fabs(sgrt_comp(a, r->kx)) + fabs(r->sx * az), may = fabs(sgrt_comp(a, r->ky)) + fabs(r->sy * az);
