@@ -66,8 +66,8 @@ SGRT_FORCE_INLINE float sgrt_sg_boundary(float p0, float p1, float w, int i, uin
 /** Cell range of an inner node for one ray: clips [*tn, *tf] by the planes
  *  and returns 0 when the ray misses them; else *first (entry cell), *last
  *  (exit cell) and *step (+1 or -1, front to back). */
-SGRT_FORCE_INLINE int sgrt_sg_cells(float o, float d, float iv, float p0, float p1, uint res, float *tn, float *tf,
-                         int *first, int *last, int *step)
+SGRT_FORCE_INLINE int sgrt_sg_cells(float o, float d, float iv, float p0, float p1, uint res, float *tn,
+                                    float *tf, int *first, int *last, int *step)
 {
     float inv_w = (float)res / (p1 - p0);
     if (isinf(iv)) {
@@ -103,8 +103,8 @@ SGRT_FORCE_INLINE int sgrt_sg_cells(float o, float d, float iv, float p0, float 
 }
 
 /** Interval of cell c of a node whose clipped interval is [tn, tf]. */
-SGRT_FORCE_INLINE int sgrt_sg_cell_interval(float o, float iv, float p0, float p1, float w, uint res, int c, float tn,
-                                 float tf, float *cn, float *cf)
+SGRT_FORCE_INLINE int sgrt_sg_cell_interval(float o, float iv, float p0, float p1, float w, uint res, int c,
+                                            float tn, float tf, float *cn, float *cf)
 {
     if (isinf(iv)) {
         *cn = tn;
@@ -118,8 +118,9 @@ SGRT_FORCE_INLINE int sgrt_sg_cell_interval(float o, float iv, float p0, float p
 /** sg_common.h hook: the cells of inner node nd that the ray crosses, from
  *  its entry cell to its exit cell; the far non-empty ones are pushed (at
  *  most r - 1), the entry cell is returned. */
-SGRT_FORCE_INLINE uint sgrt_sg_inner_step(const sgrt_kray *ray, __global const uint2 *nodes, __global const float *planes,
-                               uint2 nd, float *tn, float *tf, sgrt_sg_entry *stack, int *sp SGRT_CTR_PARAM)
+SGRT_FORCE_INLINE uint sgrt_sg_inner_step(const sgrt_kray *ray, __global const uint2 *nodes,
+                                          __global const float *planes, uint2 nd, float *tn, float *tf,
+                                          sgrt_sg_entry *stack, int *sp SGRT_CTR_PARAM)
 {
     uint axis = sgrt_sg_axis(nd.x), res = sgrt_sg_res(nd.x);
     float2 pl = vload2(0, planes + SGRT_SG_PLANE_HEADER + SGRT_SG_PLANE_STRIDE * sgrt_sg_plane(nd.x));
@@ -178,9 +179,9 @@ SGRT_FORCE_INLINE int16 sgrt_sg_cell16(float16 u, uint res)
 /** sg_common.h hook, packet: the union of the valid lanes' cell ranges,
  *  front to back by the lanes' majority direction; the far cells that any
  *  lane enters are pushed (at most r - 1), the first one is returned. */
-SGRT_FORCE_INLINE uint sgrt_sg_inner_step16(const sgrt_kpacket *p, __global const uint2 *nodes, __global const float *planes,
-                                 uint2 nd, float16 *tn, float16 *tf, int16 *live, sgrt_sg_stack16 *s,
-                                 int *sp SGRT_CTR_PARAM)
+SGRT_FORCE_INLINE uint sgrt_sg_inner_step16(const sgrt_kpacket *p, __global const uint2 *nodes,
+                                            __global const float *planes, uint2 nd, float16 *tn, float16 *tf,
+                                            int16 *live, sgrt_sg_stack16 *s, int *sp SGRT_CTR_PARAM)
 {
     const float16 inf = (float16)INFINITY, ninf = (float16)(-INFINITY);
     uint axis = sgrt_sg_axis(nd.x), res = sgrt_sg_res(nd.x);
