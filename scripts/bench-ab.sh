@@ -52,8 +52,8 @@ for ((i = 1; i <= rounds; ++i)); do
                 echo "$out" >&2
                 exit 1
             fi
-            awk -v b="$b" -v sc="$sc" '$2 == "'"$mode"'" && $3 == "'"$kernel"'" {print b, sc, $1, $8, $9}' \
-                <<<"$out" >>"$raw"
+            awk -v b="$b" -v sc="$sc" -v mode="$mode" -v kernel="$kernel" \
+                '$2 == mode && $3 == kernel {print b, sc, $1, $8, $9}' <<<"$out" >>"$raw"
         done
     done
 done

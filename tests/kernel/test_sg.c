@@ -337,7 +337,7 @@ static void test_packet_equals_single(void **state)
         for (int occluded = 0; occluded < 2; ++occluded)
             for (int set = 0; set < 2; ++set) {
                 sgrt_accel *a = NULL;
-                uint32_t m = set ? n - 5 : n;
+                uint32_t m = set ? n - 5 : n; /* not a multiple of 16: padding lanes */
                 const sgrt_ray *rays = set ? rnd : cam;
                 SGRT_ASSERT_OK(sgrt_accel_build(s, sah ? SGRT_ACCEL_SG_SAH : SGRT_ACCEL_SG, NULL, &a));
                 sgrt_test_packet_equals_single(ctx, s, a, rays, m, occluded);
