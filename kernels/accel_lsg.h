@@ -2,9 +2,11 @@
  * Splitted Grid I/II", "Traversal algorithm I/II"; DESIGN.md §3, §4).
  * Fulfils the contract of accel_brute.h, single-ray and packet kernels.
  *
- * Buffers ("LSG layout" in sgrt/layout.h): nodes (uint2, SG words), primitive
- * indices (every triangle once), planes (root box header, then per node its
- * loose interval [lo, hi] along its parent's axis).
+ * Buffers ("LSG layout" in sgrt/layout.h): nodes (uint2, SG words) and
+ * planes (root box header, then per node its loose interval [lo, hi] along
+ * its parent's axis). No index buffer: every triangle is stored once, so the
+ * triangles are uploaded in leaf order (SGRT_FEATURE_TRI_ORDER, sg_common.h)
+ * and a leaf is a range of the triangle buffer.
  *
  * Per ray: a full ray-box test against the root box; at an inner node each
  * child's loose interval clips the node's [tn, tf] (a 1-D slab test per

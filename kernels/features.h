@@ -26,6 +26,7 @@
 #define SGRT_HAS_STATS ((SGRT_FEATURES & SGRT_FEATURE_STATS) != 0)
 #define SGRT_HAS_MIRROR ((SGRT_FEATURES & SGRT_FEATURE_MIRROR) != 0)
 #define SGRT_HAS_INNER_PRIMS ((SGRT_FEATURES & SGRT_FEATURE_INNER_PRIMS) != 0)
+#define SGRT_HAS_TRI_ORDER ((SGRT_FEATURES & SGRT_FEATURE_TRI_ORDER) != 0)
 
 /* SGRT_FORCE_INLINE: `inline` that the compiler must honour where it can
  * (clang's always_inline, checked with __has_attribute; plain `inline`

@@ -8,6 +8,14 @@
  * nor uploaded. The runtime uploads the buffers, adds accel->defines and the
  * feature bits to the kernel build options, and sizes the traversal stack
  * from info.stack_size.
+ *
+ * Triangle order: a structure that references every triangle exactly once
+ * (the LSG) may instead lay its leaves out as ranges of triangles. It sets
+ * tri_order (device triangle i is scene triangle tri_order[i]), lists no
+ * index buffer and sets SGRT_FEATURE_TRI_ORDER; the runtime then uploads the
+ * triangles and every per-triangle buffer in that order, maps emitter ids
+ * into it, and maps the primitive ids of hits it reads back to scene ids, so
+ * callers only ever see scene ids. The map stays on the host.
  */
 #ifndef SGRT_HOST_ACCEL_H
 #define SGRT_HOST_ACCEL_H
@@ -36,6 +44,8 @@ struct sgrt_accel {
     sgrt_buffer_desc buffers[SGRT_ACCEL_MAX_BUFFERS];
     uint32_t features;         /**< SGRT_FEATURE_* bits the structure needs (e.g. INNER_PRIMS) */
     char defines[SGRT_ACCEL_DEFINES_MAX]; /**< extra build options, e.g. "-DSGRT_SG_MAX_RES=16" */
+    const uint32_t *tri_order; /**< NULL, or the device order of the triangles
+                                    (a permutation, owned by data; see above) */
     void *data;                /**< builder-owned memory behind the buffers */
     void (*destroy_data)(void *data); /**< frees data; NULL: free() */
 };

@@ -137,7 +137,7 @@ sgrt_status sgrt_device_scene_create(sgrt_context *ctx, const sgrt_scene *scene,
     if ((st = sgrt_program_get(ctx, ds->options, &ds->program)) != SGRT_OK)
         goto fail;
     {
-        sgrt_triangle *tris = sgrt_scene_gather_triangles(scene);
+        sgrt_triangle *tris = sgrt_scene_gather_triangles(scene, accel->tri_order);
         if (!tris && scene->num_triangles) {
             st = SGRT_ERR_OUT_OF_MEMORY;
             goto fail;
@@ -152,10 +152,23 @@ sgrt_status sgrt_device_scene_create(sgrt_context *ctx, const sgrt_scene *scene,
                          &ds->accel_mem[i])) != SGRT_OK)
             goto fail;
     if (ds->features & SGRT_FEATURE_MATERIALS) {
+        /* per-triangle data in the device order of the triangles */
+        uint32_t *tm = scene->tri_material, *ordered = NULL;
+        if (accel->tri_order && scene->num_triangles) {
+            ordered = sgrt_malloc((size_t)scene->num_triangles * sizeof *ordered, "triangle materials");
+            if (!ordered) {
+                st = SGRT_ERR_OUT_OF_MEMORY;
+                goto fail;
+            }
+            for (uint32_t i = 0; i < scene->num_triangles; ++i)
+                ordered[i] = scene->tri_material[accel->tri_order[i]];
+            tm = ordered;
+        }
         if ((st = upload(ds, "materials", scene->materials, scene->num_materials * sizeof(sgrt_material),
-                         &ds->materials)) != SGRT_OK ||
-            (st = upload(ds, "tri_material", scene->tri_material, scene->num_triangles * sizeof(uint32_t),
-                         &ds->tri_material)) != SGRT_OK)
+                         &ds->materials)) == SGRT_OK)
+            st = upload(ds, "tri_material", tm, scene->num_triangles * sizeof(uint32_t), &ds->tri_material);
+        free(ordered);
+        if (st != SGRT_OK)
             goto fail;
     }
     if ((ds->features & SGRT_FEATURE_POINT_LIGHTS) &&
@@ -167,6 +180,39 @@ sgrt_status sgrt_device_scene_create(sgrt_context *ctx, const sgrt_scene *scene,
 fail:
     sgrt_device_scene_destroy(ds);
     return st;
+}
+
+void sgrt_device_scene_hits_to_scene(const sgrt_device_scene *ds, sgrt_hit *hits, uint32_t count)
+{
+    const uint32_t *order = ds->accel->tri_order;
+    if (!order)
+        return;
+    uint32_t nt = ds->scene->num_triangles;
+    for (uint32_t i = 0; i < count; ++i)
+        if (hits[i].prim != SGRT_NO_HIT && hits[i].prim < nt)
+            hits[i].prim = order[hits[i].prim];
+}
+
+sgrt_status sgrt_device_scene_ids_to_device(const sgrt_device_scene *ds, uint32_t *ids, uint32_t count)
+{
+    const uint32_t *order = ds->accel->tri_order;
+    uint32_t nt = ds->scene->num_triangles;
+    if (!order || count == 0)
+        return SGRT_OK;
+    uint32_t *inverse = sgrt_malloc((size_t)nt * sizeof *inverse, "inverse triangle order");
+    if (!inverse)
+        return SGRT_ERR_OUT_OF_MEMORY;
+    for (uint32_t i = 0; i < nt; ++i)
+        inverse[order[i]] = i;
+    for (uint32_t i = 0; i < count; ++i) {
+        if (ids[i] >= nt) {
+            free(inverse);
+            return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "triangle id %u out of range (%u triangles)", ids[i], nt);
+        }
+        ids[i] = inverse[ids[i]];
+    }
+    free(inverse);
+    return SGRT_OK;
 }
 
 void sgrt_device_scene_destroy(sgrt_device_scene *ds)

@@ -79,6 +79,14 @@ sgrt_status sgrt_device_scene_create(sgrt_context *ctx, const sgrt_scene *scene,
 /** Release buffers; NULL is a no-op. */
 void sgrt_device_scene_destroy(sgrt_device_scene *ds);
 
+/** Hits read back from a kernel carry device triangle ids; map them to
+ *  scene ids (a no-op unless the structure has a triangle order, accel.h). */
+void sgrt_device_scene_hits_to_scene(const sgrt_device_scene *ds, sgrt_hit *hits, uint32_t count);
+
+/** Map scene triangle ids (emitter lists) to the device's triangle order in
+ *  place; an id out of range is an error naming it. */
+sgrt_status sgrt_device_scene_ids_to_device(const sgrt_device_scene *ds, uint32_t *ids, uint32_t count);
+
 /** Set the geometry block of kernel arguments from index *arg on; advances *arg. */
 sgrt_status sgrt_device_scene_geometry_args(const sgrt_device_scene *ds, cl_kernel kernel, cl_uint *arg);
 /** Set the material and light blocks (those the features include). */

@@ -62,6 +62,7 @@ sgrt_status sgrt_trace_device(sgrt_device_scene *ds, const sgrt_ray *rays, uint3
     }
     SGRT_CL_TRY_STEP(clEnqueueReadBuffer(ctx->queue, hmem, CL_TRUE, 0, count * sizeof(sgrt_hit), hits, 0, NULL, NULL),
                      st, done, "reading %u hits back (%s)", count, accel);
+    sgrt_device_scene_hits_to_scene(ds, hits, count);
     if (stats && counters)
         SGRT_CL_TRY_STEP(clEnqueueReadBuffer(ctx->queue, cmem, CL_TRUE, 0, items * sizeof(sgrt_counters), counters,
                                              0, NULL, NULL),

@@ -375,10 +375,11 @@ int sgrt_cmd_bench(int argc, char **argv)
                             p->resolution, p->max_depth, p->leaf_size, (double)p->cost_traversal,
                             (double)p->cost_intersect, (double)p->big_threshold, p->threads);
                     fprintf(json, " \"build_s_median\": %.6f, \"builds\": %u, \"mem_bytes\": %llu, \"bytes_nodes\": %llu,"
-                                  " \"bytes_indices\": %llu, \"bytes_planes\": %llu, \"bytes_triangles\": %llu,",
+                                  " \"bytes_indices\": %llu, \"bytes_planes\": %llu, \"bytes_triangles\": %llu,"
+                                  " \"bytes_order_host\": %llu,",
                             build_s[a], builds, (unsigned long long)mem, (unsigned long long)ai->bytes_nodes,
                             (unsigned long long)ai->bytes_indices, (unsigned long long)ai->bytes_planes,
-                            (unsigned long long)ai->bytes_triangles);
+                            (unsigned long long)ai->bytes_triangles, (unsigned long long)ai->bytes_order);
                     fprintf(json, " \"nodes\": %llu, \"inner\": %llu, \"leaves\": %llu, \"max_depth\": %u,"
                                   " \"references\": %llu, \"surface_area\": %.9g, \"sah_cost\": %.9g,",
                             (unsigned long long)ai->num_nodes, (unsigned long long)ai->num_inner,

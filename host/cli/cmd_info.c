@@ -33,6 +33,10 @@ static void print_accel(const sgrt_accel_info *a)
     printf("memory           %llu bytes (nodes %llu, indices %llu, planes %llu); triangles %llu bytes\n", mem,
            (unsigned long long)a->bytes_nodes, (unsigned long long)a->bytes_indices,
            (unsigned long long)a->bytes_planes, (unsigned long long)a->bytes_triangles);
+    if (a->bytes_order)
+        printf("triangle order   leaves address triangles in leaf order (no index buffer); the %llu-byte map\n"
+               "                 to scene ids stays on the host\n",
+               (unsigned long long)a->bytes_order);
     printf("surface area     %.6g (SAH cost %.6g)\n", a->surface_area, a->sah_cost);
     printf("stack entries    %u\n", a->stack_size);
 }

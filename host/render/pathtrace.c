@@ -183,7 +183,8 @@ sgrt_status sgrt_render_pathtrace(sgrt_context *ctx, const sgrt_scene *scene, co
         (st = sgrt_device_scene_shading_args(ds, k, &arg)) != SGRT_OK)
         goto done;
     if (ds->features & SGRT_FEATURE_EMITTERS) {
-        if ((st = build_emitters(scene, &em)) != SGRT_OK)
+        if ((st = build_emitters(scene, &em)) != SGRT_OK ||
+            (st = sgrt_device_scene_ids_to_device(ds, em.ids, em.count)) != SGRT_OK)
             goto done;
         /* OpenCL has no empty buffers: a list without entries gets one dummy. */
         static const uint32_t dummy_id = 0;

@@ -53,8 +53,10 @@ void sgrt_scene_bounds(const sgrt_scene *scene, float lo[3], float hi[3]);
 /** Kernel camera for the scene's camera and image size. */
 sgrt_camera sgrt_scene_kernel_camera(const sgrt_scene *scene);
 
-/** Triangles gathered for upload (48 bytes each); caller frees. */
-sgrt_triangle *sgrt_scene_gather_triangles(const sgrt_scene *scene);
+/** Triangles gathered for upload (48 bytes each); caller frees. order:
+ *  NULL for the scene's order, else a permutation (triangle i of the result
+ *  is scene triangle order[i]; a structure's device order, accel.h). */
+sgrt_triangle *sgrt_scene_gather_triangles(const sgrt_scene *scene, const uint32_t *order);
 
 /** Mesh loaders fill vertices, indices, tri_material and materials of an
  *  allocated scene; each failure names the file and line or byte offset. */

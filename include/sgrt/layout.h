@@ -55,6 +55,9 @@ typedef struct sgrt_uint4 { _Alignas(16) uint32_t x; uint32_t y, z, w; } sgrt_ui
 #define SGRT_FEATURE_STATS (1u << 4)        /**< traversal counters compiled in */
 #define SGRT_FEATURE_MIRROR (1u << 5)       /**< some material is a mirror (Whitted) */
 #define SGRT_FEATURE_INNER_PRIMS (1u << 6)  /**< LSG keeps primitives in inner nodes */
+#define SGRT_FEATURE_TRI_ORDER (1u << 7)    /**< triangles uploaded in the structure's leaf
+                                                 order: leaves are triangle ranges, no index
+                                                 buffer (host/build/accel.h) */
 
 /* ---- rays and hits: records of the .rays and .hits files (DESIGN.md §5) - */
 /** One ray: origin, tmin, direction, tmax; 32 bytes, the .rays record. */
@@ -348,8 +351,11 @@ SGRT_SG_INLINE sgrt_u32 sgrt_sg_leaf_word(sgrt_u32 count)
  *            followed by one more child (index r of the group: a leaf or a
  *            subtree) holding the node's big primitives when
  *            SGRT_LSG_INNER_FLAG is set;
- *   indices  u32 triangle ids; every triangle exactly once (leaves and the
- *            big-primitive leaves own contiguous ranges);
+ *   (no index buffer: every triangle is stored exactly once, so the
+ *            builder lays the triangles out in leaf order, accel->tri_order,
+ *            SGRT_FEATURE_TRI_ORDER, and a leaf's word 1 is the offset of
+ *            its first triangle in the uploaded triangle buffer; leaves and
+ *            big-primitive leaves own contiguous ranges of it)
  *   planes   f32: a 32-byte header (root box: lo.x lo.y lo.z 0 hi.x hi.y hi.z 0)
  *            followed by SGRT_LSG_NODE_PLANES floats per node at
  *            SGRT_SG_PLANE_HEADER + 2 * node: the node's loose interval
@@ -367,7 +373,8 @@ SGRT_SG_INLINE sgrt_u32 sgrt_sg_leaf_word(sgrt_u32 count)
  *                it (kernels read it only with SGRT_FEATURE_INNER_PRIMS)
  *   bits 8..30   zero
  * Word 1 of an inner node: index of the first child node (32 bits).
- * A leaf is an SG leaf: bit 31 set, bits 0..30 count, word 1 index offset. */
+ * A leaf is an SG leaf: bit 31 set, bits 0..30 count, word 1 the offset of
+ * its first triangle (in the structure's triangle order). */
 #define SGRT_LSG_INNER_SHIFT 7u                         /**< inner word 0: big-primitive flag bit */
 #define SGRT_LSG_INNER_FLAG (1u << SGRT_LSG_INNER_SHIFT) /**< inner word 0: child r holds big primitives */
 #define SGRT_LSG_NODE_PLANES 2u                          /**< floats per node in the planes array */

@@ -167,6 +167,9 @@ typedef struct sgrt_accel_info {
     uint64_t num_references;    /**< primitive references in leaves (and inner nodes) */
     uint64_t bytes_nodes, bytes_indices, bytes_planes; /**< traversal buffers */
     uint64_t bytes_triangles;   /**< triangle buffer, reported separately */
+    uint64_t bytes_order;       /**< host-only map from the structure's triangle
+                                     order to the scene's (0: scene order; never
+                                     uploaded, not part of the memory figure) */
     double surface_area;        /**< sum of node box areas (seed appendix VI) */
     double sah_cost;            /**< SAH cost normalised by the root area */
     uint32_t stack_size;        /**< stack entries the traversal needs */

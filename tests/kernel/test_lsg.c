@@ -124,7 +124,7 @@ static void check_axis_rays(sgrt_context *ctx, const sgrt_scene *s, sgrt_accel_t
     sgrt_accel *a = NULL;
     SGRT_ASSERT_OK(sgrt_accel_build(s, type, p, &a));
     const uint32_t *nodes = a->buffers[0].data;
-    const float *planes = a->buffers[2].data;
+    const float *planes = a->buffers[1].data; /* nodes, planes (no index buffer: tri_order) */
     enum { CAP = 64 };
     float coords[CAP];
     uint32_t axes[CAP], nc = 0;

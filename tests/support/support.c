@@ -143,6 +143,41 @@ sgrt_ray *sgrt_test_camera_rays(const sgrt_scene *scene, uint32_t w, uint32_t h)
     return rays;
 }
 
+/* Where the ray meets triangle i's plane (double precision): *t and the
+ * barycentric weights of that point (any sign). 0 when the ray is parallel
+ * to the plane, the triangle is degenerate, or the point is outside the
+ * ray's [tmin, tmax] (widened by 1e-6 relative). */
+static int plane_hit(const sgrt_scene *s, const sgrt_ray *ray, uint32_t i, double *t_out, double bary[3])
+{
+    const float *a = &s->vertices[3 * s->indices[3 * i]], *b = &s->vertices[3 * s->indices[3 * i + 1]],
+                *c = &s->vertices[3 * s->indices[3 * i + 2]];
+    double e1[3], e2[3], n[3], o[3] = {ray->ox - a[0], ray->oy - a[1], ray->oz - a[2]};
+    double d[3] = {ray->dx, ray->dy, ray->dz};
+    for (int k = 0; k < 3; ++k)
+        e1[k] = (double)b[k] - a[k], e2[k] = (double)c[k] - a[k];
+    n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+    n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+    n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+    double dn = d[0] * n[0] + d[1] * n[1] + d[2] * n[2];
+    if (fabs(dn) < 1e-300)
+        return 0;
+    double t = -(o[0] * n[0] + o[1] * n[1] + o[2] * n[2]) / dn;
+    if (t < ray->tmin - 1e-6 * fabs(t) || t > ray->tmax * (1 + 1e-6))
+        return 0;
+    double p[3] = {o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]};
+    double d00 = e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2], d01 = e1[0] * e2[0] + e1[1] * e2[1] + e1[2] * e2[2];
+    double d11 = e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2];
+    double d20 = p[0] * e1[0] + p[1] * e1[1] + p[2] * e1[2], d21 = p[0] * e2[0] + p[1] * e2[1] + p[2] * e2[2];
+    double den = d00 * d11 - d01 * d01;
+    if (fabs(den) < 1e-300)
+        return 0;
+    bary[1] = (d11 * d20 - d01 * d21) / den;
+    bary[2] = (d00 * d21 - d01 * d20) / den;
+    bary[0] = 1.0 - bary[1] - bary[2];
+    *t_out = t;
+    return 1;
+}
+
 /* Smallest barycentric weight of the oracle's hit on triangle prim (how
  * close the ray passes to an edge), or of the nearest miss: a ray whose
  * margin is tiny may legitimately differ between float and double. */
@@ -150,32 +185,11 @@ static double edge_margin(const sgrt_scene *s, const sgrt_ray *ray)
 {
     double best = INFINITY;
     for (uint32_t i = 0; i < s->num_triangles; ++i) {
-        const float *a = &s->vertices[3 * s->indices[3 * i]], *b = &s->vertices[3 * s->indices[3 * i + 1]],
-                    *c = &s->vertices[3 * s->indices[3 * i + 2]];
-        /* Barycentrics of the ray's closest approach in the triangle plane. */
-        double e1[3], e2[3], n[3], o[3] = {ray->ox - a[0], ray->oy - a[1], ray->oz - a[2]};
-        double d[3] = {ray->dx, ray->dy, ray->dz};
-        for (int k = 0; k < 3; ++k)
-            e1[k] = (double)b[k] - a[k], e2[k] = (double)c[k] - a[k];
-        n[0] = e1[1] * e2[2] - e1[2] * e2[1];
-        n[1] = e1[2] * e2[0] - e1[0] * e2[2];
-        n[2] = e1[0] * e2[1] - e1[1] * e2[0];
-        double dn = d[0] * n[0] + d[1] * n[1] + d[2] * n[2];
-        if (fabs(dn) < 1e-300)
+        double t, w[3];
+        if (!plane_hit(s, ray, i, &t, w))
             continue;
-        double t = -(o[0] * n[0] + o[1] * n[1] + o[2] * n[2]) / dn;
-        if (t < ray->tmin - 1e-6 * fabs(t) || t > ray->tmax * (1 + 1e-6))
-            continue;
-        double p[3] = {o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]};
-        double d00 = e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2], d01 = e1[0] * e2[0] + e1[1] * e2[1] + e1[2] * e2[2];
-        double d11 = e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2];
-        double d20 = p[0] * e1[0] + p[1] * e1[1] + p[2] * e1[2], d21 = p[0] * e2[0] + p[1] * e2[1] + p[2] * e2[2];
-        double den = d00 * d11 - d01 * d01;
-        if (fabs(den) < 1e-300)
-            continue;
-        double v = (d11 * d20 - d01 * d21) / den, w = (d00 * d21 - d01 * d20) / den, u = 1.0 - v - w;
-        double m = fabs(u) < fabs(v) ? fabs(u) : fabs(v);
-        m = m < fabs(w) ? m : fabs(w);
+        double m = fabs(w[0]) < fabs(w[1]) ? fabs(w[0]) : fabs(w[1]);
+        m = m < fabs(w[2]) ? m : fabs(w[2]);
         if (m < best)
             best = m;
     }
@@ -190,6 +204,23 @@ void sgrt_test_check_accel(sgrt_context *ctx, const sgrt_scene *scene, sgrt_acce
     SGRT_ASSERT_OK(sgrt_accel_build(scene, type, params, &accel));
     sgrt_test_check_built(ctx, scene, accel, rays, count, occluded, packet, max_grazing);
     sgrt_accel_destroy(accel);
+}
+
+/* The reported primitive is a scene triangle that the ray meets at the
+ * reported t (within the oracle's tolerance), inside the triangle up to
+ * 1e-6 in barycentric weight (a float hit on a shared edge may take either
+ * side): catches a hit whose id is wrong, e.g. one left in a structure's
+ * own triangle order (accel.h). */
+static int hit_is_on_prim(const sgrt_scene *scene, const sgrt_ray *ray, const sgrt_hit *h)
+{
+    if (h->prim >= scene->num_triangles)
+        return 0;
+    double t, w[3];
+    if (!plane_hit(scene, ray, h->prim, &t, w))
+        return 0;
+    if (w[0] < -1e-6 || w[1] < -1e-6 || w[2] < -1e-6)
+        return 0;
+    return fabs((double)h->t - t) <= sgrt_oracle_t_tolerance(scene, ray, h);
 }
 
 void sgrt_test_check_built(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
@@ -212,6 +243,8 @@ void sgrt_test_check_built(sgrt_context *ctx, const sgrt_scene *scene, const sgr
             ok = fabs((double)hits[i].t - ref.t) <= sgrt_oracle_t_tolerance(scene, &rays[i], &ref);
         if (ok && got_hit && occluded)
             ok = hits[i].t >= rays[i].tmin && hits[i].t < rays[i].tmax && hits[i].prim < scene->num_triangles;
+        if (ok && got_hit)
+            ok = hit_is_on_prim(scene, &rays[i], &hits[i]);
         if (!ok && edge_margin(scene, &rays[i]) < 1e-6 && ++grazing <= max_grazing)
             continue;
         if (!ok)

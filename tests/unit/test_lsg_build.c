@@ -126,20 +126,25 @@ static void walk_node(walk *w, uint32_t node, uint32_t depth, uint32_t path)
 static void check_tree(const sgrt_scene *s, const sgrt_accel *acc)
 {
     const sgrt_accel_info *info = &acc->info;
-    assert_int_equal(acc->num_buffers, 3);
+    /* nodes and planes; the triangles are in leaf order (tri_order), so
+     * there is no index buffer and leaf ranges index tri_order */
+    assert_int_equal(acc->num_buffers, 2);
+    assert_non_null(acc->tri_order);
+    assert_true(acc->features & SGRT_FEATURE_TRI_ORDER);
     walk w;
     memset(&w, 0, sizeof w);
     w.s = s;
     w.nodes = acc->buffers[0].data;
-    w.indices = acc->buffers[1].data;
-    w.planes = acc->buffers[2].data;
+    w.indices = acc->tri_order;
+    w.planes = acc->buffers[1].data;
     w.num_nodes = info->num_nodes;
     w.num_prims = s->num_triangles;
     assert_int_equal(acc->buffers[0].bytes, info->num_nodes * 8);
     assert_int_equal(info->bytes_nodes, info->num_nodes * 8);
-    assert_int_equal(info->bytes_indices, (uint64_t)s->num_triangles * 4);
+    assert_int_equal(info->bytes_indices, 0);
+    assert_int_equal(info->bytes_order, (uint64_t)s->num_triangles * 4);
     assert_int_equal(info->bytes_planes, (8 + 2 * info->num_nodes) * 4);
-    assert_int_equal(acc->buffers[2].bytes, info->bytes_planes);
+    assert_int_equal(acc->buffers[1].bytes, info->bytes_planes);
     assert_int_equal(info->num_references, s->num_triangles);
     w.seen = calloc(w.num_nodes, 1);
     w.prim_seen = calloc(w.num_prims ? w.num_prims : 1, 1);
@@ -185,7 +190,7 @@ static void test_builtin_invariants(void **state)
     (void)state;
     static const char *names[] = {"cornell", "teapot-in-stadium", "random:2000", "sphere:3", "plane-grid",
                                   "one-triangle", "empty"};
-    static const float bigs[] = {0.0f, 0.05f, 1e6f}; /* default 0.5, many big, none big */
+    static const float bigs[] = {0.0f, 0.05f, 1e6f}; /* default (2), many big, none big */
     for (size_t i = 0; i < sizeof names / sizeof *names; ++i) {
         sgrt_scene *s = builtin(names[i]);
         for (int sah = 0; sah < 2; ++sah)
@@ -219,8 +224,8 @@ static void test_teapot_in_stadium(void **state)
                       a->info.stack_size);
         assert_true(x.inner_prims > 0);
         assert_true(a->features & SGRT_FEATURE_INNER_PRIMS);
-        /* big threshold 0.5: a child reaches at most half a slab beyond each side */
-        assert_true(x.loose_max <= 1.0 + 1e-6);
+        /* a child reaches at most big_threshold slabs beyond each side */
+        assert_true(x.loose_max <= 2.0 * (double)a->info.params.big_threshold + 1e-6);
         sgrt_accel_destroy(a);
     }
     sgrt_scene_destroy(s);
@@ -245,6 +250,7 @@ static void test_deterministic(void **state)
             assert_int_equal(a->buffers[i].bytes, b->buffers[i].bytes);
             assert_memory_equal(a->buffers[i].data, b->buffers[i].data, a->buffers[i].bytes);
         }
+        assert_memory_equal(a->tri_order, b->tri_order, (size_t)s->num_triangles * sizeof(uint32_t));
         assert_int_equal(a->info.stack_size, b->info.stack_size);
         assert_true(a->info.sah_cost == b->info.sah_cost);
         assert_true(a->info.surface_area == b->info.surface_area);
