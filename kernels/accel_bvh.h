@@ -41,8 +41,17 @@
 #error "SGRT_STACK_SIZE must be given by the host"
 #endif
 
+/* With SGRT_FEATURE_TRI_ORDER the triangles are in leaf order and there is
+ * no index buffer (host/build/accel.h; SGRT_LEAF_PRIM in features.h). */
+#if SGRT_HAS_TRI_ORDER
+#define SGRT_ACCEL_KERNEL_PARAMS , __global const sgrt_bvh_node *bvh_nodes
+#define SGRT_ACCEL_KERNEL_ARGS , bvh_nodes
+#define SGRT_BVH_INDICES ((__global const uint *)0)
+#else
 #define SGRT_ACCEL_KERNEL_PARAMS , __global const sgrt_bvh_node *bvh_nodes, __global const uint *bvh_indices
 #define SGRT_ACCEL_KERNEL_ARGS , bvh_nodes, bvh_indices
+#define SGRT_BVH_INDICES bvh_indices
+#endif
 
 /** Far-plane reciprocal padding: 1 + 2^-21, four ulp of 1 (Ize 2013 needs
  *  two ulp for a correctly rounded reciprocal; the rest covers a 2.5-ulp
@@ -160,7 +169,7 @@ inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tris, __
         uint end = w0 + (w1 & SGRT_BVH_COUNT_MASK);
         for (uint i = w0; i < end; ++i) {
             SGRT_COUNT(pit, 1);
-            if (sgrt_test_prim(ray, tris, indices[i], hit)) {
+            if (sgrt_test_prim(ray, tris, SGRT_LEAF_PRIM(indices, i), hit)) {
                 found = 1;
                 if (anyhit)
                     return 1;
@@ -183,13 +192,13 @@ inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tris, __
 inline void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle *tris,
                                uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
 {
-    sgrt_bvh_trace(ray, tris, bvh_nodes, bvh_indices, hit, 0 SGRT_CTR_ARG);
+    sgrt_bvh_trace(ray, tris, bvh_nodes, SGRT_BVH_INDICES, hit, 0 SGRT_CTR_ARG);
 }
 
 inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
                           uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
 {
-    return sgrt_bvh_trace(ray, tris, bvh_nodes, bvh_indices, hit, 1 SGRT_CTR_ARG);
+    return sgrt_bvh_trace(ray, tris, bvh_nodes, SGRT_BVH_INDICES, hit, 1 SGRT_CTR_ARG);
 }
 
 /* ---- packets: 16 rays per work-item (DESIGN.md §4) ---------------------- *
@@ -305,7 +314,7 @@ inline void sgrt_bvh_trace16(sgrt_kpacket *p, __global const sgrt_triangle *tris
         int16 saved = p->active;
         p->active = mask;
         for (uint i = w0; i < end; ++i) {
-            uint id = indices[i];
+            uint id = SGRT_LEAF_PRIM(indices, i);
             sgrt_triangle tri = tris[id];
             SGRT_COUNT(pit, 1);
             int16 hit = sgrt_intersect16(p, tri.v0.xyz, tri.v1.xyz, tri.v2.xyz, &h->t, &h->u, &h->v);
@@ -341,13 +350,13 @@ inline void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgrt_trian
                                       uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
                                       sgrt_kpacket_hit *h SGRT_CTR_PARAM)
 {
-    sgrt_bvh_trace16(p, tris, bvh_nodes, bvh_indices, h, 0 SGRT_CTR_ARG);
+    sgrt_bvh_trace16(p, tris, bvh_nodes, SGRT_BVH_INDICES, h, 0 SGRT_CTR_ARG);
 }
 
 inline void sgrt_accel_any_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
                                   uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_kpacket_hit *h SGRT_CTR_PARAM)
 {
-    sgrt_bvh_trace16(p, tris, bvh_nodes, bvh_indices, h, 1 SGRT_CTR_ARG);
+    sgrt_bvh_trace16(p, tris, bvh_nodes, SGRT_BVH_INDICES, h, 1 SGRT_CTR_ARG);
 }
 
 #endif

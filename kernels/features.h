@@ -28,6 +28,15 @@
 #define SGRT_HAS_INNER_PRIMS ((SGRT_FEATURES & SGRT_FEATURE_INNER_PRIMS) != 0)
 #define SGRT_HAS_TRI_ORDER ((SGRT_FEATURES & SGRT_FEATURE_TRI_ORDER) != 0)
 
+/* Triangle id of leaf reference i: with SGRT_FEATURE_TRI_ORDER the
+ * triangles are uploaded in the structure's leaf order and reference i is
+ * triangle i (no index buffer, `indices` is not read); else indices[i]. */
+#if SGRT_HAS_TRI_ORDER
+#define SGRT_LEAF_PRIM(indices, i) (i)
+#else
+#define SGRT_LEAF_PRIM(indices, i) ((indices)[i])
+#endif
+
 /* SGRT_FORCE_INLINE: `inline` that the compiler must honour where it can
  * (clang's always_inline, checked with __has_attribute; plain `inline`
  * elsewhere). For hot helpers that PoCL otherwise keeps as calls with

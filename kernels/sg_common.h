@@ -25,18 +25,16 @@
 /* With SGRT_FEATURE_TRI_ORDER (the LSG, host/build/accel.h) the triangles
  * are uploaded in leaf order: a leaf's primitives are the triangles
  * [offset, offset + count), there is no index buffer, and the leaf loops
- * read no index (SGRT_SG_PRIM). */
+ * read no index (SGRT_LEAF_PRIM, features.h). */
 #if SGRT_HAS_TRI_ORDER
 #define SGRT_ACCEL_KERNEL_PARAMS , __global const uint2 *sg_nodes, __global const float *sg_planes
 #define SGRT_ACCEL_KERNEL_ARGS , sg_nodes, sg_planes
 #define SGRT_SG_TRAVERSE_ARGS , sg_nodes, (__global const uint *)0, sg_planes
-#define SGRT_SG_PRIM(indices, i) (i)
 #else
 #define SGRT_ACCEL_KERNEL_PARAMS \
     , __global const uint2 *sg_nodes, __global const uint *sg_indices, __global const float *sg_planes
 #define SGRT_ACCEL_KERNEL_ARGS , sg_nodes, sg_indices, sg_planes
 #define SGRT_SG_TRAVERSE_ARGS SGRT_ACCEL_KERNEL_ARGS
-#define SGRT_SG_PRIM(indices, i) ((indices)[i])
 #endif
 
 #ifndef SGRT_STACK_SIZE
@@ -173,7 +171,7 @@ inline int sgrt_sg_leaf(sgrt_kray *ray, __global const sgrt_triangle *tris, __gl
     uint cnt = sgrt_sg_count(lf.x), off = lf.y;
     SGRT_COUNT(tln, 1);
     for (uint j = 0; j < cnt; ++j) {
-        uint id = SGRT_SG_PRIM(indices, off + j);
+        uint id = SGRT_LEAF_PRIM(indices, off + j);
         float t, u, v;
         SGRT_COUNT(pit, 1);
         if (sgrt_intersect_id(ray, tris, id, &t, &u, &v)) {
@@ -198,7 +196,7 @@ inline int sgrt_sg_leaf16(sgrt_kpacket *p, __global const sgrt_triangle *tris, _
     uint cnt = sgrt_sg_count(lf.x), off = lf.y;
     SGRT_COUNT(tln, 1);
     for (uint j = 0; j < cnt; ++j) {
-        uint id = SGRT_SG_PRIM(indices, off + j);
+        uint id = SGRT_LEAF_PRIM(indices, off + j);
         sgrt_triangle tri = tris[id];
         SGRT_COUNT(pit, 1);
         int16 hit = sgrt_intersect16(p, tri.v0.xyz, tri.v1.xyz, tri.v2.xyz, &h->t, &h->u, &h->v);

@@ -10,7 +10,8 @@
  * from info.stack_size.
  *
  * Triangle order: a structure that references every triangle exactly once
- * (the LSG) may instead lay its leaves out as ranges of triangles. It sets
+ * (the LSG and the BVH) lays its leaves out as ranges of triangles instead
+ * of an index array. It sets
  * tri_order (device triangle i is scene triangle tri_order[i]), lists no
  * index buffer and sets SGRT_FEATURE_TRI_ORDER; the runtime then uploads the
  * triangles and every per-triangle buffer in that order, maps emitter ids

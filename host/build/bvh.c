@@ -8,7 +8,8 @@
  *   leaf_size   leaf at or below this many primitives
  *   cost_traversal, cost_intersect   T and I of the SAH
  *   threads     OpenMP threads, 0 = all cores (same tree for any count)
- * Buffers: nodes (sgrt_bvh_node, layout.h "BVH layout"), indices. Phases:
+ * Buffers: nodes (sgrt_bvh_node, layout.h "BVH layout"); the leaf order of
+ * the triangles is accel->tri_order (no index buffer). Phases:
  * bvh_internal.h. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
@@ -221,7 +222,11 @@ sgrt_status sgrt_build_bvh(const sgrt_scene *scene, const sgrt_accel_params *par
         info->mean_leaf_depth = f.st.leaves ? (double)f.st.depth_sum / (double)f.st.leaves : 0.0;
         info->num_references = n;
         info->bytes_nodes = node_bytes;
-        info->bytes_indices = (uint64_t)n * sizeof(uint32_t);
+        /* Every triangle is in exactly one leaf, so the leaf order is a
+         * permutation: the triangles are uploaded in it and leaves address
+         * them directly (accel.h, "Triangle order"; no index buffer). */
+        info->bytes_indices = 0;
+        info->bytes_order = (uint64_t)n * sizeof(uint32_t);
         info->bytes_planes = 0;
         info->surface_area = f.st.area_sum;
         info->sah_cost = root_area > 0.0 ? f.st.sah_sum / root_area : (double)params->cost_intersect * n;
@@ -232,8 +237,9 @@ sgrt_status sgrt_build_bvh(const sgrt_scene *scene, const sgrt_accel_params *par
         accel->data = block;
         accel->destroy_data = NULL;
         accel->defines[0] = '\0';
+        accel->features = SGRT_FEATURE_TRI_ORDER;
+        accel->tri_order = indices;
         sgrt_accel_add_buffer(accel, "bvh_nodes", nodes, node_bytes);
-        sgrt_accel_add_buffer(accel, "bvh_indices", indices, index_bytes);
         block = NULL;
     }
 done:

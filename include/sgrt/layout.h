@@ -152,15 +152,17 @@ typedef struct sgrt_counters {
 #define SGRT_LAYOUT_PROBE_WORDS 64u
 
 /* ---- BVH layout -------------------------------------------------------- *
- * Binary SAH BVH (host/build/bvh*.c, kernels/accel_bvh.h). Buffers: nodes
- * (sgrt_bvh_node[]), indices (uint triangle ids in leaf order). No planes.
+ * Binary SAH BVH (host/build/bvh*.c, kernels/accel_bvh.h). Buffer: nodes
+ * (sgrt_bvh_node[]). No index buffer and no planes: every triangle is in
+ * exactly one leaf, so the triangles are uploaded in leaf order
+ * (accel->tri_order, SGRT_FEATURE_TRI_ORDER) and a leaf is a range of them.
  * Node 0 is the root; the two children of an inner node are adjacent
  * (first, first + 1), so one 64-byte read gives both child boxes, their
  * kinds and their offsets. One 32-byte node per box:
  *   bytes  0..15: lo_x, lo_y, lo_z (box minimum), word0
  *   bytes 16..31: hi_x, hi_y, hi_z (box maximum), word1
- * word0: inner: index of the first child node; leaf: offset of the first
- *        primitive index in the index array.
+ * word0: inner: index of the first child node; leaf: offset of its first
+ *        triangle in the (leaf-ordered) triangle buffer.
  * word1: bit  31    SGRT_BVH_LEAF_FLAG, set for a leaf
  *        leaf:  bits 0..30  primitive count (SGRT_BVH_COUNT_MASK)
  *        inner: bits 0..1   split axis (0 x, 1 y, 2 z; SGRT_BVH_AXIS_MASK),

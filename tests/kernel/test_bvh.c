@@ -252,8 +252,9 @@ static void test_deep_stack(void **state)
     a->info.max_depth = D;
     a->info.stack_size = D; /* the bound of accel_bvh.h: the depth of the deepest leaf */
     a->data = nodes;
+    a->features = SGRT_FEATURE_TRI_ORDER; /* as the builder: leaves index the triangle order */
+    a->tri_order = indices;
     sgrt_accel_add_buffer(a, "bvh_nodes", nodes, num_nodes * sizeof *nodes);
-    sgrt_accel_add_buffer(a, "bvh_indices", indices, NT * sizeof(uint32_t));
     sgrt_ray rays[64];
     uint32_t n = 0;
     for (uint32_t i = 0; i < 16; ++i) {

@@ -113,12 +113,16 @@ static sgrt_accel *build_checked(const sgrt_scene *s, const sgrt_accel_params *p
     SGRT_ASSERT_OK(sgrt_accel_build(s, SGRT_ACCEL_BVH, params, &a));
     sgrt_accel_info info;
     sgrt_accel_get_info(a, &info);
-    assert_int_equal(a->num_buffers, 2);
+    /* nodes only: the triangles are in leaf order (tri_order), leaves
+     * index tri_order, there is no index buffer */
+    assert_int_equal(a->num_buffers, 1);
+    assert_non_null(a->tri_order);
+    assert_true(a->features & SGRT_FEATURE_TRI_ORDER);
     assert_int_equal(a->buffers[0].bytes % sizeof(sgrt_bvh_node), 0);
     walk w = {0};
     w.nodes = a->buffers[0].data;
     w.num_nodes = a->buffers[0].bytes / sizeof(sgrt_bvh_node);
-    w.indices = a->buffers[1].data;
+    w.indices = a->tri_order;
     w.scene = s;
     w.seen = calloc(s->num_triangles ? s->num_triangles : 1, sizeof *w.seen);
     assert_non_null(w.seen);
@@ -135,7 +139,8 @@ static sgrt_accel *build_checked(const sgrt_scene *s, const sgrt_accel_params *p
     assert_true(info.max_depth <= info.params.max_depth);
     assert_int_equal(info.stack_size, w.max_depth ? w.max_depth : 1);
     assert_int_equal(info.bytes_nodes, w.num_nodes * sizeof(sgrt_bvh_node));
-    assert_int_equal(info.bytes_indices, (uint64_t)s->num_triangles * 4u);
+    assert_int_equal(info.bytes_indices, 0);
+    assert_int_equal(info.bytes_order, (uint64_t)s->num_triangles * 4u);
     assert_int_equal(info.bytes_planes, 0);
     if (s->num_triangles) {
         assert_true(fabs(info.surface_area - w.area) <= 1e-9 * fabs(w.area) + 1e-30);
@@ -187,11 +192,14 @@ static void test_deterministic(void **state)
             p.resolution = mode ? SGRT_BVH_SWEEP : 0;
             a[t] = build_checked(s, &p);
         }
-        for (uint32_t t = 1; t < 3; ++t)
-            for (uint32_t b = 0; b < 2; ++b) {
+        for (uint32_t t = 1; t < 3; ++t) {
+            assert_int_equal(a[0]->num_buffers, a[t]->num_buffers);
+            for (uint32_t b = 0; b < a[0]->num_buffers; ++b) {
                 assert_int_equal(a[0]->buffers[b].bytes, a[t]->buffers[b].bytes);
                 assert_memory_equal(a[0]->buffers[b].data, a[t]->buffers[b].data, a[0]->buffers[b].bytes);
             }
+            assert_memory_equal(a[0]->tri_order, a[t]->tri_order, (size_t)s->num_triangles * sizeof(uint32_t));
+        }
         for (uint32_t t = 0; t < 3; ++t)
             sgrt_accel_destroy(a[t]);
     }
