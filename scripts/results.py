@@ -152,7 +152,9 @@ def main():
     md.append("**Protocol** (DESIGN.md §6): the scene files of `scenes/`; trav1 = device time of the raycast "
               "kernel (1 primary ray per pixel + 1 any-hit shadow ray per light, Lambert); trav2 = path tracing "
               "(4 spp, 4 bounces) where measured; constr = median host build time; mem = bytes of nodes + "
-              "indices + planes (triangles excluded); times are medians of the runs after a warm-up. "
+              "indices + planes (triangles excluded; LSG, LSG-SAH and BVH have no index buffer, their "
+              "triangles are uploaded in leaf order, docs/notes.md \"Triangle order\"); times are medians of "
+              "the runs after a warm-up. "
               "Mrays/s for primary rays with the single-ray and the packet kernel.\n")
 
     ratio_rows = []

@@ -78,7 +78,7 @@ def main():
     packet = lambda a: "packet16" if a == "embree" else "packet"
     figures = [
         ("construction time (s)", lambda a, n: build(a, n)),
-        ("memory (MiB: nodes + indices + planes, triangles excluded)",
+        ("memory (MiB: nodes + indices + planes, triangles excluded; LSG and BVH have no index buffer)",
          lambda a, n: mem(a, n) / 2 ** 20 if mem(a, n) is not None else None),
         ("memory per triangle (B)", lambda a, n: mem(a, n) / n if mem(a, n) is not None else None),
         ("primary rays, single-ray kernel (ns per ray)", lambda a, n: ns_per_ray(a, n, "primary", "single")),
