@@ -14,6 +14,9 @@
 #   SGRT_VALGRIND_TIMEOUT per-test limit in seconds (default 7200; the test
 #                         property SGRT_TEST_TIMEOUT, which ctest --timeout
 #                         cannot raise)
+#   SGRT_TEST_FILTER      cmocka case pattern ('*', '?'), read by every test
+#                         executable (tests/support/support.c): split a slow
+#                         test, e.g. SGRT_TEST_FILTER='test_teapot*' -R test_extreme
 #   further arguments go to ctest (e.g. -R test_image)
 # The install_consumer test (a shell script) and child processes of a test
 # run without valgrind.

@@ -8,6 +8,16 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+/* SGRT_TEST_FILTER=PATTERN runs only the cases whose name matches (cmocka's
+ * '*' and '?' wildcards), in every test executable: long runs such as
+ * scripts/valgrind.sh can be split case by case. */
+__attribute__((constructor)) static void sgrt_test_filter_from_env(void)
+{
+    const char *f = getenv("SGRT_TEST_FILTER");
+    if (f && *f)
+        cmocka_set_test_filter(f);
+}
+
 static char tmpdir[256];
 
 static void remove_tmpdir(void)
