@@ -129,6 +129,11 @@ sgrt_status sgrt_accel_build(const sgrt_scene *scene, sgrt_accel_type type, cons
     a->info.params = p;
     a->info.build_seconds = sgrt_now() - t0;
     a->info.bytes_triangles = (uint64_t)scene->num_triangles * sizeof(sgrt_triangle);
+    /* a triangle order (accel.h): the kernels read leaves as triangle ranges */
+    if (a->tri_order) {
+        a->features |= SGRT_FEATURE_TRI_ORDER;
+        a->info.bytes_order = (uint64_t)scene->num_triangles * sizeof(uint32_t);
+    }
     *out = a;
     return SGRT_OK;
 }

@@ -11,9 +11,9 @@
  *
  * Triangle order: a structure that references every triangle exactly once
  * (the LSG and the BVH) lays its leaves out as ranges of triangles instead
- * of an index array. It sets
- * tri_order (device triangle i is scene triangle tri_order[i]), lists no
- * index buffer and sets SGRT_FEATURE_TRI_ORDER; the runtime then uploads the
+ * of an index array. It sets tri_order (device triangle i is scene triangle
+ * tri_order[i]) and lists no index buffer; sgrt_accel_build adds
+ * SGRT_FEATURE_TRI_ORDER and info.bytes_order, and the runtime uploads the
  * triangles and every per-triangle buffer in that order, maps emitter ids
  * into it, and maps the primitive ids of hits it reads back to scene ids, so
  * callers only ever see scene ids. The map stays on the host.

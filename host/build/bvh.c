@@ -223,10 +223,8 @@ sgrt_status sgrt_build_bvh(const sgrt_scene *scene, const sgrt_accel_params *par
         info->num_references = n;
         info->bytes_nodes = node_bytes;
         /* Every triangle is in exactly one leaf, so the leaf order is a
-         * permutation: the triangles are uploaded in it and leaves address
-         * them directly (accel.h, "Triangle order"; no index buffer). */
+         * permutation: the triangle order (accel.h), no index buffer. */
         info->bytes_indices = 0;
-        info->bytes_order = (uint64_t)n * sizeof(uint32_t);
         info->bytes_planes = 0;
         info->surface_area = f.st.area_sum;
         info->sah_cost = root_area > 0.0 ? f.st.sah_sum / root_area : (double)params->cost_intersect * n;
@@ -237,7 +235,6 @@ sgrt_status sgrt_build_bvh(const sgrt_scene *scene, const sgrt_accel_params *par
         accel->data = block;
         accel->destroy_data = NULL;
         accel->defines[0] = '\0';
-        accel->features = SGRT_FEATURE_TRI_ORDER;
         accel->tri_order = indices;
         sgrt_accel_add_buffer(accel, "bvh_nodes", nodes, node_bytes);
         block = NULL;

@@ -265,12 +265,10 @@ sgrt_status sgrt_build_lsg(const sgrt_scene *scene, const sgrt_accel_params *par
     info->mean_leaf_depth = f.leaves ? (double)f.leaf_depth_sum / (double)f.leaves : 0.0;
     info->num_references = nt; /* every primitive once, leaves and inner nodes */
     info->bytes_nodes = total * SGRT_SG_NODE_BYTES;
-    /* Every triangle is stored exactly once, so the leaves' index ranges
-     * are a permutation of the triangles: they are uploaded in that order
-     * (accel.h, "Triangle order") and the leaves address them directly,
-     * without an index buffer. The permutation stays on the host. */
+    /* Every triangle is stored exactly once, so the leaves' ranges are a
+     * permutation of the triangles: the triangle order (accel.h), no index
+     * buffer. */
     info->bytes_indices = 0;
-    info->bytes_order = (uint64_t)nt * sizeof(uint32_t);
     info->bytes_planes = (SGRT_SG_PLANE_HEADER + total * SGRT_LSG_NODE_PLANES) * sizeof(float);
     info->surface_area = f.area;
     double ra = sg_box_area(&root);
@@ -278,7 +276,7 @@ sgrt_status sgrt_build_lsg(const sgrt_scene *scene, const sgrt_accel_params *par
     /* Stack bound (kernels/accel_lsg.h): at most sum (r - 1) over the inner
      * nodes of one root path; at least 1 so the array is never empty. */
     info->stack_size = f.max_stack ? f.max_stack : 1u;
-    accel->features = (f.x.inner_prims ? SGRT_FEATURE_INNER_PRIMS : 0u) | SGRT_FEATURE_TRI_ORDER;
+    accel->features = f.x.inner_prims ? SGRT_FEATURE_INNER_PRIMS : 0u;
     accel->tri_order = d->a.indices;
     accel->data = d;
     accel->destroy_data = lsg_data_free;
