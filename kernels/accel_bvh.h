@@ -10,18 +10,8 @@
  * pushed child's entry distance and drops popped entries beyond the
  * current hit.
  *
- * Slab test (robust, Ize, "Robust BVH Ray Traversal", JCGT 2(2), 2013):
- * per axis the near plane is chosen by the sign bit of the direction (lo
- * for +, hi for - including -0.0), t_near = (near - o) * inv and t_far =
- * (far - o) * inv_pad, where inv_pad is 1/d enlarged by 4 ulp
- * (SGRT_BVH_PAD), so rounding can only widen the interval: no false
- * misses. A zero direction component gives inv = +-inf; (plane - o) * inv
- * is then +-inf, or NaN exactly when the origin lies on the plane. The
- * interval is accumulated as `t > acc ? t : acc` (near) and
- * `t < acc ? t : acc` (far) starting from the ray's finite tmin and tmax,
- * so a NaN plane distance compares false and leaves the interval as it was:
- * a ray inside a slab's plane counts as inside (conservative), never as a
- * miss, and NaN never propagates.
+ * Slab test: the robust test of box.h (Ize 2013; the reasoning is there),
+ * on the node's lo at floats 0..2 and hi at 4..6.
  *
  * Stack bound (why SGRT_STACK_SIZE entries never overflow): the traversal
  * only pushes when it descends from an inner node at depth k to one child
@@ -41,6 +31,8 @@
 #error "SGRT_STACK_SIZE must be given by the host"
 #endif
 
+#include "box.h"
+
 /* With SGRT_FEATURE_TRI_ORDER the triangles are in leaf order and there is
  * no index buffer (host/build/accel.h; SGRT_LEAF_PRIM in features.h). */
 #if SGRT_HAS_TRI_ORDER
@@ -53,57 +45,13 @@
 #define SGRT_BVH_INDICES bvh_indices
 #endif
 
-/** Far-plane reciprocal padding: 1 + 2^-21, four ulp of 1 (Ize 2013 needs
- *  two ulp for a correctly rounded reciprocal; the rest covers a 2.5-ulp
- *  division on OpenCL devices without correctly rounded divide). */
-#define SGRT_BVH_PAD 1.000000476837158203125f
-
-/** Per-ray traversal constants. */
-typedef struct sgrt_bvh_ray {
-    float ox, oy, oz;
-    float ix, iy, iz; /**< 1 / d (near planes) */
-    float px, py, pz; /**< 1 / d padded (far planes) */
-    uint nx, ny, nz;  /**< float index of the near plane in a node: k or k + 4 */
-} sgrt_bvh_ray;
-
-inline void sgrt_bvh_ray_init(sgrt_bvh_ray *b, const sgrt_kray *r)
-{
-    b->ox = r->org.x;
-    b->oy = r->org.y;
-    b->oz = r->org.z;
-    b->ix = r->inv.x;
-    b->iy = r->inv.y;
-    b->iz = r->inv.z;
-    b->px = r->inv.x * SGRT_BVH_PAD;
-    b->py = r->inv.y * SGRT_BVH_PAD;
-    b->pz = r->inv.z * SGRT_BVH_PAD;
-    /* signbit: -0.0 counts as negative, matching inv = -inf. */
-    b->nx = signbit(r->dir.x) ? 4u : 0u;
-    b->ny = signbit(r->dir.y) ? 5u : 1u;
-    b->nz = signbit(r->dir.z) ? 6u : 2u;
-}
-
-/** Robust slab test of node `i` against [tmin, tmax]; returns the entry
- *  distance in *tn and 1 on a hit. */
-inline int sgrt_bvh_box(const sgrt_bvh_ray *b, __global const float *nodef, uint i, float tmin, float tmax,
+/** Robust slab test (box.h) of node `i` against [tmin, tmax]; returns the
+ *  entry distance in *tn and 1 on a hit. */
+inline int sgrt_bvh_box(const sgrt_box_ray *b, __global const float *nodef, uint i, float tmin, float tmax,
                         float *tn)
 {
-    __global const float *f = nodef + 8u * i;
-    float tnx = (f[b->nx] - b->ox) * b->ix;
-    float tny = (f[b->ny] - b->oy) * b->iy;
-    float tnz = (f[b->nz] - b->oz) * b->iz;
-    float tfx = (f[b->nx ^ 4u] - b->ox) * b->px;
-    float tfy = (f[b->ny ^ 4u] - b->oy) * b->py;
-    float tfz = (f[b->nz ^ 4u] - b->oz) * b->pz;
-    float n = tmin, x = tmax;
-    n = tnx > n ? tnx : n;
-    n = tny > n ? tny : n;
-    n = tnz > n ? tnz : n;
-    x = tfx < x ? tfx : x;
-    x = tfy < x ? tfy : x;
-    x = tfz < x ? tfz : x;
-    *tn = n;
-    return n <= x;
+    float tf;
+    return sgrt_box_test(b, nodef + 8u * i, tmin, tmax, tn, &tf);
 }
 
 /** Shared single-ray traversal; anyhit != 0 stops at the first hit. */
@@ -115,8 +63,8 @@ inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tris, __
     hit->u = hit->v = 0.0f;
     __global const float *nodef = (__global const float *)nodes;
     __global const uint *nodew = (__global const uint *)nodes;
-    sgrt_bvh_ray b;
-    sgrt_bvh_ray_init(&b, ray);
+    sgrt_box_ray b;
+    sgrt_box_ray_init(&b, ray, 4u);
     float tn0, tn1;
     SGRT_COUNT(node_bytes, 32);
     if (!sgrt_bvh_box(&b, nodef, 0u, ray->tmin, ray->tmax, &tn0))
@@ -209,32 +157,13 @@ inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
  * the near plane selected per lane by the direction's sign bit. */
 #define SGRT_ACCEL_HAS_PACKET 1
 
-typedef struct sgrt_bvh_packet {
-    float16 px, py, pz; /**< padded reciprocals (far planes) */
-    int16 negx, negy, negz; /**< lanes with a negative (or -0.0) direction component */
-} sgrt_bvh_packet;
-
-inline int16 sgrt_bvh_box16(const sgrt_kpacket *p, const sgrt_bvh_packet *q, __global const float *nodef,
+/** Robust slab test (box.h) of node `i` for the lanes in mask; entry
+ *  distances in *tn, returns the lanes that hit it. */
+inline int16 sgrt_bvh_box16(const sgrt_kpacket *p, const sgrt_box_packet *q, __global const float *nodef,
                             uint i, int16 mask, float16 *tn)
 {
-    __global const float *f = nodef + 8u * i;
-    float16 lox = (float16)f[0], loy = (float16)f[1], loz = (float16)f[2];
-    float16 hix = (float16)f[4], hiy = (float16)f[5], hiz = (float16)f[6];
-    float16 tnx = (select(lox, hix, q->negx) - p->ox) * p->ix;
-    float16 tny = (select(loy, hiy, q->negy) - p->oy) * p->iy;
-    float16 tnz = (select(loz, hiz, q->negz) - p->oz) * p->iz;
-    float16 tfx = (select(hix, lox, q->negx) - p->ox) * q->px;
-    float16 tfy = (select(hiy, loy, q->negy) - p->oy) * q->py;
-    float16 tfz = (select(hiz, loz, q->negz) - p->oz) * q->pz;
-    float16 n = p->tmin, x = p->tmax;
-    n = select(n, tnx, tnx > n);
-    n = select(n, tny, tny > n);
-    n = select(n, tnz, tnz > n);
-    x = select(x, tfx, tfx < x);
-    x = select(x, tfy, tfy < x);
-    x = select(x, tfz, tfz < x);
-    *tn = n;
-    return mask & (n <= x);
+    float16 tf;
+    return sgrt_box_test16(p, q, nodef + 8u * i, 4u, p->tmin, p->tmax, mask, tn, &tf);
 }
 
 /** Shared packet traversal; anyhit != 0: a lane stops at its first hit. */
@@ -247,13 +176,8 @@ inline void sgrt_bvh_trace16(sgrt_kpacket *p, __global const sgrt_triangle *tris
     h->prim = (uint16)SGRT_NO_HIT;
     __global const float *nodef = (__global const float *)nodes;
     __global const uint *nodew = (__global const uint *)nodes;
-    sgrt_bvh_packet q;
-    q.px = p->ix * SGRT_BVH_PAD;
-    q.py = p->iy * SGRT_BVH_PAD;
-    q.pz = p->iz * SGRT_BVH_PAD;
-    q.negx = signbit(p->dx);
-    q.negy = signbit(p->dy);
-    q.negz = signbit(p->dz);
+    sgrt_box_packet q;
+    sgrt_box_packet_init(&q, p);
     int16 live = p->active;
     float16 tn0, tn1;
     SGRT_COUNT(node_bytes, 32);

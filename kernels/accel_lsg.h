@@ -3,33 +3,33 @@
  * Fulfils the contract of accel_brute.h, single-ray and packet kernels.
  *
  * Buffers ("LSG layout" in sgrt/layout.h): nodes (uint2, SG words) and
- * planes (root box header, then per node its loose interval [lo, hi] along
- * its parent's axis). No index buffer: every triangle is stored once, so the
- * triangles are uploaded in leaf order (SGRT_FEATURE_TRI_ORDER, sg_common.h)
- * and a leaf is a range of the triangle buffer.
+ * planes (root box header, then per node its loose box: the 3-D extent of
+ * the primitives stored below it). No index buffer: every triangle is stored
+ * once, so the triangles are uploaded in leaf order (SGRT_FEATURE_TRI_ORDER,
+ * sg_common.h) and a leaf is a range of the triangle buffer.
  *
  * Per ray: a full ray-box test against the root box; at an inner node each
- * child's loose interval clips the node's [tn, tf] (a 1-D slab test per
- * child). The big primitives of a node (child r, when SGRT_LSG_INNER_FLAG is
- * set and the build has SGRT_FEATURE_INNER_PRIMS) form one more child over
- * their own extent; it comes last in the loop, so it is the one descended
- * into first when the ray enters it: big primitives are tested as soon as the
- * node is visited, which shrinks tmax early, and are skipped when the ray
- * misses their interval. Loose cells overlap, so a child is not bounded by its slab: every
- * child whose loose interval the ray crosses is visited, front to back in
- * slab order (the nearest descended into, the others pushed far to near),
- * and a popped child is skipped only when its entry tn lies beyond the
- * closest hit so far. That early out is exact: every primitive stored below
- * a child lies inside the child's loose interval (the builder widens it by
- * sg_pad), so any hit in it has t >= tn.
+ * child's loose box clips the node's [tn, tf] (the robust slab test of
+ * box.h per child). The seed bounds a child only along its parent's split
+ * axis; bounding it on all three (docs/lsg.md, "Per-child loose boxes")
+ * skips the children a ray passes beside. The big primitives of a node
+ * (child r, when SGRT_LSG_INNER_FLAG is set and the build has
+ * SGRT_FEATURE_INNER_PRIMS) form one more child over their own extent; it
+ * comes last in the loop, so it is the one descended into first when the
+ * ray enters it: big primitives are tested as soon as the node is visited,
+ * which shrinks tmax early, and are skipped when the ray misses their box.
+ * Loose cells overlap, so a child is not bounded by its slab: every child
+ * whose loose box the ray crosses is visited, front to back in slab order
+ * along the split axis (the nearest descended into, the others pushed far
+ * to near), and a popped child is skipped only when its entry tn lies
+ * beyond the closest hit so far. That early out is exact: every primitive
+ * stored below a child lies inside the child's loose box (the builder
+ * widens it by sg_pad), so any hit in it has t >= tn.
  *
- * Robustness: an axis with a zero or -0.0 direction component (1/d = +-inf)
- * is never multiplied: the ray is parallel to the child's planes and enters
- * the child iff its origin coordinate lies in [lo, hi] (no 0 * inf NaN).
- * Empty children have [+inf, +inf]: a parallel ray fails the inside test, a
- * crossing one gets tn = +inf (d > 0) or tf = -inf (d < 0), both beyond the
- * finite interval the root box gives. Plane distances are widened by
- * SGRT_SG_EPS_T relative (a few ulp: (p - o) * (1/d) has three roundings).
+ * Robustness: box.h (padded reciprocals for the far planes, NaN-safe
+ * accumulation for rays with zero or -0.0 direction components lying in a
+ * box plane; no false misses). Empty children have +inf in all six bounds,
+ * which every ray misses (box.h).
  *
  * Stack bound (why it cannot overflow): an inner node pushes at most
  * r + e - 1 entries, e = 1 with big primitives (every child it enters but the
@@ -48,6 +48,7 @@
 #ifndef SGRT_K_ACCEL_LSG_H
 #define SGRT_K_ACCEL_LSG_H
 
+#include "box.h"
 #include "sg_common.h"
 
 /** Children beyond the r cells: 1 when the node keeps big primitives (child
@@ -58,10 +59,10 @@
 #define SGRT_LSG_EXTRA(w0) 0u
 #endif
 
-/** sg_common.h hook: every child of inner node nd whose loose interval the
- *  ray crosses, far to near in slab order (the big-primitive child last);
- *  all but the nearest are pushed (at most r + e - 1), the nearest is
- *  returned. */
+/** sg_common.h hook: every child of inner node nd whose loose box the ray
+ *  crosses within [*tn, *tf], far to near in slab order (the big-primitive
+ *  child last); all but the nearest are pushed (at most r + e - 1), the
+ *  nearest is returned. */
 inline uint sgrt_sg_inner_step(const sgrt_kray *ray, __global const uint2 *nodes, __global const float *planes,
                                uint2 nd, float *tn, float *tf, sgrt_sg_entry *stack, int *sp SGRT_CTR_PARAM)
 {
@@ -69,25 +70,18 @@ inline uint sgrt_sg_inner_step(const sgrt_kray *ray, __global const uint2 *nodes
     uint axis = sgrt_sg_axis(nd.x), res = sgrt_sg_res(nd.x);
     uint child0 = nd.y;
     uint nch = res + SGRT_LSG_EXTRA(nd.x);
-    float o = sgrt_comp(ray->org, (int)axis), iv = sgrt_comp(ray->inv, (int)axis);
-    int par = isinf(iv);
-    int fwd = !(iv < 0.0f);
+    int fwd = !signbit(sgrt_comp(ray->dir, (int)axis));
+    sgrt_box_ray b;
+    sgrt_box_ray_init(&b, ray, SGRT_LSG_BOX_HI);
     uint near_node = SGRT_SG_NONE;
     float near_tn = 0.0f, near_tf = 0.0f;
     /* far to near in slab order: the nearest is descended into */
     for (uint i = 0; i < nch; ++i) {
         uint c = child0 + (i == res ? res : (fwd ? res - 1u - i : i));
-        float2 b = vload2(0, planes + sgrt_lsg_plane_offset(c));
-        SGRT_COUNT(node_bytes, 8);
         float cn, cf;
-        if (par) {
-            if (!(o >= b.x && o <= b.y))
-                continue;
-            cn = *tn;
-            cf = *tf;
-        } else if (!sgrt_sg_slab(o, iv, b.x, b.y, *tn, *tf, &cn, &cf)) {
+        SGRT_COUNT(node_bytes, 4 * SGRT_LSG_NODE_PLANES);
+        if (!sgrt_box_test(&b, planes + sgrt_lsg_plane_offset(c), *tn, *tf, &cn, &cf))
             continue;
-        }
         if (near_node != SGRT_SG_NONE)
             sgrt_sg_push(stack, sp, near_node, near_tn, near_tf SGRT_CTR_ARG);
         near_node = c;
@@ -102,8 +96,8 @@ inline uint sgrt_sg_inner_step(const sgrt_kray *ray, __global const uint2 *nodes
 }
 
 /** sg_common.h hook, packet: a child is entered when any live lane crosses
- *  its loose interval; order by the majority direction of the live crossing
- *  lanes; per lane the same arithmetic as the single-ray hook. */
+ *  its loose box; order by the majority direction of the live lanes along
+ *  the split axis; per lane the same test as the single-ray hook. */
 inline uint sgrt_sg_inner_step16(const sgrt_kpacket *p, __global const uint2 *nodes, __global const float *planes,
                                  uint2 nd, float16 *tn, float16 *tf, int16 *live, sgrt_sg_stack16 *s,
                                  int *sp SGRT_CTR_PARAM)
@@ -113,22 +107,18 @@ inline uint sgrt_sg_inner_step16(const sgrt_kpacket *p, __global const uint2 *no
     uint axis = sgrt_sg_axis(nd.x), res = sgrt_sg_res(nd.x);
     uint child0 = nd.y;
     uint nch = res + SGRT_LSG_EXTRA(nd.x);
-    float16 o = sgrt_sg_lanes(p->ox, p->oy, p->oz, axis);
-    float16 iv = sgrt_sg_lanes(p->ix, p->iy, p->iz, axis);
-    int16 par = isinf(iv);
-    int fwd = sgrt_sg_ascending16(*live & (iv > (float16)0.0f) & ~par, *live & (iv < (float16)0.0f) & ~par);
+    sgrt_box_packet q;
+    sgrt_box_packet_init(&q, p);
+    int16 neg = axis == 0u ? q.negx : (axis == 1u ? q.negy : q.negz);
+    int fwd = sgrt_sg_ascending16(*live & ~neg, *live & neg);
     uint near_node = SGRT_SG_NONE;
     float16 near_tn = inf, near_tf = ninf;
     for (uint i = 0; i < nch; ++i) {
         uint c = child0 + (i == res ? res : (fwd ? res - 1u - i : i));
-        float2 b = vload2(0, planes + sgrt_lsg_plane_offset(c));
-        SGRT_COUNT(node_bytes, 8);
         float16 cn, cf;
-        sgrt_sg_slab16(o, iv, b.x, b.y, *tn, *tf, &cn, &cf);
-        int16 inside = (o >= (float16)b.x) & (o <= (float16)b.y);
-        cn = select(cn, *tn, par);
-        cf = select(cf, *tf, par);
-        int16 m = *live & select(cn <= cf, inside, par);
+        SGRT_COUNT(node_bytes, 4 * SGRT_LSG_NODE_PLANES);
+        int16 m = sgrt_box_test16(p, &q, planes + sgrt_lsg_plane_offset(c), SGRT_LSG_BOX_HI, *tn, *tf, *live, &cn,
+                                  &cf);
         if (!any(m))
             continue;
         if (near_node != SGRT_SG_NONE)

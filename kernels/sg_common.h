@@ -14,7 +14,7 @@
  * two hooks declared below (sgrt_sg_inner_step, sgrt_sg_inner_step16):
  * clip the node's interval, push the children to visit later far to near,
  * return the nearest one. The SG derives one cell range from its two planes;
- * the LSG slab-tests every child's loose interval (and its big-primitive
+ * the LSG slab-tests every child's loose box (and its big-primitive
  * child). Exactly one variant is in a program (sgrt.cl), so the hooks have
  * fixed names. The stack bound each variant's builder passes as
  * SGRT_STACK_SIZE holds as long as a hook pushes at most (children - 1)

@@ -26,8 +26,8 @@ static const accel_entry accel_table[SGRT_ACCEL_TYPES] = {
     /* LSG leaf size and big threshold are not the seed's: chosen by the
      * sweep in docs/lsg.md ("Defaults"), the smallest leaf that keeps the
      * memory at or below half of SG-SAH's on every scene of ../shared/scenes. */
-    {SGRT_ACCEL_LSG, "lsg", sgrt_build_lsg, "accel_lsg.h", {4, 25, 10, 1.0f, 1.0f, 2.0f, 0}},
-    {SGRT_ACCEL_LSG_SAH, "lsg-sah", sgrt_build_lsg, "accel_lsg.h", {4, 25, 8, 1.0f, 1.0f, 2.0f, 0}},
+    {SGRT_ACCEL_LSG, "lsg", sgrt_build_lsg, "accel_lsg.h", {4, 25, 20, 1.0f, 1.0f, 2.0f, 0}},
+    {SGRT_ACCEL_LSG_SAH, "lsg-sah", sgrt_build_lsg, "accel_lsg.h", {4, 25, 16, 1.0f, 1.0f, 2.0f, 0}},
     {SGRT_ACCEL_BVH, "bvh", sgrt_build_bvh, "accel_bvh.h", {0, 25, 5, 1.0f, 1.0f, 0.0f, 0}},
     {SGRT_ACCEL_KD, "kd", sgrt_build_kd, "accel_kd.h", {0, 25, 2, 1.0f, 1.5f, 0.0f, 0}},
     {SGRT_ACCEL_EMBREE, "embree", sgrt_build_embree, NULL, {0, 0, 0, 0.0f, 0.0f, 0.0f, 0}},

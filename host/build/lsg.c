@@ -94,19 +94,27 @@ static uint64_t count_below(const lsg_tnode *nd)
     return n;
 }
 
-static void put_leaf(lsg_flat *f, uint64_t slot, uint32_t count, uint32_t begin, float lo, float hi)
+static void put_box(lsg_flat *f, uint64_t slot, const lsg_tnode *nd)
 {
-    f->nodes[2 * slot] = sgrt_sg_leaf_word(count);
-    f->nodes[2 * slot + 1] = count ? begin : 0u;
-    f->planes[sgrt_lsg_plane_offset((sgrt_u32)slot)] = lo;
-    f->planes[sgrt_lsg_plane_offset((sgrt_u32)slot) + 1] = hi;
+    float *p = &f->planes[sgrt_lsg_plane_offset((sgrt_u32)slot)];
+    for (int j = 0; j < 3; ++j) {
+        p[j] = nd->count ? nd->box.lo[j] : INFINITY;
+        p[3 + j] = nd->count ? nd->box.hi[j] : INFINITY;
+    }
+}
+
+static void put_leaf(lsg_flat *f, uint64_t slot, const lsg_tnode *nd)
+{
+    f->nodes[2 * slot] = sgrt_sg_leaf_word(nd->count);
+    f->nodes[2 * slot + 1] = nd->count ? nd->begin : 0u;
+    put_box(f, slot, nd);
 }
 
 static void flatten(lsg_flat *f, const lsg_tnode *nd, uint64_t slot, uint32_t depth, uint32_t path)
 {
     double a = sg_box_area(&nd->box);
     if (!nd->res) {
-        put_leaf(f, slot, nd->count, nd->begin, nd->lo, nd->hi);
+        put_leaf(f, slot, nd);
         f->leaves++;
         f->leaf_depth_sum += depth;
         f->max_depth = depth > f->max_depth ? depth : f->max_depth;
@@ -119,8 +127,7 @@ static void flatten(lsg_flat *f, const lsg_tnode *nd, uint64_t slot, uint32_t de
     f->next += nd->res + extra;
     f->nodes[2 * slot] = sgrt_lsg_inner_word(nd->axis, nd->res, extra);
     f->nodes[2 * slot + 1] = (uint32_t)first;
-    f->planes[sgrt_lsg_plane_offset((sgrt_u32)slot)] = nd->lo;
-    f->planes[sgrt_lsg_plane_offset((sgrt_u32)slot) + 1] = nd->hi;
+    put_box(f, slot, nd);
     f->inner++;
     f->area += a;
     f->sah += a * f->T * (double)(nd->res + extra);
@@ -248,7 +255,6 @@ sgrt_status sgrt_build_lsg(const sgrt_scene *scene, const sgrt_accel_params *par
     f.T = params->cost_traversal;
     f.I = params->cost_intersect;
     f.x.mode = c.mode;
-    top.lo = top.hi = 0.0f; /* the root's pair is unused */
     flatten(&f, &top, 0, 0, 0);
     sg_write_root_header(d->a.planes, &root);
     tree_free(&top);

@@ -17,17 +17,23 @@
  * outward rounding of every stored plane), sg_box / sg_box_area, SG_MAX_DEPTH
  * and SG_TASK_CUTOFF. Not shared, and why: sg_build_common's recursion
  * allocates exactly r children and two extra plane floats per node, so it
- * can hold neither the big-primitive leaf nor per-child loose intervals;
+ * can hold neither the big-primitive leaf nor per-child loose boxes;
  * sg_choose_split's SAH counts duplicated references, LSG counts each
  * primitive once in the cell of its midpoint (docs/lsg.md).
  *
- * Loose intervals: a child's interval along its parent's axis is the extent
- * of the primitives stored below it, computed from float vertex bounds and
- * widened by sg_pad, so no primitive sticks out of it by a rounding error.
- * In the seed's per-node mode (LSG_LOOSE_PER_NODE, an experiment selected by
- * the environment variable SGRT_LSG_LOOSE=node) every child's interval is
- * its slab widened by the same two loose planes of the node instead (the
- * largest reach of any child below and above its slab), as in the seed.
+ * Loose boxes: a child's box is the 3-D extent of the primitives stored
+ * below it, computed from float vertex bounds and widened by sg_pad on
+ * every axis, so no primitive sticks out of it by a rounding error. Along
+ * the parent's split axis that is the seed's per-child loose interval; the
+ * other two axes (16 more bytes per node) let the traversal skip children
+ * that the ray passes beside, which 1-D intervals could not (docs/lsg.md,
+ * "Per-child loose boxes"). The SAH still prices a child by the node box
+ * cut along the axis to the child's interval (cut_area): pricing it by its
+ * own box made slower trees (docs/lsg.md). In the seed's per-node mode
+ * (LSG_LOOSE_PER_NODE, an experiment selected by the environment variable
+ * SGRT_LSG_LOOSE=node) a child's box is the node's box with the split axis
+ * cut to its slab widened by the node's two loose planes (the largest reach
+ * of any child below and above its slab), as in the seed.
  *
  * Determinism: the tree depends only on the triangles and the parameters;
  * tasks write disjoint ranges of the primitive array and their own subtree
@@ -41,7 +47,7 @@
 #include "build/accel.h"
 #include "build/sg_internal.h"
 
-/** How children's loose intervals are formed. */
+/** How children's loose boxes are formed. */
 typedef enum lsg_loose_mode {
     LSG_LOOSE_PER_CHILD = 0, /**< each child: the extent of its own primitives (default) */
     LSG_LOOSE_PER_NODE = 1   /**< the seed: slab widened by the node's two loose planes */
@@ -53,10 +59,9 @@ typedef struct lsg_tnode {
     uint32_t count;        /**< primitives below it (inner: big ones included) */
     uint32_t nbig;         /**< inner: big primitives at [begin, begin + nbig) */
     uint32_t axis, res;    /**< inner: split axis and resolution; res == 0: leaf */
-    float lo, hi;          /**< loose interval along the parent's axis (+inf, +inf: empty) */
-    float big_lo, big_hi;  /**< inner: extent of the big primitives along axis */
     float reach;           /**< loose widening of the child relative to its slab width */
-    sg_box box;            /**< region the traversal can reach in it */
+    sg_box box;            /**< its loose box: what the traversal tests and can reach in it
+                                (per child: its primitives' extent; unused when count == 0) */
     struct lsg_tnode *child; /**< inner: res children */
 } lsg_tnode;
 
@@ -94,8 +99,8 @@ typedef struct lsg_stats {
 int lsg_choose_split(lsg_ctx *c, const lsg_tnode *nd, uint32_t depth, lsg_split *out);
 
 /** Partition the node's range by `s` (big first, then cell order, stable)
- *  and fill the res children (begin, count, loose interval, box) and the
- *  node's nbig / big_lo / big_hi. Returns 0 on failure (recorded in c). */
+ *  and fill the res children and the big primitives' child r (begin,
+ *  count, loose box, reach) and the node's nbig. Returns 0 on failure (recorded in c). */
 int lsg_partition(lsg_ctx *c, lsg_tnode *nd, const lsg_split *s, lsg_tnode *children);
 
 /** The LSG extras of a built lsg / lsg-sah structure; 0 for another type. */

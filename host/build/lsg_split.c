@@ -181,8 +181,12 @@ int lsg_partition(lsg_ctx *c, lsg_tnode *nd, const lsg_split *s, lsg_tnode *chil
     }
     uint32_t cnt[SGRT_SG_MAX_RES + 1] = {0};
     float lo[SGRT_SG_MAX_RES + 1], hi[SGRT_SG_MAX_RES + 1];
-    for (uint32_t i = 0; i <= r; ++i)
+    sg_box ext[SGRT_SG_MAX_RES + 1]; /* 3-D extent of each slot's primitives */
+    for (uint32_t i = 0; i <= r; ++i) {
         lo[i] = INFINITY, hi[i] = -INFINITY;
+        for (int j = 0; j < 3; ++j)
+            ext[i].lo[j] = INFINITY, ext[i].hi[j] = -INFINITY;
+    }
     for (uint32_t i = 0; i < n; ++i) {
         const sg_box *b = &c->prim_box[ids[i]];
         /* slot 0: big primitives; 1 + q: cell q */
@@ -191,6 +195,7 @@ int lsg_partition(lsg_ctx *c, lsg_tnode *nd, const lsg_split *s, lsg_tnode *chil
         cnt[q]++;
         lo[q] = b->lo[k] < lo[q] ? b->lo[k] : lo[q];
         hi[q] = b->hi[k] > hi[q] ? b->hi[k] : hi[q];
+        sg_box_grow(&ext[q], b);
     }
     uint32_t start[SGRT_SG_MAX_RES + 1], pos[SGRT_SG_MAX_RES + 1];
     uint32_t acc = 0;
@@ -207,20 +212,18 @@ int lsg_partition(lsg_ctx *c, lsg_tnode *nd, const lsg_split *s, lsg_tnode *chil
     nd->axis = k;
     nd->res = r;
     nd->nbig = cnt[0];
-    nd->big_lo = nd->big_hi = INFINITY;
-    if (cnt[0]) {
-        nd->big_lo = lo[0], nd->big_hi = hi[0];
-        widen(&nd->big_lo, &nd->big_hi);
-        /* child r: the big primitives, a subtree of its own over its interval */
-        lsg_tnode *bc = &children[r];
-        memset(bc, 0, sizeof *bc);
-        bc->begin = nd->begin;
-        bc->count = cnt[0];
-        bc->lo = nd->big_lo;
-        bc->hi = nd->big_hi;
-        bc->box = nd->box;
-        bc->box.lo[k] = bc->lo > nd->box.lo[k] ? bc->lo : nd->box.lo[k];
-        bc->box.hi[k] = bc->hi < nd->box.hi[k] ? bc->hi : nd->box.hi[k];
+    for (uint32_t q = 0; q <= r; ++q) {
+        /* slot 0: the big primitives' child, index r; slot 1 + q: cell q */
+        lsg_tnode *ch = &children[q == 0 ? r : q - 1];
+        memset(ch, 0, sizeof *ch);
+        ch->begin = nd->begin + start[q];
+        ch->count = cnt[q];
+        if (!cnt[q])
+            continue; /* empty: flatten stores [+inf, +inf] (LSG layout) */
+        /* per child: the 3-D extent of its own primitives, rounded outward */
+        ch->box = ext[q];
+        for (uint32_t j = 0; j < 3; ++j)
+            widen(&ch->box.lo[j], &ch->box.hi[j]);
     }
     double w = (s->c1 - s->c0) / (double)r;
     /* the seed's per-node loose planes: the largest reach below / above */
@@ -235,30 +238,32 @@ int lsg_partition(lsg_ctx *c, lsg_tnode *nd, const lsg_split *s, lsg_tnode *chil
     }
     for (uint32_t q = 0; q < r; ++q) {
         lsg_tnode *ch = &children[q];
-        memset(ch, 0, sizeof *ch);
-        ch->begin = nd->begin + start[q + 1];
-        ch->count = cnt[q + 1];
-        ch->box = nd->box;
-        if (!ch->count) {
-            ch->lo = ch->hi = INFINITY; /* empty: no ray enters (LSG layout) */
+        if (!ch->count)
             continue;
-        }
         double slo = s->c0 + (double)q * w, shi = s->c0 + (double)(q + 1) * w;
         double bl = slo - (double)lo[q + 1], bh = (double)hi[q + 1] - shi;
         ch->reach = (float)(((bl > 0.0 ? bl : 0.0) + (bh > 0.0 ? bh : 0.0)) / w);
-        float l = lo[q + 1], h = hi[q + 1];
-        if (c->mode == LSG_LOOSE_PER_NODE) {
-            /* slab widened by the node's loose planes; never tighter than
-             * the primitives (the slab grid is over midpoints) */
-            float sl = round_out(slo - reach_lo, -1), sh = round_out(shi + reach_hi, 1);
-            l = sl < l ? sl : l;
-            h = sh > h ? sh : h;
+    }
+    if (c->mode == LSG_LOOSE_PER_NODE) {
+        /* the seed: a child is bounded only along the node's axis, by its
+         * slab widened by the node's two loose planes (never tighter than
+         * its primitives: the slab grid is over midpoints); along the other
+         * axes it is the node's box, i.e. what the ancestors' planes clip */
+        for (uint32_t q = 0; q <= r; ++q) {
+            lsg_tnode *ch = &children[q];
+            if (!ch->count)
+                continue;
+            float l = ch->box.lo[k], h = ch->box.hi[k];
+            if (q < r) {
+                float sl = round_out(s->c0 + (double)q * w - reach_lo, -1);
+                float sh = round_out(s->c0 + (double)(q + 1) * w + reach_hi, 1);
+                l = sl < l ? sl : l;
+                h = sh > h ? sh : h;
+            }
+            ch->box = nd->box;
+            ch->box.lo[k] = l > nd->box.lo[k] ? l : nd->box.lo[k];
+            ch->box.hi[k] = h < nd->box.hi[k] ? h : nd->box.hi[k];
         }
-        widen(&l, &h);
-        ch->lo = l;
-        ch->hi = h;
-        ch->box.lo[k] = l > nd->box.lo[k] ? l : nd->box.lo[k];
-        ch->box.hi[k] = h < nd->box.hi[k] ? h : nd->box.hi[k];
     }
     return 1;
 }

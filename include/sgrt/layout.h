@@ -345,7 +345,7 @@ SGRT_SG_INLINE sgrt_u32 sgrt_sg_leaf_word(sgrt_u32 count)
  * I/II"; host/build/lsg*.c, kernels/accel_lsg.h). Node words are those of
  * the SG layout above (sgrt_sg_is_leaf, sgrt_sg_axis, sgrt_sg_res,
  * sgrt_sg_count, sgrt_sg_leaf_word) with two differences: the plane field
- * of an inner node is not used (the loose intervals are indexed by node, see
+ * of an inner node is not used (the loose boxes are indexed by node, see
  * below) and bit 7 marks an inner node that keeps big primitives. Buffers,
  * the kernel parameters of kernels/accel_lsg.h in this order:
  *   nodes    2 x u32 per node (8 bytes), root at index 0; the r children of an
@@ -359,19 +359,22 @@ SGRT_SG_INLINE sgrt_u32 sgrt_sg_leaf_word(sgrt_u32 count)
  *            its first triangle in the uploaded triangle buffer; leaves and
  *            big-primitive leaves own contiguous ranges of it)
  *   planes   f32: a 32-byte header (root box: lo.x lo.y lo.z 0 hi.x hi.y hi.z 0)
- *            followed by SGRT_LSG_NODE_PLANES floats per node at
- *            SGRT_SG_PLANE_HEADER + 2 * node: the node's loose interval
- *            [lo, hi] along its parent's split axis, i.e. the extent of the
- *            primitives stored below it, rounded outward (per-child loose
- *            planes). An empty leaf has [+inf, +inf] (no ray can enter it);
- *            the root's pair is unused (0, 0).
+ *            followed by SGRT_LSG_NODE_PLANES (6) floats per node at
+ *            SGRT_SG_PLANE_HEADER + 6 * node: the node's loose box
+ *            lo.x lo.y lo.z hi.x hi.y hi.z (hi at + SGRT_LSG_BOX_HI), the
+ *            extent of the primitives stored below it, each bound rounded
+ *            outward (per-child loose boxes: along its parent's split axis
+ *            this is the seed's loose interval; along the other two axes it
+ *            bounds the child as tightly, which the seed's two planes per
+ *            node could not). An empty leaf has +inf in all six (no ray can
+ *            enter it); the root's box repeats the header's.
  *
  * Word 0 of an inner node (leaf flag clear):
  *   bit  31      SGRT_SG_LEAF_FLAG = 0
  *   bits 0..1    axis (0 = x, 1 = y, 2 = z)            SGRT_SG_AXIS_SHIFT/MASK
  *   bits 2..6    resolution - 1 (r = 1..32)             SGRT_SG_RES_SHIFT/MASK
  *   bit  7       SGRT_LSG_INNER_FLAG: child r holds the big primitives, its
- *                interval their extent; visited first when the ray enters
+ *                box their extent; visited first when the ray enters
  *                it (kernels read it only with SGRT_FEATURE_INNER_PRIMS)
  *   bits 8..30   zero
  * Word 1 of an inner node: index of the first child node (32 bits).
@@ -379,7 +382,8 @@ SGRT_SG_INLINE sgrt_u32 sgrt_sg_leaf_word(sgrt_u32 count)
  * its first triangle (in the structure's triangle order). */
 #define SGRT_LSG_INNER_SHIFT 7u                         /**< inner word 0: big-primitive flag bit */
 #define SGRT_LSG_INNER_FLAG (1u << SGRT_LSG_INNER_SHIFT) /**< inner word 0: child r holds big primitives */
-#define SGRT_LSG_NODE_PLANES 2u                          /**< floats per node in the planes array */
+#define SGRT_LSG_NODE_PLANES 6u                          /**< floats per node in the planes array: its loose box */
+#define SGRT_LSG_BOX_HI 3u                               /**< offset of hi.x after lo.x in a node's box */
 
 #ifdef __OPENCL_C_VERSION__
 #define SGRT_LSG_INLINE inline
@@ -394,7 +398,7 @@ SGRT_LSG_INLINE sgrt_u32 sgrt_lsg_inner_word(sgrt_u32 axis, sgrt_u32 res, sgrt_u
     return ((axis & SGRT_SG_AXIS_MASK) << SGRT_SG_AXIS_SHIFT) | (((res - 1u) & SGRT_SG_RES_MASK) << SGRT_SG_RES_SHIFT) |
            (inner ? SGRT_LSG_INNER_FLAG : 0u);
 }
-/** Offset, in floats, of node `node`'s loose interval in the planes array. */
+/** Offset, in floats, of node `node`'s loose box (lo.x) in the planes array. */
 SGRT_LSG_INLINE sgrt_u32 sgrt_lsg_plane_offset(sgrt_u32 node) { return SGRT_SG_PLANE_HEADER + SGRT_LSG_NODE_PLANES * node; }
 /* ---- end of LSG layout ---- */
 

@@ -116,7 +116,7 @@ static void test_parameters(void **state)
     sgrt_scene_destroy(s);
 }
 
-/* Rays along the axes lying exactly on loose planes and on vertex
+/* Rays along the axes lying exactly on loose box faces and on vertex
  * coordinates, +0.0 / -0.0 in the other components, from inside and outside. */
 static void check_axis_rays(sgrt_context *ctx, const sgrt_scene *s, sgrt_accel_type type,
                             const sgrt_accel_params *p)
@@ -132,12 +132,14 @@ static void check_axis_rays(sgrt_context *ctx, const sgrt_scene *s, sgrt_accel_t
         uint32_t w0 = nodes[2 * i];
         if (sgrt_sg_is_leaf(w0))
             continue;
-        uint32_t c = nodes[2 * i + 1];
-        float lo = planes[sgrt_lsg_plane_offset(c)], hi = planes[sgrt_lsg_plane_offset(c) + 1];
-        if (isinf(lo))
+        /* the first child's loose box: its faces along the split axis and,
+         * at every other inner node, along one of the other two axes */
+        uint32_t c = nodes[2 * i + 1], k = (sgrt_sg_axis(w0) + (i % 2 ? 0u : 1u + (uint32_t)(i / 2) % 2)) % 3;
+        const float *box = &planes[sgrt_lsg_plane_offset(c)];
+        if (isinf(box[k]))
             continue;
-        axes[nc] = sgrt_sg_axis(w0), coords[nc++] = lo;
-        axes[nc] = sgrt_sg_axis(w0), coords[nc++] = hi;
+        axes[nc] = k, coords[nc++] = box[k];
+        axes[nc] = k, coords[nc++] = box[SGRT_LSG_BOX_HI + k];
     }
     sgrt_accel_destroy(a);
     float lo[3], hi[3];

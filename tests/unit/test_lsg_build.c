@@ -2,8 +2,8 @@
 /* test_lsg_build.c — invariants of built Loose Splitted Grids (lsg and
  * lsg-sah), host only: every node reached once; every primitive stored
  * exactly once (the index array is a permutation, each id in one reachable
- * leaf or big-primitive leaf); every primitive inside the loose interval of
- * every node on its root path; empty cells closed ([+inf, +inf]); counts,
+ * leaf or big-primitive leaf); every primitive inside the loose box of
+ * every node on its root path; empty cells closed (+inf in all six bounds); counts,
  * bytes, depth and stack bound equal to sgrt_accel_info; the INNER_PRIMS
  * feature exactly when inner nodes keep primitives; deterministic output for
  * 1 and 2 threads; refused parameters; the seed's per-node loose mode; the
@@ -25,9 +25,8 @@ typedef struct walk {
     uint8_t *seen, *prim_seen;
     uint64_t inner, leaves, depth_sum, inner_prims, prims_stored;
     uint32_t max_depth, max_stack;
-    /* loose intervals on the current root path */
-    uint32_t path_axis[SG_MAX_DEPTH + 2];
-    float path_lo[SG_MAX_DEPTH + 2], path_hi[SG_MAX_DEPTH + 2];
+    /* loose boxes on the current root path */
+    const float *path_box[SG_MAX_DEPTH + 2];
     uint32_t path_len;
 } walk;
 
@@ -44,8 +43,8 @@ static void prim_bounds(const sgrt_scene *s, uint32_t prim, float lo[3], float h
     }
 }
 
-/* The primitives of a leaf: each seen once, each inside every loose
- * interval on the path and inside the root box. */
+/* The primitives of a leaf: each seen once, each inside every loose box
+ * on the path and inside the root box. */
 static void check_leaf_prims(walk *w, uint32_t count, uint32_t off)
 {
     assert_true((uint64_t)off + count <= w->num_prims);
@@ -61,10 +60,11 @@ static void check_leaf_prims(walk *w, uint32_t count, uint32_t off)
         for (int k = 0; k < 3; ++k)
             assert_true(lo[k] >= w->planes[k] && hi[k] <= w->planes[4 + k]);
         for (uint32_t q = 0; q < w->path_len; ++q) {
-            uint32_t a = w->path_axis[q];
-            if (!(lo[a] >= w->path_lo[q] && hi[a] <= w->path_hi[q]))
-                fail_msg("primitive %u [%.9g, %.9g] (axis %u) outside loose interval [%.9g, %.9g] at level %u",
-                         prim, (double)lo[a], (double)hi[a], a, (double)w->path_lo[q], (double)w->path_hi[q], q);
+            const float *b = w->path_box[q];
+            for (uint32_t a = 0; a < 3; ++a)
+                if (!(lo[a] >= b[a] && hi[a] <= b[SGRT_LSG_BOX_HI + a]))
+                    fail_msg("primitive %u [%.9g, %.9g] (axis %u) outside loose box [%.9g, %.9g] at level %u", prim,
+                             (double)lo[a], (double)hi[a], a, (double)b[a], (double)b[SGRT_LSG_BOX_HI + a], q);
         }
     }
 }
@@ -78,10 +78,10 @@ static void walk_node(walk *w, uint32_t node, uint32_t depth, uint32_t path)
     if (sgrt_sg_is_leaf(w0)) {
         uint32_t n = sgrt_sg_count(w0);
         if (n == 0 && node != 0) {
-            /* empty cells are closed to every ray */
-            assert_true(isinf(w->planes[sgrt_lsg_plane_offset(node)]));
-            assert_true(w->planes[sgrt_lsg_plane_offset(node)] > 0.0f);
-            assert_true(isinf(w->planes[sgrt_lsg_plane_offset(node) + 1]));
+            /* empty cells are closed to every ray: +inf in all six bounds */
+            for (uint32_t j = 0; j < SGRT_LSG_NODE_PLANES; ++j)
+                assert_true(isinf(w->planes[sgrt_lsg_plane_offset(node) + j]) &&
+                            w->planes[sgrt_lsg_plane_offset(node) + j] > 0.0f);
         }
         check_leaf_prims(w, n, w1);
         w->leaves++;
@@ -103,10 +103,7 @@ static void walk_node(walk *w, uint32_t node, uint32_t depth, uint32_t path)
         /* child r: the big primitives (a leaf or a subtree) */
         uint32_t b = w1 + r, bw0 = w->nodes[2 * b];
         uint64_t before = w->prims_stored;
-        w->path_axis[w->path_len] = a;
-        w->path_lo[w->path_len] = w->planes[sgrt_lsg_plane_offset(b)];
-        w->path_hi[w->path_len] = w->planes[sgrt_lsg_plane_offset(b) + 1];
-        w->path_len++;
+        w->path_box[w->path_len++] = &w->planes[sgrt_lsg_plane_offset(b)];
         walk_node(w, b, depth + 1, path);
         w->path_len--;
         assert_true(sgrt_sg_is_leaf(bw0) ? sgrt_sg_count(bw0) > 0 : 1);
@@ -114,10 +111,7 @@ static void walk_node(walk *w, uint32_t node, uint32_t depth, uint32_t path)
         w->inner_prims += w->prims_stored - before;
     }
     for (uint32_t i = 0; i < r; ++i) {
-        uint32_t q = w->path_len++;
-        w->path_axis[q] = a;
-        w->path_lo[q] = w->planes[sgrt_lsg_plane_offset(w1 + i)];
-        w->path_hi[q] = w->planes[sgrt_lsg_plane_offset(w1 + i) + 1];
+        w->path_box[w->path_len++] = &w->planes[sgrt_lsg_plane_offset(w1 + i)];
         walk_node(w, w1 + i, depth + 1, path);
         w->path_len--;
     }
@@ -143,7 +137,7 @@ static void check_tree(const sgrt_scene *s, const sgrt_accel *acc)
     assert_int_equal(info->bytes_nodes, info->num_nodes * 8);
     assert_int_equal(info->bytes_indices, 0);
     assert_int_equal(info->bytes_order, (uint64_t)s->num_triangles * 4);
-    assert_int_equal(info->bytes_planes, (8 + 2 * info->num_nodes) * 4);
+    assert_int_equal(info->bytes_planes, (8 + 6 * info->num_nodes) * 4); /* header, then a 6-float box per node */
     assert_int_equal(acc->buffers[1].bytes, info->bytes_planes);
     assert_int_equal(info->num_references, s->num_triangles);
     w.seen = calloc(w.num_nodes, 1);

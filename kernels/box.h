@@ -1,0 +1,125 @@
+/* box.h — the robust ray-box slab test of the structures that store boxes:
+ * the BVH's nodes (accel_bvh.h) and the LSG's per-child loose boxes
+ * (accel_lsg.h). One test, parameterised by where a layout keeps hi.x
+ * after lo.x (BVH layout: 4, LSG layout: SGRT_LSG_BOX_HI = 3).
+ *
+ * Robustness (Ize, "Robust BVH Ray Traversal", JCGT 2(2), 2013): per axis
+ * the near plane is chosen by the sign bit of the direction (lo for +, hi
+ * for - including -0.0), t_near = (near - o) * inv and t_far =
+ * (far - o) * inv_pad, where inv_pad is 1/d enlarged by 4 ulp
+ * (SGRT_BOX_PAD), so rounding can only widen the interval: no false
+ * misses. A zero direction component gives inv = +-inf; (plane - o) * inv
+ * is then +-inf, or NaN exactly when the origin lies on the plane. The
+ * interval is accumulated as `t > acc ? t : acc` (near) and
+ * `t < acc ? t : acc` (far) starting from a finite [tmin, tmax], so a NaN
+ * plane distance compares false and leaves the interval as it was: a ray
+ * inside a slab's plane counts as inside (conservative), never as a miss,
+ * and NaN never propagates. A box with +inf in all six bounds (an empty
+ * LSG cell) is missed by every ray: its near distance is +inf or its far
+ * distance -inf on an axis the ray crosses, and on an axis it is parallel
+ * to, +inf - o is +inf, times +-inf, never NaN. */
+#ifndef SGRT_K_BOX_H
+#define SGRT_K_BOX_H
+
+/** Far-plane reciprocal padding: 1 + 2^-21, four ulp of 1 (Ize 2013 needs
+ *  two ulp for a correctly rounded reciprocal; the rest covers a 2.5-ulp
+ *  division on OpenCL devices without correctly rounded divide). */
+#define SGRT_BOX_PAD 1.000000476837158203125f
+
+/** Per-ray constants of the slab test. */
+typedef struct sgrt_box_ray {
+    float ox, oy, oz;
+    float ix, iy, iz; /**< 1 / d (near planes) */
+    float px, py, pz; /**< 1 / d padded (far planes) */
+    uint nx, ny, nz;  /**< float index of the near plane in a box: k or k + hi */
+    uint fx, fy, fz;  /**< and of the far plane */
+} sgrt_box_ray;
+
+/** Constants of ray r for boxes that keep hi.x `hi` floats after lo.x. */
+inline void sgrt_box_ray_init(sgrt_box_ray *b, const sgrt_kray *r, uint hi)
+{
+    b->ox = r->org.x;
+    b->oy = r->org.y;
+    b->oz = r->org.z;
+    b->ix = r->inv.x;
+    b->iy = r->inv.y;
+    b->iz = r->inv.z;
+    b->px = r->inv.x * SGRT_BOX_PAD;
+    b->py = r->inv.y * SGRT_BOX_PAD;
+    b->pz = r->inv.z * SGRT_BOX_PAD;
+    /* signbit: -0.0 counts as negative, matching inv = -inf. */
+    int sx = signbit(r->dir.x), sy = signbit(r->dir.y), sz = signbit(r->dir.z);
+    b->nx = sx ? hi : 0u;
+    b->ny = sy ? hi + 1u : 1u;
+    b->nz = sz ? hi + 2u : 2u;
+    b->fx = sx ? 0u : hi;
+    b->fy = sy ? 1u : hi + 1u;
+    b->fz = sz ? 2u : hi + 2u;
+}
+
+/** Robust slab test of the box at f against [tmin, tmax]: the clipped
+ *  interval in [*tn, *tf]; returns 1 when it is not empty. */
+inline int sgrt_box_test(const sgrt_box_ray *b, __global const float *f, float tmin, float tmax, float *tn,
+                         float *tf)
+{
+    float tnx = (f[b->nx] - b->ox) * b->ix;
+    float tny = (f[b->ny] - b->oy) * b->iy;
+    float tnz = (f[b->nz] - b->oz) * b->iz;
+    float tfx = (f[b->fx] - b->ox) * b->px;
+    float tfy = (f[b->fy] - b->oy) * b->py;
+    float tfz = (f[b->fz] - b->oz) * b->pz;
+    float n = tmin, x = tmax;
+    n = tnx > n ? tnx : n;
+    n = tny > n ? tny : n;
+    n = tnz > n ? tnz : n;
+    x = tfx < x ? tfx : x;
+    x = tfy < x ? tfy : x;
+    x = tfz < x ? tfz : x;
+    *tn = n;
+    *tf = x;
+    return n <= x;
+}
+
+/** Per-packet constants of the slab test (16 lanes). */
+typedef struct sgrt_box_packet {
+    float16 px, py, pz;     /**< padded reciprocals (far planes) */
+    int16 negx, negy, negz; /**< lanes with a negative (or -0.0) direction component */
+} sgrt_box_packet;
+
+inline void sgrt_box_packet_init(sgrt_box_packet *q, const sgrt_kpacket *p)
+{
+    q->px = p->ix * SGRT_BOX_PAD;
+    q->py = p->iy * SGRT_BOX_PAD;
+    q->pz = p->iz * SGRT_BOX_PAD;
+    q->negx = signbit(p->dx);
+    q->negy = signbit(p->dy);
+    q->negz = signbit(p->dz);
+}
+
+/** sgrt_box_test lane by lane (near plane chosen per lane) against the
+ *  lanes' [tmin, tmax]; returns the lanes of mask with a non-empty
+ *  interval [*tn, *tf]. */
+inline int16 sgrt_box_test16(const sgrt_kpacket *p, const sgrt_box_packet *q, __global const float *f, uint hi,
+                             float16 tmin, float16 tmax, int16 mask, float16 *tn, float16 *tf)
+{
+    float16 lox = (float16)f[0], loy = (float16)f[1], loz = (float16)f[2];
+    float16 hix = (float16)f[hi], hiy = (float16)f[hi + 1u], hiz = (float16)f[hi + 2u];
+    float16 tnx = (select(lox, hix, q->negx) - p->ox) * p->ix;
+    float16 tny = (select(loy, hiy, q->negy) - p->oy) * p->iy;
+    float16 tnz = (select(loz, hiz, q->negz) - p->oz) * p->iz;
+    float16 tfx = (select(hix, lox, q->negx) - p->ox) * q->px;
+    float16 tfy = (select(hiy, loy, q->negy) - p->oy) * q->py;
+    float16 tfz = (select(hiz, loz, q->negz) - p->oz) * q->pz;
+    float16 n = tmin, x = tmax;
+    n = select(n, tnx, tnx > n);
+    n = select(n, tny, tny > n);
+    n = select(n, tnz, tnz > n);
+    x = select(x, tfx, tfx < x);
+    x = select(x, tfy, tfy < x);
+    x = select(x, tfz, tfz < x);
+    *tn = n;
+    *tf = x;
+    return mask & (n <= x);
+}
+
+#endif
