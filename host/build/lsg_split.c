@@ -180,21 +180,16 @@ int lsg_partition(lsg_ctx *c, lsg_tnode *nd, const lsg_split *s, lsg_tnode *chil
         return 0;
     }
     uint32_t cnt[SGRT_SG_MAX_RES + 1] = {0};
-    float lo[SGRT_SG_MAX_RES + 1], hi[SGRT_SG_MAX_RES + 1];
     sg_box ext[SGRT_SG_MAX_RES + 1]; /* 3-D extent of each slot's primitives */
-    for (uint32_t i = 0; i <= r; ++i) {
-        lo[i] = INFINITY, hi[i] = -INFINITY;
+    for (uint32_t i = 0; i <= r; ++i)
         for (int j = 0; j < 3; ++j)
             ext[i].lo[j] = INFINITY, ext[i].hi[j] = -INFINITY;
-    }
     for (uint32_t i = 0; i < n; ++i) {
         const sg_box *b = &c->prim_box[ids[i]];
         /* slot 0: big primitives; 1 + q: cell q */
         uint32_t q = is_big(s, b) ? 0u : 1u + mid_cell(s->c0, s->c1, r, mid(b, k));
         cell[i] = (uint8_t)q;
         cnt[q]++;
-        lo[q] = b->lo[k] < lo[q] ? b->lo[k] : lo[q];
-        hi[q] = b->hi[k] > hi[q] ? b->hi[k] : hi[q];
         sg_box_grow(&ext[q], b);
     }
     uint32_t start[SGRT_SG_MAX_RES + 1], pos[SGRT_SG_MAX_RES + 1];
@@ -219,30 +214,25 @@ int lsg_partition(lsg_ctx *c, lsg_tnode *nd, const lsg_split *s, lsg_tnode *chil
         ch->begin = nd->begin + start[q];
         ch->count = cnt[q];
         if (!cnt[q])
-            continue; /* empty: flatten stores [+inf, +inf] (LSG layout) */
+            continue; /* empty: flatten stores +inf in all six bounds (LSG layout) */
         /* per child: the 3-D extent of its own primitives, rounded outward */
         ch->box = ext[q];
         for (uint32_t j = 0; j < 3; ++j)
             widen(&ch->box.lo[j], &ch->box.hi[j]);
     }
     double w = (s->c1 - s->c0) / (double)r;
-    /* the seed's per-node loose planes: the largest reach below / above */
+    /* each cell's reach beyond its slab along the axis (stats) and the seed's
+     * per-node loose planes: the largest reach below / above */
     double reach_lo = 0.0, reach_hi = 0.0;
-    for (uint32_t q = 0; q < r; ++q) {
-        if (!cnt[q + 1])
-            continue;
-        double slo = s->c0 + (double)q * w, shi = s->c0 + (double)(q + 1) * w;
-        double bl = slo - (double)lo[q + 1], bh = (double)hi[q + 1] - shi;
-        reach_lo = bl > reach_lo ? bl : reach_lo;
-        reach_hi = bh > reach_hi ? bh : reach_hi;
-    }
     for (uint32_t q = 0; q < r; ++q) {
         lsg_tnode *ch = &children[q];
         if (!ch->count)
             continue;
         double slo = s->c0 + (double)q * w, shi = s->c0 + (double)(q + 1) * w;
-        double bl = slo - (double)lo[q + 1], bh = (double)hi[q + 1] - shi;
+        double bl = slo - (double)ext[q + 1].lo[k], bh = (double)ext[q + 1].hi[k] - shi;
         ch->reach = (float)(((bl > 0.0 ? bl : 0.0) + (bh > 0.0 ? bh : 0.0)) / w);
+        reach_lo = bl > reach_lo ? bl : reach_lo;
+        reach_hi = bh > reach_hi ? bh : reach_hi;
     }
     if (c->mode == LSG_LOOSE_PER_NODE) {
         /* the seed: a child is bounded only along the node's axis, by its
