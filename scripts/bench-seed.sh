@@ -3,8 +3,14 @@
 # every scene of ../shared/scenes, written to docs/results.md, with the JSON
 # beside it (docs/results.json) and plots in docs/plots/.
 #
-#   scripts/bench-seed.sh            full protocol: 1024x768, 5 runs, 3 builds (< 30 min here)
-#   scripts/bench-seed.sh --quick    256x192, 3 runs, 1 build, no dragon (< 5 min)
+#   scripts/bench-seed.sh            full protocol: 1024x768, 3 rounds of 3 runs, 3 builds (< 35 min here)
+#   scripts/bench-seed.sh --quick    256x192, 1 round of 3 runs, 1 build, no dragon (< 5 min)
+#   scripts/bench-seed.sh --rounds N time every scene N times (default 3, --quick 1): each
+#                                    round runs every scene and, per scene, the structures one
+#                                    after another; results.py takes the median of the rounds'
+#                                    medians, so that a burst of load on a shared machine moves one
+#                                    round of one structure, not a figure (docs/notes.md, "Benchmark
+#                                    protocol"). Builds, counters and path tracing: round 1 only.
 #   scripts/bench-seed.sh --append   keep earlier records (with SGRT_BENCH_ACCELS=lsg,lsg-sah, say,
 #                                    to add structures to an earlier run)
 #   extra arguments after the flags go to every `sgrt bench` call (e.g. --device 1)
@@ -14,11 +20,14 @@
 # into the tables. Run scripts/test.sh first on a fresh clone (or let this
 # script build: it sources scripts/setup.sh).
 set -euo pipefail
-quick=0 append=0
+quick=0 append=0 rounds=
 while [ $# -gt 0 ]; do
     case "$1" in
         --quick) quick=1; shift ;;
         --append) append=1; shift ;;
+        --rounds)
+            [[ "${2:-}" =~ ^[1-9][0-9]*$ ]] || { echo "bench-seed.sh: --rounds needs a positive count, not '${2:-}'" >&2; exit 2; }
+            rounds=$2; shift 2 ;;
         *) break ;;
     esac
 done
@@ -32,9 +41,11 @@ mkdir -p "$out"
 accels="${SGRT_BENCH_ACCELS:-$("$sgrt" info --accels | grep -v '^brute$' | paste -sd, -)}"
 tag=$(echo "$accels" | tr ',' '-')
 if [ "$quick" = 1 ]; then
-    size=(--width 256 --height 192); reps=(--runs 3 --warmup 1 --builds 1 --check 128)
+    size=(--width 256 --height 192); reps=(--runs 3 --warmup 1 --builds 1 --check 128); check=128
+    rounds=${rounds:-1}
 else
-    size=(); reps=(--runs 5 --warmup 1 --builds 3 --check 256)
+    size=(); reps=(--runs 3 --warmup 1 --builds 3 --check 256); check=256
+    rounds=${rounds:-3}
 fi
 modes=raycast,primary,shadow,diffuse
 # Path tracing (trav2: 4 spp, 4 bounces) is timed once per structure at a
@@ -45,7 +56,7 @@ scenes=(head crytek-sponza dabrovic-sponza sibenik stanford-dragon)
 [ "$quick" = 1 ] && scenes=(head crytek-sponza dabrovic-sponza sibenik)
 dev_accels=$(echo "$accels" | sed -e 's/,embree//' -e 's/^embree,//' -e 's/^embree$//')
 for scene in "${scenes[@]}"; do
-    echo "bench-seed: $scene ($accels)" >&2
+    echo "bench-seed: $scene ($accels), round 1 of $rounds" >&2
     # Timed modes, and the counters of appendices VI and VII (--stats: an
     # extra untimed statistics build per ray set). With --quick, path tracing
     # runs here too at the reduced size.
@@ -57,6 +68,16 @@ for scene in "${scenes[@]}"; do
             "${pt_size[@]}" --runs 1 --warmup 0 --builds 1 --json "$out/$scene.$tag.pt.json" "$@" \
             | tee -a "$out/$scene.$tag.txt"
     fi
+done
+# Rounds 2..N: the timed modes again (one build, no counters), every scene
+# in turn, so that the rounds of one scene lie minutes apart.
+for ((k = 2; k <= rounds; k++)); do
+    for scene in "${scenes[@]}"; do
+        echo "bench-seed: $scene ($accels), round $k of $rounds" >&2
+        "$sgrt" bench "$SGRT_ROOT/scenes/$scene.json" --accel "$accels" --mode "$modes" "${size[@]}" \
+            --runs 3 --warmup 1 --builds 1 --check "$check" --json "$out/$scene.$tag.r$k.json" "$@" \
+            | tee -a "$out/$scene.$tag.txt"
+    done
 done
 # Appendix VIII: SG (uniform) memory against depth.
 depth_scenes=(head crytek-sponza sibenik stanford-dragon)

@@ -110,6 +110,47 @@ def pick(records, accel, mode, kernel=None):
     return None
 
 
+def merge_rounds(records):
+    """One record per figure. scripts/bench-seed.sh --rounds R times every
+    scene R times, each round running the structures one after another; the
+    records of one figure (same accel, mode, kernel and size) from the R
+    rounds become one: kernel_s_median = the median of the rounds' medians
+    (their list in round_medians), min and max over every timed run,
+    Mrays/s from that median; build time, memory and counters from the round
+    that measured them (round 1: --builds 3 --stats). A round whose oracle
+    check failed makes the figure's verdict that failure."""
+    groups, order = {}, []
+    for r in records:
+        k = (r["accel"], r["mode"], r["kernel"], r.get("width"), r.get("height"))
+        if k not in groups:
+            groups[k] = []
+            order.append(k)
+        groups[k].append(r)
+    out = []
+    for k in order:
+        g = groups[k]
+        if len(g) == 1:
+            out.append(g[0])
+            continue
+        base = dict(max(g, key=lambda r: ("pit" in r, r.get("builds", 0))))
+        bad = [r["verdict"] for r in g if r.get("verdict") != "ok"]
+        if bad:
+            base["verdict"] = bad[0]
+        timed = [r for r in g if "kernel_s_median" in r]
+        if timed and not bad:
+            med = statistics.median(r["kernel_s_median"] for r in timed)
+            if "kernel_s_median" in base and base["kernel_s_median"] > 0 and "mrays_per_s" in base:
+                base["mrays_per_s"] = base["mrays_per_s"] * base["kernel_s_median"] / med
+            base["kernel_s_median"] = med
+            base["kernel_s_min"] = min(r["kernel_s_min"] for r in timed)
+            base["kernel_s_max"] = max(r["kernel_s_max"] for r in timed)
+            base["runs"] = sum(r["runs"] for r in timed)
+            base["rounds"] = len(timed)
+            base["round_medians"] = [r["kernel_s_median"] for r in timed]
+        out.append(base)
+    return out
+
+
 def any_record(records, accel):
     for r in records:
         if r["accel"] == accel:
@@ -134,27 +175,34 @@ def main():
               "check — `sgrt bench` refuses to time a structure whose hits differ from the oracle).\n"
               % (" --quick" if a.quick else ""))
     tables = {}
+    rounds = 1
     for scene, seed_name in SCENES:
         # Every record file of the scene: <scene>.<accels>[.pt|.stats].json
         files = sorted(glob.glob(os.path.join(a.inp, scene + ".*json")))
         rec, stats = [], []
         for p in files:
             rec.extend(load(p))
+        rec = merge_rounds(rec)
         # Counters: the statistics figures of single-ray kernels.
         stats = [r for r in rec if "pit" in r and r["kernel"] == "single" and r["accel"] != "embree"]
         if not rec:
             continue
-        allrec += rec + stats
+        allrec += rec
         if rec:
             device = rec[0]["device"]
         tables[scene] = (rec, stats, seed_name)
+        rounds = max([rounds] + [r.get("rounds", 1) for r in rec])
     md.append(f"**Machine**: {machine()}; OpenCL device: {device or 'n/m'}.\n")
     md.append("**Protocol** (DESIGN.md §6): the scene files of `scenes/`; trav1 = device time of the raycast "
               "kernel (1 primary ray per pixel + 1 any-hit shadow ray per light, Lambert); trav2 = path tracing "
               "(4 spp, 4 bounces) where measured; constr = median host build time; mem = bytes of nodes + "
               "indices + planes (triangles excluded; LSG, LSG-SAH and BVH have no index buffer, their "
-              "triangles are uploaded in leaf order, docs/notes.md \"Triangle order\"); times are medians of "
-              "the runs after a warm-up. "
+              "triangles are uploaded in leaf order, docs/notes.md \"Triangle order\"); " +
+              ("times are medians of the runs after a warm-up. " if rounds == 1 else
+               f"every scene was timed in {rounds} rounds (each round runs the structures one after another, "
+               "every figure as a warm-up and then its timed runs); a time is the median of the rounds' medians "
+               "(results.json keeps each round's median in round_medians), so a burst of load on a shared "
+               "machine moves one round of one structure, not the figure. ") +
               "Mrays/s for primary rays with the single-ray and the packet kernel.\n")
 
     ratio_rows = []
