@@ -3,7 +3,7 @@
 # every scene of ../shared/scenes, written to docs/results.md, with the JSON
 # beside it (docs/results.json) and plots in docs/plots/.
 #
-#   scripts/bench-seed.sh            full protocol: 1024x768, 3 rounds of 3 runs, 3 builds (< 35 min here)
+#   scripts/bench-seed.sh            full protocol: 1024x768, 3 rounds of 3 runs, 3 builds (20 min here)
 #   scripts/bench-seed.sh --quick    256x192, 1 round of 3 runs, 1 build, no dragon (< 5 min)
 #   scripts/bench-seed.sh --rounds N time every scene N times (default 3, --quick 1): each
 #                                    round runs every scene and, per scene, the structures one

@@ -176,12 +176,14 @@ def main():
               % (" --quick" if a.quick else ""))
     tables = {}
     rounds = 1
+    dates = []
     for scene, seed_name in SCENES:
         # Every record file of the scene: <scene>.<accels>[.pt|.stats].json
         files = sorted(glob.glob(os.path.join(a.inp, scene + ".*json")))
         rec, stats = [], []
         for p in files:
             rec.extend(load(p))
+        dates += [r["date"] for r in rec if r.get("date")]
         rec = merge_rounds(rec)
         # Counters: the statistics figures of single-ray kernels.
         stats = [r for r in rec if "pit" in r and r["kernel"] == "single" and r["accel"] != "embree"]
@@ -193,6 +195,9 @@ def main():
         tables[scene] = (rec, stats, seed_name)
         rounds = max([rounds] + [r.get("rounds", 1) for r in rec])
     md.append(f"**Machine**: {machine()}; OpenCL device: {device or 'n/m'}.\n")
+    dates.sort()
+    if dates:
+        md.append(f"**Measured**: {dates[0]} to {dates[-1]} (record dates, UTC).\n")
     md.append("**Protocol** (DESIGN.md §6): the scene files of `scenes/`; trav1 = device time of the raycast "
               "kernel (1 primary ray per pixel + 1 any-hit shadow ray per light, Lambert); trav2 = path tracing "
               "(4 spp, 4 bounces) where measured; constr = median host build time; mem = bytes of nodes + "
