@@ -41,10 +41,10 @@ mkdir -p "$out"
 accels="${SGRT_BENCH_ACCELS:-$("$sgrt" info --accels | grep -v '^brute$' | paste -sd, -)}"
 tag=$(echo "$accels" | tr ',' '-')
 if [ "$quick" = 1 ]; then
-    size=(--width 256 --height 192); reps=(--runs 3 --warmup 1 --builds 1 --check 128); check=128
+    size=(--width 256 --height 192); timing=(--runs 3 --warmup 1 --check 128); builds=1
     rounds=${rounds:-1}
 else
-    size=(); reps=(--runs 3 --warmup 1 --builds 3 --check 256); check=256
+    size=(); timing=(--runs 3 --warmup 1 --check 256); builds=3
     rounds=${rounds:-3}
 fi
 modes=raycast,primary,shadow,diffuse
@@ -61,8 +61,8 @@ for scene in "${scenes[@]}"; do
     # extra untimed statistics build per ray set). With --quick, path tracing
     # runs here too at the reduced size.
     m=$modes; [ "$quick" = 1 ] && m="$modes,pathtrace"
-    "$sgrt" bench "$SGRT_ROOT/scenes/$scene.json" --accel "$accels" --mode "$m" --stats "${size[@]}" "${reps[@]}" \
-        --json "$out/$scene.$tag.json" "$@" | tee "$out/$scene.$tag.txt"
+    "$sgrt" bench "$SGRT_ROOT/scenes/$scene.json" --accel "$accels" --mode "$m" --stats "${size[@]}" \
+        "${timing[@]}" --builds "$builds" --json "$out/$scene.$tag.json" "$@" | tee "$out/$scene.$tag.txt"
     if [ "$quick" = 0 ] && [ -n "$dev_accels" ]; then
         "$sgrt" bench "$SGRT_ROOT/scenes/$scene.json" --accel "$dev_accels" --mode pathtrace --spp 4 --bounces 4 \
             "${pt_size[@]}" --runs 1 --warmup 0 --builds 1 --json "$out/$scene.$tag.pt.json" "$@" \
@@ -75,7 +75,7 @@ for ((k = 2; k <= rounds; k++)); do
     for scene in "${scenes[@]}"; do
         echo "bench-seed: $scene ($accels), round $k of $rounds" >&2
         "$sgrt" bench "$SGRT_ROOT/scenes/$scene.json" --accel "$accels" --mode "$modes" "${size[@]}" \
-            --runs 3 --warmup 1 --builds 1 --check "$check" --json "$out/$scene.$tag.r$k.json" "$@" \
+            "${timing[@]}" --builds 1 --json "$out/$scene.$tag.r$k.json" "$@" \
             | tee -a "$out/$scene.$tag.txt"
     done
 done
