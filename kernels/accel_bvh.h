@@ -10,8 +10,16 @@
  * pushed child's entry distance and drops popped entries beyond the
  * current hit.
  *
- * Slab test: the robust test of box.h (Ize 2013; the reasoning is there),
- * on the node's lo at floats 0..2 and hi at 4..6.
+ * Slab test: the robust test of box.h (Ize 2013; the reasoning is there).
+ * The root is one box (lo at floats 0..2, hi at 4..6); below it siblings
+ * are one pair record interleaved by axis (sgrt/layout.h), so the single-
+ * ray kernel tests both children with the same arithmetic as box.h on
+ * two-lane vectors (sgrt_bvh_pair_test): per axis one load of both near
+ * planes and one of both far planes, chosen by the direction's sign, and
+ * no shuffle or horizontal operation (a float8 test of the old layout, which
+ * needed both, was 38 % slower: docs/notes.md). PoCL runs the single-ray
+ * kernel as scalar code per work-item, so a two-lane operation does the
+ * work of two; the packet kernel tests a child across its 16 lanes instead.
  *
  * Stack bound (why SGRT_STACK_SIZE entries never overflow): the traversal
  * only pushes when it descends from an inner node at depth k to one child
@@ -45,13 +53,46 @@
 #define SGRT_BVH_INDICES bvh_indices
 #endif
 
-/** Robust slab test (box.h) of node `i` against [tmin, tmax]; returns the
- *  entry distance in *tn and 1 on a hit. */
-inline int sgrt_bvh_box(const sgrt_box_ray *b, __global const float *nodef, uint i, float tmin, float tmax,
-                        float *tn)
+/** Per-ray float offsets of the near and far planes of child 0 in a pair
+ *  record (layout.h; child 1 is the next float), by the direction's sign
+ *  bit as in box.h (-0.0 counts as negative, matching inv = -inf). */
+typedef struct sgrt_bvh_pair_ray {
+    uint nx, ny, nz; /**< near planes */
+    uint fx, fy, fz; /**< far planes */
+} sgrt_bvh_pair_ray;
+
+inline void sgrt_bvh_pair_ray_init(sgrt_bvh_pair_ray *q, const sgrt_kray *r)
 {
-    float tf;
-    return sgrt_box_test(b, nodef + 8u * i, tmin, tmax, tn, &tf);
+    q->nx = signbit(r->dir.x) ? SGRT_BVH_PAIR_HI(0) : SGRT_BVH_PAIR_LO(0);
+    q->ny = signbit(r->dir.y) ? SGRT_BVH_PAIR_HI(1) : SGRT_BVH_PAIR_LO(1);
+    q->nz = signbit(r->dir.z) ? SGRT_BVH_PAIR_HI(2) : SGRT_BVH_PAIR_LO(2);
+    q->fx = q->nx ^ 2u; /* lo <-> hi of the same axis: offsets 4a and 4a + 2 */
+    q->fy = q->ny ^ 2u;
+    q->fz = q->nz ^ 2u;
+}
+
+/** Robust slab test (box.h, lane k = child k) of both children in the pair
+ *  record at f against [tmin, tmax]: entry distances in *tn, returns the
+ *  lanes (-1) whose clipped interval is not empty. */
+SGRT_FORCE_INLINE int2 sgrt_bvh_pair_test(const sgrt_box_ray *b, const sgrt_bvh_pair_ray *q,
+                                          __global const float *f, float tmin, float tmax, float2 *tn)
+{
+    float2 tnx = (vload2(0, f + q->nx) - (float2)b->ox) * b->ix;
+    float2 tny = (vload2(0, f + q->ny) - (float2)b->oy) * b->iy;
+    float2 tnz = (vload2(0, f + q->nz) - (float2)b->oz) * b->iz;
+    float2 tfx = (vload2(0, f + q->fx) - (float2)b->ox) * b->px;
+    float2 tfy = (vload2(0, f + q->fy) - (float2)b->oy) * b->py;
+    float2 tfz = (vload2(0, f + q->fz) - (float2)b->oz) * b->pz;
+    /* `t > acc ? t : acc` lane by lane: a NaN t leaves acc (box.h) */
+    float2 n = (float2)tmin, x = (float2)tmax;
+    n = select(n, tnx, tnx > n);
+    n = select(n, tny, tny > n);
+    n = select(n, tnz, tnz > n);
+    x = select(x, tfx, tfx < x);
+    x = select(x, tfy, tfy < x);
+    x = select(x, tfz, tfz < x);
+    *tn = n;
+    return n <= x;
 }
 
 /** Shared single-ray traversal; anyhit != 0 stops at the first hit. */
@@ -65,9 +106,11 @@ inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tris, __
     __global const uint *nodew = (__global const uint *)nodes;
     sgrt_box_ray b;
     sgrt_box_ray_init(&b, ray, 4u);
-    float tn0, tn1;
+    sgrt_bvh_pair_ray q;
+    sgrt_bvh_pair_ray_init(&q, ray);
+    float tn0, tf0;
     SGRT_COUNT(node_bytes, 32);
-    if (!sgrt_bvh_box(&b, nodef, 0u, ray->tmin, ray->tmax, &tn0))
+    if (!sgrt_box_test(&b, nodef, ray->tmin, ray->tmax, &tn0, &tf0))
         return 0;
     uint stack_w0[SGRT_STACK_SIZE], stack_w1[SGRT_STACK_SIZE];
     float stack_t[SGRT_STACK_SIZE];
@@ -77,26 +120,25 @@ inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tris, __
     for (;;) {
         /* Inner loop: descend until the current node is a leaf. */
         while (!(w1 & SGRT_BVH_LEAF_FLAG)) {
-            uint c = w0;
+            __global const float *f = nodef + 8u * w0; /* the children's pair record */
             SGRT_COUNT(tin, 1);
             SGRT_COUNT(node_bytes, 64);
-            int h0 = sgrt_bvh_box(&b, nodef, c, ray->tmin, ray->tmax, &tn0);
-            int h1 = sgrt_bvh_box(&b, nodef, c + 1u, ray->tmin, ray->tmax, &tn1);
-            if (h0 && h1) {
-                uint nc = tn1 < tn0 ? c + 1u : c;
-                uint fc = nc == c ? c + 1u : c;
-                stack_w0[sp] = nodew[8u * fc + 3u];
-                stack_w1[sp] = nodew[8u * fc + 7u];
-                stack_t[sp] = tn1 < tn0 ? tn0 : tn1;
+            float2 tn;
+            int2 h = sgrt_bvh_pair_test(&b, &q, f, ray->tmin, ray->tmax, &tn);
+            uint4 cw = vload4(0, (__global const uint *)f + SGRT_BVH_PAIR_WORD0); /* word0[2], word1[2] */
+            if (h.x & h.y) {
+                int near1 = tn.y < tn.x;
+                stack_w0[sp] = near1 ? cw.x : cw.y;
+                stack_w1[sp] = near1 ? cw.z : cw.w;
+                stack_t[sp] = near1 ? tn.x : tn.y;
                 ++sp;
                 SGRT_COUNT(push, 1);
                 SGRT_COUNT(stack_bytes, 12);
-                w0 = nodew[8u * nc + 3u];
-                w1 = nodew[8u * nc + 7u];
-            } else if (h0 | h1) {
-                uint nc = h0 ? c : c + 1u;
-                w0 = nodew[8u * nc + 3u];
-                w1 = nodew[8u * nc + 7u];
+                w0 = near1 ? cw.y : cw.x;
+                w1 = near1 ? cw.w : cw.z;
+            } else if (h.x | h.y) {
+                w0 = h.x ? cw.x : cw.y;
+                w1 = h.x ? cw.z : cw.w;
             } else {
                 /* Pop, skipping entries that begin beyond the closest hit. */
                 for (;;) {
@@ -157,15 +199,6 @@ inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
  * the near plane selected per lane by the direction's sign bit. */
 #define SGRT_ACCEL_HAS_PACKET 1
 
-/** Robust slab test (box.h) of node `i` for the lanes in mask; entry
- *  distances in *tn, returns the lanes that hit it. */
-inline int16 sgrt_bvh_box16(const sgrt_kpacket *p, const sgrt_box_packet *q, __global const float *nodef,
-                            uint i, int16 mask, float16 *tn)
-{
-    float16 tf;
-    return sgrt_box_test16(p, q, nodef + 8u * i, 4u, p->tmin, p->tmax, mask, tn, &tf);
-}
-
 /** Shared packet traversal; anyhit != 0: a lane stops at its first hit. */
 inline void sgrt_bvh_trace16(sgrt_kpacket *p, __global const sgrt_triangle *tris,
                              __global const sgrt_bvh_node *nodes, __global const uint *indices,
@@ -181,7 +214,8 @@ inline void sgrt_bvh_trace16(sgrt_kpacket *p, __global const sgrt_triangle *tris
     int16 live = p->active;
     float16 tn0, tn1;
     SGRT_COUNT(node_bytes, 32);
-    int16 mask = sgrt_bvh_box16(p, &q, nodef, 0u, live, &tn0);
+    float16 tf0;
+    int16 mask = sgrt_box_test16(p, &q, nodef, 4u, p->tmin, p->tmax, live, &tn0, &tf0); /* root: one box */
     if (!any(mask))
         return;
     uint stack_w0[SGRT_STACK_SIZE], stack_w1[SGRT_STACK_SIZE];
@@ -190,11 +224,16 @@ inline void sgrt_bvh_trace16(sgrt_kpacket *p, __global const sgrt_triangle *tris
     uint w0 = nodew[3], w1 = nodew[7];
     for (;;) {
         while (!(w1 & SGRT_BVH_LEAF_FLAG)) {
-            uint c = w0;
+            /* the children's pair record in one read (layout.h: floats
+             * lo_x[2], hi_x[2], lo_y[2], hi_y[2], lo_z[2], hi_z[2], then
+             * word0[2], word1[2]) */
+            float16 r = vload16(0, nodef + 8u * w0);
+            uint4 fw = as_uint4(r.scdef);
             SGRT_COUNT(tin, 1);
             SGRT_COUNT(node_bytes, 64);
-            int16 m0 = sgrt_bvh_box16(p, &q, nodef, c, mask, &tn0);
-            int16 m1 = sgrt_bvh_box16(p, &q, nodef, c + 1u, mask, &tn1);
+            float16 tf;
+            int16 m0 = sgrt_box_planes16(p, &q, r.s0, r.s4, r.s8, r.s2, r.s6, r.sa, p->tmin, p->tmax, mask, &tn0, &tf);
+            int16 m1 = sgrt_box_planes16(p, &q, r.s1, r.s5, r.s9, r.s3, r.s7, r.sb, p->tmin, p->tmax, mask, &tn1, &tf);
             int a0 = any(m0), a1 = any(m1);
             if (a0 && a1) {
                 /* Order by the summed entry distances of lanes in both. */
@@ -203,21 +242,19 @@ inline void sgrt_bvh_trace16(sgrt_kpacket *p, __global const sgrt_triangle *tris
                 float4 d4 = d8.lo + d8.hi;
                 float2 d2 = d4.lo + d4.hi;
                 int first1 = d2.x + d2.y > 0.0f;
-                uint nc = first1 ? c + 1u : c, fc = first1 ? c : c + 1u;
-                stack_w0[sp] = nodew[8u * fc + 3u];
-                stack_w1[sp] = nodew[8u * fc + 7u];
+                stack_w0[sp] = first1 ? fw.x : fw.y;
+                stack_w1[sp] = first1 ? fw.z : fw.w;
                 stack_m[sp] = first1 ? m0 : m1;
                 ++sp;
                 SGRT_COUNT(push, 1);
                 SGRT_COUNT(stack_bytes, 72);
                 mask = first1 ? m1 : m0;
-                w0 = nodew[8u * nc + 3u];
-                w1 = nodew[8u * nc + 7u];
+                w0 = first1 ? fw.y : fw.x;
+                w1 = first1 ? fw.w : fw.z;
             } else if (a0 | a1) {
-                uint nc = a0 ? c : c + 1u;
                 mask = a0 ? m0 : m1;
-                w0 = nodew[8u * nc + 3u];
-                w1 = nodew[8u * nc + 7u];
+                w0 = a0 ? fw.x : fw.y;
+                w1 = a0 ? fw.z : fw.w;
             } else {
                 for (;;) {
                     if (sp == 0)

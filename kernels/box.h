@@ -1,7 +1,11 @@
 /* box.h — the robust ray-box slab test of the structures that store boxes:
  * the BVH's nodes (accel_bvh.h) and the LSG's per-child loose boxes
  * (accel_lsg.h). One test, parameterised by where a layout keeps hi.x
- * after lo.x (BVH layout: 4, LSG layout: SGRT_LSG_BOX_HI = 3).
+ * after lo.x (BVH root: 4, LSG layout: SGRT_LSG_BOX_HI = 3); the packet
+ * test also takes the six planes as values (sgrt_box_planes16: the BVH
+ * reads a pair record, whose boxes are interleaved by axis, as one vector;
+ * accel_bvh.h has the single-ray test of a pair, this arithmetic on two
+ * lanes).
  *
  * Robustness (Ize, "Robust BVH Ray Traversal", JCGT 2(2), 2013): per axis
  * the near plane is chosen by the sign bit of the direction (lo for +, hi
@@ -96,14 +100,15 @@ inline void sgrt_box_packet_init(sgrt_box_packet *q, const sgrt_kpacket *p)
     q->negz = signbit(p->dz);
 }
 
-/** sgrt_box_test lane by lane (near plane chosen per lane) against the
- *  lanes' [tmin, tmax]; returns the lanes of mask with a non-empty
- *  interval [*tn, *tf]. */
-inline int16 sgrt_box_test16(const sgrt_kpacket *p, const sgrt_box_packet *q, __global const float *f, uint hi,
-                             float16 tmin, float16 tmax, int16 mask, float16 *tn, float16 *tf)
+/** sgrt_box_test lane by lane (near plane chosen per lane) for the box
+ *  [lx, hx] x [ly, hy] x [lz, hz] against the lanes' [tmin, tmax]; returns
+ *  the lanes of mask with a non-empty interval [*tn, *tf]. */
+SGRT_FORCE_INLINE int16 sgrt_box_planes16(const sgrt_kpacket *p, const sgrt_box_packet *q, float lx, float ly,
+                                          float lz, float hx, float hy, float hz, float16 tmin, float16 tmax,
+                                          int16 mask, float16 *tn, float16 *tf)
 {
-    float16 lox = (float16)f[0], loy = (float16)f[1], loz = (float16)f[2];
-    float16 hix = (float16)f[hi], hiy = (float16)f[hi + 1u], hiz = (float16)f[hi + 2u];
+    float16 lox = (float16)lx, loy = (float16)ly, loz = (float16)lz;
+    float16 hix = (float16)hx, hiy = (float16)hy, hiz = (float16)hz;
     float16 tnx = (select(lox, hix, q->negx) - p->ox) * p->ix;
     float16 tny = (select(loy, hiy, q->negy) - p->oy) * p->iy;
     float16 tnz = (select(loz, hiz, q->negz) - p->oz) * p->iz;
@@ -120,6 +125,14 @@ inline int16 sgrt_box_test16(const sgrt_kpacket *p, const sgrt_box_packet *q, __
     *tn = n;
     *tf = x;
     return mask & (n <= x);
+}
+
+/** sgrt_box_planes16 for the box at f that keeps hi.x `hi` floats after
+ *  lo.x (lo at f[0..2], hi at f[hi..hi + 2]). */
+inline int16 sgrt_box_test16(const sgrt_kpacket *p, const sgrt_box_packet *q, __global const float *f, uint hi,
+                             float16 tmin, float16 tmax, int16 mask, float16 *tn, float16 *tf)
+{
+    return sgrt_box_planes16(p, q, f[0], f[1], f[2], f[hi], f[hi + 1u], f[hi + 2u], tmin, tmax, mask, tn, tf);
 }
 
 #endif

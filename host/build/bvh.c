@@ -25,6 +25,13 @@ _Static_assert(sizeof(sgrt_bvh_node) == SGRT_BVH_NODE_BYTES, "sgrt_bvh_node must
 _Static_assert(offsetof(sgrt_bvh_node, word0) == 12, "word0 at byte 12");
 _Static_assert(offsetof(sgrt_bvh_node, hi_x) == 16, "hi_x at byte 16");
 _Static_assert(offsetof(sgrt_bvh_node, word1) == 28, "word1 at byte 28");
+_Static_assert(sizeof(sgrt_bvh_pair) == SGRT_BVH_PAIR_BYTES && SGRT_BVH_PAIR_BYTES == 2 * SGRT_BVH_NODE_BYTES,
+               "sgrt_bvh_pair must be two slots");
+_Static_assert(offsetof(sgrt_bvh_pair, hi_x) == 4 * SGRT_BVH_PAIR_HI(0), "hi_x at float SGRT_BVH_PAIR_HI(0)");
+_Static_assert(offsetof(sgrt_bvh_pair, lo_z) == 4 * SGRT_BVH_PAIR_LO(2), "lo_z at float SGRT_BVH_PAIR_LO(2)");
+_Static_assert(offsetof(sgrt_bvh_pair, hi_z) == 4 * SGRT_BVH_PAIR_HI(2), "hi_z at float SGRT_BVH_PAIR_HI(2)");
+_Static_assert(offsetof(sgrt_bvh_pair, word0) == 4 * SGRT_BVH_PAIR_WORD0, "word0 at float 12");
+_Static_assert(offsetof(sgrt_bvh_pair, word1) == 4 * SGRT_BVH_PAIR_WORD1, "word1 at float 14");
 
 /** Figures gathered while flattening. */
 typedef struct flat_stats {
@@ -88,6 +95,19 @@ static void place(flattener *f, uint32_t s, uint32_t i, uint32_t depth)
     f->st.sah_sum += (double)f->cost_t * a;
     place(f, sl->first, c, depth + 1);
     place(f, sl->first + 1, c + 1, depth + 1);
+}
+
+/** Replace every sibling pair (slots c and c + 1, c odd) of the flattened
+ *  tree by its pair record (layout.h "BVH layout"): place() writes one
+ *  sgrt_bvh_node per slot, the kernels read siblings interleaved by axis.
+ *  The root (slot 0) stays one node; 1 + 2 * inner slots, so every slot
+ *  after it is in exactly one pair. */
+static void pack_pairs(sgrt_bvh_node *nodes, uint64_t num_nodes)
+{
+    for (uint64_t c = 1; c + 1 < num_nodes; c += 2) {
+        sgrt_bvh_pair p = sgrt_bvh_make_pair(&nodes[c], &nodes[c + 1]);
+        memcpy(&nodes[c], &p, sizeof p);
+    }
 }
 
 sgrt_status sgrt_build_bvh(const sgrt_scene *scene, const sgrt_accel_params *params, struct sgrt_accel *accel)
@@ -204,6 +224,7 @@ sgrt_status sgrt_build_bvh(const sgrt_scene *scene, const sgrt_accel_params *par
         double root_area = 0.0;
         if (n) {
             place(&f, 0, 0, 0);
+            pack_pairs(nodes, num_nodes);
             for (uint32_t i = 0; i < n; ++i)
                 indices[i] = prims[i].id;
             root_area = area_d(slots[0].lo, slots[0].hi);

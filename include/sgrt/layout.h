@@ -152,23 +152,31 @@ typedef struct sgrt_counters {
 #define SGRT_LAYOUT_PROBE_WORDS 64u
 
 /* ---- BVH layout -------------------------------------------------------- *
- * Binary SAH BVH (host/build/bvh*.c, kernels/accel_bvh.h). Buffer: nodes
- * (sgrt_bvh_node[]). No index buffer and no planes: every triangle is in
- * exactly one leaf, so the triangles are uploaded in leaf order
+ * Binary SAH BVH (host/build/bvh*.c, kernels/accel_bvh.h). Buffer: nodes,
+ * an array of 32-byte slots. No index buffer and no planes: every triangle
+ * is in exactly one leaf, so the triangles are uploaded in leaf order
  * (accel->tri_order, SGRT_FEATURE_TRI_ORDER) and a leaf is a range of them.
- * Node 0 is the root; the two children of an inner node are adjacent
- * (first, first + 1), so one 64-byte read gives both child boxes, their
- * kinds and their offsets. One 32-byte node per box:
+ *
+ * Slot 0 is the root, one box (sgrt_bvh_node):
  *   bytes  0..15: lo_x, lo_y, lo_z (box minimum), word0
  *   bytes 16..31: hi_x, hi_y, hi_z (box maximum), word1
- * word0: inner: index of the first child node; leaf: offset of its first
- *        triangle in the (leaf-ordered) triangle buffer.
+ * Every other node is one of two siblings; siblings are slots c and c + 1
+ * (c odd), stored together as one 64-byte pair record (sgrt_bvh_pair), the
+ * two boxes interleaved by axis so that one two-lane vector operation tests
+ * both (kernels/accel_bvh.h):
+ *   floats 0..11: lo_x[2], hi_x[2], lo_y[2], hi_y[2], lo_z[2], hi_z[2]
+ *   words 12..15: word0[2], word1[2]
+ * (index [k]: child k, slot c + k). Lo of axis a of child k is float
+ * 4a + k of the record (SGRT_BVH_PAIR_LO), hi is float 4a + 2 + k
+ * (SGRT_BVH_PAIR_HI), word0 float 12 + k, word1 float 14 + k.
+ * word0: inner: slot c of the first child (its pair record starts at byte
+ *        32 c); leaf: offset of its first triangle in the (leaf-ordered)
+ *        triangle buffer.
  * word1: bit  31    SGRT_BVH_LEAF_FLAG, set for a leaf
  *        leaf:  bits 0..30  primitive count (SGRT_BVH_COUNT_MASK)
  *        inner: bits 0..1   split axis (0 x, 1 y, 2 z; SGRT_BVH_AXIS_MASK),
  *               bits 2..30  zero
- * The kernels index the node as 8 floats: near plane of axis k is float k
- * (lo) or k + 4 (hi), the far plane the other one (index ^ 4). */
+ * The root's near plane of axis a is float a (lo) or a + 4 (hi). */
 #ifdef __OPENCL_C_VERSION__
 #define SGRT_BVH_INLINE inline
 #else
@@ -190,6 +198,21 @@ typedef struct sgrt_bvh_node {
 #define SGRT_BVH_AXIS_SHIFT 0u                           /**< word1: inner split axis, lowest bit */
 #define SGRT_BVH_AXIS_MASK 3u                            /**< word1: inner split axis (2 bits) */
 #define SGRT_BVH_NODE_BYTES 32u                          /**< sizeof(sgrt_bvh_node) on both sides */
+
+/** Two sibling nodes, slots c and c + 1 (see above). 64 bytes. */
+typedef struct sgrt_bvh_pair {
+    sgrt_f32 lo_x[2], hi_x[2]; /**< box minimum and maximum along x, per child */
+    sgrt_f32 lo_y[2], hi_y[2]; /**< along y */
+    sgrt_f32 lo_z[2], hi_z[2]; /**< along z */
+    sgrt_u32 word0[2];         /**< per child: first child slot (inner) or first triangle (leaf) */
+    sgrt_u32 word1[2];         /**< per child: leaf flag, count (leaf) or split axis (inner) */
+} sgrt_bvh_pair;
+
+#define SGRT_BVH_PAIR_BYTES 64u  /**< sizeof(sgrt_bvh_pair): two slots */
+#define SGRT_BVH_PAIR_LO(a) (4u * (a))      /**< float offset of lo of axis a, child 0, in a pair */
+#define SGRT_BVH_PAIR_HI(a) (4u * (a) + 2u) /**< float offset of hi of axis a, child 0 */
+#define SGRT_BVH_PAIR_WORD0 12u             /**< float offset of word0 of child 0 */
+#define SGRT_BVH_PAIR_WORD1 14u             /**< float offset of word1 of child 0 */
 
 /** Non-zero when word1 marks a leaf. */
 SGRT_BVH_INLINE sgrt_u32 sgrt_bvh_is_leaf(sgrt_u32 word1) { return (word1 & SGRT_BVH_LEAF_FLAG) != 0u; }
@@ -213,6 +236,22 @@ SGRT_BVH_INLINE sgrt_u32 sgrt_bvh_inner_word(sgrt_u32 axis)
 {
     return (axis & SGRT_BVH_AXIS_MASK) << SGRT_BVH_AXIS_SHIFT;
 }
+#ifndef __OPENCL_C_VERSION__
+/** Host: the node of child k (0 or 1) of the pair record p. */
+static inline sgrt_bvh_node sgrt_bvh_pair_child(const sgrt_bvh_pair *p, unsigned k)
+{
+    sgrt_bvh_node n = {p->lo_x[k], p->lo_y[k], p->lo_z[k], p->word0[k],
+                       p->hi_x[k], p->hi_y[k], p->hi_z[k], p->word1[k]};
+    return n;
+}
+/** Host: the pair record of the sibling nodes a (child 0) and b (child 1). */
+static inline sgrt_bvh_pair sgrt_bvh_make_pair(const sgrt_bvh_node *a, const sgrt_bvh_node *b)
+{
+    sgrt_bvh_pair p = {{a->lo_x, b->lo_x}, {a->hi_x, b->hi_x}, {a->lo_y, b->lo_y}, {a->hi_y, b->hi_y},
+                       {a->lo_z, b->lo_z}, {a->hi_z, b->hi_z}, {a->word0, b->word0}, {a->word1, b->word1}};
+    return p;
+}
+#endif
 /* ---- end of BVH layout ---- */
 
 /* ---- kD layout --------------------------------------------------------- *

@@ -244,6 +244,11 @@ static void test_deep_stack(void **state)
     }
     for (uint32_t k = 0; k < NT; ++k)
         indices[k] = k;
+    /* siblings as pair records, as the builder leaves them */
+    for (uint32_t c = 1; c + 1 < num_nodes; c += 2) {
+        sgrt_bvh_pair p = sgrt_bvh_make_pair(&nodes[c], &nodes[c + 1]);
+        memcpy(&nodes[c], &p, sizeof p);
+    }
     struct sgrt_accel *a = calloc(1, sizeof *a);
     assert_non_null(a);
     a->type = SGRT_ACCEL_BVH;

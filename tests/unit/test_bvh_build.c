@@ -67,10 +67,22 @@ static int contains(const sgrt_bvh_node *outer, const float lo[3], const float h
            outer->hi_y >= hi[1] && outer->hi_z >= hi[2];
 }
 
+/** Node of slot i: the root, or child (i - 1) % 2 of the pair record at
+ *  the odd slot below it (layout.h "BVH layout"). */
+static sgrt_bvh_node node_at(const walk *w, uint32_t i)
+{
+    if (i == 0)
+        return w->nodes[0];
+    uint32_t k = (i - 1u) & 1u;
+    sgrt_bvh_pair p;
+    memcpy(&p, &w->nodes[i - k], sizeof p);
+    return sgrt_bvh_pair_child(&p, k);
+}
+
 static void walk_node(walk *w, uint32_t i, uint32_t depth)
 {
     assert_true(i < w->num_nodes);
-    const sgrt_bvh_node *n = &w->nodes[i];
+    const sgrt_bvh_node node = node_at(w, i), *n = &node;
     double dx = (double)n->hi_x - n->lo_x, dy = (double)n->hi_y - n->lo_y, dz = (double)n->hi_z - n->lo_z;
     w->area += 2.0 * (dx * dy + dy * dz + dz * dx);
     if (sgrt_bvh_is_leaf(n->word1)) {
@@ -98,8 +110,9 @@ static void walk_node(walk *w, uint32_t i, uint32_t depth)
     assert_true(sgrt_bvh_inner_axis(n->word1) < 3);
     uint32_t c = n->word0;
     assert_true(c > i && c + 1 < w->num_nodes);
+    assert_int_equal(c % 2, 1); /* siblings are one pair record */
     for (uint32_t k = 0; k < 2; ++k) {
-        const sgrt_bvh_node *ch = &w->nodes[c + k];
+        const sgrt_bvh_node chn = node_at(w, c + k), *ch = &chn;
         float lo[3] = {ch->lo_x, ch->lo_y, ch->lo_z}, hi[3] = {ch->hi_x, ch->hi_y, ch->hi_z};
         assert_true(contains(n, lo, hi));
         walk_node(w, c + k, depth + 1);
