@@ -2,13 +2,19 @@
  * "BVH layout"; builder: host/build/bvh.c). The contract is that of
  * accel_brute.h: closest and any hit, single ray and 16-ray packet.
  *
- * Single ray: ordered near-first descent in a while-while loop (Aila and
- * Laine, "Understanding the Efficiency of Ray Traversal on GPUs", HPG
- * 2009): the inner loop descends through inner nodes, testing both
- * children of a node (adjacent in memory) and pushing the farther hit
- * child; the outer loop intersects a leaf and pops. Closest hit keeps each
- * pushed child's entry distance and drops popped entries beyond the
- * current hit.
+ * Single ray: ordered descent in a while-while loop (Aila and Laine,
+ * "Understanding the Efficiency of Ray Traversal on GPUs", HPG 2009): the
+ * inner loop descends through inner nodes, testing both children of a node
+ * (adjacent in memory) and pushing the later one when both are hit; the
+ * outer loop intersects a leaf and pops. Closest hit keeps each pushed
+ * child's entry distance and drops popped entries beyond the current hit.
+ * Order: by the ray's direction along the node's split axis (child 0 holds
+ * the lower centroids; as pbrt's BVH does), not by the children's entry
+ * distances: a ray whose origin lies in both boxes (every top node for a
+ * camera inside a building, every node above a diffuse ray's origin) has
+ * equal entry distances there, and the distance order then took child 0
+ * whatever the direction. The sign order is also known before the box
+ * test ends. Measured in docs/notes.md ("BVH child order").
  *
  * Slab test: the robust test of box.h (Ize 2013; the reasoning is there).
  * The root is one box (lo at floats 0..2, hi at 4..6); below it siblings
@@ -108,6 +114,10 @@ inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tris, __
     sgrt_box_ray_init(&b, ray, 4u);
     sgrt_bvh_pair_ray q;
     sgrt_bvh_pair_ray_init(&q, ray);
+    /* Child order: bit a set when the ray runs towards lower coordinates
+     * along axis a (-0.0 included), so that child 1, which holds the higher
+     * centroids of its node's split axis (bvh_build.c), comes first. */
+    uint back = (uint)signbit(ray->dir.x) | ((uint)signbit(ray->dir.y) << 1) | ((uint)signbit(ray->dir.z) << 2);
     float tn0, tf0;
     SGRT_COUNT(node_bytes, 32);
     if (!sgrt_box_test(&b, nodef, ray->tmin, ray->tmax, &tn0, &tf0))
@@ -127,7 +137,7 @@ inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tris, __
             int2 h = sgrt_bvh_pair_test(&b, &q, f, ray->tmin, ray->tmax, &tn);
             uint4 cw = vload4(0, (__global const uint *)f + SGRT_BVH_PAIR_WORD0); /* word0[2], word1[2] */
             if (h.x & h.y) {
-                int near1 = tn.y < tn.x;
+                int near1 = (back >> sgrt_bvh_inner_axis(w1)) & 1u; /* child 1 first */
                 stack_w0[sp] = near1 ? cw.x : cw.y;
                 stack_w1[sp] = near1 ? cw.z : cw.w;
                 stack_t[sp] = near1 ? tn.x : tn.y;
@@ -194,9 +204,10 @@ inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
 /* ---- packets: 16 rays per work-item (DESIGN.md §4) ---------------------- *
  * One shared stack of (node words, lane mask); a child is entered by the
  * lanes whose slab test hit it, so a lane never tests triangles of a box it
- * misses; children are visited in the order of the summed entry distance
- * of the lanes that hit both. Same slab test as above, lane by lane, with
- * the near plane selected per lane by the direction's sign bit. */
+ * misses; when lanes hit both children, they are visited in the order of
+ * the direction of most active lanes along the split axis. Same slab test
+ * as above, lane by lane, with the near plane selected per lane by the
+ * direction's sign bit. */
 #define SGRT_ACCEL_HAS_PACKET 1
 
 /** Shared packet traversal; anyhit != 0: a lane stops at its first hit. */
@@ -212,6 +223,11 @@ inline void sgrt_bvh_trace16(sgrt_kpacket *p, __global const sgrt_triangle *tris
     sgrt_box_packet q;
     sgrt_box_packet_init(&q, p);
     int16 live = p->active;
+    /* Child order as in the single-ray traversal, by the direction of most
+     * active lanes along the node's split axis. */
+    uint back = (uint)!sgrt_ascending16(live & ~q.negx, live & q.negx) |
+                ((uint)!sgrt_ascending16(live & ~q.negy, live & q.negy) << 1) |
+                ((uint)!sgrt_ascending16(live & ~q.negz, live & q.negz) << 2);
     float16 tn0, tn1;
     SGRT_COUNT(node_bytes, 32);
     float16 tf0;
@@ -236,12 +252,7 @@ inline void sgrt_bvh_trace16(sgrt_kpacket *p, __global const sgrt_triangle *tris
             int16 m1 = sgrt_box_planes16(p, &q, r.s1, r.s5, r.s9, r.s3, r.s7, r.sb, p->tmin, p->tmax, mask, &tn1, &tf);
             int a0 = any(m0), a1 = any(m1);
             if (a0 && a1) {
-                /* Order by the summed entry distances of lanes in both. */
-                float16 d = select((float16)0.0f, tn0 - tn1, m0 & m1);
-                float8 d8 = d.lo + d.hi;
-                float4 d4 = d8.lo + d8.hi;
-                float2 d2 = d4.lo + d4.hi;
-                int first1 = d2.x + d2.y > 0.0f;
+                int first1 = (back >> sgrt_bvh_inner_axis(w1)) & 1u;
                 stack_w0[sp] = first1 ? fw.x : fw.y;
                 stack_w1[sp] = first1 ? fw.z : fw.w;
                 stack_m[sp] = first1 ? m0 : m1;

@@ -110,7 +110,7 @@ inline uint sgrt_sg_inner_step16(const sgrt_kpacket *p, __global const uint2 *no
     sgrt_box_packet q;
     sgrt_box_packet_init(&q, p);
     int16 neg = axis == 0u ? q.negx : (axis == 1u ? q.negy : q.negz);
-    int fwd = sgrt_sg_ascending16(*live & ~neg, *live & neg);
+    int fwd = sgrt_ascending16(*live & ~neg, *live & neg);
     uint near_node = SGRT_SG_NONE;
     float16 near_tn = inf, near_tf = ninf;
     for (uint i = 0; i < nch; ++i) {

@@ -220,7 +220,7 @@ SGRT_FORCE_INLINE uint sgrt_sg_inner_step16(const sgrt_kpacket *p, __global cons
     int cmin = sgrt_sg_hmin16(select((int16)1000, clo, valid));
     int cmax = sgrt_sg_hmax16(select((int16)-1, chi, valid));
     /* front to back by the majority direction of the valid lanes */
-    int step = sgrt_sg_ascending16(valid & pos & ~par, valid & ~pos & ~par) ? 1 : -1;
+    int step = sgrt_ascending16(valid & pos & ~par, valid & ~pos & ~par) ? 1 : -1;
     int cfirst = step > 0 ? cmin : cmax, clast = step > 0 ? cmax : cmin;
     uint child0 = nd.y;
     float16 ftn = inf, ftf = ninf;

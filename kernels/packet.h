@@ -31,6 +31,19 @@ inline float16 sgrt_comp16(float16 x, float16 y, float16 z, int16 k)
     return select(select(z, y, k == (int16)1), x, k == (int16)0);
 }
 
+/** Front-to-back order of a packet along an axis: 1 (ascending
+ *  coordinates) unless more lanes of `back` than of `fwd` run descending
+ *  (the SG's cells, the LSG's children, the BVH's children). */
+inline int sgrt_ascending16(int16 fwd, int16 back)
+{
+    int16 cpos = select((int16)0, (int16)1, fwd);
+    int16 cneg = select((int16)0, (int16)1, back);
+    int8 s8 = cpos.lo + cpos.hi - cneg.lo - cneg.hi;
+    int4 s4 = s8.lo + s8.hi;
+    int2 s2 = s4.lo + s4.hi;
+    return s2.x + s2.y >= 0;
+}
+
 /** Prepare lane `l` from a ray record (same rules as sgrt_kray_init). */
 inline void sgrt_kpacket_set(sgrt_kpacket *p, int l, sgrt_ray in)
 {

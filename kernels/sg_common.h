@@ -107,18 +107,6 @@ inline float16 sgrt_sg_lanes(float16 x, float16 y, float16 z, uint axis)
     return axis == 0u ? x : (axis == 1u ? y : z);
 }
 
-/** Front-to-back order of a packet at an inner node: 1 (ascending
- *  coordinates) unless more lanes of `back` than of `fwd` run descending. */
-inline int sgrt_sg_ascending16(int16 fwd, int16 back)
-{
-    int16 cpos = select((int16)0, (int16)1, fwd);
-    int16 cneg = select((int16)0, (int16)1, back);
-    int8 s8 = cpos.lo + cpos.hi - cneg.lo - cneg.hi;
-    int4 s4 = s8.lo + s8.hi;
-    int2 s2 = s4.lo + s4.hi;
-    return s2.x + s2.y >= 0;
-}
-
 /** Full ray-box test against the root box (planes header). */
 inline int sgrt_sg_root(const sgrt_kray *r, __global const float *planes, float *tn, float *tf)
 {
