@@ -59,19 +59,23 @@
 #define SGRT_BVH_INDICES bvh_indices
 #endif
 
-/** Per-ray float offsets of the near and far planes of child 0 in a pair
- *  record (layout.h; child 1 is the next float), by the direction's sign
- *  bit as in box.h (-0.0 counts as negative, matching inv = -inf). */
+/** Per-ray constants of the pair test and the child order: bit a of
+ *  `back` is set when the ray runs towards lower coordinates along axis a
+ *  (its sign bit; -0.0 counts as negative, matching inv = -inf, as in
+ *  box.h); from it the float offsets of the near and far planes of child 0
+ *  in a pair record (layout.h; child 1 is the next float). */
 typedef struct sgrt_bvh_pair_ray {
+    uint back;       /**< sign bits of the direction, bit a for axis a */
     uint nx, ny, nz; /**< near planes */
     uint fx, fy, fz; /**< far planes */
 } sgrt_bvh_pair_ray;
 
 inline void sgrt_bvh_pair_ray_init(sgrt_bvh_pair_ray *q, const sgrt_kray *r)
 {
-    q->nx = signbit(r->dir.x) ? SGRT_BVH_PAIR_HI(0) : SGRT_BVH_PAIR_LO(0);
-    q->ny = signbit(r->dir.y) ? SGRT_BVH_PAIR_HI(1) : SGRT_BVH_PAIR_LO(1);
-    q->nz = signbit(r->dir.z) ? SGRT_BVH_PAIR_HI(2) : SGRT_BVH_PAIR_LO(2);
+    q->back = (uint)signbit(r->dir.x) | ((uint)signbit(r->dir.y) << 1) | ((uint)signbit(r->dir.z) << 2);
+    q->nx = (q->back & 1u) ? SGRT_BVH_PAIR_HI(0) : SGRT_BVH_PAIR_LO(0);
+    q->ny = (q->back & 2u) ? SGRT_BVH_PAIR_HI(1) : SGRT_BVH_PAIR_LO(1);
+    q->nz = (q->back & 4u) ? SGRT_BVH_PAIR_HI(2) : SGRT_BVH_PAIR_LO(2);
     q->fx = q->nx ^ 2u; /* lo <-> hi of the same axis: offsets 4a and 4a + 2 */
     q->fy = q->ny ^ 2u;
     q->fz = q->nz ^ 2u;
@@ -114,10 +118,6 @@ inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tris, __
     sgrt_box_ray_init(&b, ray, 4u);
     sgrt_bvh_pair_ray q;
     sgrt_bvh_pair_ray_init(&q, ray);
-    /* Child order: bit a set when the ray runs towards lower coordinates
-     * along axis a (-0.0 included), so that child 1, which holds the higher
-     * centroids of its node's split axis (bvh_build.c), comes first. */
-    uint back = (uint)signbit(ray->dir.x) | ((uint)signbit(ray->dir.y) << 1) | ((uint)signbit(ray->dir.z) << 2);
     float tn0, tf0;
     SGRT_COUNT(node_bytes, 32);
     if (!sgrt_box_test(&b, nodef, ray->tmin, ray->tmax, &tn0, &tf0))
@@ -137,7 +137,9 @@ inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tris, __
             int2 h = sgrt_bvh_pair_test(&b, &q, f, ray->tmin, ray->tmax, &tn);
             uint4 cw = vload4(0, (__global const uint *)f + SGRT_BVH_PAIR_WORD0); /* word0[2], word1[2] */
             if (h.x & h.y) {
-                int near1 = (back >> sgrt_bvh_inner_axis(w1)) & 1u; /* child 1 first */
+                /* child 1 (the higher centroids, bvh_build.c) first when
+                 * the ray runs down the split axis */
+                int near1 = (q.back >> sgrt_bvh_inner_axis(w1)) & 1u;
                 stack_w0[sp] = near1 ? cw.x : cw.y;
                 stack_w1[sp] = near1 ? cw.z : cw.w;
                 stack_t[sp] = near1 ? tn.x : tn.y;
