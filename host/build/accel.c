@@ -20,17 +20,17 @@ typedef struct accel_entry {
 } accel_entry;
 
 static const accel_entry accel_table[SGRT_ACCEL_TYPES] = {
-    {SGRT_ACCEL_BRUTE, "brute", sgrt_build_brute, "accel_brute.h", {0, 0, 0, 0.0f, 0.0f, 0.0f, 0}},
-    {SGRT_ACCEL_SG, "sg", sgrt_build_sg, "accel_sg.h", {8, 10, 4, 1.0f, 1.0f, 0.0f, 0}},
-    {SGRT_ACCEL_SG_SAH, "sg-sah", sgrt_build_sg, "accel_sg.h", {16, 6, 4, 1.0f, 1.0f, 0.0f, 0}},
+    {SGRT_ACCEL_BRUTE, "brute", sgrt_build_brute, "accel_brute.h", {0, 0, 0, 0.0f, 0.0f, 0.0f, 0, 0.0f}},
+    {SGRT_ACCEL_SG, "sg", sgrt_build_sg, "accel_sg.h", {8, 10, 4, 1.0f, 1.0f, 0.0f, 0, 0.0f}},
+    {SGRT_ACCEL_SG_SAH, "sg-sah", sgrt_build_sg, "accel_sg.h", {16, 6, 4, 1.0f, 1.0f, 0.0f, 0, 0.0f}},
     /* LSG leaf size and big threshold are not the seed's: chosen by the
      * sweep in docs/lsg.md ("Defaults"), the smallest leaf that keeps the
      * memory at or below half of SG-SAH's on every scene of ../shared/scenes. */
-    {SGRT_ACCEL_LSG, "lsg", sgrt_build_lsg, "accel_lsg.h", {4, 25, 20, 1.0f, 1.0f, 2.0f, 0}},
-    {SGRT_ACCEL_LSG_SAH, "lsg-sah", sgrt_build_lsg, "accel_lsg.h", {4, 25, 16, 1.0f, 1.0f, 2.0f, 0}},
-    {SGRT_ACCEL_BVH, "bvh", sgrt_build_bvh, "accel_bvh.h", {0, 25, 5, 1.0f, 1.0f, 0.0f, 0}},
-    {SGRT_ACCEL_KD, "kd", sgrt_build_kd, "accel_kd.h", {0, 25, 2, 1.0f, 1.5f, 0.0f, 0}},
-    {SGRT_ACCEL_EMBREE, "embree", sgrt_build_embree, NULL, {0, 0, 0, 0.0f, 0.0f, 0.0f, 0}},
+    {SGRT_ACCEL_LSG, "lsg", sgrt_build_lsg, "accel_lsg.h", {4, 25, 20, 1.0f, 1.0f, 2.0f, 0, 0.0f}},
+    {SGRT_ACCEL_LSG_SAH, "lsg-sah", sgrt_build_lsg, "accel_lsg.h", {4, 25, 16, 1.0f, 1.0f, 2.0f, 0, 0.0f}},
+    {SGRT_ACCEL_BVH, "bvh", sgrt_build_bvh, "accel_bvh.h", {0, 25, 5, 1.0f, 1.0f, 0.0f, 0, 0.05f}},
+    {SGRT_ACCEL_KD, "kd", sgrt_build_kd, "accel_kd.h", {0, 25, 2, 1.0f, 1.5f, 0.0f, 0, 0.0f}},
+    {SGRT_ACCEL_EMBREE, "embree", sgrt_build_embree, NULL, {0, 0, 0, 0.0f, 0.0f, 0.0f, 0, 0.0f}},
 };
 
 double sgrt_now(void)
@@ -111,6 +111,8 @@ sgrt_status sgrt_accel_build(const sgrt_scene *scene, sgrt_accel_type type, cons
         if (params->big_threshold > 0.0f)
             p.big_threshold = params->big_threshold;
         p.threads = params->threads;
+        if (params->split_budget != 0.0f)
+            p.split_budget = params->split_budget < 0.0f ? 0.0f : params->split_budget; /* NaN: the builder says */
     }
     struct sgrt_accel *a = sgrt_calloc(1, sizeof *a, "accel");
     if (!a)
@@ -131,8 +133,10 @@ sgrt_status sgrt_accel_build(const sgrt_scene *scene, sgrt_accel_type type, cons
     a->info.bytes_triangles = (uint64_t)scene->num_triangles * sizeof(sgrt_triangle);
     /* a triangle order (accel.h): the kernels read leaves as triangle ranges */
     if (a->tri_order) {
+        if (!a->tri_count)
+            a->tri_count = scene->num_triangles; /* a permutation */
         a->features |= SGRT_FEATURE_TRI_ORDER;
-        a->info.bytes_order = (uint64_t)scene->num_triangles * sizeof(uint32_t);
+        a->info.bytes_order = (uint64_t)a->tri_count * sizeof(uint32_t);
     }
     *out = a;
     return SGRT_OK;

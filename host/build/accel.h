@@ -9,10 +9,12 @@
  * feature bits to the kernel build options, and sizes the traversal stack
  * from info.stack_size.
  *
- * Triangle order: a structure that references every triangle exactly once
- * (the LSG and the BVH) lays its leaves out as ranges of triangles instead
- * of an index array. It sets tri_order (device triangle i is scene triangle
- * tri_order[i]) and lists no index buffer; sgrt_accel_build adds
+ * Triangle order: the LSG and the BVH lay their leaves out as ranges of
+ * triangles instead of an index array. Such a builder sets tri_order
+ * (device triangle i is scene triangle tri_order[i], tri_count entries;
+ * every scene triangle at least once: a permutation, except that the BVH's
+ * spatial splits list a triangle once per reference, so the device buffer
+ * holds copies of it) and lists no index buffer; sgrt_accel_build adds
  * SGRT_FEATURE_TRI_ORDER and info.bytes_order, and the runtime uploads the
  * triangles and every per-triangle buffer in that order, maps emitter ids
  * into it, and maps the primitive ids of hits it reads back to scene ids, so
@@ -46,7 +48,8 @@ struct sgrt_accel {
     uint32_t features;         /**< SGRT_FEATURE_* bits the structure needs (e.g. INNER_PRIMS) */
     char defines[SGRT_ACCEL_DEFINES_MAX]; /**< extra build options, e.g. "-DSGRT_SG_MAX_RES=16" */
     const uint32_t *tri_order; /**< NULL, or the device order of the triangles
-                                    (a permutation, owned by data; see above) */
+                                    (owned by data; see above) */
+    uint32_t tri_count;        /**< entries of tri_order: the device triangles */
     void *data;                /**< builder-owned memory behind the buffers */
     void (*destroy_data)(void *data); /**< frees data; NULL: free() */
 };

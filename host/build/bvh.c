@@ -8,8 +8,11 @@
  *   leaf_size   leaf at or below this many primitives
  *   cost_traversal, cost_intersect   T and I of the SAH
  *   threads     OpenMP threads, 0 = all cores (same tree for any count)
+ *   split_budget  spatial splits (SBVH): at most this fraction of the
+ *               triangles in extra references (0 after normalisation: none)
  * Buffers: nodes (sgrt_bvh_node, layout.h "BVH layout"); the leaf order of
- * the triangles is accel->tri_order (no index buffer). Phases:
+ * the references is accel->tri_order (no index buffer; a triangle that
+ * spatial splits cut is listed, and uploaded, once per reference). Phases:
  * bvh_internal.h. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
@@ -42,8 +45,11 @@ typedef struct flat_stats {
 
 typedef struct flattener {
     const bvh_slot *slots;
+    const bvh_prim *prims;
     sgrt_bvh_node *out;
+    uint32_t *order; /**< the leaves' triangle ids, in leaf order */
     uint32_t next;
+    uint32_t next_ref;
     float cost_t, cost_i;
     flat_stats st;
 } flattener;
@@ -56,12 +62,15 @@ static double area_d(const float lo[3], const float hi[3])
     return 2.0 * (dx * dy + dy * dz + dz * dx);
 }
 
-/** Count the nodes reachable from a slot (host recursion, depth <= 64). */
-static uint64_t count_nodes(const bvh_slot *slots, uint32_t s)
+/** Count the nodes and leaf references reachable from a slot (host
+ *  recursion, depth <= 64). */
+static uint64_t count_nodes(const bvh_slot *slots, uint32_t s, uint64_t *refs)
 {
-    if (slots[s].leaf)
+    if (slots[s].leaf) {
+        *refs += slots[s].count;
         return 1;
-    return 1 + count_nodes(slots, slots[s].first) + count_nodes(slots, slots[s].first + 1);
+    }
+    return 1 + count_nodes(slots, slots[s].first, refs) + count_nodes(slots, slots[s].first + 1, refs);
 }
 
 /** Copy slot s to node i, children depth first with siblings adjacent. */
@@ -78,8 +87,11 @@ static void place(flattener *f, uint32_t s, uint32_t i, uint32_t depth)
     double a = area_d(sl->lo, sl->hi);
     f->st.area_sum += a;
     if (sl->leaf) {
-        n->word0 = sl->first;
+        /* the leaf's references, packed: build ranges have gaps */
+        n->word0 = f->next_ref;
         n->word1 = sgrt_bvh_leaf_word(sl->count);
+        for (uint32_t k = 0; k < sl->count; ++k)
+            f->order[f->next_ref++] = f->prims[sl->first + k].id;
         f->st.leaves++;
         f->st.depth_sum += depth;
         if (depth > f->st.max_depth)
@@ -127,10 +139,16 @@ sgrt_status sgrt_build_bvh(const sgrt_scene *scene, const sgrt_accel_params *par
         !isfinite(params->cost_traversal) || !isfinite(params->cost_intersect))
         return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "bvh: SAH costs T = %g, I = %g must be finite, T >= 0, I > 0",
                          (double)params->cost_traversal, (double)params->cost_intersect);
+    if (!(params->split_budget >= 0.0f) || !isfinite(params->split_budget))
+        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "bvh: spatial split budget %g must be finite and >= 0",
+                         (double)params->split_budget);
     /* 2n - 1 slots and node indices must fit the 32-bit words. */
     if (n > SGRT_BVH_COUNT_MASK)
         return sgrt_fail(SGRT_ERR_LIMIT, "bvh: %u triangles exceed the 32-bit node indices (at most %u)", n,
                          SGRT_BVH_COUNT_MASK);
+    /* Extra references of spatial splits, within the same limit. */
+    double want = floor((double)params->split_budget * (double)n);
+    uint32_t budget = want < (double)(SGRT_BVH_COUNT_MASK - n) ? (uint32_t)want : SGRT_BVH_COUNT_MASK - n;
     int threads = params->threads ? (int)params->threads : omp_get_num_procs();
     if (threads < 1)
         threads = 1;
@@ -139,9 +157,9 @@ sgrt_status sgrt_build_bvh(const sgrt_scene *scene, const sgrt_accel_params *par
     bvh_prim *prims = NULL;
     bvh_slot *slots = NULL;
     void *block = NULL;
-    uint32_t nslots = n ? 2 * n - 1 : 1;
+    uint64_t nslots = n ? 2 * ((uint64_t)n + budget) - 1 : 1;
     if (n) {
-        prims = sgrt_malloc((size_t)n * sizeof *prims, "bvh primitives");
+        prims = sgrt_malloc(((size_t)n + budget) * sizeof *prims, "bvh primitives");
         slots = sgrt_malloc((size_t)nslots * sizeof *slots, "bvh build nodes");
         if (!prims || !slots) {
             st = SGRT_ERR_OUT_OF_MEMORY;
@@ -194,10 +212,20 @@ sgrt_status sgrt_build_bvh(const sgrt_scene *scene, const sgrt_accel_params *par
                 }
         }
         /* Phase 2: the SAH build. */
+        float rlo[3] = {INFINITY, INFINITY, INFINITY}, rhi[3] = {-INFINITY, -INFINITY, -INFINITY};
+        for (uint32_t t = 0; t < n; ++t)
+            for (int k = 0; k < 3; ++k) {
+                rlo[k] = prims[t].lo[k] < rlo[k] ? prims[t].lo[k] : rlo[k];
+                rhi[k] = prims[t].hi[k] > rhi[k] ? prims[t].hi[k] : rhi[k];
+            }
         bvh_build_ctx ctx = {0};
         ctx.prims = prims;
         ctx.num_prims = n;
+        ctx.budget = budget;
         ctx.slots = slots;
+        ctx.vertices = vtx;
+        ctx.indices = idx;
+        ctx.spatial_area = SGRT_BVH_SPATIAL_ALPHA * area_d(rlo, rhi);
         ctx.bins = bins;
         ctx.max_depth = params->max_depth;
         ctx.leaf_size = params->leaf_size ? params->leaf_size : 1;
@@ -208,11 +236,12 @@ sgrt_status sgrt_build_bvh(const sgrt_scene *scene, const sgrt_accel_params *par
             goto done;
     }
 
-    /* Phase 3: flatten into one block: nodes, then indices. */
+    /* Phase 3: flatten into one block: nodes, then the leaf order. */
     {
-        uint64_t num_nodes = n ? count_nodes(slots, 0) : 1;
+        uint64_t refs = 0;
+        uint64_t num_nodes = n ? count_nodes(slots, 0, &refs) : 1;
         size_t node_bytes = (size_t)num_nodes * sizeof(sgrt_bvh_node);
-        size_t index_bytes = (size_t)(n ? n : 1) * sizeof(uint32_t);
+        size_t index_bytes = (size_t)(refs ? refs : 1) * sizeof(uint32_t);
         block = sgrt_malloc(node_bytes + index_bytes, "bvh nodes and indices");
         if (!block) {
             st = SGRT_ERR_OUT_OF_MEMORY;
@@ -220,13 +249,11 @@ sgrt_status sgrt_build_bvh(const sgrt_scene *scene, const sgrt_accel_params *par
         }
         sgrt_bvh_node *nodes = block;
         uint32_t *indices = (uint32_t *)((char *)block + node_bytes);
-        flattener f = {slots, nodes, 1, params->cost_traversal, params->cost_intersect, {0}};
+        flattener f = {slots, prims, nodes, indices, 1, 0, params->cost_traversal, params->cost_intersect, {0}};
         double root_area = 0.0;
         if (n) {
             place(&f, 0, 0, 0);
             pack_pairs(nodes, num_nodes);
-            for (uint32_t i = 0; i < n; ++i)
-                indices[i] = prims[i].id;
             root_area = area_d(slots[0].lo, slots[0].hi);
         } else {
             /* Empty scene: one empty leaf whose box no ray enters. */
@@ -241,11 +268,13 @@ sgrt_status sgrt_build_bvh(const sgrt_scene *scene, const sgrt_accel_params *par
         info->num_leaves = f.st.leaves;
         info->max_depth = f.st.max_depth;
         info->mean_leaf_depth = f.st.leaves ? (double)f.st.depth_sum / (double)f.st.leaves : 0.0;
-        info->num_references = n;
+        info->num_references = refs;
         info->bytes_nodes = node_bytes;
-        /* Every triangle is in exactly one leaf, so the leaf order is a
-         * permutation: the triangle order (accel.h), no index buffer. */
-        info->bytes_indices = 0;
+        /* Leaves are ranges of the triangle order (accel.h), no index
+         * buffer; the references beyond one per triangle are copies of
+         * triangles in the device's triangle buffer, which the memory
+         * figure counts here (the triangles themselves are excluded). */
+        info->bytes_indices = (refs > n ? refs - n : 0) * sizeof(sgrt_triangle);
         info->bytes_planes = 0;
         info->surface_area = f.st.area_sum;
         info->sah_cost = root_area > 0.0 ? f.st.sah_sum / root_area : (double)params->cost_intersect * n;
@@ -257,6 +286,7 @@ sgrt_status sgrt_build_bvh(const sgrt_scene *scene, const sgrt_accel_params *par
         accel->destroy_data = NULL;
         accel->defines[0] = '\0';
         accel->tri_order = indices;
+        accel->tri_count = (uint32_t)refs;
         sgrt_accel_add_buffer(accel, "bvh_nodes", nodes, node_bytes);
         block = NULL;
     }

@@ -9,6 +9,18 @@
  * each axis and evaluates every one of the n - 1 borders (MacDonald and
  * Booth 1990), O(n log n) per node.
  *
+ * Spatial splits (Stich et al. 2009; bvh_internal.h): where the best object
+ * split's children overlap by more than SGRT_BVH_SPATIAL_ALPHA of the root's
+ * area and the node's budget is not spent, the node's box is also cut into
+ * SGRT_BVH_SPATIAL_BINS slabs per axis; every reference is clipped into the
+ * slabs it spans (split_ref: the triangle cut by each plane, cut to the
+ * reference's box, rounded outwards), and each of the K - 1 planes is
+ * costed with the same SAH, the counts from the references entering and
+ * leaving each slab. The cheaper of the two splits wins; a spatial split
+ * cuts every reference crossing its plane in two unless putting it whole
+ * on one side is cheaper (reference unsplitting). A triangle's parts are
+ * in disjoint subtrees, so no leaf holds a triangle twice.
+ *
  * Leaf rule: at or below leaf_size primitives, at max_depth, or when the
  * best split is no cheaper than intersecting all primitives (I n) and the
  * node has at most SGRT_BVH_SAH_LEAF_MAX primitives. A node whose
@@ -218,10 +230,310 @@ static void make_leaf(bvh_slot *s, uint32_t begin, uint32_t n)
     s->count = n;
 }
 
-/** Build the subtree over prims [begin, begin + n) into slot `slot`, its
- *  descendants into the 2n - 2 slots from `base`. */
+/* ---- spatial splits ------------------------------------------------------ */
+
+static int box_is_empty(const float lo[3], const float hi[3])
+{
+    return !(lo[0] <= hi[0] && lo[1] <= hi[1] && lo[2] <= hi[2]);
+}
+
+/* min and max without libm's NaN handling (no NaN reaches the build) */
+static inline double dmin(double a, double b) { return a < b ? a : b; }
+static inline double dmax(double a, double b) { return a > b ? a : b; }
+static inline float fmin2(float a, float b) { return a < b ? a : b; }
+static inline float fmax2(float a, float b) { return a > b ? a : b; }
+
+/** Round a double bound outwards to float (lo down, hi up). */
+static float round_down(double x)
+{
+    float f = (float)x;
+    return (double)f > x ? nextafterf(f, -INFINITY) : f;
+}
+static float round_up(double x)
+{
+    float f = (float)x;
+    return (double)f < x ? nextafterf(f, INFINITY) : f;
+}
+
+/** Cut reference r by the plane x_a = pos: *l gets the box of the part of
+ *  its triangle at or below the plane, *h the part at or above, each cut to
+ *  r's box (an empty box, lo > hi, when nothing of it is on that side).
+ *  Vertices are exact; an edge crossing the plane adds its intersection
+ *  point, computed in double and rounded outwards, with coordinate a set to
+ *  pos exactly, so both boxes contain every point of the triangle inside r
+ *  on their side. */
+static void split_ref(const bvh_build_ctx *ctx, const bvh_prim *r, int a, float pos, bvh_prim *l, bvh_prim *h)
+{
+    double v[3][3];
+    for (int c = 0; c < 3; ++c) {
+        const float *src = &ctx->vertices[3 * (size_t)ctx->indices[3 * (size_t)r->id + (size_t)c]];
+        for (int k = 0; k < 3; ++k)
+            v[c][k] = src[k];
+    }
+    double llo[3], lhi[3], hlo[3], hhi[3];
+    for (int k = 0; k < 3; ++k) {
+        llo[k] = hlo[k] = INFINITY;
+        lhi[k] = hhi[k] = -INFINITY;
+    }
+    for (int c = 0; c < 3; ++c) {
+        const double *p = v[c], *q = v[(c + 1) % 3];
+        if (p[a] <= pos)
+            for (int k = 0; k < 3; ++k) {
+                llo[k] = dmin(llo[k], p[k]);
+                lhi[k] = dmax(lhi[k], p[k]);
+            }
+        if (p[a] >= pos)
+            for (int k = 0; k < 3; ++k) {
+                hlo[k] = dmin(hlo[k], p[k]);
+                hhi[k] = dmax(hhi[k], p[k]);
+            }
+        if ((p[a] < pos && q[a] > pos) || (p[a] > pos && q[a] < pos)) {
+            double t = ((double)pos - p[a]) / (q[a] - p[a]);
+            for (int k = 0; k < 3; ++k) {
+                double x = k == a ? (double)pos : p[k] + t * (q[k] - p[k]);
+                llo[k] = dmin(llo[k], x);
+                lhi[k] = dmax(lhi[k], x);
+                hlo[k] = dmin(hlo[k], x);
+                hhi[k] = dmax(hhi[k], x);
+            }
+        }
+    }
+    l->id = h->id = r->id;
+    for (int k = 0; k < 3; ++k) {
+        l->lo[k] = fmax2(r->lo[k], round_down(llo[k]));
+        l->hi[k] = fmin2(r->hi[k], round_up(lhi[k]));
+        h->lo[k] = fmax2(r->lo[k], round_down(hlo[k]));
+        h->hi[k] = fmin2(r->hi[k], round_up(hhi[k]));
+    }
+    l->hi[a] = fmin2(l->hi[a], pos);
+    h->lo[a] = fmax2(h->lo[a], pos);
+}
+
+/** The spatial bins of one axis: K + 1 planes over the node's box. */
+typedef struct spatial_axis {
+    float pos[SGRT_BVH_SPATIAL_BINS + 1];
+    float lo;
+    double scale;
+} spatial_axis;
+
+static void spatial_axis_init(spatial_axis *ax, float lo, float hi)
+{
+    const uint32_t K = SGRT_BVH_SPATIAL_BINS;
+    ax->lo = lo;
+    ax->scale = (double)K / ((double)hi - (double)lo);
+    for (uint32_t b = 0; b <= K; ++b)
+        ax->pos[b] = (float)((double)lo + ((double)hi - (double)lo) * (double)b / (double)K);
+    ax->pos[0] = lo;
+    ax->pos[K] = hi;
+}
+
+static uint32_t spatial_guess(const spatial_axis *ax, float x)
+{
+    double b = ((double)x - (double)ax->lo) * ax->scale;
+    if (!(b > 0.0))
+        return 0;
+    return b >= (double)(SGRT_BVH_SPATIAL_BINS - 1) ? SGRT_BVH_SPATIAL_BINS - 1 : (uint32_t)b;
+}
+
+/** First bin of a reference starting at x: pos[b] <= x < pos[b + 1]. */
+static uint32_t spatial_first(const spatial_axis *ax, float x)
+{
+    uint32_t b = spatial_guess(ax, x);
+    while (b > 0 && x < ax->pos[b])
+        --b;
+    while (b + 1 < SGRT_BVH_SPATIAL_BINS && x >= ax->pos[b + 1])
+        ++b;
+    return b;
+}
+
+/** Last bin of a reference ending at x: pos[b] < x <= pos[b + 1]. */
+static uint32_t spatial_last(const spatial_axis *ax, float x)
+{
+    uint32_t b = spatial_guess(ax, x);
+    while (b > 0 && x <= ax->pos[b])
+        --b;
+    while (b + 1 < SGRT_BVH_SPATIAL_BINS && x > ax->pos[b + 1])
+        ++b;
+    return b;
+}
+
+/** The bins [first, last] a reference spans along the axis (first <= last). */
+static void spatial_span(const spatial_axis *ax, const bvh_prim *r, int a, uint32_t *first, uint32_t *last)
+{
+    *first = spatial_first(ax, r->lo[a]);
+    uint32_t l = spatial_last(ax, r->hi[a]);
+    *last = l > *first ? l : *first;
+}
+
+/** A spatial split candidate: axis, border k (plane pos[k]) and its sides. */
+typedef struct spatial_split {
+    int axis; /**< -1: none */
+    uint32_t border;
+    float cost;
+    float plane;
+    float llo[3], lhi[3], hlo[3], hhi[3]; /**< the two sides' boxes */
+    uint32_t nl, nh;                      /**< references on each side */
+} spatial_split;
+
+typedef struct spatial_bin {
+    float lo[3], hi[3];
+    uint32_t enter, leave;
+} spatial_bin;
+
+/** Best spatial split of references p[0, n) in a node with box [lo, hi],
+ *  creating at most `budget` extra references. */
+static spatial_split find_spatial(const bvh_build_ctx *ctx, const bvh_prim *p, uint32_t n, const float lo[3],
+                                  const float hi[3], float area, uint32_t budget)
+{
+    const uint32_t K = SGRT_BVH_SPATIAL_BINS;
+    spatial_split best = {.axis = -1, .cost = INFINITY};
+    for (int a = 0; a < 3; ++a) {
+        if (!(hi[a] > lo[a]))
+            continue;
+        spatial_axis ax;
+        spatial_axis_init(&ax, lo[a], hi[a]);
+        spatial_bin bins[SGRT_BVH_SPATIAL_BINS];
+        for (uint32_t b = 0; b < K; ++b) {
+            box_empty(bins[b].lo, bins[b].hi);
+            bins[b].enter = bins[b].leave = 0;
+        }
+        for (uint32_t i = 0; i < n; ++i) {
+            uint32_t b0, b1;
+            spatial_span(&ax, &p[i], a, &b0, &b1);
+            bins[b0].enter++;
+            bins[b1].leave++;
+            bvh_prim rest = p[i];
+            for (uint32_t b = b0; b < b1 && !box_is_empty(rest.lo, rest.hi); ++b) {
+                bvh_prim l, h;
+                split_ref(ctx, &rest, a, ax.pos[b + 1], &l, &h);
+                if (!box_is_empty(l.lo, l.hi))
+                    box_grow(bins[b].lo, bins[b].hi, l.lo, l.hi);
+                rest = h;
+            }
+            if (!box_is_empty(rest.lo, rest.hi))
+                box_grow(bins[b1].lo, bins[b1].hi, rest.lo, rest.hi);
+        }
+        float rlo[SGRT_BVH_SPATIAL_BINS][3], rhi[SGRT_BVH_SPATIAL_BINS][3];
+        uint32_t rcount[SGRT_BVH_SPATIAL_BINS];
+        float blo[3], bhi[3];
+        box_empty(blo, bhi);
+        uint32_t cnt = 0;
+        for (uint32_t b = K; b-- > 1;) {
+            box_grow(blo, bhi, bins[b].lo, bins[b].hi);
+            cnt += bins[b].leave;
+            memcpy(rlo[b], blo, sizeof blo);
+            memcpy(rhi[b], bhi, sizeof bhi);
+            rcount[b] = cnt;
+        }
+        box_empty(blo, bhi);
+        cnt = 0;
+        for (uint32_t b = 1; b < K; ++b) {
+            box_grow(blo, bhi, bins[b - 1].lo, bins[b - 1].hi);
+            cnt += bins[b - 1].enter;
+            if (cnt == 0 || rcount[b] == 0 || cnt + rcount[b] - n > budget)
+                continue;
+            float cost = ctx->cost_t + ctx->cost_i *
+                                           (box_area(blo, bhi) * (float)cnt + box_area(rlo[b], rhi[b]) * (float)rcount[b]) /
+                                           area;
+            if (cost < best.cost) {
+                best.axis = a;
+                best.border = b;
+                best.cost = cost;
+                best.plane = ax.pos[b];
+                memcpy(best.llo, blo, sizeof blo);
+                memcpy(best.lhi, bhi, sizeof bhi);
+                memcpy(best.hlo, rlo[b], sizeof blo);
+                memcpy(best.hhi, rhi[b], sizeof bhi);
+                best.nl = cnt;
+                best.nh = rcount[b];
+            }
+        }
+    }
+    return best;
+}
+
+/** Partition references p[0, n) by the spatial split sp into lo[] and hi[]
+ *  (each with room for n): a reference on one side goes there whole, one
+ *  crossing the plane is cut in two unless putting it whole on one side is
+ *  cheaper (reference unsplitting, Stich et al. 2009). No reference is lost:
+ *  a crossing one whose cut left both sides empty (rounding) goes to lo[]
+ *  whole. */
+static void partition_spatial(const bvh_build_ctx *ctx, const bvh_prim *p, uint32_t n, const float nlo[3],
+                              const float nhi[3], const spatial_split *sp, bvh_prim *lo, uint32_t *nlo_out,
+                              bvh_prim *hi, uint32_t *nhi_out)
+{
+    int a = sp->axis;
+    spatial_axis ax;
+    spatial_axis_init(&ax, nlo[a], nhi[a]);
+    float area_l = box_area(sp->llo, sp->lhi), area_h = box_area(sp->hlo, sp->hhi);
+    float cl = (float)sp->nl, ch = (float)sp->nh;
+    uint32_t nl = 0, nh = 0;
+    for (uint32_t i = 0; i < n; ++i) {
+        uint32_t b0, b1;
+        spatial_span(&ax, &p[i], a, &b0, &b1);
+        if (b1 < sp->border) {
+            lo[nl++] = p[i];
+        } else if (b0 >= sp->border) {
+            hi[nh++] = p[i];
+        } else {
+            bvh_prim l, h;
+            split_ref(ctx, &p[i], a, sp->plane, &l, &h);
+            int el = box_is_empty(l.lo, l.hi), eh = box_is_empty(h.lo, h.hi);
+            if (el && eh) {
+                lo[nl++] = p[i];
+                continue;
+            }
+            if (eh) {
+                lo[nl++] = l;
+                continue;
+            }
+            if (el) {
+                hi[nh++] = h;
+                continue;
+            }
+            /* unsplitting: the whole reference on one side, if cheaper */
+            float ulo[3], uhi[3];
+            memcpy(ulo, sp->llo, sizeof ulo);
+            memcpy(uhi, sp->lhi, sizeof uhi);
+            box_grow(ulo, uhi, p[i].lo, p[i].hi);
+            float c_split = area_l * cl + area_h * ch;
+            float c_lo = box_area(ulo, uhi) * cl + area_h * (ch - 1.0f);
+            memcpy(ulo, sp->hlo, sizeof ulo);
+            memcpy(uhi, sp->hhi, sizeof uhi);
+            box_grow(ulo, uhi, p[i].lo, p[i].hi);
+            float c_hi = area_l * (cl - 1.0f) + box_area(ulo, uhi) * ch;
+            if (c_lo < c_split && c_lo <= c_hi) {
+                lo[nl++] = p[i];
+                ch -= 1.0f;
+            } else if (c_hi < c_split) {
+                hi[nh++] = p[i];
+                cl -= 1.0f;
+            } else {
+                lo[nl++] = l;
+                hi[nh++] = h;
+            }
+        }
+    }
+    *nlo_out = nl;
+    *nhi_out = nh;
+}
+
+/** Area of the overlap of two boxes (0 when they are disjoint). */
+static float overlap_area(const float alo[3], const float ahi[3], const float blo[3], const float bhi[3])
+{
+    float lo[3], hi[3];
+    for (int k = 0; k < 3; ++k) {
+        lo[k] = fmaxf(alo[k], blo[k]);
+        hi[k] = fminf(ahi[k], bhi[k]);
+    }
+    return box_area(lo, hi);
+}
+
+/** Build the subtree over references prims[begin, begin + n), which may
+ *  grow by `budget` references, into slot `slot`; its descendants go to the
+ *  2 (n + budget) - 2 slots from `base`. */
 static void build_node(bvh_build_ctx *ctx, uint32_t slot, uint32_t base, uint32_t begin, uint32_t n,
-                       uint32_t depth)
+                       uint32_t budget, uint32_t depth)
 {
     bvh_prim *p = ctx->prims + begin;
     bvh_slot *s = &ctx->slots[slot];
@@ -282,22 +594,61 @@ static void build_node(bvh_build_ctx *ctx, uint32_t slot, uint32_t base, uint32_
         sp.axis = a;
         sp.cost = cost_at(ctx, p, n, m, area);
     }
-    if (sp.cost >= ctx->cost_i * (float)n && n <= SGRT_BVH_SAH_LEAF_MAX) {
+    /* Spatial split, where the object split's children overlap. */
+    spatial_split ss = {.axis = -1, .cost = INFINITY};
+    if (budget > 0 && area > 0.0f) {
+        float llo[3], lhi[3], hlo[3], hhi[3];
+        box_empty(llo, lhi);
+        box_empty(hlo, hhi);
+        for (uint32_t i = 0; i < m; ++i)
+            box_grow(llo, lhi, p[i].lo, p[i].hi);
+        for (uint32_t i = m; i < n; ++i)
+            box_grow(hlo, hhi, p[i].lo, p[i].hi);
+        if ((double)overlap_area(llo, lhi, hlo, hhi) > ctx->spatial_area)
+            ss = find_spatial(ctx, p, n, lo, hi, area, budget);
+    }
+    float cost = ss.cost < sp.cost ? ss.cost : sp.cost;
+    if (cost >= ctx->cost_i * (float)n && n <= SGRT_BVH_SAH_LEAF_MAX) {
         make_leaf(s, begin, n);
         return;
     }
+    uint32_t nl = m, nr = n - m;
+    if (ss.axis >= 0 && ss.cost < sp.cost) {
+        bvh_prim *tmp = malloc(2 * (size_t)n * sizeof *tmp);
+        if (!tmp) {
+#pragma omp atomic write
+            ctx->failed = 1;
+        } else {
+            uint32_t a = 0, b = 0;
+            partition_spatial(ctx, p, n, lo, hi, &ss, tmp, &a, tmp + n, &b);
+            if (a > 0 && b > 0 && a + b <= n + budget) {
+                memcpy(p, tmp, (size_t)a * sizeof *p);
+                memcpy(p + a, tmp + n, (size_t)b * sizeof *p);
+                budget -= a + b - n;
+                nl = a;
+                nr = b;
+                sp.axis = ss.axis;
+            }
+            free(tmp);
+        }
+    }
+    /* The rest of the budget goes to the children by their counts; the
+     * high child's references move up to make room for the low child's. */
+    uint32_t bl = (uint32_t)((uint64_t)budget * nl / (nl + nr)), br = budget - bl;
+    if (bl > 0)
+        memmove(p + nl + bl, p + nl, (size_t)nr * sizeof *p);
     s->leaf = 0;
     s->first = base;
     s->count = (uint32_t)sp.axis;
-    uint32_t nl = m, nr = n - m;
-    uint32_t lbase = base + 2, rbase = base + 2 * nl; /* base + 2 + (2 nl - 2) */
+    uint32_t lbase = base + 2, rbase = base + 2 * (nl + bl); /* base + 2 + (2 (nl + bl) - 2) */
+    uint32_t rbegin = begin + nl + bl;
     if (n > SGRT_BVH_TASK_CUTOFF) {
-#pragma omp task default(none) firstprivate(ctx, base, lbase, begin, nl, depth)
-        build_node(ctx, base, lbase, begin, nl, depth + 1);
-        build_node(ctx, base + 1, rbase, begin + nl, nr, depth + 1);
+#pragma omp task default(none) firstprivate(ctx, base, lbase, begin, nl, bl, depth)
+        build_node(ctx, base, lbase, begin, nl, bl, depth + 1);
+        build_node(ctx, base + 1, rbase, rbegin, nr, br, depth + 1);
     } else {
-        build_node(ctx, base, lbase, begin, nl, depth + 1);
-        build_node(ctx, base + 1, rbase, begin + nl, nr, depth + 1);
+        build_node(ctx, base, lbase, begin, nl, bl, depth + 1);
+        build_node(ctx, base + 1, rbase, rbegin, nr, br, depth + 1);
     }
 }
 
@@ -305,11 +656,11 @@ sgrt_status sgrt_bvh_build_slots(bvh_build_ctx *ctx)
 {
     ctx->failed = 0;
     if (ctx->num_prims <= SGRT_BVH_TASK_CUTOFF || ctx->threads <= 1) {
-        build_node(ctx, 0, 1, 0, ctx->num_prims, 0);
+        build_node(ctx, 0, 1, 0, ctx->num_prims, ctx->budget, 0);
     } else {
 #pragma omp parallel num_threads(ctx->threads) default(none) shared(ctx)
 #pragma omp single
-        build_node(ctx, 0, 1, 0, ctx->num_prims, 0);
+        build_node(ctx, 0, 1, 0, ctx->num_prims, ctx->budget, 0);
     }
     if (ctx->failed)
         return sgrt_fail(SGRT_ERR_OUT_OF_MEMORY, "bvh: out of memory for the SAH sweep over %u primitives",

@@ -7,10 +7,20 @@
  *   3. bvh.c        flatten: depth-first, siblings adjacent, holes removed;
  *                   figures (depth, areas, SAH cost, stack size)
  *
- * Determinism: every node of the slot tree owns a fixed range of slots
- * derived from its primitive count alone (a subtree over n primitives has at
- * most 2n - 1 nodes), and every partition is in place inside the node's own
- * primitive range, so the tree is the same for any number of threads. */
+ * Spatial splits (SBVH, Stich, Friedrich and Dietrich, "Spatial Splits in
+ * Bounding Volume Hierarchies", HPG 2009): a node may also be split by a
+ * plane that cuts the triangles crossing it, each cut triangle becoming two
+ * references with clipped boxes. A node over n references is given a budget
+ * b of extra references its subtree may create (the root's is
+ * params->split_budget x the triangles); a split uses some of it and hands
+ * the rest to the children in proportion to their counts.
+ *
+ * Determinism: every node of the slot tree owns a fixed range of slots and
+ * of references derived from its reference count n and budget b alone (a
+ * subtree over n references with budget b has at most n + b leaf
+ * references, so at most 2 (n + b) - 1 nodes), and every partition stays
+ * inside the node's own reference range, so the tree is the same for any
+ * number of threads. */
 #ifndef SGRT_HOST_BVH_INTERNAL_H
 #define SGRT_HOST_BVH_INTERNAL_H
 
@@ -34,7 +44,15 @@
  *  built depth, this only bounds the parameter). */
 #define SGRT_BVH_DEPTH_LIMIT 64u
 
-/** A primitive during the build: its box and triangle id. 28 bytes. */
+/** Bins of the spatial split search along one axis. */
+#define SGRT_BVH_SPATIAL_BINS 32u
+/** Spatial splits are searched only where the best object split's children
+ *  overlap by more than this fraction of the root's surface area (Stich et
+ *  al.'s alpha). */
+#define SGRT_BVH_SPATIAL_ALPHA 1e-3
+
+/** A primitive reference during the build: its box (the triangle's, or the
+ *  part of it a spatial split kept) and triangle id. 28 bytes. */
 typedef struct bvh_prim {
     float lo[3], hi[3];
     uint32_t id;
@@ -44,16 +62,20 @@ typedef struct bvh_prim {
 typedef struct bvh_slot {
     float lo[3], hi[3];
     uint32_t leaf;   /**< 1 leaf, 0 inner */
-    uint32_t first;  /**< inner: slot of the first child (second = first + 1); leaf: first prim */
+    uint32_t first;  /**< inner: slot of the first child (second = first + 1); leaf: first reference */
     uint32_t count;  /**< leaf: primitives; inner: split axis */
     uint32_t pad;
 } bvh_slot;
 
 /** Build settings and shared state of one build. */
 typedef struct bvh_build_ctx {
-    bvh_prim *prims;      /**< num_prims primitives, partitioned in place */
+    bvh_prim *prims;      /**< num_prims references, then room for budget more */
     uint32_t num_prims;
-    bvh_slot *slots;      /**< 2 * num_prims - 1 slots (1 when empty) */
+    uint32_t budget;      /**< extra references spatial splits may create (0: none) */
+    bvh_slot *slots;      /**< 2 * (num_prims + budget) - 1 slots */
+    const float *vertices;   /**< the scene's vertices (xyz), for clipping */
+    const uint32_t *indices; /**< the scene's triangles (3 vertex ids each) */
+    double spatial_area;  /**< SGRT_BVH_SPATIAL_ALPHA x the root's area */
     uint32_t bins;        /**< SAH bins, or SGRT_BVH_SWEEP */
     uint32_t max_depth;   /**< leaf at this depth (root = 0) */
     uint32_t leaf_size;   /**< leaf at or below this many primitives */
@@ -63,7 +85,8 @@ typedef struct bvh_build_ctx {
 } bvh_build_ctx;
 
 /** Build the slot tree over ctx->prims (ctx->num_prims >= 1); slot 0 is
- *  the root. Returns SGRT_ERR_OUT_OF_MEMORY (message set) when scratch
+ *  the root. A leaf's references are prims[first, first + count); ranges of
+ *  different leaves are disjoint, with unused entries between them. Returns SGRT_ERR_OUT_OF_MEMORY (message set) when scratch
  *  memory of the sweep build could not be allocated. */
 sgrt_status sgrt_bvh_build_slots(bvh_build_ctx *ctx);
 

@@ -137,12 +137,13 @@ sgrt_status sgrt_device_scene_create(sgrt_context *ctx, const sgrt_scene *scene,
     if ((st = sgrt_program_get(ctx, ds->options, &ds->program)) != SGRT_OK)
         goto fail;
     {
-        sgrt_triangle *tris = sgrt_scene_gather_triangles(scene, accel->tri_order);
-        if (!tris && scene->num_triangles) {
+        uint32_t nt = sgrt_device_scene_triangles(ds);
+        sgrt_triangle *tris = sgrt_scene_gather_triangles(scene, accel->tri_order, accel->tri_count);
+        if (!tris && nt) {
             st = SGRT_ERR_OUT_OF_MEMORY;
             goto fail;
         }
-        st = upload(ds, "triangles", tris, (size_t)scene->num_triangles * sizeof(sgrt_triangle), &ds->tris);
+        st = upload(ds, "triangles", tris, (size_t)nt * sizeof(sgrt_triangle), &ds->tris);
         free(tris);
         if (st != SGRT_OK)
             goto fail;
@@ -154,19 +155,20 @@ sgrt_status sgrt_device_scene_create(sgrt_context *ctx, const sgrt_scene *scene,
     if (ds->features & SGRT_FEATURE_MATERIALS) {
         /* per-triangle data in the device order of the triangles */
         uint32_t *tm = scene->tri_material, *ordered = NULL;
-        if (accel->tri_order && scene->num_triangles) {
-            ordered = sgrt_malloc((size_t)scene->num_triangles * sizeof *ordered, "triangle materials");
+        uint32_t nt = sgrt_device_scene_triangles(ds);
+        if (accel->tri_order && nt) {
+            ordered = sgrt_malloc((size_t)nt * sizeof *ordered, "triangle materials");
             if (!ordered) {
                 st = SGRT_ERR_OUT_OF_MEMORY;
                 goto fail;
             }
-            for (uint32_t i = 0; i < scene->num_triangles; ++i)
+            for (uint32_t i = 0; i < nt; ++i)
                 ordered[i] = scene->tri_material[accel->tri_order[i]];
             tm = ordered;
         }
         if ((st = upload(ds, "materials", scene->materials, scene->num_materials * sizeof(sgrt_material),
                          &ds->materials)) == SGRT_OK)
-            st = upload(ds, "tri_material", tm, scene->num_triangles * sizeof(uint32_t), &ds->tri_material);
+            st = upload(ds, "tri_material", tm, (size_t)nt * sizeof(uint32_t), &ds->tri_material);
         free(ordered);
         if (st != SGRT_OK)
             goto fail;
@@ -182,12 +184,17 @@ fail:
     return st;
 }
 
+uint32_t sgrt_device_scene_triangles(const sgrt_device_scene *ds)
+{
+    return ds->accel->tri_order ? ds->accel->tri_count : ds->scene->num_triangles;
+}
+
 void sgrt_device_scene_hits_to_scene(const sgrt_device_scene *ds, sgrt_hit *hits, uint32_t count)
 {
     const uint32_t *order = ds->accel->tri_order;
     if (!order)
         return;
-    uint32_t nt = ds->scene->num_triangles;
+    uint32_t nt = ds->accel->tri_count;
     for (uint32_t i = 0; i < count; ++i)
         if (hits[i].prim != SGRT_NO_HIT && hits[i].prim < nt)
             hits[i].prim = order[hits[i].prim];
@@ -202,7 +209,8 @@ sgrt_status sgrt_device_scene_ids_to_device(const sgrt_device_scene *ds, uint32_
     uint32_t *inverse = sgrt_malloc((size_t)nt * sizeof *inverse, "inverse triangle order");
     if (!inverse)
         return SGRT_ERR_OUT_OF_MEMORY;
-    for (uint32_t i = 0; i < nt; ++i)
+    /* a triangle with copies (spatial splits) maps to its first copy */
+    for (uint32_t i = ds->accel->tri_count; i-- > 0;)
         inverse[order[i]] = i;
     for (uint32_t i = 0; i < count; ++i) {
         if (ids[i] >= nt) {
@@ -227,7 +235,7 @@ void sgrt_device_scene_destroy(sgrt_device_scene *ds)
 sgrt_status sgrt_device_scene_geometry_args(const sgrt_device_scene *ds, cl_kernel kernel, cl_uint *arg)
 {
     sgrt_status st = SGRT_OK;
-    cl_uint n = ds->scene->num_triangles;
+    cl_uint n = sgrt_device_scene_triangles(ds);
     SGRT_CL_TRY(clSetKernelArg(kernel, (*arg)++, sizeof(cl_mem), &ds->tris), st, fail);
     SGRT_CL_TRY(clSetKernelArg(kernel, (*arg)++, sizeof(cl_uint), &n), st, fail);
     for (uint32_t i = 0; i < ds->accel->num_buffers; ++i)

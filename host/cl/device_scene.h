@@ -79,6 +79,10 @@ sgrt_status sgrt_device_scene_create(sgrt_context *ctx, const sgrt_scene *scene,
 /** Release buffers; NULL is a no-op. */
 void sgrt_device_scene_destroy(sgrt_device_scene *ds);
 
+/** Triangles in the device's triangle buffer: the scene's, or the entries
+ *  of the structure's triangle order (accel.h), copies included. */
+uint32_t sgrt_device_scene_triangles(const sgrt_device_scene *ds);
+
 /** Hits read back from a kernel carry device triangle ids; map them to
  *  scene ids (a no-op unless the structure has a triangle order, accel.h). */
 void sgrt_device_scene_hits_to_scene(const sgrt_device_scene *ds, sgrt_hit *hits, uint32_t count);

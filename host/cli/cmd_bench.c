@@ -38,7 +38,8 @@ static const char *usage =
     "  --stats            also count pit, tin, tln, push, pop, stack and node bytes (untimed build)\n"
     "  --json OUT.json    write one record per scene, accel, mode and kernel\n"
     "  --width N --height N   ray set resolution (default: the scene's)\n"
-    "  --res N --depth N --leaf N --cost-t X --cost-i X --big X --threads N  structure parameters\n"
+    "  --res N --depth N --leaf N --cost-t X --cost-i X --big X --split X --threads N\n"
+    "                   structure parameters (--split: BVH spatial split budget, 0 = off)\n"
     "  --subdivide N      split every triangle into N*N at load time\n"
     "  --device D         OpenCL device index or name substring\n"
     "  --generic          no specialisation: every shading feature and buffer (baseline)\n"
@@ -371,9 +372,9 @@ int sgrt_cmd_bench(int argc, char **argv)
                             sgrt_accel_type_name(types[a]), mode, kname, count);
                     fprintf(json, " \"verdict\": \"%s\", \"checked_rays\": %u,", verdict, is_raycast ? 0 : sets[r].oracle.samples);
                     fprintf(json, " \"params\": {\"res\": %u, \"depth\": %u, \"leaf\": %u, \"cost_t\": %g, \"cost_i\": %g,"
-                                  " \"big\": %g, \"threads\": %u},",
+                                  " \"big\": %g, \"split\": %g, \"threads\": %u},",
                             p->resolution, p->max_depth, p->leaf_size, (double)p->cost_traversal,
-                            (double)p->cost_intersect, (double)p->big_threshold, p->threads);
+                            (double)p->cost_intersect, (double)p->big_threshold, (double)p->split_budget, p->threads);
                     fprintf(json, " \"build_s_median\": %.6f, \"builds\": %u, \"mem_bytes\": %llu, \"bytes_nodes\": %llu,"
                                   " \"bytes_indices\": %llu, \"bytes_planes\": %llu, \"bytes_triangles\": %llu,"
                                   " \"bytes_order_host\": %llu,",

@@ -11,7 +11,8 @@ static const char *usage =
     "       sgrt info --accels\n"
     "\n"
     "  --accel NAME     also build the structure and print its figures (DESIGN.md section 6)\n"
-    "  --res N --depth N --leaf N --cost-t X --cost-i X --big X --threads N  structure parameters\n"
+    "  --res N --depth N --leaf N --cost-t X --cost-i X --big X --split X --threads N\n"
+    "                   structure parameters (--split: BVH spatial split budget, 0 = off)\n"
     "  --subdivide N    split every triangle into N*N at load time\n"
     "  --devices        list OpenCL platforms and devices with their indices for --device\n"
     "  --accels         list the structures this build implements, one per line\n"
@@ -21,9 +22,9 @@ static void print_accel(const sgrt_accel_info *a)
 {
     const sgrt_accel_params *p = &a->params;
     printf("accel            %s\n", sgrt_accel_type_name(a->type));
-    printf("parameters       res %u, depth %u, leaf %u, cost-t %g, cost-i %g, big %g, threads %u\n", p->resolution,
-           p->max_depth, p->leaf_size, (double)p->cost_traversal, (double)p->cost_intersect,
-           (double)p->big_threshold, p->threads);
+    printf("parameters       res %u, depth %u, leaf %u, cost-t %g, cost-i %g, big %g, split %g, threads %u\n",
+           p->resolution, p->max_depth, p->leaf_size, (double)p->cost_traversal, (double)p->cost_intersect,
+           (double)p->big_threshold, (double)p->split_budget, p->threads);
     printf("build time       %.3f s\n", a->build_seconds);
     printf("nodes            %llu (%llu inner, %llu leaves)\n", (unsigned long long)a->num_nodes,
            (unsigned long long)a->num_inner, (unsigned long long)a->num_leaves);
@@ -33,10 +34,15 @@ static void print_accel(const sgrt_accel_info *a)
     printf("memory           %llu bytes (nodes %llu, indices %llu, planes %llu); triangles %llu bytes\n", mem,
            (unsigned long long)a->bytes_nodes, (unsigned long long)a->bytes_indices,
            (unsigned long long)a->bytes_planes, (unsigned long long)a->bytes_triangles);
-    if (a->bytes_order)
+    if (a->bytes_order) {
         printf("triangle order   leaves address triangles in leaf order (no index buffer); the %llu-byte map\n"
                "                 to scene ids stays on the host\n",
                (unsigned long long)a->bytes_order);
+        if (a->bytes_indices) /* bvh.c: copies of the triangles spatial splits cut */
+            printf("triangle copies  %llu (spatial splits; their %llu bytes are the memory's indices)\n",
+                   (unsigned long long)(a->bytes_indices / sizeof(sgrt_triangle)),
+                   (unsigned long long)a->bytes_indices);
+    }
     printf("surface area     %.6g (SAH cost %.6g)\n", a->surface_area, a->sah_cost);
     printf("stack entries    %u\n", a->stack_size);
 }

@@ -14,7 +14,7 @@ static const char *usage =
     "  --png OUT.png      PNG preview path (default: OUT with .png)\n"
     "  --half             write half-float EXR channels (default float)\n"
     "  --accel NAME       brute (default), sg, sg-sah, lsg, lsg-sah, bvh, kd\n"
-    "  --res N --depth N --leaf N --cost-t X --cost-i X --big X --threads N\n"
+    "  --res N --depth N --leaf N --cost-t X --cost-i X --big X --split X --threads N\n"
     "                     structure parameters (sgrt info shows the values used)\n"
     "  --mode MODE        raycast (default) or pathtrace\n"
     "  --spp N --bounces N --seed N   path tracing parameters\n"

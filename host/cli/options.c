@@ -26,18 +26,21 @@ static int parse_u32(const char *opt, const char *s, uint32_t lo, uint32_t *out)
     return 1;
 }
 
-static int parse_float(const char *opt, const char *s, float *out)
+/** A finite number > 0, or >= 0 when zero_ok. */
+static int parse_number(const char *opt, const char *s, int zero_ok, float *out)
 {
     char *end = NULL;
     errno = 0;
     float v = strtof(s, &end);
-    if (!s[0] || *end || errno || !(v > 0.0f) || v != v || v > 1e30f) {
-        fprintf(stderr, "sgrt: %s: '%s' is not a positive finite number\n", opt, s);
+    if (!s[0] || *end || errno || !(zero_ok ? v >= 0.0f : v > 0.0f) || v != v || v > 1e30f) {
+        fprintf(stderr, "sgrt: %s: '%s' is not a %s finite number\n", opt, s, zero_ok ? "non-negative" : "positive");
         return 0;
     }
     *out = v;
     return 1;
 }
+
+static int parse_float(const char *opt, const char *s, float *out) { return parse_number(opt, s, 0, out); }
 
 /** One accepted option: name, the group that enables it, and whether it takes a value. */
 typedef struct opt_spec {
@@ -51,6 +54,7 @@ static const opt_spec specs[] = {
     {"--height", SGRT_CLI_SCENE, 1},   {"--accel", SGRT_CLI_ACCEL, 1},     {"--res", SGRT_CLI_ACCEL, 1},
     {"--depth", SGRT_CLI_ACCEL, 1},    {"--leaf", SGRT_CLI_ACCEL, 1},      {"--cost-t", SGRT_CLI_ACCEL, 1},
     {"--cost-i", SGRT_CLI_ACCEL, 1},   {"--big", SGRT_CLI_ACCEL, 1},       {"--threads", SGRT_CLI_ACCEL, 1},
+    {"--split", SGRT_CLI_ACCEL, 1},
     {"--device", SGRT_CLI_DEVICE, 1},  {"--no-cache", SGRT_CLI_DEVICE, 0},
     {"--generic", SGRT_CLI_DEVICE, 0}, {"-o", SGRT_CLI_RENDER, 1},
     {"--png", SGRT_CLI_RENDER, 1},     {"--half", SGRT_CLI_RENDER, 0},     {"--mode", SGRT_CLI_RENDER, 1},
@@ -122,7 +126,12 @@ int sgrt_cli_parse(int argc, char **argv, int first, unsigned accepted, const ch
             ok = parse_float(a, v, &o->params.cost_intersect);
         else if (!strcmp(a, "--big"))
             ok = parse_float(a, v, &o->params.big_threshold);
-        else if (!strcmp(a, "--threads"))
+        else if (!strcmp(a, "--split")) {
+            /* the parameter's 0 means the default; --split 0 turns spatial splits off */
+            ok = parse_number(a, v, 1, &o->params.split_budget);
+            if (ok && o->params.split_budget == 0.0f)
+                o->params.split_budget = -1.0f;
+        } else if (!strcmp(a, "--threads"))
             ok = parse_u32(a, v, 1, &o->params.threads);
         else if (!strcmp(a, "--device"))
             o->device = v;

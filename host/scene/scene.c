@@ -330,12 +330,13 @@ sgrt_camera sgrt_scene_kernel_camera(const sgrt_scene *s)
     return k;
 }
 
-sgrt_triangle *sgrt_scene_gather_triangles(const sgrt_scene *s, const uint32_t *order)
+sgrt_triangle *sgrt_scene_gather_triangles(const sgrt_scene *s, const uint32_t *order, uint32_t count)
 {
-    sgrt_triangle *t = sgrt_calloc(s->num_triangles ? s->num_triangles : 1, sizeof *t, "triangle buffer");
+    uint32_t n = order ? count : s->num_triangles;
+    sgrt_triangle *t = sgrt_calloc(n ? n : 1, sizeof *t, "triangle buffer");
     if (!t)
         return NULL;
-    for (uint32_t i = 0; i < s->num_triangles; i++) {
+    for (uint32_t i = 0; i < n; i++) {
         sgrt_float4 *dst[3] = {&t[i].v0, &t[i].v1, &t[i].v2};
         size_t src = order ? order[i] : i;
         for (int k = 0; k < 3; k++) {

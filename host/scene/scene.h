@@ -54,9 +54,10 @@ void sgrt_scene_bounds(const sgrt_scene *scene, float lo[3], float hi[3]);
 sgrt_camera sgrt_scene_kernel_camera(const sgrt_scene *scene);
 
 /** Triangles gathered for upload (48 bytes each); caller frees. order:
- *  NULL for the scene's order, else a permutation (triangle i of the result
- *  is scene triangle order[i]; a structure's device order, accel.h). */
-sgrt_triangle *sgrt_scene_gather_triangles(const sgrt_scene *scene, const uint32_t *order);
+ *  NULL for the scene's order (count ignored), else count scene triangle ids
+ *  (triangle i of the result is scene triangle order[i]; a structure's device
+ *  order, accel.h, which may list a triangle more than once). */
+sgrt_triangle *sgrt_scene_gather_triangles(const sgrt_scene *scene, const uint32_t *order, uint32_t count);
 
 /** Mesh loaders fill vertices, indices, tri_material and materials of an
  *  allocated scene; each failure names the file and line or byte offset. */

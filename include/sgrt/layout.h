@@ -153,9 +153,11 @@ typedef struct sgrt_counters {
 
 /* ---- BVH layout -------------------------------------------------------- *
  * Binary SAH BVH (host/build/bvh*.c, kernels/accel_bvh.h). Buffer: nodes,
- * an array of 32-byte slots. No index buffer and no planes: every triangle
- * is in exactly one leaf, so the triangles are uploaded in leaf order
- * (accel->tri_order, SGRT_FEATURE_TRI_ORDER) and a leaf is a range of them.
+ * an array of 32-byte slots. No index buffer and no planes: the triangles
+ * are uploaded in leaf order (accel->tri_order, SGRT_FEATURE_TRI_ORDER) and
+ * a leaf is a range of them; a triangle that spatial splits cut into several
+ * references is uploaded once per reference (host/build/bvh_internal.h), so
+ * every reference is still one entry of the triangle buffer.
  *
  * Slot 0 is the root, one box (sgrt_bvh_node):
  *   bytes  0..15: lo_x, lo_y, lo_z (box minimum), word0

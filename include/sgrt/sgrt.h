@@ -145,6 +145,8 @@ typedef struct sgrt_accel_params {
     float cost_intersect; /**< I of the SAH */
     float big_threshold;  /**< LSG: relative extent above which a primitive stays inner */
     uint32_t threads;     /**< builder threads; 0: all cores */
+    float split_budget;   /**< BVH: extra references spatial splits may create, as a
+                               fraction of the triangles (0: default; < 0: none) */
 } sgrt_accel_params;
 
 /** A built structure over one scene. */

@@ -106,6 +106,46 @@ static void test_extents(void **state)
     check_builtin("tiny", 0, 4);
 }
 
+/* Spatial splits (bvh_internal.h): the leaves that hold the clipped parts
+ * of a cut triangle must together cover it, or a ray through a part would
+ * miss. With a budget of one extra reference per triangle nearly every
+ * overlapping node of these scenes is cut; the hits equal the brute-force
+ * kernel's bit for bit and the oracle's, and equally with splits off. */
+static void test_spatial_splits(void **state)
+{
+    (void)state;
+    sgrt_context *ctx = sgrt_test_context();
+    if (!ctx)
+        skip();
+    const char *names[] = {"random:2000", "teapot-in-stadium", "huge", "sphere:3"};
+    const float budgets[] = {1.0f, -1.0f};
+    for (size_t i = 0; i < sizeof names / sizeof names[0]; ++i) {
+        sgrt_scene *s = NULL;
+        SGRT_ASSERT_OK(sgrt_scene_builtin(names[i], &s));
+        sgrt_ray *rays = sgrt_test_random_rays(s, RANDOM_RAYS, 99);
+        for (size_t b = 0; b < 2; ++b) {
+            sgrt_accel_params p = {0};
+            p.split_budget = budgets[b];
+            sgrt_accel *a = NULL;
+            SGRT_ASSERT_OK(sgrt_accel_build(s, SGRT_ACCEL_BVH, &p, &a));
+            sgrt_accel_info info;
+            sgrt_accel_get_info(a, &info);
+            print_message("%s, split budget %g: %llu references for %u triangles\n", names[i],
+                          (double)info.params.split_budget, (unsigned long long)info.num_references,
+                          s->num_triangles);
+            if (b == 0 && strcmp(names[i], "sphere:3") != 0)
+                assert_true(info.num_references > s->num_triangles); /* splits did happen */
+            else if (b == 1)
+                assert_int_equal(info.num_references, s->num_triangles);
+            sgrt_accel_destroy(a);
+            check_all(ctx, s, &p, rays, RANDOM_RAYS, 4);
+            check_against_brute(ctx, s, &p, rays, RANDOM_RAYS);
+        }
+        free(rays);
+        sgrt_scene_destroy(s);
+    }
+}
+
 /* DESIGN.md §7: axis-parallel rays with +0.0 and -0.0 components through
  * grid vertices, edges and cells of a flat grid whose box has zero height
  * (every slab test there meets (plane - o) * inf with plane == o), and
@@ -259,6 +299,7 @@ static void test_deep_stack(void **state)
     a->data = nodes;
     a->features = SGRT_FEATURE_TRI_ORDER; /* as the builder: leaves index the triangle order */
     a->tri_order = indices;
+    a->tri_count = NT;
     sgrt_accel_add_buffer(a, "bvh_nodes", nodes, num_nodes * sizeof *nodes);
     sgrt_ray rays[64];
     uint32_t n = 0;
@@ -297,7 +338,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_small),   cmocka_unit_test(test_cornell), cmocka_unit_test(test_stadium),
         cmocka_unit_test(test_random),  cmocka_unit_test(test_sphere),  cmocka_unit_test(test_needles),
-        cmocka_unit_test(test_extents), cmocka_unit_test(test_axis_rays_plane), cmocka_unit_test(test_axis_rays_cube),
+        cmocka_unit_test(test_extents), cmocka_unit_test(test_spatial_splits), cmocka_unit_test(test_axis_rays_plane), cmocka_unit_test(test_axis_rays_cube),
         cmocka_unit_test(test_packet_equals_single), cmocka_unit_test(test_deep_stack),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

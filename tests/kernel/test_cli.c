@@ -144,6 +144,10 @@ static void test_info(void **state)
     expect("info --builtin cornell --accel bvh --res 1", 0, "res 1");
     expect("info --builtin cornell --accel sg-sah --res 1", 1, "resolution 1 out of range 2..32");
     expect("info --builtin cornell --accel bvh --res 0", 2, "--res: '0'");
+    /* --split: the BVH's spatial split budget, 0 = none, negative refused */
+    expect("info --builtin teapot-in-stadium --accel bvh --split 1", 0, "triangle copies");
+    expect("info --builtin cornell --accel bvh --split 0", 0, "split 0,");
+    expect("info --builtin cornell --accel bvh --split -1", 2, "--split: '-1' is not a non-negative");
     if (!sgrt_test_context())
         skip();
     expect("info --devices", 0, "0: ");

@@ -108,8 +108,8 @@ static void test_parameters(void **state)
         skip();
     sgrt_scene *s = builtin("random:2000");
     sgrt_ray *rnd = sgrt_test_random_rays(s, 512, 5);
-    sgrt_accel_params ps[4] = {{2, 40, 1, 0, 0, 0.05f, 0}, {32, 4, 2, 0, 0, 1e6f, 0},
-                               {5, 12, 3, 0.25f, 2.0f, 2.0f, 0}, {4, 25, 4, 0, 0, 0.01f, 0}};
+    sgrt_accel_params ps[4] = {{2, 40, 1, 0, 0, 0.05f, 0, 0}, {32, 4, 2, 0, 0, 1e6f, 0, 0},
+                               {5, 12, 3, 0.25f, 2.0f, 2.0f, 0, 0}, {4, 25, 4, 0, 0, 0.01f, 0, 0}};
     for (int i = 0; i < 4; ++i)
         check_all(ctx, s, &ps[i], rnd, 512);
     free(rnd);
@@ -247,7 +247,7 @@ static void test_deepest_tree(void **state)
         rays[i] = (sgrt_ray){o[0], o[1], o[2], 0.0f, d[0], d[1], d[2], INFINITY};
     }
     for (int pass = 0; pass < 2; ++pass) {
-        sgrt_accel_params p = {pass ? 32u : 2u, SG_MAX_DEPTH, 1, 0, 0, 1e30f, 0};
+        sgrt_accel_params p = {pass ? 32u : 2u, SG_MAX_DEPTH, 1, 0, 0, 1e30f, 0, 0};
         check_vs_brute(ctx, s, SGRT_ACCEL_LSG, &p, rays, n);
     }
     free(rays);

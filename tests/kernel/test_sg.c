@@ -113,7 +113,7 @@ static void test_parameters(void **state)
         skip();
     sgrt_scene *s = builtin("random:2000");
     sgrt_ray *rnd = sgrt_test_random_rays(s, 512, 5);
-    sgrt_accel_params ps[3] = {{2, 24, 1, 0, 0, 0, 0}, {32, 4, 2, 0, 0, 0, 0}, {5, 12, 3, 0.25f, 2.0f, 0, 0}};
+    sgrt_accel_params ps[3] = {{2, 24, 1, 0, 0, 0, 0, 0}, {32, 4, 2, 0, 0, 0, 0, 0}, {5, 12, 3, 0.25f, 2.0f, 0, 0, 0}};
     for (int i = 0; i < 3; ++i)
         check_all(ctx, s, &ps[i], rnd, 512);
     free(rnd);
@@ -266,7 +266,7 @@ static void test_primitives_on_planes(void **state)
             rays[n++] = (sgrt_ray){x, 3.0f, z + 0.5f, 0.0f, -0.0f, -1.0f, -0.0f, INFINITY};
             rays[n++] = (sgrt_ray){x, z, 8.0f, 0.0f, 0.0f, 0.0f, 1.0f, INFINITY}; /* from inside to the wall */
         }
-    sgrt_accel_params p = {8, 10, 1, 0, 0, 0, 0};
+    sgrt_accel_params p = {8, 10, 1, 0, 0, 0, 0, 0};
     check_all(ctx, s, &p, rays, n);
     check_all(ctx, s, NULL, rays, n);
     free(rays);
@@ -307,7 +307,7 @@ static void test_deepest_tree(void **state)
     for (int pass = 0; pass < 2; ++pass) {
         const char *only = getenv("SGRT_TEST_SG_DEEP_RES");
         uint32_t res = only ? (uint32_t)atoi(only) : (pass ? 32u : 2u);
-        sgrt_accel_params p = {res, 64, 1, 0, 0, 0, 0};
+        sgrt_accel_params p = {res, 64, 1, 0, 0, 0, 0, 0};
         sgrt_accel *a = NULL;
         SGRT_ASSERT_OK(sgrt_accel_build(s, SGRT_ACCEL_SG, &p, &a));
         print_message("deep tree r = %u: depth %u, stack %u entries\n", res, a->info.max_depth, a->info.stack_size);

@@ -54,8 +54,10 @@ typedef struct walk {
     const sgrt_bvh_node *nodes;
     uint64_t num_nodes;
     const uint32_t *indices;
+    uint32_t num_indices;
     const sgrt_scene *scene;
     uint32_t *seen;
+    float (*ref_box)[6]; /**< per reference (position in indices): its leaf's box */
     uint64_t inner, leaves, refs;
     uint32_t max_depth;
     double area;
@@ -91,6 +93,7 @@ static void walk_node(walk *w, uint32_t i, uint32_t depth)
             w->max_depth = depth;
         uint32_t cnt = sgrt_bvh_leaf_count(n->word1);
         for (uint32_t k = 0; k < cnt; ++k) {
+            assert_true((uint64_t)n->word0 + k < w->num_indices);
             uint32_t id = w->indices[n->word0 + k];
             assert_true(id < w->scene->num_triangles);
             w->seen[id]++;
@@ -102,7 +105,11 @@ static void walk_node(walk *w, uint32_t i, uint32_t depth)
                     lo[a] = fminf(lo[a], x);
                     hi[a] = fmaxf(hi[a], x);
                 }
-            assert_true(contains(n, lo, hi));
+            float b[6] = {n->lo_x, n->lo_y, n->lo_z, n->hi_x, n->hi_y, n->hi_z};
+            memcpy(w->ref_box[n->word0 + k], b, sizeof b);
+            /* the whole triangle, or (spatial splits) a part of it */
+            for (int a = 0; a < 3; ++a)
+                assert_true(b[a] <= b[a + 3] && b[a] <= hi[a] && b[a + 3] >= lo[a]);
         }
         return;
     }
@@ -117,6 +124,62 @@ static void walk_node(walk *w, uint32_t i, uint32_t depth)
         assert_true(contains(n, lo, hi));
         walk_node(w, c + k, depth + 1);
     }
+}
+
+/** Does some leaf box of a reference to triangle t (refs[0, n)) hold the
+ *  point p? Exact for vertices; tol for points computed in double. */
+static int covered(const walk *w, const uint32_t *refs, uint32_t n, const double p[3], double tol)
+{
+    for (uint32_t r = 0; r < n; ++r) {
+        const float *b = w->ref_box[refs[r]];
+        if (p[0] >= b[0] - tol && p[1] >= b[1] - tol && p[2] >= b[2] - tol && p[0] <= b[3] + tol &&
+            p[1] <= b[4] + tol && p[2] <= b[5] + tol)
+            return 1;
+    }
+    return 0;
+}
+
+/** Every triangle is covered by the leaves that reference it: its vertices
+ *  exactly, and points of a barycentric grid over it (spatial splits give
+ *  each part of a triangle its own leaf). */
+static void check_coverage(const walk *w)
+{
+    const sgrt_scene *s = w->scene;
+    uint32_t nt = s->num_triangles;
+    uint32_t *start = calloc((size_t)nt + 1, sizeof *start), *refs = malloc(((size_t)w->num_indices + 1) * sizeof *refs);
+    assert_true(start && refs);
+    for (uint32_t i = 0; i < w->num_indices; ++i)
+        start[w->indices[i] + 1]++;
+    for (uint32_t t = 0; t < nt; ++t)
+        start[t + 1] += start[t];
+    uint32_t *fill = calloc((size_t)nt + 1, sizeof *fill);
+    assert_non_null(fill);
+    for (uint32_t i = 0; i < w->num_indices; ++i) {
+        uint32_t t = w->indices[i];
+        refs[start[t] + fill[t]++] = i;
+    }
+    enum { G = 6 };
+    for (uint32_t t = 0; t < nt; ++t) {
+        double v[3][3], ext = 0.0;
+        for (int c = 0; c < 3; ++c)
+            for (int a = 0; a < 3; ++a) {
+                v[c][a] = s->vertices[3 * s->indices[3 * t + c] + a];
+                ext = fmax(ext, fabs(v[c][a]));
+            }
+        for (int i = 0; i <= G; ++i)
+            for (int j = 0; i + j <= G; ++j) {
+                double u = (double)i / G, q = (double)j / G, p[3];
+                for (int a = 0; a < 3; ++a)
+                    p[a] = v[0][a] + u * (v[1][a] - v[0][a]) + q * (v[2][a] - v[0][a]);
+                int vertex = (i == 0 && j == 0) || i == G || j == G;
+                if (vertex) /* exact: the vertex itself */
+                    memcpy(p, v[i == G ? 1 : (j == G ? 2 : 0)], sizeof p);
+                assert_true(covered(w, refs + start[t], start[t + 1] - start[t], p, vertex ? 0.0 : 1e-12 * ext));
+            }
+    }
+    free(start);
+    free(refs);
+    free(fill);
 }
 
 /** Build and check every invariant; returns the accel (caller destroys). */
@@ -136,24 +199,37 @@ static sgrt_accel *build_checked(const sgrt_scene *s, const sgrt_accel_params *p
     w.nodes = a->buffers[0].data;
     w.num_nodes = a->buffers[0].bytes / sizeof(sgrt_bvh_node);
     w.indices = a->tri_order;
+    w.num_indices = a->tri_count;
     w.scene = s;
     w.seen = calloc(s->num_triangles ? s->num_triangles : 1, sizeof *w.seen);
-    assert_non_null(w.seen);
+    w.ref_box = malloc(((size_t)a->tri_count + 1) * sizeof *w.ref_box);
+    assert_true(w.seen && w.ref_box);
     walk_node(&w, 0, 0);
-    for (uint32_t t = 0; t < s->num_triangles; ++t)
-        assert_int_equal(w.seen[t], 1); /* every triangle exactly once */
+    /* every triangle at least once; exactly once without spatial splits */
+    uint32_t nt = s->num_triangles;
+    uint64_t budget = (uint64_t)floor((double)info.params.split_budget * (double)nt);
+    for (uint32_t t = 0; t < nt; ++t) {
+        assert_true(w.seen[t] >= 1);
+        if (budget == 0)
+            assert_int_equal(w.seen[t], 1);
+    }
+    assert_int_equal(w.refs, a->tri_count);
+    assert_true(w.refs <= nt + budget);
+    check_coverage(&w);
     free(w.seen);
+    free(w.ref_box);
     assert_int_equal(info.num_nodes, w.num_nodes);
     assert_int_equal(info.num_nodes, w.inner + w.leaves);
     assert_int_equal(info.num_inner, w.inner);
     assert_int_equal(info.num_leaves, w.leaves);
-    assert_int_equal(info.num_references, s->num_triangles);
+    assert_int_equal(info.num_references, w.refs);
     assert_int_equal(info.max_depth, w.max_depth);
     assert_true(info.max_depth <= info.params.max_depth);
     assert_int_equal(info.stack_size, w.max_depth ? w.max_depth : 1);
     assert_int_equal(info.bytes_nodes, w.num_nodes * sizeof(sgrt_bvh_node));
-    assert_int_equal(info.bytes_indices, 0);
-    assert_int_equal(info.bytes_order, (uint64_t)s->num_triangles * 4u);
+    /* no index buffer; the copies of split triangles count as indices */
+    assert_int_equal(info.bytes_indices, (w.refs - nt) * sizeof(sgrt_triangle));
+    assert_int_equal(info.bytes_order, w.refs * 4u);
     assert_int_equal(info.bytes_planes, 0);
     if (s->num_triangles) {
         assert_true(fabs(info.surface_area - w.area) <= 1e-9 * fabs(w.area) + 1e-30);
@@ -161,6 +237,106 @@ static sgrt_accel *build_checked(const sgrt_scene *s, const sgrt_accel_params *p
         assert_true(info.mean_leaf_depth <= info.max_depth);
     }
     return a;
+}
+
+/** n long thin triangles through the axis x = y = 5, each at its own angle
+ *  and height: every box spans most of the scene, the case spatial splits
+ *  are for. */
+static sgrt_scene *spokes_scene(uint32_t n)
+{
+    float *v = malloc(sizeof(float) * 9 * n);
+    uint32_t *idx = malloc(sizeof(uint32_t) * 3 * n);
+    assert_true(v && idx);
+    for (uint32_t k = 0; k < n; ++k) {
+        float th = 3.14159265f * (float)k / (float)n, c = 5.0f * cosf(th), sn = 5.0f * sinf(th);
+        float z = 10.0f * (float)k / (float)n;
+        float tri[9] = {5.0f + c, 5.0f + sn, z, 5.0f - c, 5.0f - sn, z, 5.0f - c, 5.0f - sn, z + 0.5f};
+        memcpy(v + 9 * k, tri, sizeof tri);
+        for (int i = 0; i < 3; ++i)
+            idx[3 * k + i] = 3 * k + (uint32_t)i;
+    }
+    sgrt_scene *s = make_scene(v, 3 * n, idx, n);
+    free(v);
+    free(idx);
+    return s;
+}
+
+/** A floor of two triangles under n small ones on a regular lattice above
+ *  it: the floor's boxes overlap every object split, and a spatial split
+ *  needs to cut only the floor. */
+static sgrt_scene *floor_scene(uint32_t n)
+{
+    uint32_t nt = n + 2;
+    float *v = malloc(sizeof(float) * 9 * nt);
+    uint32_t *idx = malloc(sizeof(uint32_t) * 3 * nt);
+    assert_true(v && idx);
+    float fl[18] = {0, 0, 0, 10, 0, 0, 10, 10, 0, 0, 0, 0, 10, 10, 0, 0, 10, 0};
+    memcpy(v, fl, sizeof fl);
+    for (uint32_t k = 0; k < n; ++k) {
+        float x = 0.5f + (float)(k % 16) * 0.6f, y = 0.5f + (float)((k / 16) % 16) * 0.6f;
+        float z = 1.0f + (float)(k / 256) * 0.6f;
+        float tri[9] = {x, y, z, x + 0.2f, y, z, x, y + 0.2f, z + 0.1f};
+        memcpy(v + 9 * (k + 2), tri, sizeof tri);
+    }
+    for (uint32_t i = 0; i < 3 * nt; ++i)
+        idx[i] = i;
+    sgrt_scene *s = make_scene(v, 3 * nt, idx, nt);
+    free(v);
+    free(idx);
+    return s;
+}
+
+/* Spatial splits: they happen where boxes overlap, stay within the budget,
+ * lower the SAH cost, cover every cut triangle (build_checked), and are
+ * off with a negative budget; a non-finite budget is refused. */
+static void test_spatial_splits(void **state)
+{
+    (void)state;
+    /* spokes: every triangle crosses the middle, so a cut there needs one
+     * extra reference per triangle (a budget that halves with the counts
+     * never allows it deeper down) */
+    sgrt_scene *s = spokes_scene(400);
+    sgrt_accel_params off = {0}, big = {0};
+    off.split_budget = -1.0f;
+    big.split_budget = 2.0f;
+    sgrt_accel *a = build_checked(s, &off), *b = build_checked(s, &big);
+    sgrt_accel_info ia, ib;
+    sgrt_accel_get_info(a, &ia);
+    sgrt_accel_get_info(b, &ib);
+    print_message("spokes (400 triangles): references %llu / %llu, SAH cost %.4f / %.4f (budget off / 2)\n",
+                  (unsigned long long)ia.num_references, (unsigned long long)ib.num_references, ia.sah_cost,
+                  ib.sah_cost);
+    assert_true(ia.params.split_budget == 0.0f);
+    assert_int_equal(ia.num_references, 400);
+    assert_true(ib.num_references > 400 && ib.num_references <= 1200);
+    assert_true(ib.sah_cost < ia.sah_cost);
+    sgrt_accel_destroy(a);
+    sgrt_accel_destroy(b);
+    sgrt_accel *bad = NULL;
+    sgrt_accel_params p = {0};
+    p.split_budget = NAN;
+    assert_int_equal(sgrt_accel_build(s, SGRT_ACCEL_BVH, &p, &bad), SGRT_ERR_INVALID_ARGUMENT);
+    assert_null(bad);
+    assert_non_null(strstr(sgrt_last_error(), "spatial split budget"));
+    p.split_budget = INFINITY;
+    assert_int_equal(sgrt_accel_build(s, SGRT_ACCEL_BVH, &p, &bad), SGRT_ERR_INVALID_ARGUMENT);
+    sgrt_scene_destroy(s);
+    /* the floor: the default budget cuts it */
+    s = floor_scene(1024);
+    sgrt_accel_params def = {0};
+    a = build_checked(s, &off);
+    b = build_checked(s, &def);
+    sgrt_accel_get_info(a, &ia);
+    sgrt_accel_get_info(b, &ib);
+    print_message("floor (1026 triangles): references %llu / %llu, SAH cost %.4f / %.4f (budget off / default %g)\n",
+                  (unsigned long long)ia.num_references, (unsigned long long)ib.num_references, ia.sah_cost,
+                  ib.sah_cost, (double)ib.params.split_budget);
+    assert_true(ib.num_references > 1026 && ib.num_references <= 1026 + (uint64_t)(1026 * ib.params.split_budget));
+    /* (not necessarily cheaper: the greedy top-down choice cuts the floor
+     * at the root, 0.4 % dearer overall than splitting it off whole) */
+    sgrt_accel_destroy(a);
+    sgrt_accel_destroy(b);
+    sgrt_scene_destroy(s);
 }
 
 static void test_available(void **state)
@@ -186,6 +362,11 @@ static void test_builtin_invariants(void **state)
         leaf1.leaf_size = 1;
         leaf1.resolution = 8;
         sgrt_accel_destroy(build_checked(s, &leaf1));
+        sgrt_accel_params split = {0}; /* many spatial splits, every part covered */
+        split.split_budget = 1.0f;
+        sgrt_accel_destroy(build_checked(s, &split));
+        split.split_budget = -1.0f; /* none */
+        sgrt_accel_destroy(build_checked(s, &split));
         sgrt_scene_destroy(s);
     }
 }
@@ -211,7 +392,8 @@ static void test_deterministic(void **state)
                 assert_int_equal(a[0]->buffers[b].bytes, a[t]->buffers[b].bytes);
                 assert_memory_equal(a[0]->buffers[b].data, a[t]->buffers[b].data, a[0]->buffers[b].bytes);
             }
-            assert_memory_equal(a[0]->tri_order, a[t]->tri_order, (size_t)s->num_triangles * sizeof(uint32_t));
+            assert_int_equal(a[0]->tri_count, a[t]->tri_count);
+            assert_memory_equal(a[0]->tri_order, a[t]->tri_order, (size_t)a[0]->tri_count * sizeof(uint32_t));
         }
         for (uint32_t t = 0; t < 3; ++t)
             sgrt_accel_destroy(a[t]);
@@ -296,7 +478,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_available),   cmocka_unit_test(test_builtin_invariants),
         cmocka_unit_test(test_deterministic), cmocka_unit_test(test_sweep_quality),
-        cmocka_unit_test(test_depth_limit), cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_depth_limit), cmocka_unit_test(test_spatial_splits), cmocka_unit_test(test_errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

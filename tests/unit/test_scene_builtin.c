@@ -106,7 +106,7 @@ static void test_counts(void **state)
     sgrt_scene_get_info(s, &info);
     assert_int_equal(info.num_triangles, 0);
     assert_true(info.bounds_min[0] > info.bounds_max[0]);
-    sgrt_triangle *tris = sgrt_scene_gather_triangles(s, NULL);
+    sgrt_triangle *tris = sgrt_scene_gather_triangles(s, NULL, 0);
     assert_non_null(tris);
     free(tris);
     sgrt_scene_destroy(s);
@@ -258,7 +258,7 @@ static void test_gather(void **state)
 {
     (void)state;
     sgrt_scene *s = builtin("cube");
-    sgrt_triangle *t = sgrt_scene_gather_triangles(s, NULL);
+    sgrt_triangle *t = sgrt_scene_gather_triangles(s, NULL, 0);
     assert_non_null(t);
     assert_int_equal(sizeof *t, 48);
     for (uint32_t i = 0; i < s->num_triangles; i++) {
