@@ -202,7 +202,9 @@ def main():
               "kernel (1 primary ray per pixel + 1 any-hit shadow ray per light, Lambert); trav2 = path tracing "
               "(4 spp, 4 bounces) where measured; constr = median host build time; mem = bytes of nodes + "
               "indices + planes (triangles excluded; LSG, LSG-SAH and BVH have no index buffer, their "
-              "triangles are uploaded in leaf order, docs/notes.md \"Triangle order\"); " +
+              "triangles are uploaded in leaf order, docs/notes.md \"Triangle order\"; the BVH's spatial splits "
+              "upload a cut triangle once per reference, and its mem counts those copies, 48 bytes each, as "
+              "indices: docs/notes.md \"BVH spatial splits\"); " +
               ("times are medians of the runs after a warm-up. " if rounds == 1 else
                f"every scene was timed in {rounds} rounds (each round runs the structures one after another, "
                "every figure as a warm-up and then its timed runs); a time is the median of the rounds' medians "
