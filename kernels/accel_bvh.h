@@ -26,6 +26,10 @@
  * needed both, was 38 % slower: docs/notes.md). PoCL runs the single-ray
  * kernel as scalar code per work-item, so a two-lane operation does the
  * work of two; the packet kernel tests a child across its 16 lanes instead.
+ * The single-ray kernel also asks for the pair records of the children's
+ * children as soon as it has read the children's words (SGRT_PREFETCH of
+ * features.h, a prefetch instruction on CPUs, nothing on GPUs): the next
+ * step's load then overlaps this step's slab test.
  *
  * Stack bound (why SGRT_STACK_SIZE entries never overflow): the traversal
  * only pushes when it descends from an inner node at depth k to one child
@@ -136,6 +140,12 @@ inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tris, __
             float2 tn;
             int2 h = sgrt_bvh_pair_test(&b, &q, f, ray->tmin, ray->tmax, &tn);
             uint4 cw = vload4(0, (__global const uint *)f + SGRT_BVH_PAIR_WORD0); /* word0[2], word1[2] */
+            /* one level ahead: the pair records of inner children, before
+             * the box test decides which one is next (docs/notes.md) */
+            if (!(cw.z & SGRT_BVH_LEAF_FLAG))
+                SGRT_PREFETCH(nodef + 8u * cw.x);
+            if (!(cw.w & SGRT_BVH_LEAF_FLAG))
+                SGRT_PREFETCH(nodef + 8u * cw.y);
             if (h.x & h.y) {
                 /* child 1 (the higher centroids, bvh_build.c) first when
                  * the ray runs down the split axis */

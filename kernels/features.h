@@ -51,6 +51,20 @@
 #define SGRT_FORCE_INLINE inline
 #endif
 
+/* SGRT_PREFETCH(p): a hint to fetch the cache line at global address p.
+ * OpenCL's own prefetch() is an empty function in PoCL, so on a CPU target
+ * (clang for x86-64 or AArch64, where the builtin becomes a prefetch
+ * instruction) it is clang's __builtin_prefetch; elsewhere (GPUs, other
+ * compilers) it is nothing. */
+#if defined(__has_builtin) && (defined(__x86_64__) || defined(__aarch64__))
+#if __has_builtin(__builtin_prefetch)
+#define SGRT_PREFETCH(p) __builtin_prefetch(p)
+#endif
+#endif
+#ifndef SGRT_PREFETCH
+#define SGRT_PREFETCH(p) ((void)0)
+#endif
+
 /* Counters: compiled out unless statistics are asked for. Traversal code
  * takes `SGRT_CTR_PARAM` as its last parameter and counts with
  * SGRT_COUNT(field, n); both vanish in timed builds. */
