@@ -44,30 +44,81 @@ inline int sgrt_ascending16(int16 fwd, int16 back)
     return s2.x + s2.y >= 0;
 }
 
-/** Prepare lane `l` from a ray record (same rules as sgrt_kray_init). */
-inline void sgrt_kpacket_set(sgrt_kpacket *p, int l, sgrt_ray in)
+/** Prepare a packet from its rays' components, all 16 lanes at once, by
+ *  the rules of sgrt_kray_init (intersect.h) lane by lane: reciprocal
+ *  directions, the watertight permutation and shear, and the validity test
+ *  (an invalid ray is an inactive lane with an empty interval). */
+inline void sgrt_kpacket_init(sgrt_kpacket *p, float16 ox, float16 oy, float16 oz, float16 tmin, float16 dx,
+                              float16 dy, float16 dz, float16 tmax)
 {
-    sgrt_kray r;
-    int ok = sgrt_kray_init(&r, (float3)(in.ox, in.oy, in.oz), in.tmin, (float3)(in.dx, in.dy, in.dz), in.tmax);
-    /* OpenCL C has no dynamic lane index on vectors: go through arrays. */
-    ((float *)&p->ox)[l] = r.org.x;
-    ((float *)&p->oy)[l] = r.org.y;
-    ((float *)&p->oz)[l] = r.org.z;
-    ((float *)&p->dx)[l] = r.dir.x;
-    ((float *)&p->dy)[l] = r.dir.y;
-    ((float *)&p->dz)[l] = r.dir.z;
-    ((float *)&p->ix)[l] = r.inv.x;
-    ((float *)&p->iy)[l] = r.inv.y;
-    ((float *)&p->iz)[l] = r.inv.z;
-    ((float *)&p->tmin)[l] = ok ? r.tmin : 0.0f;
-    ((float *)&p->tmax)[l] = ok ? r.tmax : 0.0f;
-    ((int *)&p->kx)[l] = r.kx;
-    ((int *)&p->ky)[l] = r.ky;
-    ((int *)&p->kz)[l] = r.kz;
-    ((float *)&p->sx)[l] = ok ? r.sx : 0.0f;
-    ((float *)&p->sy)[l] = ok ? r.sy : 0.0f;
-    ((float *)&p->sz)[l] = ok ? r.sz : 0.0f;
-    ((int *)&p->active)[l] = ok ? -1 : 0;
+    p->ox = ox;
+    p->oy = oy;
+    p->oz = oz;
+    p->dx = dx;
+    p->dy = dy;
+    p->dz = dz;
+    /* 1/(-0.0) = -inf keeps the slab logic of the traversals correct. */
+    p->ix = (float16)1.0f / dx;
+    p->iy = (float16)1.0f / dy;
+    p->iz = (float16)1.0f / dz;
+    float16 ax = fabs(dx), ay = fabs(dy), az = fabs(dz);
+    int16 kz = select(select((int16)2, (int16)1, ay >= az), (int16)0, (ax >= ay) & (ax >= az));
+    int16 kx = select(kz + (int16)1, (int16)0, kz == (int16)2);
+    int16 ky = select(kx + (int16)1, (int16)0, kx == (int16)2);
+    float16 d_z = sgrt_comp16(dx, dy, dz, kz);
+    int16 flip = d_z < (float16)0.0f; /* swap kx and ky: keeps the winding */
+    int16 k_x = select(kx, ky, flip), k_y = select(ky, kx, flip);
+    p->kx = k_x;
+    p->ky = k_y;
+    p->kz = kz;
+    int16 ok = isfinite(ox) & isfinite(oy) & isfinite(oz) & isfinite(dx) & isfinite(dy) & isfinite(dz) &
+               (d_z != (float16)0.0f) & !isnan(tmin) & !isnan(tmax) & (tmax > tmin);
+    float16 zero = (float16)0.0f;
+    p->sx = select(zero, sgrt_comp16(dx, dy, dz, k_x) / d_z, ok);
+    p->sy = select(zero, sgrt_comp16(dx, dy, dz, k_y) / d_z, ok);
+    p->sz = select(zero, (float16)1.0f / d_z, ok);
+    p->tmin = select(zero, tmin, ok);
+    p->tmax = select(zero, tmax, ok);
+    p->active = ok;
+}
+
+/** Lanes a and b of the eight 16-float loads r0..r7 of 16 ray records (two
+ *  records per load): component a of the even records, b of the odd ones. */
+#define SGRT_RAY_COMPONENT(a, b)                                                                              \
+    (float16)(r0.a, r0.b, r1.a, r1.b, r2.a, r2.b, r3.a, r3.b, r4.a, r4.b, r5.a, r5.b, r6.a, r6.b, r7.a, r7.b)
+
+/** Load the packet of rays first .. first + 15 of count (sgrt_ray records,
+ *  8 floats each: ox oy oz tmin dx dy dz tmax); lanes past count are
+ *  padding (inactive). A full packet is read as eight 16-float loads. */
+inline void sgrt_kpacket_load(sgrt_kpacket *p, __global const sgrt_ray *rays, uint first, uint count)
+{
+    if (first + 16u <= count) {
+        __global const float *f = (__global const float *)(rays + first);
+        float16 r0 = vload16(0, f), r1 = vload16(1, f), r2 = vload16(2, f), r3 = vload16(3, f);
+        float16 r4 = vload16(4, f), r5 = vload16(5, f), r6 = vload16(6, f), r7 = vload16(7, f);
+        sgrt_kpacket_init(p, SGRT_RAY_COMPONENT(s0, s8), SGRT_RAY_COMPONENT(s1, s9), SGRT_RAY_COMPONENT(s2, sa),
+                          SGRT_RAY_COMPONENT(s3, sb), SGRT_RAY_COMPONENT(s4, sc), SGRT_RAY_COMPONENT(s5, sd),
+                          SGRT_RAY_COMPONENT(s6, se), SGRT_RAY_COMPONENT(s7, sf));
+        return;
+    }
+    /* The last, partial packet: padding lanes get an empty interval
+     * (tmax = 0 is not > tmin = 0), direction +z. */
+    float c[8][16];
+    for (int l = 0; l < 16; ++l) {
+        sgrt_ray in = {0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 1.0f, 0.0f};
+        if (first + (uint)l < count)
+            in = rays[first + (uint)l];
+        c[0][l] = in.ox;
+        c[1][l] = in.oy;
+        c[2][l] = in.oz;
+        c[3][l] = in.tmin;
+        c[4][l] = in.dx;
+        c[5][l] = in.dy;
+        c[6][l] = in.dz;
+        c[7][l] = in.tmax;
+    }
+    sgrt_kpacket_init(p, vload16(0, c[0]), vload16(0, c[1]), vload16(0, c[2]), vload16(0, c[3]), vload16(0, c[4]),
+                      vload16(0, c[5]), vload16(0, c[6]), vload16(0, c[7]));
 }
 
 /** Test one triangle against all active lanes; returns the lanes that hit

@@ -60,13 +60,7 @@ __kernel void sgrt_trace_packet(__global const sgrt_ray *rays, __global sgrt_hit
     sgrt_counters *ctr = &c;
 #endif
     sgrt_kpacket p;
-    for (int l = 0; l < SGRT_PACKET_SIZE; ++l) {
-        /* Padding lanes get a valid but empty ray (tmax = 0 < tmin = 0 fails init). */
-        sgrt_ray in = {0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 1.0f, 0.0f};
-        if (first + l < count)
-            in = rays[first + l];
-        sgrt_kpacket_set(&p, l, in);
-    }
+    sgrt_kpacket_load(&p, rays, first, count);
     sgrt_kpacket_hit h;
 #if SGRT_HAS_ANY_HIT
     sgrt_accel_any_packet(&p, tris, num_triangles SGRT_ACCEL_KERNEL_ARGS, &h SGRT_CTR_ARG);
