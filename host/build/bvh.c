@@ -212,12 +212,6 @@ sgrt_status sgrt_build_bvh(const sgrt_scene *scene, const sgrt_accel_params *par
                 }
         }
         /* Phase 2: the SAH build. */
-        float rlo[3] = {INFINITY, INFINITY, INFINITY}, rhi[3] = {-INFINITY, -INFINITY, -INFINITY};
-        for (uint32_t t = 0; t < n; ++t)
-            for (int k = 0; k < 3; ++k) {
-                rlo[k] = prims[t].lo[k] < rlo[k] ? prims[t].lo[k] : rlo[k];
-                rhi[k] = prims[t].hi[k] > rhi[k] ? prims[t].hi[k] : rhi[k];
-            }
         bvh_build_ctx ctx = {0};
         ctx.prims = prims;
         ctx.num_prims = n;
@@ -225,7 +219,6 @@ sgrt_status sgrt_build_bvh(const sgrt_scene *scene, const sgrt_accel_params *par
         ctx.slots = slots;
         ctx.vertices = vtx;
         ctx.indices = idx;
-        ctx.spatial_area = SGRT_BVH_SPATIAL_ALPHA * area_d(rlo, rhi);
         ctx.bins = bins;
         ctx.max_depth = params->max_depth;
         ctx.leaf_size = params->leaf_size ? params->leaf_size : 1;

@@ -38,6 +38,7 @@
 #include <string.h>
 
 #include "build/bvh_internal.h"
+#include "build/bounds.h"
 #include "util/error.h"
 
 static float box_area(const float lo[3], const float hi[3])
@@ -67,10 +68,60 @@ static void box_grow(float lo[3], float hi[3], const float plo[3], const float p
 /** Doubled centroid along axis k (lo + hi: no rounding of a halving). */
 static float centroid2(const bvh_prim *p, int k) { return p->lo[k] + p->hi[k]; }
 
+/** A bin of a SAH sweep: the box of what falls in it, and the references
+ *  that begin (enter) and end (leave) in it; an object bin's references lie
+ *  in it whole, so both counts are the same. */
 typedef struct bin {
     float lo[3], hi[3];
-    uint32_t count;
+    uint32_t enter, leave;
 } bin;
+
+_Static_assert(SGRT_BVH_SPATIAL_BINS <= SGRT_BVH_MAX_BINS, "sweep_bins sizes its arrays by SGRT_BVH_MAX_BINS");
+
+static void bins_clear(bin *bins, uint32_t k)
+{
+    for (uint32_t b = 0; b < k; ++b) {
+        box_empty(bins[b].lo, bins[b].hi);
+        bins[b].enter = bins[b].leave = 0;
+    }
+}
+
+/** The SAH sweep over k bins: the cheapest border b, whose low side is bins
+ *  [0, b) (their enter counts) and high side bins [b, k) (leave counts),
+ *  among the borders with references on both sides and at most `budget`
+ *  references on both (a spatial split's extra references). Returns its
+ *  cost T + I (A_lo n_lo + A_hi n_hi) / area, INFINITY when there is none. */
+static float sweep_bins(const bvh_build_ctx *ctx, const bin *bins, uint32_t k, uint32_t n, uint32_t budget,
+                        float area, uint32_t *border)
+{
+    float rarea[SGRT_BVH_MAX_BINS];
+    uint32_t rcount[SGRT_BVH_MAX_BINS];
+    float lo[3], hi[3];
+    box_empty(lo, hi);
+    uint32_t cnt = 0;
+    for (uint32_t b = k; b-- > 1;) {
+        box_grow(lo, hi, bins[b].lo, bins[b].hi);
+        cnt += bins[b].leave;
+        rarea[b] = box_area(lo, hi);
+        rcount[b] = cnt;
+    }
+    float best = INFINITY;
+    *border = 0;
+    box_empty(lo, hi);
+    cnt = 0;
+    for (uint32_t b = 1; b < k; ++b) {
+        box_grow(lo, hi, bins[b - 1].lo, bins[b - 1].hi);
+        cnt += bins[b - 1].enter;
+        if (cnt == 0 || rcount[b] == 0 || cnt + rcount[b] - n > budget)
+            continue;
+        float cost = ctx->cost_t + ctx->cost_i * (box_area(lo, hi) * (float)cnt + rarea[b] * (float)rcount[b]) / area;
+        if (cost < best) {
+            best = cost;
+            *border = b;
+        }
+    }
+    return best;
+}
 
 /** Bin of a doubled centroid c for an axis with origin c0 and scale. */
 static uint32_t bin_of(float c, float c0, double scale, uint32_t k)
@@ -95,47 +146,25 @@ static split find_binned(const bvh_build_ctx *ctx, const bvh_prim *p, uint32_t n
     split best = {-1, 0, INFINITY};
     uint32_t K = ctx->bins;
     bin bins[SGRT_BVH_MAX_BINS];
-    float rarea[SGRT_BVH_MAX_BINS];
-    uint32_t rcount[SGRT_BVH_MAX_BINS];
     for (int a = 0; a < 3; ++a) {
         double ext = (double)chi[a] - (double)clo[a];
         scale[a] = 0.0;
         if (!(ext > 0.0))
             continue;
         scale[a] = (double)K * (1.0 - 1e-9) / ext;
-        for (uint32_t b = 0; b < K; ++b) {
-            box_empty(bins[b].lo, bins[b].hi);
-            bins[b].count = 0;
-        }
+        bins_clear(bins, K);
         for (uint32_t i = 0; i < n; ++i) {
             uint32_t b = bin_of(centroid2(&p[i], a), clo[a], scale[a], K);
-            bins[b].count++;
+            bins[b].enter++;
+            bins[b].leave++;
             box_grow(bins[b].lo, bins[b].hi, p[i].lo, p[i].hi);
         }
-        /* Right sweep: rarea[b] = area of bins b..K-1, rcount likewise. */
-        float lo[3], hi[3];
-        box_empty(lo, hi);
-        uint32_t cnt = 0;
-        for (uint32_t b = K; b-- > 1;) {
-            box_grow(lo, hi, bins[b].lo, bins[b].hi);
-            cnt += bins[b].count;
-            rarea[b] = box_area(lo, hi);
-            rcount[b] = cnt;
-        }
-        box_empty(lo, hi);
-        cnt = 0;
-        for (uint32_t b = 1; b < K; ++b) {
-            box_grow(lo, hi, bins[b - 1].lo, bins[b - 1].hi);
-            cnt += bins[b - 1].count;
-            if (cnt == 0 || rcount[b] == 0)
-                continue;
-            float cost = ctx->cost_t +
-                         ctx->cost_i * (box_area(lo, hi) * (float)cnt + rarea[b] * (float)rcount[b]) / area;
-            if (cost < best.cost) {
-                best.axis = a;
-                best.border = b;
-                best.cost = cost;
-            }
+        uint32_t border;
+        float cost = sweep_bins(ctx, bins, K, n, 0, area, &border);
+        if (cost < best.cost) {
+            best.axis = a;
+            best.border = border;
+            best.cost = cost;
         }
     }
     return best;
@@ -243,18 +272,6 @@ static inline double dmax(double a, double b) { return a > b ? a : b; }
 static inline float fmin2(float a, float b) { return a < b ? a : b; }
 static inline float fmax2(float a, float b) { return a > b ? a : b; }
 
-/** Round a double bound outwards to float (lo down, hi up). */
-static float round_down(double x)
-{
-    float f = (float)x;
-    return (double)f > x ? nextafterf(f, -INFINITY) : f;
-}
-static float round_up(double x)
-{
-    float f = (float)x;
-    return (double)f < x ? nextafterf(f, INFINITY) : f;
-}
-
 /** Cut reference r by the plane x_a = pos: *l gets the box of the part of
  *  its triangle at or below the plane, *h the part at or above, each cut to
  *  r's box (an empty box, lo > hi, when nothing of it is on that side).
@@ -300,10 +317,10 @@ static void split_ref(const bvh_build_ctx *ctx, const bvh_prim *r, int a, float 
     }
     l->id = h->id = r->id;
     for (int k = 0; k < 3; ++k) {
-        l->lo[k] = fmax2(r->lo[k], round_down(llo[k]));
-        l->hi[k] = fmin2(r->hi[k], round_up(lhi[k]));
-        h->lo[k] = fmax2(r->lo[k], round_down(hlo[k]));
-        h->hi[k] = fmin2(r->hi[k], round_up(hhi[k]));
+        l->lo[k] = fmax2(r->lo[k], sgrt_round_down(llo[k]));
+        l->hi[k] = fmin2(r->hi[k], sgrt_round_up(lhi[k]));
+        h->lo[k] = fmax2(r->lo[k], sgrt_round_down(hlo[k]));
+        h->hi[k] = fmin2(r->hi[k], sgrt_round_up(hhi[k]));
     }
     l->hi[a] = fmin2(l->hi[a], pos);
     h->lo[a] = fmax2(h->lo[a], pos);
@@ -375,11 +392,6 @@ typedef struct spatial_split {
     uint32_t nl, nh;                      /**< references on each side */
 } spatial_split;
 
-typedef struct spatial_bin {
-    float lo[3], hi[3];
-    uint32_t enter, leave;
-} spatial_bin;
-
 /** Best spatial split of references p[0, n) in a node with box [lo, hi],
  *  creating at most `budget` extra references. */
 static spatial_split find_spatial(const bvh_build_ctx *ctx, const bvh_prim *p, uint32_t n, const float lo[3],
@@ -392,11 +404,8 @@ static spatial_split find_spatial(const bvh_build_ctx *ctx, const bvh_prim *p, u
             continue;
         spatial_axis ax;
         spatial_axis_init(&ax, lo[a], hi[a]);
-        spatial_bin bins[SGRT_BVH_SPATIAL_BINS];
-        for (uint32_t b = 0; b < K; ++b) {
-            box_empty(bins[b].lo, bins[b].hi);
-            bins[b].enter = bins[b].leave = 0;
-        }
+        bin bins[SGRT_BVH_SPATIAL_BINS];
+        bins_clear(bins, K);
         for (uint32_t i = 0; i < n; ++i) {
             uint32_t b0, b1;
             spatial_span(&ax, &p[i], a, &b0, &b1);
@@ -413,39 +422,24 @@ static spatial_split find_spatial(const bvh_build_ctx *ctx, const bvh_prim *p, u
             if (!box_is_empty(rest.lo, rest.hi))
                 box_grow(bins[b1].lo, bins[b1].hi, rest.lo, rest.hi);
         }
-        float rlo[SGRT_BVH_SPATIAL_BINS][3], rhi[SGRT_BVH_SPATIAL_BINS][3];
-        uint32_t rcount[SGRT_BVH_SPATIAL_BINS];
-        float blo[3], bhi[3];
-        box_empty(blo, bhi);
-        uint32_t cnt = 0;
-        for (uint32_t b = K; b-- > 1;) {
-            box_grow(blo, bhi, bins[b].lo, bins[b].hi);
-            cnt += bins[b].leave;
-            memcpy(rlo[b], blo, sizeof blo);
-            memcpy(rhi[b], bhi, sizeof bhi);
-            rcount[b] = cnt;
-        }
-        box_empty(blo, bhi);
-        cnt = 0;
-        for (uint32_t b = 1; b < K; ++b) {
-            box_grow(blo, bhi, bins[b - 1].lo, bins[b - 1].hi);
-            cnt += bins[b - 1].enter;
-            if (cnt == 0 || rcount[b] == 0 || cnt + rcount[b] - n > budget)
-                continue;
-            float cost = ctx->cost_t + ctx->cost_i *
-                                           (box_area(blo, bhi) * (float)cnt + box_area(rlo[b], rhi[b]) * (float)rcount[b]) /
-                                           area;
-            if (cost < best.cost) {
-                best.axis = a;
-                best.border = b;
-                best.cost = cost;
-                best.plane = ax.pos[b];
-                memcpy(best.llo, blo, sizeof blo);
-                memcpy(best.lhi, bhi, sizeof bhi);
-                memcpy(best.hlo, rlo[b], sizeof blo);
-                memcpy(best.hhi, rhi[b], sizeof bhi);
-                best.nl = cnt;
-                best.nh = rcount[b];
+        uint32_t border;
+        float cost = sweep_bins(ctx, bins, K, n, budget, area, &border);
+        if (!(cost < best.cost))
+            continue;
+        best.axis = a;
+        best.border = border;
+        best.cost = cost;
+        best.plane = ax.pos[border];
+        box_empty(best.llo, best.lhi);
+        box_empty(best.hlo, best.hhi);
+        best.nl = best.nh = 0;
+        for (uint32_t b = 0; b < K; ++b) {
+            if (b < border) {
+                box_grow(best.llo, best.lhi, bins[b].lo, bins[b].hi);
+                best.nl += bins[b].enter;
+            } else {
+                box_grow(best.hlo, best.hhi, bins[b].lo, bins[b].hi);
+                best.nh += bins[b].leave;
             }
         }
     }
@@ -655,6 +649,12 @@ static void build_node(bvh_build_ctx *ctx, uint32_t slot, uint32_t base, uint32_
 sgrt_status sgrt_bvh_build_slots(bvh_build_ctx *ctx)
 {
     ctx->failed = 0;
+    float lo[3], hi[3];
+    box_empty(lo, hi);
+    for (uint32_t i = 0; i < ctx->num_prims; ++i)
+        box_grow(lo, hi, ctx->prims[i].lo, ctx->prims[i].hi);
+    double dx = (double)hi[0] - lo[0], dy = (double)hi[1] - lo[1], dz = (double)hi[2] - lo[2];
+    ctx->spatial_area = SGRT_BVH_SPATIAL_ALPHA * (2.0 * (dx * dy + dy * dz + dz * dx));
     if (ctx->num_prims <= SGRT_BVH_TASK_CUTOFF || ctx->threads <= 1) {
         build_node(ctx, 0, 1, 0, ctx->num_prims, ctx->budget, 0);
     } else {

@@ -75,7 +75,7 @@ typedef struct bvh_build_ctx {
     bvh_slot *slots;      /**< 2 * (num_prims + budget) - 1 slots */
     const float *vertices;   /**< the scene's vertices (xyz), for clipping */
     const uint32_t *indices; /**< the scene's triangles (3 vertex ids each) */
-    double spatial_area;  /**< SGRT_BVH_SPATIAL_ALPHA x the root's area */
+    double spatial_area;  /**< SGRT_BVH_SPATIAL_ALPHA x the root's area (set by the build) */
     uint32_t bins;        /**< SAH bins, or SGRT_BVH_SWEEP */
     uint32_t max_depth;   /**< leaf at this depth (root = 0) */
     uint32_t leaf_size;   /**< leaf at or below this many primitives */

@@ -45,6 +45,7 @@
 #include <string.h>
 
 #include "build/accel.h"
+#include "build/bounds.h"
 #include "util/error.h"
 
 _Static_assert(sizeof(sgrt_kd_node) == SGRT_KD_NODE_BYTES, "kD node is two words");
@@ -113,19 +114,6 @@ static const float *tri_vertex(const sgrt_scene *s, uint32_t prim, int k)
     return &s->vertices[3 * (size_t)s->indices[3 * (size_t)prim + (size_t)k]];
 }
 
-/* Float bounds that contain the double value: round outwards. */
-static float round_down(double x)
-{
-    float f = (float)x;
-    return (double)f > x ? nextafterf(f, -INFINITY) : f;
-}
-
-static float round_up(double x)
-{
-    float f = (float)x;
-    return (double)f < x ? nextafterf(f, INFINITY) : f;
-}
-
 /* Clip triangle `prim` to the box [lo, hi] (grown by a relative epsilon);
  * returns 0 when nothing is left, else 1 and the clipped bounds in out_lo,
  * out_hi, clamped to the box. */
@@ -169,7 +157,7 @@ static int clip_triangle(const sgrt_scene *s, uint32_t prim, const float lo[3], 
             mn = poly[cur][i][k] < mn ? poly[cur][i][k] : mn;
             mx = poly[cur][i][k] > mx ? poly[cur][i][k] : mx;
         }
-        float a = round_down(mn), b = round_up(mx);
+        float a = sgrt_round_down(mn), b = sgrt_round_up(mx);
         a = a < lo[k] ? lo[k] : (a > hi[k] ? hi[k] : a);
         b = b > hi[k] ? hi[k] : (b < lo[k] ? lo[k] : b);
         if (a > b) /* only within the growth outside: keep it on the nearest face */

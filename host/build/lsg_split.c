@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "build/bounds.h"
 #include "build/lsg_internal.h"
 #include "util/error.h"
 
@@ -156,17 +157,6 @@ static void widen(float *lo, float *hi)
     *hi += pad;
 }
 
-/* Float below (dir < 0) or above (dir > 0) a double, never rounding inward. */
-static float round_out(double x, int dir)
-{
-    float f = (float)x;
-    if (dir < 0 && (double)f > x)
-        f = nextafterf(f, -INFINITY);
-    if (dir > 0 && (double)f < x)
-        f = nextafterf(f, INFINITY);
-    return f;
-}
-
 int lsg_partition(lsg_ctx *c, lsg_tnode *nd, const lsg_split *s, lsg_tnode *children)
 {
     uint32_t n = nd->count, r = s->res, k = s->axis;
@@ -245,8 +235,8 @@ int lsg_partition(lsg_ctx *c, lsg_tnode *nd, const lsg_split *s, lsg_tnode *chil
                 continue;
             float l = ch->box.lo[k], h = ch->box.hi[k];
             if (q < r) {
-                float sl = round_out(s->c0 + (double)q * w - reach_lo, -1);
-                float sh = round_out(s->c0 + (double)(q + 1) * w + reach_hi, 1);
+                float sl = sgrt_round_down(s->c0 + (double)q * w - reach_lo);
+                float sh = sgrt_round_up(s->c0 + (double)(q + 1) * w + reach_hi);
                 l = sl < l ? sl : l;
                 h = sh > h ? sh : h;
             }

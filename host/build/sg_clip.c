@@ -6,6 +6,7 @@
 #include <math.h>
 
 #include "build/sg_internal.h"
+#include "build/bounds.h"
 
 double sg_box_area(const sg_box *b)
 {
@@ -38,18 +39,6 @@ static int clip_plane(double (*in)[3], int n, double (*out)[3], int axis, double
         }
     }
     return m;
-}
-
-static float down(double x)
-{
-    float f = (float)x;
-    return (double)f > x ? nextafterf(f, -INFINITY) : f;
-}
-
-static float up(double x)
-{
-    float f = (float)x;
-    return (double)f < x ? nextafterf(f, INFINITY) : f;
 }
 
 void sg_clip_triangle(const sgrt_scene *scene, uint32_t prim, const sg_box *box, float lo[3], float hi[3])
@@ -96,8 +85,8 @@ void sg_clip_triangle(const sgrt_scene *scene, uint32_t prim, const sg_box *box,
                 dhi[k] = poly[cur][i][k] > dhi[k] ? poly[cur][i][k] : dhi[k];
             }
         for (int k = 0; k < 3; ++k) {
-            lo[k] = down(dlo[k]);
-            hi[k] = up(dhi[k]);
+            lo[k] = sgrt_round_down(dlo[k]);
+            hi[k] = sgrt_round_up(dhi[k]);
         }
     } else {
         /* The cell assignment said the triangle meets the box, clipping says

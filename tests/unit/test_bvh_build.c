@@ -11,19 +11,18 @@
 #include "build/bvh_internal.h"
 #include "scene/scene.h"
 
-/** A scene from raw arrays (copied). */
-static sgrt_scene *make_scene(const float *v, uint32_t nv, const uint32_t *idx, uint32_t nt)
+/** A scene that takes over the malloc'd vertex (nv x 3 floats) and
+ *  triangle (nt x 3 ids) arrays; every triangle has material 0. */
+static sgrt_scene *take_scene(float *v, uint32_t nv, uint32_t *idx, uint32_t nt)
 {
     sgrt_scene *s = sgrt_scene_alloc("test:bvh");
     assert_non_null(s);
     s->num_vertices = nv;
     s->num_triangles = nt;
-    s->vertices = malloc(3 * sizeof(float) * (nv ? nv : 1));
-    s->indices = malloc(3 * sizeof(uint32_t) * (nt ? nt : 1));
+    s->vertices = v;
+    s->indices = idx;
     s->tri_material = calloc(nt ? nt : 1, sizeof(uint32_t));
-    assert_true(s->vertices && s->indices && s->tri_material);
-    memcpy(s->vertices, v, 3 * sizeof(float) * nv);
-    memcpy(s->indices, idx, 3 * sizeof(uint32_t) * nt);
+    assert_non_null(s->tri_material);
     return s;
 }
 
@@ -44,10 +43,7 @@ static sgrt_scene *chain_scene(uint32_t n)
         for (int c = 0; c < 3; ++c)
             idx[3 * k + c] = 3 * k + (uint32_t)c;
     }
-    sgrt_scene *s = make_scene(v, 3 * n, idx, n);
-    free(v);
-    free(idx);
-    return s;
+    return take_scene(v, 3 * n, idx, n);
 }
 
 typedef struct walk {
@@ -255,10 +251,7 @@ static sgrt_scene *spokes_scene(uint32_t n)
         for (int i = 0; i < 3; ++i)
             idx[3 * k + i] = 3 * k + (uint32_t)i;
     }
-    sgrt_scene *s = make_scene(v, 3 * n, idx, n);
-    free(v);
-    free(idx);
-    return s;
+    return take_scene(v, 3 * n, idx, n);
 }
 
 /** A floor of two triangles under n small ones on a regular lattice above
@@ -280,10 +273,7 @@ static sgrt_scene *floor_scene(uint32_t n)
     }
     for (uint32_t i = 0; i < 3 * nt; ++i)
         idx[i] = i;
-    sgrt_scene *s = make_scene(v, 3 * nt, idx, nt);
-    free(v);
-    free(idx);
-    return s;
+    return take_scene(v, 3 * nt, idx, nt);
 }
 
 /* Spatial splits: they happen where boxes overlap, stay within the budget,
