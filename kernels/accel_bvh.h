@@ -74,15 +74,23 @@ typedef struct sgrt_bvh_pair_ray {
     uint fx, fy, fz; /**< far planes */
 } sgrt_bvh_pair_ray;
 
-inline void sgrt_bvh_pair_ray_init(sgrt_bvh_pair_ray *q, const sgrt_kray *r)
+/** The plane offsets for the direction signs `back` (bit a: axis a runs
+ *  towards lower coordinates). */
+inline void sgrt_bvh_pair_ray_signs(sgrt_bvh_pair_ray *q, uint back)
 {
-    q->back = (uint)signbit(r->dir.x) | ((uint)signbit(r->dir.y) << 1) | ((uint)signbit(r->dir.z) << 2);
+    q->back = back;
     q->nx = (q->back & 1u) ? SGRT_BVH_PAIR_HI(0) : SGRT_BVH_PAIR_LO(0);
     q->ny = (q->back & 2u) ? SGRT_BVH_PAIR_HI(1) : SGRT_BVH_PAIR_LO(1);
     q->nz = (q->back & 4u) ? SGRT_BVH_PAIR_HI(2) : SGRT_BVH_PAIR_LO(2);
     q->fx = q->nx ^ 2u; /* lo <-> hi of the same axis: offsets 4a and 4a + 2 */
     q->fy = q->ny ^ 2u;
     q->fz = q->nz ^ 2u;
+}
+
+inline void sgrt_bvh_pair_ray_init(sgrt_bvh_pair_ray *q, const sgrt_kray *r)
+{
+    sgrt_bvh_pair_ray_signs(q, (uint)signbit(r->dir.x) | ((uint)signbit(r->dir.y) << 1) |
+                                   ((uint)signbit(r->dir.z) << 2));
 }
 
 /** Robust slab test (box.h, lane k = child k) of both children in the pair
@@ -222,24 +230,26 @@ inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
  * direction's sign bit. */
 #define SGRT_ACCEL_HAS_PACKET 1
 
-/** Shared packet traversal; anyhit != 0: a lane stops at its first hit. */
-inline void sgrt_bvh_trace16(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                             __global const sgrt_bvh_node *nodes, __global const uint *indices,
-                             sgrt_kpacket_hit *h, int anyhit SGRT_CTR_PARAM)
+/** Shared packet traversal; anyhit != 0: a lane stops at its first hit.
+ *  uniform != 0 (a constant at each call): every active lane has the
+ *  direction signs `back`, and the near and far planes are read once for
+ *  all lanes (sgrt_box_slabs16) instead of chosen lane by lane; the same
+ *  planes, so the same hits. */
+SGRT_FORCE_INLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_packet *qp,
+                                              __global const sgrt_triangle *tris,
+                                              __global const sgrt_bvh_node *nodes, __global const uint *indices,
+                                              sgrt_kpacket_hit *h, int anyhit, uint back,
+                                              int uniform SGRT_CTR_PARAM)
 {
     h->t = (float16)INFINITY;
     h->u = h->v = (float16)0.0f;
     h->prim = (uint16)SGRT_NO_HIT;
     __global const float *nodef = (__global const float *)nodes;
     __global const uint *nodew = (__global const uint *)nodes;
-    sgrt_box_packet q;
-    sgrt_box_packet_init(&q, p);
+    sgrt_box_packet q = *qp;
+    sgrt_bvh_pair_ray pr;
+    sgrt_bvh_pair_ray_signs(&pr, back);
     int16 live = p->active;
-    /* Child order as in the single-ray traversal, by the direction of most
-     * active lanes along the node's split axis. */
-    uint back = (uint)!sgrt_ascending16(live & ~q.negx, live & q.negx) |
-                ((uint)!sgrt_ascending16(live & ~q.negy, live & q.negy) << 1) |
-                ((uint)!sgrt_ascending16(live & ~q.negz, live & q.negz) << 2);
     float16 tn0, tn1;
     SGRT_COUNT(node_bytes, 32);
     float16 tf0;
@@ -255,13 +265,28 @@ inline void sgrt_bvh_trace16(sgrt_kpacket *p, __global const sgrt_triangle *tris
             /* the children's pair record in one read (layout.h: floats
              * lo_x[2], hi_x[2], lo_y[2], hi_y[2], lo_z[2], hi_z[2], then
              * word0[2], word1[2]) */
-            float16 r = vload16(0, nodef + 8u * w0);
-            uint4 fw = as_uint4(r.scdef);
+            __global const float *f = nodef + 8u * w0;
+            uint4 fw;
             SGRT_COUNT(tin, 1);
             SGRT_COUNT(node_bytes, 64);
             float16 tf;
-            int16 m0 = sgrt_box_planes16(p, &q, r.s0, r.s4, r.s8, r.s2, r.s6, r.sa, p->tmin, p->tmax, mask, &tn0, &tf);
-            int16 m1 = sgrt_box_planes16(p, &q, r.s1, r.s5, r.s9, r.s3, r.s7, r.sb, p->tmin, p->tmax, mask, &tn1, &tf);
+            int16 m0, m1;
+            if (uniform) {
+                fw = vload4(0, (__global const uint *)f + SGRT_BVH_PAIR_WORD0);
+                m0 = sgrt_box_slabs16(p, &q, (float16)f[pr.nx], (float16)f[pr.ny], (float16)f[pr.nz],
+                                      (float16)f[pr.fx], (float16)f[pr.fy], (float16)f[pr.fz], p->tmin, p->tmax,
+                                      mask, &tn0, &tf);
+                m1 = sgrt_box_slabs16(p, &q, (float16)f[pr.nx + 1u], (float16)f[pr.ny + 1u],
+                                      (float16)f[pr.nz + 1u], (float16)f[pr.fx + 1u], (float16)f[pr.fy + 1u],
+                                      (float16)f[pr.fz + 1u], p->tmin, p->tmax, mask, &tn1, &tf);
+            } else {
+                float16 r = vload16(0, f);
+                fw = as_uint4(r.scdef);
+                m0 = sgrt_box_planes16(p, &q, r.s0, r.s4, r.s8, r.s2, r.s6, r.sa, p->tmin, p->tmax, mask, &tn0,
+                                       &tf);
+                m1 = sgrt_box_planes16(p, &q, r.s1, r.s5, r.s9, r.s3, r.s7, r.sb, p->tmin, p->tmax, mask, &tn1,
+                                       &tf);
+            }
             int a0 = any(m0), a1 = any(m1);
             if (a0 && a1) {
                 int first1 = (back >> sgrt_bvh_inner_axis(w1)) & 1u;
@@ -328,6 +353,26 @@ inline void sgrt_bvh_trace16(sgrt_kpacket *p, __global const sgrt_triangle *tris
         w0 = stack_w0[sp];
         w1 = stack_w1[sp];
     }
+}
+
+/** Packet traversal: the uniform-sign variant when the packet's lanes
+ *  agree on every direction sign, else planes lane by lane. */
+inline void sgrt_bvh_trace16(sgrt_kpacket *p, __global const sgrt_triangle *tris,
+                             __global const sgrt_bvh_node *nodes, __global const uint *indices,
+                             sgrt_kpacket_hit *h, int anyhit SGRT_CTR_PARAM)
+{
+    sgrt_box_packet q;
+    sgrt_box_packet_init(&q, p);
+    int16 live = p->active;
+    /* Child order as in the single-ray traversal, by the direction of most
+     * active lanes along the node's split axis (all of them when uniform). */
+    uint back = (uint)!sgrt_ascending16(live & ~q.negx, live & q.negx) |
+                ((uint)!sgrt_ascending16(live & ~q.negy, live & q.negy) << 1) |
+                ((uint)!sgrt_ascending16(live & ~q.negz, live & q.negz) << 2);
+    if (sgrt_box_packet_uniform(&q, live))
+        sgrt_bvh_trace16_signs(p, &q, tris, nodes, indices, h, anyhit, back, 1 SGRT_CTR_ARG);
+    else
+        sgrt_bvh_trace16_signs(p, &q, tris, nodes, indices, h, anyhit, back, 0 SGRT_CTR_ARG);
 }
 
 inline void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,

@@ -100,21 +100,28 @@ inline void sgrt_box_packet_init(sgrt_box_packet *q, const sgrt_kpacket *p)
     q->negz = signbit(p->dz);
 }
 
-/** sgrt_box_test lane by lane (near plane chosen per lane) for the box
- *  [lx, hx] x [ly, hy] x [lz, hz] against the lanes' [tmin, tmax]; returns
- *  the lanes of mask with a non-empty interval [*tn, *tf]. */
-SGRT_FORCE_INLINE int16 sgrt_box_planes16(const sgrt_kpacket *p, const sgrt_box_packet *q, float lx, float ly,
-                                          float lz, float hx, float hy, float hz, float16 tmin, float16 tmax,
-                                          int16 mask, float16 *tn, float16 *tf)
+/** 1 when the lanes of `live` agree on the direction's sign along every
+ *  axis (the common case of a coherent packet): a traversal can then
+ *  choose near and far planes once for all lanes (sgrt_box_slabs16). */
+inline int sgrt_box_packet_uniform(const sgrt_box_packet *q, int16 live)
 {
-    float16 lox = (float16)lx, loy = (float16)ly, loz = (float16)lz;
-    float16 hix = (float16)hx, hiy = (float16)hy, hiz = (float16)hz;
-    float16 tnx = (select(lox, hix, q->negx) - p->ox) * p->ix;
-    float16 tny = (select(loy, hiy, q->negy) - p->oy) * p->iy;
-    float16 tnz = (select(loz, hiz, q->negz) - p->oz) * p->iz;
-    float16 tfx = (select(hix, lox, q->negx) - p->ox) * q->px;
-    float16 tfy = (select(hiy, loy, q->negy) - p->oy) * q->py;
-    float16 tfz = (select(hiz, loz, q->negz) - p->oz) * q->pz;
+    return !(any(live & q->negx) && any(live & ~q->negx)) && !(any(live & q->negy) && any(live & ~q->negy)) &&
+           !(any(live & q->negz) && any(live & ~q->negz));
+}
+
+/** sgrt_box_test lane by lane from each lane's near planes (nx, ny, nz)
+ *  and far planes (fx, fy, fz) against the lanes' [tmin, tmax]; returns
+ *  the lanes of mask with a non-empty interval [*tn, *tf]. */
+SGRT_FORCE_INLINE int16 sgrt_box_slabs16(const sgrt_kpacket *p, const sgrt_box_packet *q, float16 nx, float16 ny,
+                                         float16 nz, float16 fx, float16 fy, float16 fz, float16 tmin,
+                                         float16 tmax, int16 mask, float16 *tn, float16 *tf)
+{
+    float16 tnx = (nx - p->ox) * p->ix;
+    float16 tny = (ny - p->oy) * p->iy;
+    float16 tnz = (nz - p->oz) * p->iz;
+    float16 tfx = (fx - p->ox) * q->px;
+    float16 tfy = (fy - p->oy) * q->py;
+    float16 tfz = (fz - p->oz) * q->pz;
     float16 n = tmin, x = tmax;
     n = select(n, tnx, tnx > n);
     n = select(n, tny, tny > n);
@@ -125,6 +132,19 @@ SGRT_FORCE_INLINE int16 sgrt_box_planes16(const sgrt_kpacket *p, const sgrt_box_
     *tn = n;
     *tf = x;
     return mask & (n <= x);
+}
+
+/** sgrt_box_slabs16 for the box [lx, hx] x [ly, hy] x [lz, hz], the near
+ *  plane chosen lane by lane by the direction's sign. */
+SGRT_FORCE_INLINE int16 sgrt_box_planes16(const sgrt_kpacket *p, const sgrt_box_packet *q, float lx, float ly,
+                                          float lz, float hx, float hy, float hz, float16 tmin, float16 tmax,
+                                          int16 mask, float16 *tn, float16 *tf)
+{
+    float16 lox = (float16)lx, loy = (float16)ly, loz = (float16)lz;
+    float16 hix = (float16)hx, hiy = (float16)hy, hiz = (float16)hz;
+    return sgrt_box_slabs16(p, q, select(lox, hix, q->negx), select(loy, hiy, q->negy), select(loz, hiz, q->negz),
+                            select(hix, lox, q->negx), select(hiy, loy, q->negy), select(hiz, loz, q->negz), tmin,
+                            tmax, mask, tn, tf);
 }
 
 /** sgrt_box_planes16 for the box at f that keeps hi.x `hi` floats after

@@ -17,6 +17,12 @@ typedef struct sgrt_kpacket {
     int16 kx, ky, kz;    /**< watertight axis permutation per lane */
     float16 sx, sy, sz;  /**< shear per lane */
     int16 active;        /**< -1 for lanes that trace, 0 for padding or invalid rays */
+    /** 1 when every valid lane has the same permutation (ukx, uky, ukz):
+     *  the triangle test then permutes each vertex once, as scalars, and
+     *  the lanes' origins once per packet (okx, oky, okz); 0 otherwise */
+    int kuniform;
+    int ukx, uky, ukz;
+    float16 okx, oky, okz; /**< origin components kx, ky, kz (kuniform only) */
 } sgrt_kpacket;
 
 /** Hits of a packet, structure of arrays. */
@@ -80,6 +86,22 @@ inline void sgrt_kpacket_init(sgrt_kpacket *p, float16 ox, float16 oy, float16 o
     p->tmin = select(zero, tmin, ok);
     p->tmax = select(zero, tmax, ok);
     p->active = ok;
+    /* One permutation for every valid lane (invalid lanes never test a
+     * triangle): the common case of coherent rays. Lane 0 of the valid
+     * ones is found by masking the others' permutations to theirs. */
+    int16 kcode = (k_x << 4) | (k_y << 2) | kz;
+    int16 kvalid = select((int16)-1, kcode, ok);
+    int8 m8 = max(kvalid.lo, kvalid.hi);
+    int4 m4 = max(m8.lo, m8.hi);
+    int2 m2 = max(m4.lo, m4.hi);
+    int kc = max(m2.x, m2.y);
+    p->kuniform = kc >= 0 && !any(ok & (kcode != (int16)kc));
+    p->ukx = (kc >> 4) & 3;
+    p->uky = (kc >> 2) & 3;
+    p->ukz = kc & 3;
+    p->okx = p->kuniform ? (p->ukx == 0 ? ox : (p->ukx == 1 ? oy : oz)) : zero;
+    p->oky = p->kuniform ? (p->uky == 0 ? ox : (p->uky == 1 ? oy : oz)) : zero;
+    p->okz = p->kuniform ? (p->ukz == 0 ? ox : (p->ukz == 1 ? oy : oz)) : zero;
 }
 
 /** Lanes a and b of the eight 16-float loads r0..r7 of 16 ray records (two
@@ -121,22 +143,17 @@ inline void sgrt_kpacket_load(sgrt_kpacket *p, __global const sgrt_ray *rays, ui
                       vload16(0, c[5]), vload16(0, c[6]), vload16(0, c[7]));
 }
 
-/** Test one triangle against all active lanes; returns the lanes that hit
- *  in [tmin, tmax) and writes their t, u, v (other lanes untouched). */
-inline int16 sgrt_intersect16(const sgrt_kpacket *p, float3 v0, float3 v1, float3 v2, float16 *t, float16 *u,
-                              float16 *v)
+/** The watertight test of intersect.h on 16 lanes, from the vertices
+ *  relative to the lanes' origins, already permuted (a_x = A[kx] - O[kx],
+ *  ..., c_z = C[kz] - O[kz]); returns the active lanes that hit in
+ *  [tmin, tmax) and writes their t, u, v (other lanes untouched). */
+SGRT_FORCE_INLINE int16 sgrt_intersect16_permuted(const sgrt_kpacket *p, float16 a_x, float16 a_y, float16 a_z,
+                                                  float16 b_x, float16 b_y, float16 b_z, float16 c_x,
+                                                  float16 c_y, float16 c_z, float16 *t, float16 *u, float16 *v)
 {
-    float16 a_x = (float16)v0.x - p->ox, a_y = (float16)v0.y - p->oy, a_z = (float16)v0.z - p->oz;
-    float16 b_x = (float16)v1.x - p->ox, b_y = (float16)v1.y - p->oy, b_z = (float16)v1.z - p->oz;
-    float16 c_x = (float16)v2.x - p->ox, c_y = (float16)v2.y - p->oy, c_z = (float16)v2.z - p->oz;
-    float16 az = sgrt_comp16(a_x, a_y, a_z, p->kz), bz = sgrt_comp16(b_x, b_y, b_z, p->kz);
-    float16 cz = sgrt_comp16(c_x, c_y, c_z, p->kz);
-    float16 ax = sgrt_comp16(a_x, a_y, a_z, p->kx) - p->sx * az;
-    float16 ay = sgrt_comp16(a_x, a_y, a_z, p->ky) - p->sy * az;
-    float16 bx = sgrt_comp16(b_x, b_y, b_z, p->kx) - p->sx * bz;
-    float16 by = sgrt_comp16(b_x, b_y, b_z, p->ky) - p->sy * bz;
-    float16 cx = sgrt_comp16(c_x, c_y, c_z, p->kx) - p->sx * cz;
-    float16 cy = sgrt_comp16(c_x, c_y, c_z, p->ky) - p->sy * cz;
+    float16 ax = a_x - p->sx * a_z, ay = a_y - p->sy * a_z;
+    float16 bx = b_x - p->sx * b_z, by = b_y - p->sy * b_z;
+    float16 cx = c_x - p->sx * c_z, cy = c_y - p->sy * c_z;
     float16 eu = cx * by - cy * bx;
     float16 ev = ax * cy - ay * cx;
     float16 ew = bx * ay - by * ax;
@@ -150,24 +167,47 @@ inline int16 sgrt_intersect16(const sgrt_kpacket *p, float3 v0, float3 v1, float
         return (int16)0;
     float16 det = eu + ev + ew;
     /* The grazing guard of intersect.h, lane by lane. */
-    float16 max_ = fabs(sgrt_comp16(a_x, a_y, a_z, p->kx)) + fabs(p->sx * az);
-    float16 may = fabs(sgrt_comp16(a_x, a_y, a_z, p->ky)) + fabs(p->sy * az);
-    float16 mbx = fabs(sgrt_comp16(b_x, b_y, b_z, p->kx)) + fabs(p->sx * bz);
-    float16 mby = fabs(sgrt_comp16(b_x, b_y, b_z, p->ky)) + fabs(p->sy * bz);
-    float16 mcx = fabs(sgrt_comp16(c_x, c_y, c_z, p->kx)) + fabs(p->sx * cz);
-    float16 mcy = fabs(sgrt_comp16(c_x, c_y, c_z, p->ky)) + fabs(p->sy * cz);
+    float16 max_ = fabs(a_x) + fabs(p->sx * a_z), may = fabs(a_y) + fabs(p->sy * a_z);
+    float16 mbx = fabs(b_x) + fabs(p->sx * b_z), mby = fabs(b_y) + fabs(p->sy * b_z);
+    float16 mcx = fabs(c_x) + fabs(p->sx * c_z), mcy = fabs(c_y) + fabs(p->sy * c_z);
     float16 bound = fabs(cx) * mby + fabs(by) * mcx + fabs(cy) * mbx + fabs(bx) * mcy + fabs(ax) * mcy +
                     fabs(cy) * max_ + fabs(ay) * mcx + fabs(cx) * may + fabs(bx) * may + fabs(ay) * mbx +
                     fabs(by) * max_ + fabs(ax) * mby;
-    float16 tt = (eu * az + ev * bz + ew * cz) * p->sz;
+    float16 tt = (eu * a_z + ev * b_z + ew * c_z) * p->sz;
     float16 rcp = (float16)1.0f / det;
     float16 th = tt * rcp;
-    int16 hit = inside & (fabs(det) > (float16)0x1p-21f * bound) & (th >= p->tmin) &
-                (th < p->tmax);
+    int16 hit = inside & (fabs(det) > (float16)0x1p-21f * bound) & (th >= p->tmin) & (th < p->tmax);
     *t = select(*t, th, hit);
     *u = select(*u, ev * rcp, hit);
     *v = select(*v, ew * rcp, hit);
     return hit;
+}
+
+/** Test one triangle against all active lanes; returns the lanes that hit
+ *  in [tmin, tmax) and writes their t, u, v (other lanes untouched). With
+ *  one permutation for the packet (kuniform) the vertices are permuted as
+ *  scalars; otherwise lane by lane. The same values either way, so the
+ *  same hits. */
+SGRT_FORCE_INLINE int16 sgrt_intersect16(const sgrt_kpacket *p, float3 v0, float3 v1, float3 v2, float16 *t,
+                                         float16 *u, float16 *v)
+{
+    if (p->kuniform) {
+        int kx = p->ukx, ky = p->uky, kz = p->ukz;
+        return sgrt_intersect16_permuted(
+            p, (float16)sgrt_comp(v0, kx) - p->okx, (float16)sgrt_comp(v0, ky) - p->oky,
+            (float16)sgrt_comp(v0, kz) - p->okz, (float16)sgrt_comp(v1, kx) - p->okx,
+            (float16)sgrt_comp(v1, ky) - p->oky, (float16)sgrt_comp(v1, kz) - p->okz,
+            (float16)sgrt_comp(v2, kx) - p->okx, (float16)sgrt_comp(v2, ky) - p->oky,
+            (float16)sgrt_comp(v2, kz) - p->okz, t, u, v);
+    }
+    float16 a_x = (float16)v0.x - p->ox, a_y = (float16)v0.y - p->oy, a_z = (float16)v0.z - p->oz;
+    float16 b_x = (float16)v1.x - p->ox, b_y = (float16)v1.y - p->oy, b_z = (float16)v1.z - p->oz;
+    float16 c_x = (float16)v2.x - p->ox, c_y = (float16)v2.y - p->oy, c_z = (float16)v2.z - p->oz;
+    return sgrt_intersect16_permuted(
+        p, sgrt_comp16(a_x, a_y, a_z, p->kx), sgrt_comp16(a_x, a_y, a_z, p->ky), sgrt_comp16(a_x, a_y, a_z, p->kz),
+        sgrt_comp16(b_x, b_y, b_z, p->kx), sgrt_comp16(b_x, b_y, b_z, p->ky), sgrt_comp16(b_x, b_y, b_z, p->kz),
+        sgrt_comp16(c_x, c_y, c_z, p->kx), sgrt_comp16(c_x, c_y, c_z, p->ky), sgrt_comp16(c_x, c_y, c_z, p->kz), t,
+        u, v);
 }
 
 #endif
