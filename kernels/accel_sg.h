@@ -176,12 +176,12 @@ SGRT_FORCE_INLINE int16 sgrt_sg_cell16(float16 u, uint res)
     return convert_int16_rtz(u);
 }
 
-/** sg_common.h hook, packet: the union of the valid lanes' cell ranges,
- *  front to back by the lanes' majority direction; the far cells that any
- *  lane enters are pushed (at most r - 1), the first one is returned. */
-SGRT_FORCE_INLINE uint sgrt_sg_inner_step16(const sgrt_kpacket *p, __global const uint2 *nodes,
-                                            __global const float *planes, uint2 nd, float16 *tn, float16 *tf,
-                                            int16 *live, sgrt_sg_stack16 *s, int *sp SGRT_CTR_PARAM)
+/** The packet step below; crossing != 0 (a constant at each call): no
+ *  valid lane is parallel to the node's axis (p->crossing), so the
+ *  parallel-lane case folds away. The same arithmetic either way. */
+SGRT_FORCE_INLINE uint sgrt_sg_inner_step16_at(const sgrt_kpacket *p, __global const uint2 *nodes,
+                                               __global const float *planes, uint2 nd, float16 *tn, float16 *tf,
+                                               int16 *live, sgrt_sg_stack16 *s, int *sp, int crossing SGRT_CTR_PARAM)
 {
     const float16 inf = (float16)INFINITY, ninf = (float16)(-INFINITY);
     uint axis = sgrt_sg_axis(nd.x), res = sgrt_sg_res(nd.x);
@@ -193,7 +193,7 @@ SGRT_FORCE_INLINE uint sgrt_sg_inner_step16(const sgrt_kpacket *p, __global cons
     float16 iv = sgrt_sg_lanes(p->ix, p->iy, p->iz, axis);
     float inv_w = (float)res / (p1 - p0);
     float w = (p1 - p0) / (float)res;
-    int16 par = isinf(iv);
+    int16 par = crossing ? (int16)0 : isinf(iv);
     /* parallel lanes */
     int16 inside = (o >= (float16)p0) & (o <= (float16)p1);
     float16 up_ = (o - (float16)p0) * (float16)inv_w;
@@ -251,6 +251,18 @@ SGRT_FORCE_INLINE uint sgrt_sg_inner_step16(const sgrt_kpacket *p, __global cons
     *tn = ftn;
     *tf = ftf;
     return child0 + (uint)cfirst;
+}
+
+/** sg_common.h hook, packet: the union of the valid lanes' cell ranges,
+ *  front to back by the lanes' majority direction; the far cells that any
+ *  lane enters are pushed (at most r - 1), the first one is returned. */
+SGRT_FORCE_INLINE uint sgrt_sg_inner_step16(const sgrt_kpacket *p, __global const uint2 *nodes,
+                                            __global const float *planes, uint2 nd, float16 *tn, float16 *tf,
+                                            int16 *live, sgrt_sg_stack16 *s, int *sp SGRT_CTR_PARAM)
+{
+    if (p->crossing)
+        return sgrt_sg_inner_step16_at(p, nodes, planes, nd, tn, tf, live, s, sp, 1 SGRT_CTR_ARG);
+    return sgrt_sg_inner_step16_at(p, nodes, planes, nd, tn, tf, live, s, sp, 0 SGRT_CTR_ARG);
 }
 
 #endif

@@ -23,6 +23,10 @@ typedef struct sgrt_kpacket {
     int kuniform;
     int ukx, uky, ukz;
     float16 okx, oky, okz; /**< origin components kx, ky, kz (kuniform only) */
+    /** 1 when no valid lane is parallel to an axis (every valid lane's
+     *  reciprocal direction is finite): the grids' steps then skip their
+     *  parallel-lane case */
+    int crossing;
 } sgrt_kpacket;
 
 /** Hits of a packet, structure of arrays. */
@@ -102,6 +106,7 @@ inline void sgrt_kpacket_init(sgrt_kpacket *p, float16 ox, float16 oy, float16 o
     p->okx = p->kuniform ? (p->ukx == 0 ? ox : (p->ukx == 1 ? oy : oz)) : zero;
     p->oky = p->kuniform ? (p->uky == 0 ? ox : (p->uky == 1 ? oy : oz)) : zero;
     p->okz = p->kuniform ? (p->ukz == 0 ? ox : (p->ukz == 1 ? oy : oz)) : zero;
+    p->crossing = !any(ok & (isinf(p->ix) | isinf(p->iy) | isinf(p->iz)));
 }
 
 /** Lanes a and b of the eight 16-float loads r0..r7 of 16 ray records (two
