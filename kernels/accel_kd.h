@@ -234,8 +234,8 @@ inline void sgrt_kd_trace_packet(sgrt_kpacket *p, __global const sgrt_triangle *
             SGRT_COUNT(tin, 1);
             uint axis = sgrt_kd_axis(n.word1);
             uint first = sgrt_kd_payload(n.word1);
-            float16 o = axis == 0 ? p->ox : (axis == 1 ? p->oy : p->oz);
-            float16 inv = axis == 0 ? p->ix : (axis == 1 ? p->iy : p->iz);
+            float16 o = sgrt_lanes16(p->ox, p->oy, p->oz, axis);
+            float16 inv = sgrt_lanes16(p->ix, p->iy, p->iz, axis);
             float16 diff = (float16)as_float(n.word0) - o;
             int16 zero = diff == (float16)0.0f;
             float16 ts = select(diff * inv, (float16)0.0f, zero);

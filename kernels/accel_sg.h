@@ -154,20 +154,6 @@ SGRT_FORCE_INLINE uint sgrt_sg_inner_step(const sgrt_kray *ray, __global const u
  * ranges, per lane the same arithmetic as the single-ray functions above,
  * so the hits are the same. */
 
-SGRT_FORCE_INLINE int sgrt_sg_hmin16(int16 v)
-{
-    int8 a = min(v.lo, v.hi);
-    int4 b = min(a.lo, a.hi);
-    int2 c = min(b.lo, b.hi);
-    return min(c.x, c.y);
-}
-SGRT_FORCE_INLINE int sgrt_sg_hmax16(int16 v)
-{
-    int8 a = max(v.lo, v.hi);
-    int4 b = max(a.lo, a.hi);
-    int2 c = max(b.lo, b.hi);
-    return max(c.x, c.y);
-}
 SGRT_FORCE_INLINE int16 sgrt_sg_cell16(float16 u, uint res)
 {
     float16 m = (float16)(float)(res - 1u);
@@ -188,9 +174,9 @@ SGRT_FORCE_INLINE uint sgrt_sg_inner_step16_at(const sgrt_kpacket *p, __global c
     float2 pl = vload2(0, planes + SGRT_SG_PLANE_HEADER + SGRT_SG_PLANE_STRIDE * sgrt_sg_plane(nd.x));
     SGRT_COUNT(node_bytes, 8);
     float p0 = pl.x, p1 = pl.y;
-    float16 o = sgrt_sg_lanes(p->ox, p->oy, p->oz, axis);
-    float16 d = sgrt_sg_lanes(p->dx, p->dy, p->dz, axis);
-    float16 iv = sgrt_sg_lanes(p->ix, p->iy, p->iz, axis);
+    float16 o = sgrt_lanes16(p->ox, p->oy, p->oz, axis);
+    float16 d = sgrt_lanes16(p->dx, p->dy, p->dz, axis);
+    float16 iv = sgrt_lanes16(p->ix, p->iy, p->iz, axis);
     float inv_w = (float)res / (p1 - p0);
     float w = (p1 - p0) / (float)res;
     int16 par = crossing ? (int16)0 : isinf(iv);
@@ -217,8 +203,8 @@ SGRT_FORCE_INLINE uint sgrt_sg_inner_step16_at(const sgrt_kpacket *p, __global c
     int16 clo = select(min(first, last), pfirst, par), chi = select(max(first, last), plast, par);
     if (!any(valid))
         return SGRT_SG_NONE;
-    int cmin = sgrt_sg_hmin16(select((int16)1000, clo, valid));
-    int cmax = sgrt_sg_hmax16(select((int16)-1, chi, valid));
+    int cmin = sgrt_hmin16(select((int16)1000, clo, valid));
+    int cmax = sgrt_hmax16(select((int16)-1, chi, valid));
     /* front to back by the majority direction of the valid lanes */
     int step = sgrt_ascending16(valid & pos & ~par, valid & ~pos & ~par) ? 1 : -1;
     int cfirst = step > 0 ? cmin : cmax, clast = step > 0 ? cmax : cmin;

@@ -41,6 +41,29 @@ inline float16 sgrt_comp16(float16 x, float16 y, float16 z, int16 k)
     return select(select(z, y, k == (int16)1), x, k == (int16)0);
 }
 
+/** Component `axis` (0, 1, 2, the same for all lanes) of a packet's
+ *  structure-of-arrays vectors (x, y, z). */
+inline float16 sgrt_lanes16(float16 x, float16 y, float16 z, uint axis)
+{
+    return axis == 0u ? x : (axis == 1u ? y : z);
+}
+
+/** Smallest and largest of 16 lanes. */
+SGRT_FORCE_INLINE int sgrt_hmin16(int16 v)
+{
+    int8 a = min(v.lo, v.hi);
+    int4 b = min(a.lo, a.hi);
+    int2 c = min(b.lo, b.hi);
+    return min(c.x, c.y);
+}
+SGRT_FORCE_INLINE int sgrt_hmax16(int16 v)
+{
+    int8 a = max(v.lo, v.hi);
+    int4 b = max(a.lo, a.hi);
+    int2 c = max(b.lo, b.hi);
+    return max(c.x, c.y);
+}
+
 /** Front-to-back order of a packet along an axis: 1 (ascending
  *  coordinates) unless more lanes of `back` than of `fwd` run descending
  *  (the SG's cells, the LSG's children, the BVH's children). */
@@ -91,21 +114,18 @@ inline void sgrt_kpacket_init(sgrt_kpacket *p, float16 ox, float16 oy, float16 o
     p->tmax = select(zero, tmax, ok);
     p->active = ok;
     /* One permutation for every valid lane (invalid lanes never test a
-     * triangle): the common case of coherent rays. Lane 0 of the valid
-     * ones is found by masking the others' permutations to theirs. */
+     * triangle): the common case of coherent rays. The largest code among
+     * the valid lanes (-1: none is valid) is the permutation when every
+     * valid lane has it. */
     int16 kcode = (k_x << 4) | (k_y << 2) | kz;
-    int16 kvalid = select((int16)-1, kcode, ok);
-    int8 m8 = max(kvalid.lo, kvalid.hi);
-    int4 m4 = max(m8.lo, m8.hi);
-    int2 m2 = max(m4.lo, m4.hi);
-    int kc = max(m2.x, m2.y);
+    int kc = sgrt_hmax16(select((int16)-1, kcode, ok));
     p->kuniform = kc >= 0 && !any(ok & (kcode != (int16)kc));
     p->ukx = (kc >> 4) & 3;
     p->uky = (kc >> 2) & 3;
     p->ukz = kc & 3;
-    p->okx = p->kuniform ? (p->ukx == 0 ? ox : (p->ukx == 1 ? oy : oz)) : zero;
-    p->oky = p->kuniform ? (p->uky == 0 ? ox : (p->uky == 1 ? oy : oz)) : zero;
-    p->okz = p->kuniform ? (p->ukz == 0 ? ox : (p->ukz == 1 ? oy : oz)) : zero;
+    p->okx = sgrt_lanes16(ox, oy, oz, (uint)p->ukx); /* read only when kuniform */
+    p->oky = sgrt_lanes16(ox, oy, oz, (uint)p->uky);
+    p->okz = sgrt_lanes16(ox, oy, oz, (uint)p->ukz);
     p->crossing = !any(ok & (isinf(p->ix) | isinf(p->iy) | isinf(p->iz)));
 }
 

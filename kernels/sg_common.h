@@ -101,12 +101,6 @@ inline int16 sgrt_sg_slab16(float16 o, float16 iv, float lo, float hi, float16 t
     return *cn <= *cf;
 }
 
-/** Component `axis` (0, 1, 2) of a packet's structure-of-arrays vector. */
-inline float16 sgrt_sg_lanes(float16 x, float16 y, float16 z, uint axis)
-{
-    return axis == 0u ? x : (axis == 1u ? y : z);
-}
-
 /** Full ray-box test against the root box (planes header). */
 inline int sgrt_sg_root(const sgrt_kray *r, __global const float *planes, float *tn, float *tf)
 {
@@ -136,8 +130,8 @@ inline int16 sgrt_sg_root16(const sgrt_kpacket *p, __global const float *planes,
     float16 a = p->tmin, b = p->tmax;
     int16 live = p->active;
     for (uint k = 0; k < 3u; ++k) {
-        float16 o = sgrt_sg_lanes(p->ox, p->oy, p->oz, k);
-        float16 iv = sgrt_sg_lanes(p->ix, p->iy, p->iz, k);
+        float16 o = sgrt_lanes16(p->ox, p->oy, p->oz, k);
+        float16 iv = sgrt_lanes16(p->ix, p->iy, p->iz, k);
         float l = k == 0u ? lo.x : (k == 1u ? lo.y : lo.z), u = k == 0u ? hi.x : (k == 1u ? hi.y : hi.z);
         int16 par = isinf(iv);
         float16 ca, cb;
