@@ -12,6 +12,17 @@
 
 #include "sgrt/layout.h"
 
+/* Clang (PoCL's compiler) on x86-64 without AVX-512 notes, once per call,
+ * that a float16 or int16 argument of an internal function is passed in
+ * memory there ("AVX vector argument ... changes the ABI", -Wpsabi): a
+ * fact about the target, not a fault of the source, and both sides of
+ * every such call are compiled together. PoCL accepts no -W option but
+ * -w, which would hide every warning, so only this one is turned off
+ * here; other compilers do not read clang's pragmas. */
+#if defined(__clang__)
+#pragma clang diagnostic ignored "-Wpsabi"
+#endif
+
 #ifndef SGRT_FEATURES
 #error "SGRT_FEATURES must be given by the host (-DSGRT_FEATURES=...)"
 #endif

@@ -5,6 +5,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
+#include <unistd.h>
 
 #include "build/accel.h"
 #include "cl/device_scene.h"
@@ -136,6 +138,39 @@ static void test_program_caches(void **state)
     sgrt_context_destroy(c);
 }
 
+/* Kernel sources compile without a warning (features.h silences the one
+ * note of clang on x86-64 without AVX-512 that is not about the source).
+ * A define no other build uses makes the device compile the source, not
+ * load a binary from its own cache (PoCL keys its cache on the options);
+ * the compiler's warnings are in the program's build log. */
+static void test_kernel_build_has_no_warnings(void **state)
+{
+    (void)state;
+    if (!sgrt_test_context())
+        skip();
+    char dir[512], opts[256];
+    snprintf(dir, sizeof dir, "%s/nowarn", sgrt_test_tmpdir());
+    snprintf(opts, sizeof opts,
+             "-cl-std=CL1.2 -DSGRT_FEATURES=0x10u -DSGRT_ACCEL=0u -DSGRT_STACK_SIZE=1 -DSGRT_TEST_NONCE=%lu",
+             (unsigned long)time(NULL) ^ ((unsigned long)getpid() << 20));
+    sgrt_context *ctx = open_with_cache(dir);
+    assert_non_null(ctx);
+    cl_program p = NULL;
+    SGRT_ASSERT_OK(sgrt_program_get(ctx, opts, &p));
+    assert_int_equal(ctx->last_build_cached, 0);
+    size_t len = 0;
+    assert_int_equal(clGetProgramBuildInfo(p, ctx->device, CL_PROGRAM_BUILD_LOG, 0, NULL, &len), CL_SUCCESS);
+    char *log = calloc(len + 1, 1);
+    assert_non_null(log);
+    assert_int_equal(clGetProgramBuildInfo(p, ctx->device, CL_PROGRAM_BUILD_LOG, len, log, NULL), CL_SUCCESS);
+    const char *w = strstr(log, "warning:");
+    if (w)
+        fprintf(stderr, "kernel build log (%zu bytes) has warnings, the first:\n%.600s\n", len, w);
+    assert_null(w);
+    free(log);
+    sgrt_context_destroy(ctx);
+}
+
 static void test_build_failure_reports_log(void **state)
 {
     (void)state;
@@ -176,10 +211,15 @@ static void test_buffer_over_device_limit(void **state)
 
 int main(void)
 {
+    /* PoCL's own cache off for this process: every build here is small,
+     * and the nonce builds of test_kernel_build_has_no_warnings are not
+     * worth keeping in it */
+    setenv("POCL_KERNEL_CACHE", "0", 0);
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_device_choice),        cmocka_unit_test(test_cl_error_names),
         cmocka_unit_test(test_features_and_buffers), cmocka_unit_test(test_program_caches),
         cmocka_unit_test(test_build_failure_reports_log), cmocka_unit_test(test_buffer_over_device_limit),
+        cmocka_unit_test(test_kernel_build_has_no_warnings),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
     sgrt_context_destroy(sgrt_test_context());
