@@ -222,9 +222,11 @@ inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
 }
 
 /* ---- packets: 16 rays per work-item (DESIGN.md §4) ---------------------- *
- * One shared stack of (node words, lane mask); a child is entered by the
- * lanes whose slab test hit it, so a lane never tests triangles of a box it
- * misses; when lanes hit both children, they are visited in the order of
+ * One shared stack of (node words, lane mask, the lanes' entry distances);
+ * a child is entered by the lanes whose slab test hit it, so a lane never
+ * tests triangles of a box it misses, and a popped child by those of them
+ * whose closest hit so far is not nearer than their entry into it (the
+ * single-ray kernel's rule, lane by lane); when lanes hit both children, they are visited in the order of
  * the direction of most active lanes along the split axis. Same slab test
  * as above, lane by lane, with the near plane selected per lane by the
  * direction's sign bit; when all lanes agree on every sign (nearly every
@@ -260,6 +262,7 @@ SGRT_FORCE_INLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_pa
         return;
     uint stack_w0[SGRT_STACK_SIZE], stack_w1[SGRT_STACK_SIZE];
     int16 stack_m[SGRT_STACK_SIZE];
+    float16 stack_t[SGRT_STACK_SIZE]; /* the lanes' entry distances */
     int sp = 0;
     uint w0 = nodew[3], w1 = nodew[7];
     for (;;) {
@@ -295,9 +298,10 @@ SGRT_FORCE_INLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_pa
                 stack_w0[sp] = first1 ? fw.x : fw.y;
                 stack_w1[sp] = first1 ? fw.z : fw.w;
                 stack_m[sp] = first1 ? m0 : m1;
+                stack_t[sp] = first1 ? tn0 : tn1;
                 ++sp;
                 SGRT_COUNT(push, 1);
-                SGRT_COUNT(stack_bytes, 72);
+                SGRT_COUNT(stack_bytes, 136);
                 mask = first1 ? m1 : m0;
                 w0 = first1 ? fw.y : fw.x;
                 w1 = first1 ? fw.w : fw.z;
@@ -311,8 +315,8 @@ SGRT_FORCE_INLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_pa
                         return;
                     --sp;
                     SGRT_COUNT(pop, 1);
-                    SGRT_COUNT(stack_bytes, 72);
-                    mask = stack_m[sp] & live;
+                    SGRT_COUNT(stack_bytes, 136);
+                    mask = stack_m[sp] & live & (stack_t[sp] <= p->tmax);
                     if (any(mask))
                         break;
                 }
@@ -347,8 +351,8 @@ SGRT_FORCE_INLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_pa
                 return;
             --sp;
             SGRT_COUNT(pop, 1);
-            SGRT_COUNT(stack_bytes, 72);
-            mask = stack_m[sp] & live;
+            SGRT_COUNT(stack_bytes, 136);
+            mask = stack_m[sp] & live & (stack_t[sp] <= p->tmax);
             if (any(mask))
                 break;
         }

@@ -4,7 +4,7 @@
  * structure has is non-zero and the stack traffic is exactly one entry per
  * push and one per pop, with the entry size of that kernel (single: node +
  * tn + tf = 12 bytes; packet: node + 16 tn + 16 tf = 132 bytes, BVH packet:
- * node + near/far of 16 lanes as it stores them = 72 bytes). The hits of a
+ * two node words + lane mask + 16 tn = 136 bytes). The hits of a
  * statistics build equal those of a timed build. */
 #include <stdlib.h>
 #include <string.h>
@@ -20,7 +20,7 @@
 static uint64_t entry_bytes(sgrt_accel_type type, int packet)
 {
     if (type == SGRT_ACCEL_BVH)
-        return packet ? 72u : 12u;
+        return packet ? 136u : 12u;
     return packet ? 132u : 12u; /* sg, sg-sah, lsg, lsg-sah, kd */
 }
 
