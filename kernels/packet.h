@@ -81,7 +81,7 @@ inline int sgrt_ascending16(int16 fwd, int16 back)
  *  the rules of sgrt_kray_init (intersect.h) lane by lane: reciprocal
  *  directions, the watertight permutation and shear, and the validity test
  *  (an invalid ray is an inactive lane with an empty interval). */
-inline void sgrt_kpacket_init(sgrt_kpacket *p, float16 ox, float16 oy, float16 oz, float16 tmin, float16 dx,
+SGRT_FORCE_INLINE void sgrt_kpacket_init(sgrt_kpacket *p, float16 ox, float16 oy, float16 oz, float16 tmin, float16 dx,
                               float16 dy, float16 dz, float16 tmax)
 {
     p->ox = ox;
@@ -137,7 +137,7 @@ inline void sgrt_kpacket_init(sgrt_kpacket *p, float16 ox, float16 oy, float16 o
 /** Load the packet of rays first .. first + 15 of count (sgrt_ray records,
  *  8 floats each: ox oy oz tmin dx dy dz tmax); lanes past count are
  *  padding (inactive). A full packet is read as eight 16-float loads. */
-inline void sgrt_kpacket_load(sgrt_kpacket *p, __global const sgrt_ray *rays, uint first, uint count)
+SGRT_FORCE_INLINE void sgrt_kpacket_load(sgrt_kpacket *p, __global const sgrt_ray *rays, uint first, uint count)
 {
     if (first + 16u <= count) {
         __global const float *f = (__global const float *)(rays + first);
