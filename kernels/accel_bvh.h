@@ -226,12 +226,13 @@ inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
  * a child is entered by the lanes whose slab test hit it, so a lane never
  * tests triangles of a box it misses, and a popped child by those of them
  * whose closest hit so far is not nearer than their entry into it (the
- * single-ray kernel's rule, lane by lane); when lanes hit both children, they are visited in the order of
- * the direction of most active lanes along the split axis. Same slab test
- * as above, lane by lane, with the near plane selected per lane by the
- * direction's sign bit; when all lanes agree on every sign (nearly every
- * packet of primary and shadow rays) the near and far planes are read once
- * as scalars for all lanes instead (docs/notes.md, "Packet fast paths"). */
+ * single-ray kernel's rule, lane by lane); when lanes hit both children,
+ * they are visited in the order of the direction of most active lanes
+ * along the split axis. Same slab test as above, lane by lane, with the
+ * near plane selected per lane by the direction's sign bit; when all lanes
+ * agree on every sign (nearly every packet of primary and shadow rays) the
+ * near and far planes are read once as scalars for all lanes instead
+ * (docs/notes.md, "Packet fast paths"). */
 #define SGRT_ACCEL_HAS_PACKET 1
 
 /** Shared packet traversal; anyhit != 0: a lane stops at its first hit.

@@ -81,8 +81,8 @@ inline int sgrt_ascending16(int16 fwd, int16 back)
  *  the rules of sgrt_kray_init (intersect.h) lane by lane: reciprocal
  *  directions, the watertight permutation and shear, and the validity test
  *  (an invalid ray is an inactive lane with an empty interval). */
-SGRT_FORCE_INLINE void sgrt_kpacket_init(sgrt_kpacket *p, float16 ox, float16 oy, float16 oz, float16 tmin, float16 dx,
-                              float16 dy, float16 dz, float16 tmax)
+SGRT_FORCE_INLINE void sgrt_kpacket_init(sgrt_kpacket *p, float16 ox, float16 oy, float16 oz, float16 tmin,
+                                         float16 dx, float16 dy, float16 dz, float16 tmax)
 {
     p->ox = ox;
     p->oy = oy;
