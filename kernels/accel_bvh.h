@@ -235,6 +235,34 @@ inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
  * (docs/notes.md, "Packet fast paths"). */
 #define SGRT_ACCEL_HAS_PACKET 1
 
+/** Bytes of one packet stack entry (two node words, the lane mask, the
+ *  lanes' entry distances): the statistics' stack traffic per push and
+ *  per pop. */
+#define SGRT_BVH_ENTRY16_BYTES 136
+
+/** Pop the top entry that some lane still needs: a lane of its mask that
+ *  is live and whose closest hit so far is not nearer than its entry
+ *  distance (entries no lane needs are dropped). Sets the node words and
+ *  those lanes; returns 0 when the stack is empty. */
+SGRT_FORCE_INLINE int sgrt_bvh_pop16(const uint *stack_w0, const uint *stack_w1, const int16 *stack_m,
+                                     const float16 *stack_t, int *sp, int16 live, float16 tmax, uint *w0, uint *w1,
+                                     int16 *mask SGRT_CTR_PARAM)
+{
+    for (;;) {
+        if (*sp == 0)
+            return 0;
+        --*sp;
+        SGRT_COUNT(pop, 1);
+        SGRT_COUNT(stack_bytes, SGRT_BVH_ENTRY16_BYTES);
+        *mask = stack_m[*sp] & live & (stack_t[*sp] <= tmax);
+        if (any(*mask))
+            break;
+    }
+    *w0 = stack_w0[*sp];
+    *w1 = stack_w1[*sp];
+    return 1;
+}
+
 /** Shared packet traversal; anyhit != 0: a lane stops at its first hit.
  *  uniform != 0 (a constant at each call): every active lane has the
  *  direction signs `back`, and the near and far planes are read once for
@@ -302,7 +330,7 @@ SGRT_FORCE_INLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_pa
                 stack_t[sp] = first1 ? tn0 : tn1;
                 ++sp;
                 SGRT_COUNT(push, 1);
-                SGRT_COUNT(stack_bytes, 136);
+                SGRT_COUNT(stack_bytes, SGRT_BVH_ENTRY16_BYTES);
                 mask = first1 ? m1 : m0;
                 w0 = first1 ? fw.y : fw.x;
                 w1 = first1 ? fw.w : fw.z;
@@ -311,18 +339,9 @@ SGRT_FORCE_INLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_pa
                 w0 = a0 ? fw.x : fw.y;
                 w1 = a0 ? fw.z : fw.w;
             } else {
-                for (;;) {
-                    if (sp == 0)
-                        return;
-                    --sp;
-                    SGRT_COUNT(pop, 1);
-                    SGRT_COUNT(stack_bytes, 136);
-                    mask = stack_m[sp] & live & (stack_t[sp] <= p->tmax);
-                    if (any(mask))
-                        break;
-                }
-                w0 = stack_w0[sp];
-                w1 = stack_w1[sp];
+                if (!sgrt_bvh_pop16(stack_w0, stack_w1, stack_m, stack_t, &sp, live, p->tmax, &w0, &w1,
+                                    &mask SGRT_CTR_ARG))
+                    return;
             }
         }
         SGRT_COUNT(tln, 1);
@@ -347,18 +366,8 @@ SGRT_FORCE_INLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_pa
         p->active = saved;
         if (anyhit && !any(live))
             return;
-        for (;;) {
-            if (sp == 0)
-                return;
-            --sp;
-            SGRT_COUNT(pop, 1);
-            SGRT_COUNT(stack_bytes, 136);
-            mask = stack_m[sp] & live & (stack_t[sp] <= p->tmax);
-            if (any(mask))
-                break;
-        }
-        w0 = stack_w0[sp];
-        w1 = stack_w1[sp];
+        if (!sgrt_bvh_pop16(stack_w0, stack_w1, stack_m, stack_t, &sp, live, p->tmax, &w0, &w1, &mask SGRT_CTR_ARG))
+            return;
     }
 }
 
