@@ -253,7 +253,7 @@ static void test_primitives_on_planes(void **state)
     sgrt_scene *s = grid_scene(16);
     /* rays along grid lines (cell borders of the uniform grid), axis-parallel */
     uint32_t n = 0, cap = 4096;
-    sgrt_ray *rays = calloc(cap, sizeof *rays);
+    sgrt_ray *rays = calloc(cap + 256, sizeof *rays);
     for (int i = 0; i <= 16 && n + 8 <= cap; ++i)
         for (int j = 0; j <= 16 && n + 8 <= cap; j += 2) {
             float x = (float)i, z = (float)j;
@@ -266,13 +266,25 @@ static void test_primitives_on_planes(void **state)
             rays[n++] = (sgrt_ray){x, 3.0f, z + 0.5f, 0.0f, -0.0f, -1.0f, -0.0f, INFINITY};
             rays[n++] = (sgrt_ray){x, z, 8.0f, 0.0f, 0.0f, 0.0f, 1.0f, INFINITY}; /* from inside to the wall */
         }
-    sgrt_accel_params p = {8, 10, 1, 0, 0, 0, 0, 0};
+    sgrt_ray *rnd = sgrt_test_random_rays(s, 256, 3);
+    memcpy(rays + n, rnd, 256 * sizeof *rays);
+    n += 256;
+    free(rnd);
+    /* Leaves of one primitive: the cells on a shared edge or vertex cannot
+     * separate its triangles and split down to the depth limit (7 levels:
+     * 1.5 million nodes for these 1024 triangles; 10 levels made 55 million,
+     * 6.5 s per build, many minutes under the sanitizers). */
+    sgrt_accel_params p = {8, 7, 1, 0, 0, 0, 0, 0};
     check_all(ctx, s, &p, rays, n);
     check_all(ctx, s, NULL, rays, n);
+    /* and hit for hit against the brute-force kernel, which uses the same
+     * float triangle test: no allowance for rays grazing an edge */
+    for (int occluded = 0; occluded < 2; ++occluded)
+        for (int packet = 0; packet < packet_modes(); ++packet) {
+            check_vs_brute(ctx, s, SGRT_ACCEL_SG, &p, rays, n, occluded, packet);
+            check_vs_brute(ctx, s, SGRT_ACCEL_SG_SAH, NULL, rays, n, occluded, packet);
+        }
     free(rays);
-    sgrt_ray *rnd = sgrt_test_random_rays(s, 256, 3);
-    check_all(ctx, s, &p, rnd, 256);
-    free(rnd);
     sgrt_scene_destroy(s);
 }
 
