@@ -76,7 +76,7 @@ inline void sgrt_accel_any_packet(sgrt_kpacket *p, __global const sgrt_triangle 
     h->t = (float16)INFINITY;
     h->u = h->v = (float16)0.0f;
     h->prim = (uint16)SGRT_NO_HIT;
-    for (uint i = 0; i < num_triangles && any(p->active); ++i) {
+    for (uint i = 0; i < num_triangles && sgrt_any16(p->active); ++i) {
         sgrt_triangle tri = tris[i];
         SGRT_COUNT(pit, 1);
         int16 hit = sgrt_intersect16(p, tri.v0.xyz, tri.v1.xyz, tri.v2.xyz, &h->t, &h->u, &h->v);

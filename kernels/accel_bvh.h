@@ -255,7 +255,7 @@ SGRT_FORCE_INLINE int sgrt_bvh_pop16(const uint *stack_w0, const uint *stack_w1,
         SGRT_COUNT(pop, 1);
         SGRT_COUNT(stack_bytes, SGRT_BVH_ENTRY16_BYTES);
         *mask = stack_m[*sp] & live & (stack_t[*sp] <= tmax);
-        if (any(*mask))
+        if (sgrt_any16(*mask))
             break;
     }
     *w0 = stack_w0[*sp];
@@ -287,7 +287,7 @@ SGRT_FORCE_INLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_pa
     SGRT_COUNT(node_bytes, 32);
     float16 tf0;
     int16 mask = sgrt_box_test16(p, &q, nodef, 4u, p->tmin, p->tmax, live, &tn0, &tf0); /* root: one box */
-    if (!any(mask))
+    if (!sgrt_any16(mask))
         return;
     uint stack_w0[SGRT_STACK_SIZE], stack_w1[SGRT_STACK_SIZE];
     int16 stack_m[SGRT_STACK_SIZE];
@@ -321,7 +321,7 @@ SGRT_FORCE_INLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_pa
                 m1 = sgrt_box_planes16(p, &q, r.s1, r.s5, r.s9, r.s3, r.s7, r.sb, p->tmin, p->tmax, mask, &tn1,
                                        &tf);
             }
-            int a0 = any(m0), a1 = any(m1);
+            int a0 = sgrt_any16(m0), a1 = sgrt_any16(m1);
             if (a0 && a1) {
                 int first1 = (back >> sgrt_bvh_inner_axis(w1)) & 1u;
                 stack_w0[sp] = first1 ? fw.x : fw.y;
@@ -357,14 +357,14 @@ SGRT_FORCE_INLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_pa
             if (anyhit) {
                 live &= ~hit;
                 p->active &= ~hit;
-                if (!any(p->active))
+                if (!sgrt_any16(p->active))
                     break;
             } else {
                 p->tmax = select(p->tmax, h->t, hit);
             }
         }
         p->active = saved;
-        if (anyhit && !any(live))
+        if (anyhit && !sgrt_any16(live))
             return;
         if (!sgrt_bvh_pop16(stack_w0, stack_w1, stack_m, stack_t, &sp, live, p->tmax, &w0, &w1, &mask SGRT_CTR_ARG))
             return;

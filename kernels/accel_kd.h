@@ -221,7 +221,7 @@ inline void sgrt_kd_trace_packet(sgrt_kpacket *p, __global const sgrt_triangle *
     int16 act = valid & (tn <= tf);
     tn = select((float16)INFINITY, tn, act);
     tf = select((float16)(-INFINITY), tf, act);
-    if (!any(act))
+    if (!sgrt_any16(act))
         return;
     uint st_node[SGRT_STACK_SIZE];
     float16 st_tn[SGRT_STACK_SIZE], st_tf[SGRT_STACK_SIZE];
@@ -249,12 +249,12 @@ inline void sgrt_kd_trace_packet(sgrt_kpacket *p, __global const sgrt_triangle *
             float16 ltn = select(tn_cut, tn, dpos), ltf = select(tf, tf_cut, dpos);
             float16 rtn = select(tn, tn_cut, dpos), rtf = select(tf_cut, tf, dpos);
             int16 la = ltn <= ltf, ra = rtn <= rtf;
-            int anyl = any(la), anyr = any(ra);
+            int anyl = sgrt_any16(la), anyr = sgrt_any16(ra);
             if (anyl && anyr) {
                 /* Left first when some lane visiting both sees it as near
                  * (coherent packets agree; any order is correct). */
                 int16 both = la & ra;
-                int left_first = any(both) ? any(both & dpos) : anyl;
+                int left_first = sgrt_any16(both) ? sgrt_any16(both & dpos) : anyl;
                 if (left_first) {
                     st_node[sp] = first + 1;
                     st_tn[sp] = rtn;
@@ -302,7 +302,7 @@ inline void sgrt_kd_trace_packet(sgrt_kpacket *p, __global const sgrt_triangle *
                 p->tmax = select(p->tmax, h->t, hit);
             }
         }
-        if (anyhit && !any(valid)) {
+        if (anyhit && !sgrt_any16(valid)) {
             p->active = valid;
             return;
         }
@@ -318,7 +318,7 @@ inline void sgrt_kd_trace_packet(sgrt_kpacket *p, __global const sgrt_triangle *
             tn = st_tn[sp];
             tf = st_tf[sp];
             tf = select(tf, p->tmax, p->tmax < tf);
-            if (any(valid & (tn <= tf)))
+            if (sgrt_any16(valid & (tn <= tf)))
                 break;
         }
         node = st_node[sp];

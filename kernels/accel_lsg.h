@@ -119,7 +119,7 @@ inline uint sgrt_sg_inner_step16(const sgrt_kpacket *p, __global const uint2 *no
         SGRT_COUNT(node_bytes, 4 * SGRT_LSG_NODE_PLANES);
         int16 m = sgrt_box_test16(p, &q, planes + sgrt_lsg_plane_offset(c), SGRT_LSG_BOX_HI, *tn, *tf, *live, &cn,
                                   &cf);
-        if (!any(m))
+        if (!sgrt_any16(m))
             continue;
         if (near_node != SGRT_SG_NONE)
             sgrt_sg_push16(s, sp, near_node, near_tn, near_tf SGRT_CTR_ARG);

@@ -201,7 +201,7 @@ SGRT_FORCE_INLINE uint sgrt_sg_inner_step16_at(const sgrt_kpacket *p, __global c
     *tn = select(a, *tn, par);
     *tf = select(b, *tf, par);
     int16 clo = select(min(first, last), pfirst, par), chi = select(max(first, last), plast, par);
-    if (!any(valid))
+    if (!sgrt_any16(valid))
         return SGRT_SG_NONE;
     int cmin = sgrt_hmin16(select((int16)1000, clo, valid));
     int cmax = sgrt_hmax16(select((int16)-1, chi, valid));
@@ -224,7 +224,7 @@ SGRT_FORCE_INLINE uint sgrt_sg_inner_step16_at(const sgrt_kpacket *p, __global c
             ftf = cf;
             break;
         }
-        if (any(m)) {
+        if (sgrt_any16(m)) {
             uint2 cnd = nodes[child0 + (uint)c];
             SGRT_COUNT(node_bytes, 8);
             if (cnd.x != SGRT_SG_LEAF_FLAG)
@@ -232,7 +232,7 @@ SGRT_FORCE_INLINE uint sgrt_sg_inner_step16_at(const sgrt_kpacket *p, __global c
         }
     }
     *live = ftn <= ftf;
-    if (!any(*live))
+    if (!sgrt_any16(*live))
         return SGRT_SG_NONE;
     *tn = ftn;
     *tf = ftf;

@@ -105,8 +105,9 @@ inline void sgrt_box_packet_init(sgrt_box_packet *q, const sgrt_kpacket *p)
  *  choose near and far planes once for all lanes (sgrt_box_slabs16). */
 inline int sgrt_box_packet_uniform(const sgrt_box_packet *q, int16 live)
 {
-    return !(any(live & q->negx) && any(live & ~q->negx)) && !(any(live & q->negy) && any(live & ~q->negy)) &&
-           !(any(live & q->negz) && any(live & ~q->negz));
+    return !(sgrt_any16(live & q->negx) && sgrt_any16(live & ~q->negx)) &&
+           !(sgrt_any16(live & q->negy) && sgrt_any16(live & ~q->negy)) &&
+           !(sgrt_any16(live & q->negz) && sgrt_any16(live & ~q->negz));
 }
 
 /** sgrt_box_test lane by lane from each lane's near planes (nx, ny, nz)

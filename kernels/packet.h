@@ -8,6 +8,21 @@
 
 #define SGRT_PACKET_SIZE 16
 
+/** 1 when some lane of the mask m is set. Every mask of the packet kernels
+ *  is a comparison's result or made of them by &, | and ~, so its lanes
+ *  are 0 or -1 and this equals OpenCL's any(m) (sign bits). PoCL's any()
+ *  on a vector is any(lo) || any(hi): a chain of lane extracts and
+ *  conditional jumps; this OR tree is a few shuffles and one test (and,
+ *  by testing != 0 instead of the sign, lets the compiler test the
+ *  comparison's bits directly where it can). */
+SGRT_FORCE_INLINE int sgrt_any16(int16 m)
+{
+    int8 a = m.lo | m.hi;
+    int4 b = a.lo | a.hi;
+    int2 c = b.lo | b.hi;
+    return (c.x | c.y) != 0;
+}
+
 /** Sixteen prepared rays, structure of arrays. */
 typedef struct sgrt_kpacket {
     float16 ox, oy, oz;  /**< origins */
@@ -119,14 +134,14 @@ SGRT_FORCE_INLINE void sgrt_kpacket_init(sgrt_kpacket *p, float16 ox, float16 oy
      * valid lane has it. */
     int16 kcode = (k_x << 4) | (k_y << 2) | kz;
     int kc = sgrt_hmax16(select((int16)-1, kcode, ok));
-    p->kuniform = kc >= 0 && !any(ok & (kcode != (int16)kc));
+    p->kuniform = kc >= 0 && !sgrt_any16(ok & (kcode != (int16)kc));
     p->ukx = (kc >> 4) & 3;
     p->uky = (kc >> 2) & 3;
     p->ukz = kc & 3;
     p->okx = sgrt_lanes16(ox, oy, oz, (uint)p->ukx); /* read only when kuniform */
     p->oky = sgrt_lanes16(ox, oy, oz, (uint)p->uky);
     p->okz = sgrt_lanes16(ox, oy, oz, (uint)p->ukz);
-    p->crossing = !any(ok & (isinf(p->ix) | isinf(p->iy) | isinf(p->iz)));
+    p->crossing = !sgrt_any16(ok & (isinf(p->ix) | isinf(p->iy) | isinf(p->iz)));
 }
 
 /** Lanes a and b of the eight 16-float loads r0..r7 of 16 ray records (two
@@ -188,7 +203,7 @@ SGRT_FORCE_INLINE int16 sgrt_intersect16_permuted(const sgrt_kpacket *p, float16
     /* Early out: most triangles of a leaf lie outside every lane, and the
      * guard and the division below are the larger half of the work. */
     int16 inside = p->active & ~(neg & pos);
-    if (!any(inside))
+    if (!sgrt_any16(inside))
         return (int16)0;
     float16 det = eu + ev + ew;
     /* The grazing guard of intersect.h, lane by lane. */

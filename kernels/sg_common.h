@@ -188,7 +188,7 @@ inline int sgrt_sg_leaf16(sgrt_kpacket *p, __global const sgrt_triangle *tris, _
         else
             p->tmax = select(p->tmax, h->t, hit);
     }
-    return anyhit && !any(p->active);
+    return anyhit && !sgrt_any16(p->active);
 }
 
 /** Push a child to visit later (single ray). */
@@ -246,7 +246,7 @@ inline int sgrt_sg_pop16(const sgrt_sg_stack16 *s, int *sp, const sgrt_kpacket *
         SGRT_COUNT(stack_bytes, SGRT_SG_ENTRY16_BYTES);
         float16 cf = sgrt_sg_min16(s->tf[*sp], p->tmax);
         int16 l = p->active & (s->tn[*sp] <= cf);
-        if (any(l)) {
+        if (sgrt_any16(l)) {
             *node = s->node[*sp];
             *tn = select((float16)INFINITY, s->tn[*sp], l);
             *tf = select((float16)(-INFINITY), cf, l);
@@ -315,7 +315,7 @@ inline void sgrt_sg_traverse16(sgrt_kpacket *p, __global const sgrt_triangle *tr
     h->prim = (uint16)SGRT_NO_HIT;
     float16 tn, tf;
     int16 live = sgrt_sg_root16(p, planes, &tn, &tf);
-    if (!any(live))
+    if (!sgrt_any16(live))
         return;
     sgrt_sg_stack16 stack;
     int sp = 0;
