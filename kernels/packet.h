@@ -8,21 +8,6 @@
 
 #define SGRT_PACKET_SIZE 16
 
-/** 1 when some lane of the mask m is set. Every mask of the packet kernels
- *  is a comparison's result or made of them by &, | and ~, so its lanes
- *  are 0 or -1 and this equals OpenCL's any(m) (sign bits). PoCL's any()
- *  on a vector is any(lo) || any(hi): a chain of lane extracts and
- *  conditional jumps; this OR tree is a few shuffles and one test (and,
- *  by testing != 0 instead of the sign, lets the compiler test the
- *  comparison's bits directly where it can). */
-SGRT_FORCE_INLINE int sgrt_any16(int16 m)
-{
-    int8 a = m.lo | m.hi;
-    int4 b = a.lo | a.hi;
-    int2 c = b.lo | b.hi;
-    return (c.x | c.y) != 0;
-}
-
 /** Sixteen prepared rays, structure of arrays. */
 typedef struct sgrt_kpacket {
     float16 ox, oy, oz;  /**< origins */
@@ -77,6 +62,21 @@ SGRT_FORCE_INLINE int sgrt_hmax16(int16 v)
     int4 b = max(a.lo, a.hi);
     int2 c = max(b.lo, b.hi);
     return max(c.x, c.y);
+}
+
+/** 1 when some lane of the mask m is set. Every mask of the packet kernels
+ *  is a comparison's result or made of them by &, | and ~, so its lanes
+ *  are 0 or -1 and this equals OpenCL's any(m) (sign bits). PoCL's any()
+ *  on a vector is any(lo) || any(hi): a chain of lane extracts and
+ *  conditional jumps; this OR tree is a few shuffles and one test (and,
+ *  by testing != 0 instead of the sign, lets the compiler test the
+ *  comparison's bits directly where it can). */
+SGRT_FORCE_INLINE int sgrt_any16(int16 m)
+{
+    int8 a = m.lo | m.hi;
+    int4 b = a.lo | a.hi;
+    int2 c = b.lo | b.hi;
+    return (c.x | c.y) != 0;
 }
 
 /** Front-to-back order of a packet along an axis: 1 (ascending
