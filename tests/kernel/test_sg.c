@@ -252,8 +252,9 @@ static void test_primitives_on_planes(void **state)
         skip();
     sgrt_scene *s = grid_scene(16);
     /* rays along grid lines (cell borders of the uniform grid), axis-parallel */
+    enum { FAR_RAYS = 512 };
     uint32_t n = 0, cap = 4096;
-    sgrt_ray *rays = calloc(cap + 256, sizeof *rays);
+    sgrt_ray *rays = calloc(cap + 256 + FAR_RAYS, sizeof *rays);
     for (int i = 0; i <= 16 && n + 8 <= cap; ++i)
         for (int j = 0; j <= 16 && n + 8 <= cap; j += 2) {
             float x = (float)i, z = (float)j;
@@ -277,6 +278,19 @@ static void test_primitives_on_planes(void **state)
     sgrt_accel_params p = {8, 7, 1, 0, 0, 0, 0, 0};
     check_all(ctx, s, &p, rays, n);
     check_all(ctx, s, NULL, rays, n);
+    /* Rays from 1e5 away at the inner grid vertices: at t = 1e5 a few ulp
+     * of t exceed the builder's pad, so only the kernel's interval widening
+     * (SGRT_SG_EPS_T) keeps the hit's cell visited; without it some of
+     * these miss. The oracle's tolerance is not made for such rays, so
+     * they go to the comparison with the brute-force kernel only. */
+    uint64_t seed = 11;
+    for (int i = 0; i < FAR_RAYS; ++i) {
+        float tx = (float)(1 + i % 15), tz = (float)(1 + (i / 15) % 15), d[3];
+        for (int k = 0; k < 3; ++k)
+            d[k] = 2.0f * sgrt_test_rand(&seed) - 1.0f;
+        d[1] = -0.2f - fabsf(d[1]); /* downwards, onto the floor */
+        rays[n++] = (sgrt_ray){tx - 1e5f * d[0], -1e5f * d[1], tz - 1e5f * d[2], 0.0f, d[0], d[1], d[2], INFINITY};
+    }
     /* and hit for hit against the brute-force kernel, which uses the same
      * float triangle test: no allowance for rays grazing an edge */
     for (int occluded = 0; occluded < 2; ++occluded)
