@@ -132,7 +132,7 @@ inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tris, __
     sgrt_bvh_pair_ray_init(&q, ray);
     float tn0, tf0;
     SGRT_COUNT(node_bytes, 32);
-    if (!sgrt_box_test(&b, nodef, ray->tmin, ray->tmax, &tn0, &tf0))
+    if (!sgrt_box_test(&b, nodef, ray->tmin, ray->tmax * SGRT_BOX_CULL, &tn0, &tf0))
         return 0;
     uint stack_w0[SGRT_STACK_SIZE], stack_w1[SGRT_STACK_SIZE];
     float stack_t[SGRT_STACK_SIZE];
@@ -146,7 +146,7 @@ inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tris, __
             SGRT_COUNT(tin, 1);
             SGRT_COUNT(node_bytes, 64);
             float2 tn;
-            int2 h = sgrt_bvh_pair_test(&b, &q, f, ray->tmin, ray->tmax, &tn);
+            int2 h = sgrt_bvh_pair_test(&b, &q, f, ray->tmin, ray->tmax * SGRT_BOX_CULL, &tn);
             uint4 cw = vload4(0, (__global const uint *)f + SGRT_BVH_PAIR_WORD0); /* word0[2], word1[2] */
             /* one level ahead: the pair records of inner children, before
              * the box test decides which one is next (docs/notes.md) */
@@ -177,7 +177,7 @@ inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tris, __
                     --sp;
                     SGRT_COUNT(pop, 1);
                     SGRT_COUNT(stack_bytes, 12);
-                    if (stack_t[sp] <= ray->tmax)
+                    if (stack_t[sp] <= ray->tmax * SGRT_BOX_CULL)
                         break;
                 }
                 w0 = stack_w0[sp];
@@ -201,7 +201,7 @@ inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tris, __
             --sp;
             SGRT_COUNT(pop, 1);
             SGRT_COUNT(stack_bytes, 12);
-            if (stack_t[sp] <= ray->tmax)
+            if (stack_t[sp] <= ray->tmax * SGRT_BOX_CULL)
                 break;
         }
         w0 = stack_w0[sp];
@@ -286,7 +286,8 @@ SGRT_FORCE_INLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_pa
     float16 tn0, tn1;
     SGRT_COUNT(node_bytes, 32);
     float16 tf0;
-    int16 mask = sgrt_box_test16(p, &q, nodef, 4u, p->tmin, p->tmax, live, &tn0, &tf0); /* root: one box */
+    float16 tc = p->tmax * SGRT_BOX_CULL; /* culling distance (box.h), updated after each leaf */
+    int16 mask = sgrt_box_test16(p, &q, nodef, 4u, p->tmin, tc, live, &tn0, &tf0); /* root: one box */
     if (!sgrt_any16(mask))
         return;
     uint stack_w0[SGRT_STACK_SIZE], stack_w1[SGRT_STACK_SIZE];
@@ -308,18 +309,16 @@ SGRT_FORCE_INLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_pa
             if (uniform) {
                 fw = vload4(0, (__global const uint *)f + SGRT_BVH_PAIR_WORD0);
                 m0 = sgrt_box_slabs16(p, &q, (float16)f[pr.nx], (float16)f[pr.ny], (float16)f[pr.nz],
-                                      (float16)f[pr.fx], (float16)f[pr.fy], (float16)f[pr.fz], p->tmin, p->tmax,
-                                      mask, &tn0, &tf);
+                                      (float16)f[pr.fx], (float16)f[pr.fy], (float16)f[pr.fz], p->tmin, tc, mask,
+                                      &tn0, &tf);
                 m1 = sgrt_box_slabs16(p, &q, (float16)f[pr.nx + 1u], (float16)f[pr.ny + 1u],
                                       (float16)f[pr.nz + 1u], (float16)f[pr.fx + 1u], (float16)f[pr.fy + 1u],
-                                      (float16)f[pr.fz + 1u], p->tmin, p->tmax, mask, &tn1, &tf);
+                                      (float16)f[pr.fz + 1u], p->tmin, tc, mask, &tn1, &tf);
             } else {
                 float16 r = vload16(0, f);
                 fw = as_uint4(r.scdef);
-                m0 = sgrt_box_planes16(p, &q, r.s0, r.s4, r.s8, r.s2, r.s6, r.sa, p->tmin, p->tmax, mask, &tn0,
-                                       &tf);
-                m1 = sgrt_box_planes16(p, &q, r.s1, r.s5, r.s9, r.s3, r.s7, r.sb, p->tmin, p->tmax, mask, &tn1,
-                                       &tf);
+                m0 = sgrt_box_planes16(p, &q, r.s0, r.s4, r.s8, r.s2, r.s6, r.sa, p->tmin, tc, mask, &tn0, &tf);
+                m1 = sgrt_box_planes16(p, &q, r.s1, r.s5, r.s9, r.s3, r.s7, r.sb, p->tmin, tc, mask, &tn1, &tf);
             }
             int a0 = sgrt_any16(m0), a1 = sgrt_any16(m1);
             if (a0 && a1) {
@@ -339,8 +338,7 @@ SGRT_FORCE_INLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_pa
                 w0 = a0 ? fw.x : fw.y;
                 w1 = a0 ? fw.z : fw.w;
             } else {
-                if (!sgrt_bvh_pop16(stack_w0, stack_w1, stack_m, stack_t, &sp, live, p->tmax, &w0, &w1,
-                                    &mask SGRT_CTR_ARG))
+                if (!sgrt_bvh_pop16(stack_w0, stack_w1, stack_m, stack_t, &sp, live, tc, &w0, &w1, &mask SGRT_CTR_ARG))
                     return;
             }
         }
@@ -366,7 +364,8 @@ SGRT_FORCE_INLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_pa
         p->active = saved;
         if (anyhit && !sgrt_any16(live))
             return;
-        if (!sgrt_bvh_pop16(stack_w0, stack_w1, stack_m, stack_t, &sp, live, p->tmax, &w0, &w1, &mask SGRT_CTR_ARG))
+        tc = p->tmax * SGRT_BOX_CULL;
+        if (!sgrt_bvh_pop16(stack_w0, stack_w1, stack_m, stack_t, &sp, live, tc, &w0, &w1, &mask SGRT_CTR_ARG))
             return;
     }
 }

@@ -29,6 +29,13 @@
  *  two ulp for a correctly rounded reciprocal; the rest covers a 2.5-ulp
  *  division on OpenCL devices without correctly rounded divide). */
 #define SGRT_BOX_PAD 1.000000476837158203125f
+/** Culling distance of a closest hit, relative: a box or popped entry is
+ *  skipped only when it begins beyond tmax x (1 + 2^-20), eight ulp: the
+ *  triangle test's t can lie a few ulp below its hit's true distance (rays
+ *  from far away; docs/notes.md "Oracle tolerance"), and a box holding an
+ *  even nearer computed hit may begin just beyond it. A hit still needs
+ *  t < tmax in the triangle test, so the answer is the brute force's. */
+#define SGRT_BOX_CULL 1.00000095367431640625f
 
 /** Per-ray constants of the slab test. */
 typedef struct sgrt_box_ray {

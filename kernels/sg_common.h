@@ -218,18 +218,22 @@ inline void sgrt_sg_push16(sgrt_sg_stack16 *s, int *sp, uint node, float16 tn, f
 inline int sgrt_sg_pop(const sgrt_sg_entry *stack, int *sp, float tmax, uint *node, float *tn,
                        float *tf SGRT_CTR_PARAM)
 {
+    /* tmax widened as the intervals are: the triangle test's t can lie a
+     * few ulp below its hit's true distance (docs/notes.md "Oracle
+     * tolerance"); a hit still needs t < tmax */
+    float tc = sgrt_sg_up(tmax);
     for (;;) {
         if (*sp == 0)
             return 0;
         --*sp;
         SGRT_COUNT(pop, 1);
         SGRT_COUNT(stack_bytes, 12);
-        if (stack[*sp].tn <= tmax)
+        if (stack[*sp].tn <= tc)
             break;
     }
     *node = stack[*sp].node;
     *tn = stack[*sp].tn;
-    *tf = sgrt_sg_min(stack[*sp].tf, tmax);
+    *tf = sgrt_sg_min(stack[*sp].tf, tc);
     return 1;
 }
 
@@ -244,7 +248,7 @@ inline int sgrt_sg_pop16(const sgrt_sg_stack16 *s, int *sp, const sgrt_kpacket *
         --*sp;
         SGRT_COUNT(pop, 1);
         SGRT_COUNT(stack_bytes, SGRT_SG_ENTRY16_BYTES);
-        float16 cf = sgrt_sg_min16(s->tf[*sp], p->tmax);
+        float16 cf = sgrt_sg_min16(s->tf[*sp], sgrt_sg_up16(p->tmax)); /* as sgrt_sg_pop */
         int16 l = p->active & (s->tn[*sp] <= cf);
         if (sgrt_any16(l)) {
             *node = s->node[*sp];

@@ -292,11 +292,17 @@ static void test_primitives_on_planes(void **state)
         rays[n++] = (sgrt_ray){tx - 1e5f * d[0], -1e5f * d[1], tz - 1e5f * d[2], 0.0f, d[0], d[1], d[2], INFINITY};
     }
     /* and hit for hit against the brute-force kernel, which uses the same
-     * float triangle test: no allowance for rays grazing an edge */
+     * float triangle test: no allowance for rays grazing an edge. The
+     * other structures take the same rays (not only the SG's concern: the
+     * far rays found the BVH and the LSG culling boxes against an unwidened
+     * tmax, box.h SGRT_BOX_CULL). */
+    const sgrt_accel_type others[] = {SGRT_ACCEL_LSG, SGRT_ACCEL_LSG_SAH, SGRT_ACCEL_BVH, SGRT_ACCEL_KD};
     for (int occluded = 0; occluded < 2; ++occluded)
         for (int packet = 0; packet < packet_modes(); ++packet) {
             check_vs_brute(ctx, s, SGRT_ACCEL_SG, &p, rays, n, occluded, packet);
             check_vs_brute(ctx, s, SGRT_ACCEL_SG_SAH, NULL, rays, n, occluded, packet);
+            for (size_t k = 0; k < sizeof others / sizeof others[0]; ++k)
+                check_vs_brute(ctx, s, others[k], NULL, rays, n, occluded, packet);
         }
     free(rays);
     sgrt_scene_destroy(s);
