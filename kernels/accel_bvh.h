@@ -132,7 +132,8 @@ inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tris, __
     sgrt_bvh_pair_ray_init(&q, ray);
     float tn0, tf0;
     SGRT_COUNT(node_bytes, 32);
-    if (!sgrt_box_test(&b, nodef, ray->tmin, ray->tmax * SGRT_BOX_CULL, &tn0, &tf0))
+    float tc = ray->tmax * SGRT_BOX_CULL; /* culling distance (box.h), updated after each leaf */
+    if (!sgrt_box_test(&b, nodef, ray->tmin, tc, &tn0, &tf0))
         return 0;
     uint stack_w0[SGRT_STACK_SIZE], stack_w1[SGRT_STACK_SIZE];
     float stack_t[SGRT_STACK_SIZE];
@@ -146,7 +147,7 @@ inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tris, __
             SGRT_COUNT(tin, 1);
             SGRT_COUNT(node_bytes, 64);
             float2 tn;
-            int2 h = sgrt_bvh_pair_test(&b, &q, f, ray->tmin, ray->tmax * SGRT_BOX_CULL, &tn);
+            int2 h = sgrt_bvh_pair_test(&b, &q, f, ray->tmin, tc, &tn);
             uint4 cw = vload4(0, (__global const uint *)f + SGRT_BVH_PAIR_WORD0); /* word0[2], word1[2] */
             /* one level ahead: the pair records of inner children, before
              * the box test decides which one is next (docs/notes.md) */
@@ -177,7 +178,7 @@ inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tris, __
                     --sp;
                     SGRT_COUNT(pop, 1);
                     SGRT_COUNT(stack_bytes, 12);
-                    if (stack_t[sp] <= ray->tmax * SGRT_BOX_CULL)
+                    if (stack_t[sp] <= tc)
                         break;
                 }
                 w0 = stack_w0[sp];
@@ -195,13 +196,14 @@ inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tris, __
                     return 1;
             }
         }
+        tc = ray->tmax * SGRT_BOX_CULL;
         for (;;) {
             if (sp == 0)
                 return found;
             --sp;
             SGRT_COUNT(pop, 1);
             SGRT_COUNT(stack_bytes, 12);
-            if (stack_t[sp] <= ray->tmax * SGRT_BOX_CULL)
+            if (stack_t[sp] <= tc)
                 break;
         }
         w0 = stack_w0[sp];

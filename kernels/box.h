@@ -34,7 +34,9 @@
  *  triangle test's t can lie a few ulp below its hit's true distance (rays
  *  from far away; docs/notes.md "Oracle tolerance"), and a box holding an
  *  even nearer computed hit may begin just beyond it. A hit still needs
- *  t < tmax in the triangle test, so the answer is the brute force's. */
+ *  t < tmax in the triangle test, so the answer is the brute force's.
+ *  (The SG family's pops, the LSG's included, widen tmax by their own
+ *  interval margin, sg_common.h SGRT_SG_EPS_T.) */
 #define SGRT_BOX_CULL 1.00000095367431640625f
 
 /** Per-ray constants of the slab test. */

@@ -242,13 +242,14 @@ inline int sgrt_sg_pop(const sgrt_sg_entry *stack, int *sp, float tmax, uint *no
 inline int sgrt_sg_pop16(const sgrt_sg_stack16 *s, int *sp, const sgrt_kpacket *p, uint *node, float16 *tn,
                          float16 *tf, int16 *live SGRT_CTR_PARAM)
 {
+    float16 tc = sgrt_sg_up16(p->tmax); /* as sgrt_sg_pop */
     for (;;) {
         if (*sp == 0)
             return 0;
         --*sp;
         SGRT_COUNT(pop, 1);
         SGRT_COUNT(stack_bytes, SGRT_SG_ENTRY16_BYTES);
-        float16 cf = sgrt_sg_min16(s->tf[*sp], sgrt_sg_up16(p->tmax)); /* as sgrt_sg_pop */
+        float16 cf = sgrt_sg_min16(s->tf[*sp], tc);
         int16 l = p->active & (s->tn[*sp] <= cf);
         if (sgrt_any16(l)) {
             *node = s->node[*sp];
