@@ -68,9 +68,27 @@ SGRT_FORCE_INLINE int sgrt_hmax16(int16 v)
  *  is a comparison's result or made of them by &, | and ~, so its lanes
  *  are 0 or -1 and this equals OpenCL's any(m) (sign bits). PoCL's any()
  *  on a vector is any(lo) || any(hi): a chain of lane extracts and
- *  conditional jumps; this OR tree is a few shuffles and one test (and,
- *  by testing != 0 instead of the sign, lets the compiler test the
- *  comparison's bits directly where it can). */
+ *  conditional jumps. With AVX-512DQ (clang on x86-64, as PoCL compiles
+ *  for such a CPU) the lanes' sign bits go into a mask register in one
+ *  instruction (vpmovd2m) and are tested there: the compiler cannot know
+ *  that a mask loaded from the stack or carried around the loop is 0 or
+ *  -1 per lane, and reduces such a mask by a chain of shuffles whenever
+ *  the test's result is used in more than one block (docs/notes.md,
+ *  "Packet masks"). Elsewhere (GPUs, other CPUs) an OR tree: a few
+ *  shuffles and one test, which by testing != 0 instead of the sign lets
+ *  the compiler test the comparison's bits directly where it can. */
+#if defined(__clang__) && defined(__x86_64__) && defined(__AVX512DQ__) && defined(__has_builtin)
+#if __has_builtin(__builtin_ia32_cvtd2mask512)
+#define SGRT_ANY16_MASKREG 1
+#endif
+#endif
+#ifdef SGRT_ANY16_MASKREG
+typedef int sgrt_v16si __attribute__((vector_size(64)));
+SGRT_FORCE_INLINE int sgrt_any16(int16 m)
+{
+    return __builtin_ia32_cvtd2mask512((sgrt_v16si)m) != 0;
+}
+#else
 SGRT_FORCE_INLINE int sgrt_any16(int16 m)
 {
     int8 a = m.lo | m.hi;
@@ -78,6 +96,7 @@ SGRT_FORCE_INLINE int sgrt_any16(int16 m)
     int2 c = b.lo | b.hi;
     return (c.x | c.y) != 0;
 }
+#endif
 
 /** Front-to-back order of a packet along an axis: 1 (ascending
  *  coordinates) unless more lanes of `back` than of `fwd` run descending
