@@ -175,6 +175,14 @@ SGRT_FORCE_INLINE void sgrt_kpacket_load(sgrt_kpacket *p, __global const sgrt_ra
 {
     if (first + 16u <= count) {
         __global const float *f = (__global const float *)(rays + first);
+        /* The rays of the packet two work-items on (PoCL runs a work-group's
+         * items in order on one core): the eight loads below were the
+         * kernel's hottest instructions, waiting on memory (a frame's rays
+         * are 32 bytes each, 25 MB at 1024x768). A prefetch never faults,
+         * so past the buffer's end it is only a wasted hint; on GPUs
+         * SGRT_PREFETCH is nothing (features.h). */
+        for (int l = 0; l < 8; ++l)
+            SGRT_PREFETCH(f + 256 + 16 * l);
         float16 r0 = vload16(0, f), r1 = vload16(1, f), r2 = vload16(2, f), r3 = vload16(3, f);
         float16 r4 = vload16(4, f), r5 = vload16(5, f), r6 = vload16(6, f), r7 = vload16(7, f);
         sgrt_kpacket_init(p, SGRT_RAY_COMPONENT(s0, s8), SGRT_RAY_COMPONENT(s1, s9), SGRT_RAY_COMPONENT(s2, sa),
