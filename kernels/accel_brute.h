@@ -62,9 +62,8 @@ inline void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgrt_trian
     h->u = h->v = (float16)0.0f;
     h->prim = (uint16)SGRT_NO_HIT;
     for (uint i = 0; i < num_triangles; ++i) {
-        sgrt_triangle tri = tris[i];
         SGRT_COUNT(pit, 1);
-        int16 hit = sgrt_intersect16(p, tri.v0.xyz, tri.v1.xyz, tri.v2.xyz, &h->t, &h->u, &h->v);
+        int16 hit = sgrt_intersect16(p, tris + i, &h->t, &h->u, &h->v);
         p->tmax = select(p->tmax, h->t, hit);
         h->prim = select(h->prim, (uint16)i, as_uint16(hit));
     }
@@ -77,9 +76,8 @@ inline void sgrt_accel_any_packet(sgrt_kpacket *p, __global const sgrt_triangle 
     h->u = h->v = (float16)0.0f;
     h->prim = (uint16)SGRT_NO_HIT;
     for (uint i = 0; i < num_triangles && sgrt_any16(p->active); ++i) {
-        sgrt_triangle tri = tris[i];
         SGRT_COUNT(pit, 1);
-        int16 hit = sgrt_intersect16(p, tri.v0.xyz, tri.v1.xyz, tri.v2.xyz, &h->t, &h->u, &h->v);
+        int16 hit = sgrt_intersect16(p, tris + i, &h->t, &h->u, &h->v);
         h->prim = select(h->prim, (uint16)i, as_uint16(hit));
         p->active &= ~hit; /* a lane is done at its first hit */
     }

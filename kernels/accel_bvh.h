@@ -350,9 +350,8 @@ SGRT_FORCE_INLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_pa
         p->active = mask;
         for (uint i = w0; i < end; ++i) {
             uint id = SGRT_LEAF_PRIM(indices, i);
-            sgrt_triangle tri = tris[id];
             SGRT_COUNT(pit, 1);
-            int16 hit = sgrt_intersect16(p, tri.v0.xyz, tri.v1.xyz, tri.v2.xyz, &h->t, &h->u, &h->v);
+            int16 hit = sgrt_intersect16(p, tris + id, &h->t, &h->u, &h->v);
             h->prim = select(h->prim, (uint16)id, as_uint16(hit));
             if (anyhit) {
                 live &= ~hit;

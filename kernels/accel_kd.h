@@ -291,9 +291,8 @@ inline void sgrt_kd_trace_packet(sgrt_kpacket *p, __global const sgrt_triangle *
         p->active = valid & (tn <= tf);
         for (uint i = 0; i < count; ++i) {
             uint prim = count == 1 ? n.word0 : kd_indices[n.word0 + i];
-            sgrt_triangle tri = tris[prim];
             SGRT_COUNT(pit, 1);
-            int16 hit = sgrt_intersect16(p, tri.v0.xyz, tri.v1.xyz, tri.v2.xyz, &h->t, &h->u, &h->v);
+            int16 hit = sgrt_intersect16(p, tris + prim, &h->t, &h->u, &h->v);
             h->prim = select(h->prim, (uint16)prim, as_uint16(hit));
             if (anyhit) {
                 valid &= ~hit;

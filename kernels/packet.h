@@ -250,23 +250,27 @@ SGRT_FORCE_INLINE int16 sgrt_intersect16_permuted(const sgrt_kpacket *p, float16
     return hit;
 }
 
-/** Test one triangle against all active lanes; returns the lanes that hit
- *  in [tmin, tmax) and writes their t, u, v (other lanes untouched). With
- *  one permutation for the packet (kuniform) the vertices are permuted as
- *  scalars; otherwise lane by lane. The same values either way, so the
- *  same hits. */
-SGRT_FORCE_INLINE int16 sgrt_intersect16(const sgrt_kpacket *p, float3 v0, float3 v1, float3 v2, float16 *t,
+/** Test triangle `tri` against all active lanes; returns the lanes that
+ *  hit in [tmin, tmax) and writes their t, u, v (other lanes untouched).
+ *  With one permutation for the packet (kuniform) the vertices are
+ *  permuted as scalars, each component read from the triangle's record at
+ *  its permuted offset (one broadcast load; selecting it from the loaded
+ *  vertex took three masked moves); otherwise lane by lane. The same
+ *  values either way, so the same hits. */
+SGRT_FORCE_INLINE int16 sgrt_intersect16(const sgrt_kpacket *p, __global const sgrt_triangle *tri, float16 *t,
                                          float16 *u, float16 *v)
 {
     if (p->kuniform) {
+        __global const float *f = (__global const float *)tri; /* v0 at 0..2, v1 at 4..6, v2 at 8..10 */
         int kx = p->ukx, ky = p->uky, kz = p->ukz;
-        return sgrt_intersect16_permuted(
-            p, (float16)sgrt_comp(v0, kx) - p->okx, (float16)sgrt_comp(v0, ky) - p->oky,
-            (float16)sgrt_comp(v0, kz) - p->okz, (float16)sgrt_comp(v1, kx) - p->okx,
-            (float16)sgrt_comp(v1, ky) - p->oky, (float16)sgrt_comp(v1, kz) - p->okz,
-            (float16)sgrt_comp(v2, kx) - p->okx, (float16)sgrt_comp(v2, ky) - p->oky,
-            (float16)sgrt_comp(v2, kz) - p->okz, t, u, v);
+        return sgrt_intersect16_permuted(p, (float16)f[kx] - p->okx, (float16)f[ky] - p->oky,
+                                         (float16)f[kz] - p->okz, (float16)f[4 + kx] - p->okx,
+                                         (float16)f[4 + ky] - p->oky, (float16)f[4 + kz] - p->okz,
+                                         (float16)f[8 + kx] - p->okx, (float16)f[8 + ky] - p->oky,
+                                         (float16)f[8 + kz] - p->okz, t, u, v);
     }
+    sgrt_triangle tv = *tri;
+    float3 v0 = tv.v0.xyz, v1 = tv.v1.xyz, v2 = tv.v2.xyz;
     float16 a_x = (float16)v0.x - p->ox, a_y = (float16)v0.y - p->oy, a_z = (float16)v0.z - p->oz;
     float16 b_x = (float16)v1.x - p->ox, b_y = (float16)v1.y - p->oy, b_z = (float16)v1.z - p->oz;
     float16 c_x = (float16)v2.x - p->ox, c_y = (float16)v2.y - p->oy, c_z = (float16)v2.z - p->oz;

@@ -179,9 +179,8 @@ inline int sgrt_sg_leaf16(sgrt_kpacket *p, __global const sgrt_triangle *tris, _
     SGRT_COUNT(tln, 1);
     for (uint j = 0; j < cnt; ++j) {
         uint id = SGRT_LEAF_PRIM(indices, off + j);
-        sgrt_triangle tri = tris[id];
         SGRT_COUNT(pit, 1);
-        int16 hit = sgrt_intersect16(p, tri.v0.xyz, tri.v1.xyz, tri.v2.xyz, &h->t, &h->u, &h->v);
+        int16 hit = sgrt_intersect16(p, tris + id, &h->t, &h->u, &h->v);
         h->prim = select(h->prim, (uint16)id, as_uint16(hit));
         if (anyhit)
             p->active &= ~hit;
