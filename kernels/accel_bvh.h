@@ -323,11 +323,15 @@ SGRT_FORCE_INLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_pa
                 m1 = sgrt_box_planes16(p, &q, r.s1, r.s5, r.s9, r.s3, r.s7, r.sb, p->tmin, tc, mask, &tn1, &tf);
             }
             int a0 = sgrt_any16(m0), a1 = sgrt_any16(m1);
-            /* the first triangle of a leaf child that will be entered */
+#if SGRT_HAS_TRI_ORDER
+            /* the first triangle of a leaf child that will be entered (a
+             * leaf is a triangle range here; through an index buffer the
+             * address would need a load of its own) */
             if (a0 && (fw.z & SGRT_BVH_LEAF_FLAG))
-                SGRT_PREFETCH((__global const float *)(tris + SGRT_LEAF_PRIM(indices, fw.x)));
+                SGRT_PREFETCH((__global const float *)(tris + fw.x));
             if (a1 && (fw.w & SGRT_BVH_LEAF_FLAG))
-                SGRT_PREFETCH((__global const float *)(tris + SGRT_LEAF_PRIM(indices, fw.y)));
+                SGRT_PREFETCH((__global const float *)(tris + fw.y));
+#endif
             if (a0 && a1) {
                 int first1 = (back >> sgrt_bvh_inner_axis(w1)) & 1u;
                 stack_w0[sp] = first1 ? fw.x : fw.y;
