@@ -74,9 +74,10 @@ SGRT_FORCE_INLINE int sgrt_hmax16(int16 v)
  *  that a mask loaded from the stack or carried around the loop is 0 or
  *  -1 per lane, and reduces such a mask by a chain of shuffles whenever
  *  the test's result is used in more than one block (docs/notes.md,
- *  "Packet kernels on AVX-512"). Elsewhere (GPUs, other CPUs) an OR tree: a few
- *  shuffles and one test, which by testing != 0 instead of the sign lets
- *  the compiler test the comparison's bits directly where it can. */
+ *  "Packet kernels on AVX-512"). Elsewhere (GPUs, other CPUs) an OR
+ *  tree: a few shuffles and one test, which by testing != 0 instead of
+ *  the sign lets the compiler test the comparison's bits directly where
+ *  it can. */
 #if defined(__clang__) && defined(__x86_64__) && defined(__AVX512DQ__) && defined(__has_builtin)
 #if __has_builtin(__builtin_ia32_cvtd2mask512)
 #define SGRT_ANY16_MASKREG 1
@@ -177,10 +178,10 @@ SGRT_FORCE_INLINE void sgrt_kpacket_load(sgrt_kpacket *p, __global const sgrt_ra
         __global const float *f = (__global const float *)(rays + first);
         /* The rays of the packet two work-items on (PoCL runs a work-group's
          * items in order on one core): the eight loads below were the
-         * work-group function's hottest instructions, waiting on memory (a frame's rays
-         * are 32 bytes each, 25 MB at 1024x768). A prefetch never faults,
-         * so past the buffer's end it is only a wasted hint; on GPUs
-         * SGRT_PREFETCH is nothing (features.h). */
+         * work-group function's hottest instructions, waiting on memory
+         * (a frame's rays are 32 bytes each, 25 MB at 1024x768). A
+         * prefetch never faults, so past the buffer's end it is only a
+         * wasted hint; on GPUs SGRT_PREFETCH is nothing (features.h). */
         for (int l = 0; l < 8; ++l)
             SGRT_PREFETCH(f + 256 + 16 * l);
         float16 r0 = vload16(0, f), r1 = vload16(1, f), r2 = vload16(2, f), r3 = vload16(3, f);
