@@ -168,8 +168,16 @@ inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tris, __
                 w0 = near1 ? cw.y : cw.x;
                 w1 = near1 ? cw.w : cw.z;
             } else if (h.x | h.y) {
-                w0 = h.x ? cw.x : cw.y;
-                w1 = h.x ? cw.z : cw.w;
+                /* a branch, not a select: the next step's loads start on
+                 * the predicted child (features.h) */
+                if (h.x) {
+                    SGRT_KEEP_BRANCH();
+                    w0 = cw.x;
+                    w1 = cw.z;
+                } else {
+                    w0 = cw.y;
+                    w1 = cw.w;
+                }
             } else {
                 /* Pop, skipping entries that begin beyond the closest hit. */
                 for (;;) {
@@ -345,9 +353,16 @@ SGRT_FORCE_INLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_pa
                 w0 = first1 ? fw.y : fw.x;
                 w1 = first1 ? fw.w : fw.z;
             } else if (a0 | a1) {
-                mask = a0 ? m0 : m1;
-                w0 = a0 ? fw.x : fw.y;
-                w1 = a0 ? fw.z : fw.w;
+                if (a0) { /* a branch, as in the single-ray traversal */
+                    SGRT_KEEP_BRANCH();
+                    mask = m0;
+                    w0 = fw.x;
+                    w1 = fw.z;
+                } else {
+                    mask = m1;
+                    w0 = fw.y;
+                    w1 = fw.w;
+                }
             } else {
                 if (!sgrt_bvh_pop16(stack_w0, stack_w1, stack_m, stack_t, &sp, live, tc, &w0, &w1, &mask SGRT_CTR_ARG))
                     return;

@@ -125,6 +125,7 @@ inline int sgrt_kd_trace(sgrt_kray *ray, __global const sgrt_triangle *tris,
                 node = nearc;
                 tf = sgrt_kd_min(tf, th);
             } else if (vn) {
+                SGRT_KEEP_BRANCH(); /* the next node's load starts on the prediction (features.h) */
                 node = nearc;
                 tf = sgrt_kd_min(tf, th);
             } else {
@@ -274,6 +275,7 @@ inline void sgrt_kd_trace_packet(sgrt_kpacket *p, __global const sgrt_triangle *
                 SGRT_COUNT(push, 1);
                 SGRT_COUNT(stack_bytes, 132);
             } else if (anyl) {
+                SGRT_KEEP_BRANCH(); /* as in the single-ray traversal */
                 node = first;
                 tn = ltn;
                 tf = ltf;

@@ -76,6 +76,23 @@
 #define SGRT_PREFETCH(p) ((void)0)
 #endif
 
+/* SGRT_KEEP_BRANCH(): a statement that keeps the branch it stands in a
+ * branch. Clang turns a short if / else that only picks a value (the next
+ * node: one child or the other) into a select, a conditional move; then
+ * the next node's address, and so the next step's loads, wait for the
+ * test that picks it. As a branch the CPU predicts the choice and starts
+ * those loads at once (docs/notes.md, "Child choice by branch"). An empty
+ * volatile asm is a side effect the compiler may not speculate, so the
+ * block stays a block; it emits no instruction. On clang for x86-64 and
+ * AArch64 (PoCL's CPU targets) only; elsewhere (GPUs, where a select
+ * avoids divergence) it is nothing. */
+#if defined(__clang__) && (defined(__x86_64__) || defined(__aarch64__))
+#define SGRT_KEEP_BRANCH() __asm__ volatile("")
+#endif
+#ifndef SGRT_KEEP_BRANCH
+#define SGRT_KEEP_BRANCH() ((void)0)
+#endif
+
 /* Counters: compiled out unless statistics are asked for. Traversal code
  * takes `SGRT_CTR_PARAM` as its last parameter and counts with
  * SGRT_COUNT(field, n); both vanish in timed builds. */
