@@ -115,6 +115,36 @@ SGRT_FORCE_INLINE int sgrt_sg_cell_interval(float o, float iv, float p0, float p
                         tf, cn, cf);
 }
 
+/** c (0 <= c < SGRT_SG_MAX_RES = 32) rebuilt bit by bit through branches:
+ *  the value is c, but the next node's address then follows predicted
+ *  branches instead of the cell arithmetic, so the CPU can load the next
+ *  node before the arithmetic ends (features.h, SGRT_KEEP_BRANCH). */
+SGRT_FORCE_INLINE uint sgrt_sg_by_branches(uint c)
+{
+    uint r = 0u;
+    if (c & 16u) {
+        SGRT_KEEP_BRANCH();
+        r |= 16u;
+    }
+    if (c & 8u) {
+        SGRT_KEEP_BRANCH();
+        r |= 8u;
+    }
+    if (c & 4u) {
+        SGRT_KEEP_BRANCH();
+        r |= 4u;
+    }
+    if (c & 2u) {
+        SGRT_KEEP_BRANCH();
+        r |= 2u;
+    }
+    if (c & 1u) {
+        SGRT_KEEP_BRANCH();
+        r |= 1u;
+    }
+    return r;
+}
+
 /** sg_common.h hook: the cells of inner node nd that the ray crosses, from
  *  its entry cell to its exit cell; the far non-empty ones are pushed (at
  *  most r - 1), the entry cell is returned. */
@@ -147,7 +177,7 @@ SGRT_FORCE_INLINE uint sgrt_sg_inner_step(const sgrt_kray *ray, __global const u
         return SGRT_SG_NONE;
     *tn = cn;
     *tf = cf;
-    return child0 + (uint)first;
+    return child0 + sgrt_sg_by_branches((uint)first);
 }
 
 /* ---- packet inner step (DESIGN.md §4): the union of the lanes' cell
