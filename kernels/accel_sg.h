@@ -122,26 +122,19 @@ SGRT_FORCE_INLINE int sgrt_sg_cell_interval(float o, float iv, float p0, float p
 SGRT_FORCE_INLINE uint sgrt_sg_by_branches(uint c)
 {
     uint r = 0u;
-    if (c & 16u) {
-        SGRT_KEEP_BRANCH();
-        r |= 16u;
+    /* written out: clang compiled a loop over the bits without the
+     * branches (checked in the disassembly) */
+#define SGRT_SG_BIT(b)                                                                                             \
+    if (c & (b)) {                                                                                                 \
+        SGRT_KEEP_BRANCH();                                                                                        \
+        r |= (b);                                                                                                  \
     }
-    if (c & 8u) {
-        SGRT_KEEP_BRANCH();
-        r |= 8u;
-    }
-    if (c & 4u) {
-        SGRT_KEEP_BRANCH();
-        r |= 4u;
-    }
-    if (c & 2u) {
-        SGRT_KEEP_BRANCH();
-        r |= 2u;
-    }
-    if (c & 1u) {
-        SGRT_KEEP_BRANCH();
-        r |= 1u;
-    }
+    SGRT_SG_BIT(16u)
+    SGRT_SG_BIT(8u)
+    SGRT_SG_BIT(4u)
+    SGRT_SG_BIT(2u)
+    SGRT_SG_BIT(1u)
+#undef SGRT_SG_BIT
     return r;
 }
 
