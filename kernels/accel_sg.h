@@ -119,6 +119,9 @@ SGRT_FORCE_INLINE int sgrt_sg_cell_interval(float o, float iv, float p0, float p
  *  the value is c, but the next node's address then follows predicted
  *  branches instead of the cell arithmetic, so the CPU can load the next
  *  node before the arithmetic ends (features.h, SGRT_KEEP_BRANCH). */
+#if SGRT_SG_MAX_RES > 32
+#error "sgrt_sg_by_branches rebuilds five bits: a cell index below 32"
+#endif
 SGRT_FORCE_INLINE uint sgrt_sg_by_branches(uint c)
 {
     uint r = 0u;
