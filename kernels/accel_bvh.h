@@ -40,7 +40,8 @@
  * the stack never holds more entries than the depth of the deepest leaf,
  * which the builder writes as info.stack_size = max(1, max leaf depth)
  * from the tree it built (host/build/bvh.c); the build caps the depth at
- * params.max_depth <= 64. The packet traversal pushes under the same rule.
+ * params.max_depth <= 64. The packet traversal has its own bound
+ * (SGRT_BVH_STACK16, proof below).
  */
 #ifndef SGRT_K_ACCEL_BVH_H
 #define SGRT_K_ACCEL_BVH_H
@@ -242,13 +243,37 @@ inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
  * near plane selected per lane by the direction's sign bit; when all lanes
  * agree on every sign (nearly every packet of primary and shadow rays) the
  * near and far planes are read once as scalars for all lanes instead
- * (docs/notes.md, "Packet fast paths"). */
+ * (docs/notes.md, "Packet fast paths").
+ *
+ * Two levels per step (docs/notes.md, "BVH packets: two levels per
+ * step"): at an inner node X the packet tests the boxes of X's leaf
+ * children and of its inner children's children (read from those
+ * children's pair records, two independent loads) and skips the test of
+ * the inner children themselves: a child's box lies inside its parent's,
+ * so a lane that hits a grandchild would have hit its parent. That halves
+ * the chain of dependent steps (load, slab test, branch) of a descent;
+ * the candidates, at most four, are ordered by the direction along X's
+ * axis and then along each inner child's axis, the first with lanes is
+ * taken and the others with lanes are pushed.
+ *
+ * Stack bound (why SGRT_BVH_STACK16 entries never overflow): an inner
+ * candidate lies two levels below the node X whose step found it, so every
+ * step runs at an inner node of even depth (the root's at 0), at most
+ * D - 1 for D = SGRT_STACK_SIZE >= the deepest leaf's depth (see above).
+ * A step pushes at most three entries, and the stack is last in, first
+ * out, so the entries on it were pushed by steps at ancestors of the
+ * current node, at most three per ancestor: at most 3 (floor((D - 1) / 2)
+ * + 1) = 3 floor((D + 1) / 2) entries. */
 #define SGRT_ACCEL_HAS_PACKET 1
 
 /** Bytes of one packet stack entry (two node words, the lane mask, the
  *  lanes' entry distances): the statistics' stack traffic per push and
  *  per pop. */
 #define SGRT_BVH_ENTRY16_BYTES 136
+
+/** Entries of the packet stack: at most three per two-level step on the
+ *  path to the current node (proof above). */
+#define SGRT_BVH_STACK16 (3 * ((SGRT_STACK_SIZE + 1) / 2))
 
 /** Pop the top entry that some lane still needs: a lane of its mask that
  *  is live and whose closest hit so far is not nearer than its entry
@@ -273,6 +298,66 @@ SGRT_FORCE_INLINE int sgrt_bvh_pop16(const uint *stack_w0, const uint *stack_w1,
     return 1;
 }
 
+/** Box k (0 or 1) of the pair record at f for the lanes of mask: the
+ *  planes read once for all lanes when uniform, else lane by lane. */
+SGRT_FORCE_INLINE int16 sgrt_bvh_box16(const sgrt_kpacket *p, const sgrt_box_packet *q, const sgrt_bvh_pair_ray *pr,
+                                       __global const float *f, uint k, int uniform, float16 tc, int16 mask,
+                                       float16 *tn)
+{
+    float16 tf;
+    if (uniform)
+        return sgrt_box_slabs16(p, q, (float16)f[pr->nx + k], (float16)f[pr->ny + k], (float16)f[pr->nz + k],
+                                (float16)f[pr->fx + k], (float16)f[pr->fy + k], (float16)f[pr->fz + k], p->tmin,
+                                tc, mask, tn, &tf);
+    return sgrt_box_planes16(p, q, f[k], f[4u + k], f[8u + k], f[2u + k], f[6u + k], f[10u + k], p->tmin, tc, mask,
+                             tn, &tf);
+}
+
+/** One candidate of a two-level step: node words, lanes, entry distances. */
+typedef struct sgrt_bvh_cand16 {
+    uint w0, w1;
+    int16 m;
+    float16 t;
+} sgrt_bvh_cand16;
+
+/** The candidates of the child with words (cw0, cw1), box k of the pair
+ *  record at f: a leaf child is one candidate (*a; *b has no lanes), its
+ *  box tested; an inner child gives its own two children, in the order of
+ *  the direction along its split axis, tested from its pair record (a
+ *  child's box lies inside its parent's, so the parent's test is not
+ *  needed for them). */
+SGRT_FORCE_INLINE void sgrt_bvh_expand16(const sgrt_kpacket *p, const sgrt_box_packet *q,
+                                         const sgrt_bvh_pair_ray *pr, __global const float *nodef,
+                                         __global const float *f, uint k, uint cw0, uint cw1, uint back, int uniform,
+                                         float16 tc, int16 mask, sgrt_bvh_cand16 *a, sgrt_bvh_cand16 *b SGRT_CTR_PARAM)
+{
+    if (cw1 & SGRT_BVH_LEAF_FLAG) {
+        a->m = sgrt_bvh_box16(p, q, pr, f, k, uniform, tc, mask, &a->t);
+        a->w0 = cw0;
+        a->w1 = cw1;
+        b->m = (int16)0;
+        b->t = (float16)0.0f;
+        b->w0 = b->w1 = 0u;
+        return;
+    }
+    __global const float *g = nodef + 8u * cw0;
+    SGRT_COUNT(tin, 1);
+    SGRT_COUNT(node_bytes, 64);
+    uint4 gw = vload4(0, (__global const uint *)g + SGRT_BVH_PAIR_WORD0);
+    float16 t0, t1;
+    int16 m0 = sgrt_bvh_box16(p, q, pr, g, 0u, uniform, tc, mask, &t0);
+    int16 m1 = sgrt_bvh_box16(p, q, pr, g, 1u, uniform, tc, mask, &t1);
+    int first1 = (back >> sgrt_bvh_inner_axis(cw1)) & 1u;
+    a->w0 = first1 ? gw.y : gw.x;
+    a->w1 = first1 ? gw.w : gw.z;
+    a->m = first1 ? m1 : m0;
+    a->t = first1 ? t1 : t0;
+    b->w0 = first1 ? gw.x : gw.y;
+    b->w1 = first1 ? gw.z : gw.w;
+    b->m = first1 ? m0 : m1;
+    b->t = first1 ? t0 : t1;
+}
+
 /** Shared packet traversal; anyhit != 0: a lane stops at its first hit.
  *  uniform != 0 (a constant at each call): every active lane has the
  *  direction signs `back`, and the near and far planes are read once for
@@ -293,80 +378,79 @@ SGRT_FORCE_INLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_pa
     sgrt_bvh_pair_ray pr;
     sgrt_bvh_pair_ray_signs(&pr, back);
     int16 live = p->active;
-    float16 tn0, tn1;
+    float16 tn0, tf0;
     SGRT_COUNT(node_bytes, 32);
-    float16 tf0;
     float16 tc = p->tmax * SGRT_BOX_CULL; /* culling distance (box.h), updated after each leaf */
     int16 mask = sgrt_box_test16(p, &q, nodef, 4u, p->tmin, tc, live, &tn0, &tf0); /* root: one box */
     if (!sgrt_any16(mask))
         return;
-    uint stack_w0[SGRT_STACK_SIZE], stack_w1[SGRT_STACK_SIZE];
-    int16 stack_m[SGRT_STACK_SIZE];
-    float16 stack_t[SGRT_STACK_SIZE]; /* the lanes' entry distances */
+    uint stack_w0[SGRT_BVH_STACK16], stack_w1[SGRT_BVH_STACK16];
+    int16 stack_m[SGRT_BVH_STACK16];
+    float16 stack_t[SGRT_BVH_STACK16]; /* the lanes' entry distances */
     int sp = 0;
     uint w0 = nodew[3], w1 = nodew[7];
     for (;;) {
         while (!(w1 & SGRT_BVH_LEAF_FLAG)) {
-            /* the children's pair record in one read (layout.h: floats
-             * lo_x[2], hi_x[2], lo_y[2], hi_y[2], lo_z[2], hi_z[2], then
-             * word0[2], word1[2]) */
+            /* the children's pair record; tin counts the inner nodes whose
+             * pair records a step reads (the node's, its inner children's) */
             __global const float *f = nodef + 8u * w0;
-            uint4 fw;
+            uint4 fw = vload4(0, (__global const uint *)f + SGRT_BVH_PAIR_WORD0);
             SGRT_COUNT(tin, 1);
             SGRT_COUNT(node_bytes, 64);
-            float16 tf;
-            int16 m0, m1;
-            if (uniform) {
-                fw = vload4(0, (__global const uint *)f + SGRT_BVH_PAIR_WORD0);
-                m0 = sgrt_box_slabs16(p, &q, (float16)f[pr.nx], (float16)f[pr.ny], (float16)f[pr.nz],
-                                      (float16)f[pr.fx], (float16)f[pr.fy], (float16)f[pr.fz], p->tmin, tc, mask,
-                                      &tn0, &tf);
-                m1 = sgrt_box_slabs16(p, &q, (float16)f[pr.nx + 1u], (float16)f[pr.ny + 1u],
-                                      (float16)f[pr.nz + 1u], (float16)f[pr.fx + 1u], (float16)f[pr.fy + 1u],
-                                      (float16)f[pr.fz + 1u], p->tmin, tc, mask, &tn1, &tf);
-            } else {
-                float16 r = vload16(0, f);
-                fw = as_uint4(r.scdef);
-                m0 = sgrt_box_planes16(p, &q, r.s0, r.s4, r.s8, r.s2, r.s6, r.sa, p->tmin, tc, mask, &tn0, &tf);
-                m1 = sgrt_box_planes16(p, &q, r.s1, r.s5, r.s9, r.s3, r.s7, r.sb, p->tmin, tc, mask, &tn1, &tf);
-            }
-            int a0 = sgrt_any16(m0), a1 = sgrt_any16(m1);
-#if SGRT_HAS_TRI_ORDER
-            /* the first triangle of a leaf child that will be entered (a
-             * leaf is a triangle range here; through an index buffer the
-             * address would need a load of its own) */
-            if (a0 && (fw.z & SGRT_BVH_LEAF_FLAG))
-                SGRT_PREFETCH((__global const float *)(tris + fw.x));
-            if (a1 && (fw.w & SGRT_BVH_LEAF_FLAG))
-                SGRT_PREFETCH((__global const float *)(tris + fw.y));
-#endif
-            if (a0 && a1) {
-                int first1 = (back >> sgrt_bvh_inner_axis(w1)) & 1u;
-                stack_w0[sp] = first1 ? fw.x : fw.y;
-                stack_w1[sp] = first1 ? fw.z : fw.w;
-                stack_m[sp] = first1 ? m0 : m1;
-                stack_t[sp] = first1 ? tn0 : tn1;
-                ++sp;
-                SGRT_COUNT(push, 1);
-                SGRT_COUNT(stack_bytes, SGRT_BVH_ENTRY16_BYTES);
-                mask = first1 ? m1 : m0;
-                w0 = first1 ? fw.y : fw.x;
-                w1 = first1 ? fw.w : fw.z;
-            } else if (a0 | a1) {
-                if (a0) { /* a branch, as in the single-ray traversal */
-                    SGRT_KEEP_BRANCH();
-                    mask = m0;
-                    w0 = fw.x;
-                    w1 = fw.z;
-                } else {
-                    mask = m1;
-                    w0 = fw.y;
-                    w1 = fw.w;
-                }
+            int first1 = (back >> sgrt_bvh_inner_axis(w1)) & 1u;
+            sgrt_bvh_cand16 A, B, C, D;
+            sgrt_bvh_expand16(p, &q, &pr, nodef, f, first1 ? 1u : 0u, first1 ? fw.y : fw.x, first1 ? fw.w : fw.z,
+                              back, uniform, tc, mask, &A, &B SGRT_CTR_ARG);
+            sgrt_bvh_expand16(p, &q, &pr, nodef, f, first1 ? 0u : 1u, first1 ? fw.x : fw.y, first1 ? fw.z : fw.w,
+                              back, uniform, tc, mask, &C, &D SGRT_CTR_ARG);
+            int aA = sgrt_any16(A.m), aB = sgrt_any16(B.m), aC = sgrt_any16(C.m), aD = sgrt_any16(D.m);
+#define SGRT_BVH_PUSH16(X)                                                                                    \
+    do {                                                                                                      \
+        stack_w0[sp] = X.w0;                                                                                  \
+        stack_w1[sp] = X.w1;                                                                                  \
+        stack_m[sp] = X.m;                                                                                    \
+        stack_t[sp] = X.t;                                                                                    \
+        ++sp;                                                                                                 \
+        SGRT_COUNT(push, 1);                                                                                  \
+        SGRT_COUNT(stack_bytes, SGRT_BVH_ENTRY16_BYTES);                                                      \
+    } while (0)
+            if (aD && (aA | aB | aC))
+                SGRT_BVH_PUSH16(D);
+            if (aC && (aA | aB))
+                SGRT_BVH_PUSH16(C);
+            if (aB && aA)
+                SGRT_BVH_PUSH16(B);
+#undef SGRT_BVH_PUSH16
+            if (aA) {
+                SGRT_KEEP_BRANCH();
+                mask = A.m;
+                w0 = A.w0;
+                w1 = A.w1;
+            } else if (aB) {
+                SGRT_KEEP_BRANCH();
+                mask = B.m;
+                w0 = B.w0;
+                w1 = B.w1;
+            } else if (aC) {
+                SGRT_KEEP_BRANCH();
+                mask = C.m;
+                w0 = C.w0;
+                w1 = C.w1;
+            } else if (aD) {
+                mask = D.m;
+                w0 = D.w0;
+                w1 = D.w1;
             } else {
                 if (!sgrt_bvh_pop16(stack_w0, stack_w1, stack_m, stack_t, &sp, live, tc, &w0, &w1, &mask SGRT_CTR_ARG))
                     return;
             }
+#if SGRT_HAS_TRI_ORDER
+            /* the first triangle of the leaf to be entered (a leaf is a
+             * triangle range here; through an index buffer the address
+             * would need a load of its own) */
+            if (w1 & SGRT_BVH_LEAF_FLAG)
+                SGRT_PREFETCH((__global const float *)(tris + w0));
+#endif
         }
         SGRT_COUNT(tln, 1);
         uint end = w0 + (w1 & SGRT_BVH_COUNT_MASK);

@@ -234,55 +234,50 @@ static void test_packet_equals_single(void **state)
     sgrt_scene_destroy(s);
 }
 
-/* The deepest stack: a hand-made tree of depth SGRT_BVH_DEPTH_LIMIT (64)
- * whose every inner node has an inner child entered first and a leaf child
- * pushed, so a ray through all of it fills all 64 stack entries; and the
- * deepest tree the SAH builds under the limit 64 on a spine scene. */
-static void test_deep_stack(void **state)
+/** A scene of nt triangles, triangle k in the plane x = k (y, z >= 0,
+ *  y + z <= 2), for the hand-made trees below. */
+static sgrt_scene *plane_stack_scene(uint32_t nt)
 {
-    (void)state;
-    sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
-    enum { D = SGRT_BVH_DEPTH_LIMIT, NT = D + 1 };
     sgrt_scene *s = sgrt_scene_alloc("test:chain");
     assert_non_null(s);
-    s->num_vertices = 3 * NT;
-    s->num_triangles = NT;
-    s->vertices = malloc(sizeof(float) * 9 * NT);
-    s->indices = malloc(sizeof(uint32_t) * 3 * NT);
-    s->tri_material = calloc(NT, sizeof(uint32_t));
+    s->num_vertices = 3 * nt;
+    s->num_triangles = nt;
+    s->vertices = malloc(sizeof(float) * 9 * nt);
+    s->indices = malloc(sizeof(uint32_t) * 3 * nt);
+    s->tri_material = calloc(nt, sizeof(uint32_t));
     assert_true(s->vertices && s->indices && s->tri_material);
-    for (uint32_t k = 0; k < NT; ++k) {
+    for (uint32_t k = 0; k < nt; ++k) {
         float x = (float)k, tri[9] = {x, 0.0f, 0.0f, x, 2.0f, 0.0f, x, 0.0f, 2.0f};
         memcpy(s->vertices + 9 * k, tri, sizeof tri);
         for (uint32_t c = 0; c < 3; ++c)
             s->indices[3 * k + c] = 3 * k + c;
     }
-    /* Nodes: 0 = root I0; I_d (d < D - 1) has children (I_{d+1}, L_d);
-     * I_{D-1} has (L_D, L_{D-1}). Leaf L_k holds triangle k. */
-    uint32_t num_nodes = 1 + 2 * D;
-    sgrt_bvh_node *nodes = calloc(num_nodes + 1, sizeof *nodes + sizeof(uint32_t)); /* + indices */
-    assert_non_null(nodes);
-    uint32_t *indices = (uint32_t *)(nodes + num_nodes);
-    sgrt_bvh_node full = {0.0f, 0.0f, 0.0f, 0u, (float)D, 2.0f, 2.0f, 0u};
-    nodes[0] = full;
-    uint32_t inner = 0;
-    for (uint32_t d = 0; d < D; ++d) {
-        uint32_t c = 1 + 2 * d;
-        nodes[inner].word0 = c;
-        nodes[inner].word1 = sgrt_bvh_inner_word(0);
-        uint32_t leaf_k = d, first_k = d + 1;
-        nodes[c + 1] = (sgrt_bvh_node){(float)leaf_k, 0.0f, 0.0f, leaf_k, (float)leaf_k, 2.0f, 2.0f, sgrt_bvh_leaf_word(1)};
-        if (d + 1 < D) {
-            nodes[c] = full;
-            inner = c;
-        } else {
-            nodes[c] = (sgrt_bvh_node){(float)first_k, 0.0f, 0.0f, first_k, (float)first_k, 2.0f, 2.0f,
-                                       sgrt_bvh_leaf_word(1)};
-        }
-    }
-    for (uint32_t k = 0; k < NT; ++k)
+    return s;
+}
+
+/** Node `n` a leaf holding triangle k (box: the triangle's). */
+static void hand_leaf(sgrt_bvh_node *nodes, uint32_t n, uint32_t k)
+{
+    nodes[n] = (sgrt_bvh_node){(float)k, 0.0f, 0.0f, k, (float)k, 2.0f, 2.0f, sgrt_bvh_leaf_word(1)};
+}
+
+/** Node `n` an inner node over the whole scene (nt triangles) whose
+ *  children are nodes c and c + 1, split along x. */
+static void hand_inner(sgrt_bvh_node *nodes, uint32_t n, uint32_t c, uint32_t nt)
+{
+    nodes[n] = (sgrt_bvh_node){0.0f, 0.0f, 0.0f, c, (float)nt, 2.0f, 2.0f, sgrt_bvh_inner_word(0)};
+}
+
+/** Trace rays through every triangle plane of the hand-made tree `nodes`
+ *  (num_nodes, deepest leaf at depth d, node 0 the root, siblings at odd
+ *  indices, leaf k holding triangle k) with both kernels, closest and any
+ *  hit, against the oracle; frees the scene and the tree. */
+static void check_hand_tree(sgrt_context *ctx, sgrt_scene *s, sgrt_bvh_node *nodes, uint32_t num_nodes, uint32_t d)
+{
+    uint32_t nt = s->num_triangles;
+    uint32_t *indices = malloc(nt * sizeof *indices);
+    assert_non_null(indices);
+    for (uint32_t k = 0; k < nt; ++k)
         indices[k] = k;
     /* siblings as pair records, as the builder leaves them */
     for (uint32_t c = 1; c + 1 < num_nodes; c += 2) {
@@ -294,21 +289,22 @@ static void test_deep_stack(void **state)
     a->type = SGRT_ACCEL_BVH;
     a->scene = s;
     a->info.type = SGRT_ACCEL_BVH;
-    a->info.max_depth = D;
-    a->info.stack_size = D; /* the bound of accel_bvh.h: the depth of the deepest leaf */
+    a->info.max_depth = d;
+    a->info.stack_size = d; /* the bound of accel_bvh.h: the depth of the deepest leaf */
     a->data = nodes;
     a->features = SGRT_FEATURE_TRI_ORDER; /* as the builder: leaves index the triangle order */
     a->tri_order = indices;
-    a->tri_count = NT;
+    a->tri_count = nt;
     sgrt_accel_add_buffer(a, "bvh_nodes", nodes, num_nodes * sizeof *nodes);
     sgrt_ray rays[64];
     uint32_t n = 0;
+    float far = (float)nt + 36.0f;
     for (uint32_t i = 0; i < 16; ++i) {
         float y = 0.05f + 0.06f * (float)i, z = 0.9f - 0.05f * (float)i;
         rays[n++] = (sgrt_ray){-1.0f, y, z, 0.0f, 1.0f, 0.0f, 0.0f, INFINITY};
-        rays[n++] = (sgrt_ray){100.0f, y, z, 0.0f, -1.0f, -0.0f, 0.0f, INFINITY};
+        rays[n++] = (sgrt_ray){far, y, z, 0.0f, -1.0f, -0.0f, 0.0f, INFINITY};
         rays[n++] = (sgrt_ray){-1.0f, y, z, 0.0f, 1.0f, 0.001f, -0.001f, INFINITY};
-        rays[n++] = (sgrt_ray){100.0f, y, z, 0.0f, -1.0f, 0.0f, 0.0f, 50.5f}; /* ends inside */
+        rays[n++] = (sgrt_ray){far, y, z, 0.0f, -1.0f, 0.0f, 0.0f, far - (float)nt / 2.0f - 0.5f}; /* ends inside */
     }
     for (int occluded = 0; occluded < 2; ++occluded)
         for (int packet = 0; packet < 2; ++packet) {
@@ -329,8 +325,82 @@ static void test_deep_stack(void **state)
             }
             sgrt_device_scene_destroy(ds);
         }
-    sgrt_accel_destroy(a);
+    sgrt_accel_destroy(a); /* frees the tree (a->data), not the order */
+    free(indices);
     sgrt_scene_destroy(s);
+}
+
+/* The deepest single-ray stack: a hand-made tree of depth
+ * SGRT_BVH_DEPTH_LIMIT (64) whose every inner node has an inner child
+ * entered first and a leaf child pushed, so a ray through all of it fills
+ * all 64 stack entries. */
+static void test_deep_stack(void **state)
+{
+    (void)state;
+    sgrt_context *ctx = sgrt_test_context();
+    if (!ctx)
+        skip();
+    enum { D = SGRT_BVH_DEPTH_LIMIT, NT = D + 1 };
+    sgrt_scene *s = plane_stack_scene(NT);
+    /* Nodes: 0 = root I0; I_d (d < D - 1) has children (I_{d+1}, L_d);
+     * I_{D-1} has (L_D, L_{D-1}). Leaf L_k holds triangle k. */
+    uint32_t num_nodes = 1 + 2 * D;
+    sgrt_bvh_node *nodes = calloc(num_nodes, sizeof *nodes);
+    assert_non_null(nodes);
+    uint32_t inner = 0;
+    hand_inner(nodes, 0, 1, NT);
+    for (uint32_t d = 0; d < D; ++d) {
+        uint32_t c = 1 + 2 * d;
+        nodes[inner].word0 = c;
+        hand_leaf(nodes, c + 1, d);
+        if (d + 1 < D) {
+            hand_inner(nodes, c, c + 2, NT);
+            inner = c;
+        } else {
+            hand_leaf(nodes, c, d + 1);
+        }
+    }
+    check_hand_tree(ctx, s, nodes, num_nodes, D);
+}
+
+/* The deepest packet stack (accel_bvh.h, SGRT_BVH_STACK16: three entries
+ * per two-level step): a hand-made tree of depth 64 in which every node
+ * X_j at depth 2j has two inner children, J_j (entered first by rays along
+ * +x) with children (X_{j+1}, a leaf) and K_j with two leaves, so each
+ * step pushes three leaves and descends to X_{j+1}; X_31's children have
+ * two leaves each. A packet through all of it fills all 96 entries. */
+static void test_deep_packet_stack(void **state)
+{
+    (void)state;
+    sgrt_context *ctx = sgrt_test_context();
+    if (!ctx)
+        skip();
+    enum { D = SGRT_BVH_DEPTH_LIMIT, STEPS = D / 2, NT = 3 * STEPS + 1, PAIRS = 3 * STEPS };
+    sgrt_scene *s = plane_stack_scene(NT);
+    uint32_t num_nodes = 1 + 2 * PAIRS;
+    sgrt_bvh_node *nodes = calloc(num_nodes, sizeof *nodes);
+    assert_non_null(nodes);
+    uint32_t x = 0, next = 1, k = 0;
+    hand_inner(nodes, 0, next, NT);
+    for (uint32_t j = 0; j < STEPS; ++j) {
+        uint32_t c = next, cj = next + 2, ck = next + 4;
+        next += 6;
+        nodes[x].word0 = c;
+        hand_inner(nodes, c, cj, NT);     /* J_j */
+        hand_inner(nodes, c + 1, ck, NT); /* K_j */
+        if (j + 1 < STEPS) {
+            hand_inner(nodes, cj, next, NT); /* X_{j+1}; its word0 is set by the next step */
+            x = cj;
+        } else {
+            hand_leaf(nodes, cj, k++);
+        }
+        hand_leaf(nodes, cj + 1, k++);
+        hand_leaf(nodes, ck, k++);
+        hand_leaf(nodes, ck + 1, k++);
+    }
+    assert_int_equal(k, NT);
+    assert_int_equal(next, num_nodes);
+    check_hand_tree(ctx, s, nodes, num_nodes, D);
 }
 
 int main(void)
@@ -340,6 +410,7 @@ int main(void)
         cmocka_unit_test(test_random),  cmocka_unit_test(test_sphere),  cmocka_unit_test(test_needles),
         cmocka_unit_test(test_extents), cmocka_unit_test(test_spatial_splits), cmocka_unit_test(test_axis_rays_plane), cmocka_unit_test(test_axis_rays_cube),
         cmocka_unit_test(test_packet_equals_single), cmocka_unit_test(test_deep_stack),
+        cmocka_unit_test(test_deep_packet_stack),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
