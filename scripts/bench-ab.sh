@@ -14,6 +14,10 @@
 # load, and the median of the rounds' medians. Builds are directories with
 # an `sgrt` binary (a worktree's build, or a copy of one).
 set -euo pipefail
+# PoCL's worker threads pinned to cores unless the caller says otherwise:
+# unpinned, one timed run in about thirteen took twice its time (docs/notes.md,
+# "Benchmark protocol: PoCL's threads pinned").
+export POCL_AFFINITY="${POCL_AFFINITY:-1}"
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 rounds=3 scenes=sibenik,stanford-dragon accels=sg-sah,lsg-sah,bvh,kd kernel=single mode=primary
 builds=()

@@ -32,6 +32,10 @@ while [ $# -gt 0 ]; do
     esac
 done
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
+# PoCL's worker threads pinned to cores unless the caller says otherwise:
+# unpinned, one timed run in about thirteen took twice its time (docs/notes.md,
+# "Benchmark protocol: PoCL's threads pinned").
+export POCL_AFFINITY="${POCL_AFFINITY:-1}"
 sgrt_need_matplotlib
 sgrt_build --target sgrt_cli
 sgrt="$SGRT_BUILD_DIR/sgrt"
