@@ -406,9 +406,11 @@ static void test_deep_packet_stack(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_small),   cmocka_unit_test(test_cornell), cmocka_unit_test(test_stadium),
-        cmocka_unit_test(test_random),  cmocka_unit_test(test_sphere),  cmocka_unit_test(test_needles),
-        cmocka_unit_test(test_extents), cmocka_unit_test(test_spatial_splits), cmocka_unit_test(test_axis_rays_plane), cmocka_unit_test(test_axis_rays_cube),
+        cmocka_unit_test(test_small),          cmocka_unit_test(test_cornell),
+        cmocka_unit_test(test_stadium),        cmocka_unit_test(test_random),
+        cmocka_unit_test(test_sphere),         cmocka_unit_test(test_needles),
+        cmocka_unit_test(test_extents),        cmocka_unit_test(test_spatial_splits),
+        cmocka_unit_test(test_axis_rays_plane), cmocka_unit_test(test_axis_rays_cube),
         cmocka_unit_test(test_packet_equals_single), cmocka_unit_test(test_deep_stack),
         cmocka_unit_test(test_deep_packet_stack),
     };
