@@ -41,7 +41,7 @@ sgrt_build --target sgrt_cli
 sgrt="$SGRT_BUILD_DIR/sgrt"
 out="$SGRT_ROOT/out/bench"
 mkdir -p "$out"
-[ "$append" = 1 ] || rm -f "$out"/*.json "$out"/*.txt
+[ "$append" = 1 ] || rm -rf "$out"/*.json "$out"/*.txt "$out/paired"
 accels="${SGRT_BENCH_ACCELS:-$("$sgrt" info --accels | grep -v '^brute$' | paste -sd, -)}"
 tag=$(echo "$accels" | tr ',' '-')
 if [ "$quick" = 1 ]; then
@@ -83,6 +83,22 @@ for ((k = 2; k <= rounds; k++)); do
             | tee -a "$out/$scene.$tag.txt"
     done
 done
+# BVH against Embree, paired (issue 5's targets): both timed in one process,
+# seconds apart, so that the machine's drift between a round's structures
+# (up to a minute apart above) cancels in each process's ratio; every scene
+# in turn, SGRT_BENCH_PAIRS processes per scene (default 6, --quick 2).
+if echo ",$accels," | grep -q ",bvh," && echo ",$accels," | grep -q ",embree,"; then
+    pairs=${SGRT_BENCH_PAIRS:-6}; [ "$quick" = 1 ] && pairs=${SGRT_BENCH_PAIRS:-2}
+    mkdir -p "$out/paired"
+    for ((k = 1; k <= pairs; k++)); do
+        for scene in "${scenes[@]}"; do
+            echo "bench-seed: $scene (bvh,embree paired), $k of $pairs" >&2
+            "$sgrt" bench "$SGRT_ROOT/scenes/$scene.json" --accel bvh,embree --mode primary,diffuse --kernel both \
+                "${size[@]}" --runs 5 --warmup 1 --check 64 --builds 1 --json "$out/paired/$scene.p$k.json" "$@" \
+                > /dev/null
+        done
+    done
+fi
 # Appendix VIII: SG (uniform) memory against depth.
 depth_scenes=(head crytek-sponza sibenik stanford-dragon)
 [ "$quick" = 1 ] && depth_scenes=(head sibenik)

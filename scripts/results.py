@@ -294,6 +294,8 @@ def main():
                     for i, c in enumerate(SEED_COLS[:4] + ["bvh"])) + ".\n")
         plot_bars(a.out, scene, cols, row)
 
+    paired_table(md, a.inp, a.out)
+
     if ratio_rows:
         md.append("\n## Ratios against the seed (machine-independent)\n")
         md.append("| scene | ratio | ours | seed |")
@@ -346,6 +348,47 @@ def main():
     with open(os.path.join(a.out, "results.json"), "w") as f:
         json.dump(allrec, f, indent=1)
     print(f"results: wrote {os.path.join(a.out, 'results.md')}")
+
+
+PAIRED = [("primary", "packet", "packet16", "BVH packet / Embree packet16, primary"),
+          ("primary", "single", "single", "BVH / Embree single, primary"),
+          ("diffuse", "single", "single", "BVH / Embree single, diffuse")]
+
+
+def paired_table(md, inp, out):
+    """The paired comparison of scripts/bench-seed.sh (records in
+    <in>/paired/<scene>.p<k>.json, BVH and Embree of one process on the same
+    rays): per process the ratio of Mrays/s (Embree's median time over the
+    BVH's), then the median over the processes, with the smallest and
+    largest ratio; every process's ratio in <out>/results-paired.json."""
+    rows = []
+    for scene, _ in SCENES:
+        files = sorted(glob.glob(os.path.join(inp, "paired", scene + ".p*.json")))
+        ratios = {k: [] for k in range(len(PAIRED))}
+        for p in files:
+            rec = load(p)
+            for k, (mode, kb, ke, _) in enumerate(PAIRED):
+                b, e = pick(rec, "bvh", mode, kb), pick(rec, "embree", mode, ke)
+                if b and e and b["kernel_s_median"] > 0:
+                    ratios[k].append(e["kernel_s_median"] / b["kernel_s_median"])
+        if files:
+            rows.append((scene, len(files), ratios))
+    if not rows:
+        return
+    md.append("\n## BVH against Embree, paired (issue 5)\n")
+    md.append("BVH and Embree timed in one process seconds apart (`sgrt bench --accel bvh,embree --runs 5`), "
+              "so that the machine's drift between them cancels; each cell: the median over the processes of "
+              "the ratio of Mrays/s (Embree's median time over the BVH's), smallest and largest in brackets. "
+              "Targets: packet >= 1, single primary >= 0.67, single diffuse >= 0.5.\n")
+    md.append("| scene | processes | " + " | ".join(p[3] for p in PAIRED) + " |")
+    md.append("|---" * (len(PAIRED) + 2) + "|")
+    for scene, n, ratios in rows:
+        cells = [f"{statistics.median(v):.3f} ({min(v):.3f}, {max(v):.3f})" if v else "n/m"
+                 for v in (ratios[k] for k in range(len(PAIRED)))]
+        md.append(f"| {scene} | {n} | " + " | ".join(cells) + " |")
+    with open(os.path.join(out, "results-paired.json"), "w") as f:
+        json.dump({scene: {PAIRED[k][3]: ratios[k] for k in range(len(PAIRED))} for scene, _, ratios in rows}, f,
+                  indent=1)
 
 
 def plot_bars(out, scene, cols, row):
