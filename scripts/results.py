@@ -374,6 +374,10 @@ def paired_table(md, inp, out):
         if files:
             rows.append((scene, len(files), ratios))
     if not rows:
+        # no paired records: no table, and no file left from an earlier run
+        stale = os.path.join(out, "results-paired.json")
+        if os.path.exists(stale):
+            os.remove(stale)
         return
     md.append("\n## BVH against Embree, paired (issue 5)\n")
     md.append("BVH and Embree timed in one process seconds apart (`sgrt bench --accel bvh,embree --runs 5`), "
