@@ -364,7 +364,7 @@ def paired_table(md, inp, out):
     rows = []
     for scene, _ in SCENES:
         files = sorted(glob.glob(os.path.join(inp, "paired", scene + ".p*.json")))
-        ratios = {k: [] for k in range(len(PAIRED))}
+        ratios = [[] for _ in PAIRED]
         for p in files:
             rec = load(p)
             for k, (mode, kb, ke, _) in enumerate(PAIRED):
@@ -387,12 +387,10 @@ def paired_table(md, inp, out):
     md.append("| scene | processes | " + " | ".join(p[3] for p in PAIRED) + " |")
     md.append("|---" * (len(PAIRED) + 2) + "|")
     for scene, n, ratios in rows:
-        cells = [f"{statistics.median(v):.3f} ({min(v):.3f}, {max(v):.3f})" if v else "n/m"
-                 for v in (ratios[k] for k in range(len(PAIRED)))]
+        cells = [f"{statistics.median(v):.3f} ({min(v):.3f}, {max(v):.3f})" if v else "n/m" for v in ratios]
         md.append(f"| {scene} | {n} | " + " | ".join(cells) + " |")
     with open(os.path.join(out, "results-paired.json"), "w") as f:
-        json.dump({scene: {PAIRED[k][3]: ratios[k] for k in range(len(PAIRED))} for scene, _, ratios in rows}, f,
-                  indent=1)
+        json.dump({scene: {p[3]: v for p, v in zip(PAIRED, ratios)} for scene, _, ratios in rows}, f, indent=1)
 
 
 def plot_bars(out, scene, cols, row):
