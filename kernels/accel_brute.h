@@ -24,9 +24,9 @@
 #define SGRT_ACCEL_KERNEL_PARAMS
 #define SGRT_ACCEL_KERNEL_ARGS
 
-inline void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                               uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                               sgrt_hit *hit SGRT_CTR_PARAM)
+extern inline void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle *tris,
+                                      uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
+                                      sgrt_hit *hit SGRT_CTR_PARAM)
 {
     hit->t = INFINITY;
     hit->prim = SGRT_NO_HIT;
@@ -37,9 +37,9 @@ inline void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle *tri
     }
 }
 
-inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                          uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                          sgrt_hit *hit SGRT_CTR_PARAM)
+extern inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
+                                 uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
+                                 sgrt_hit *hit SGRT_CTR_PARAM)
 {
     hit->t = INFINITY;
     hit->prim = SGRT_NO_HIT;
@@ -54,9 +54,9 @@ inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
 
 #define SGRT_ACCEL_HAS_PACKET 1
 
-inline void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                      uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                                      sgrt_kpacket_hit *h SGRT_CTR_PARAM)
+extern inline void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
+                                             uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
+                                             sgrt_kpacket_hit *h SGRT_CTR_PARAM)
 {
     h->t = (float16)INFINITY;
     h->u = h->v = (float16)0.0f;
@@ -69,8 +69,9 @@ inline void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgrt_trian
     }
 }
 
-inline void sgrt_accel_any_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                  uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_kpacket_hit *h SGRT_CTR_PARAM)
+extern inline void sgrt_accel_any_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
+                                         uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
+                                         sgrt_kpacket_hit *h SGRT_CTR_PARAM)
 {
     h->t = (float16)INFINITY;
     h->u = h->v = (float16)0.0f;

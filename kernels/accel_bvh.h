@@ -77,7 +77,7 @@ typedef struct sgrt_bvh_pair_ray {
 
 /** The plane offsets for the direction signs `back` (bit a: axis a runs
  *  towards lower coordinates). */
-inline void sgrt_bvh_pair_ray_signs(sgrt_bvh_pair_ray *q, uint back)
+extern inline void sgrt_bvh_pair_ray_signs(sgrt_bvh_pair_ray *q, uint back)
 {
     q->back = back;
     q->nx = (q->back & 1u) ? SGRT_BVH_PAIR_HI(0) : SGRT_BVH_PAIR_LO(0);
@@ -88,7 +88,7 @@ inline void sgrt_bvh_pair_ray_signs(sgrt_bvh_pair_ray *q, uint back)
     q->fz = q->nz ^ 2u;
 }
 
-inline void sgrt_bvh_pair_ray_init(sgrt_bvh_pair_ray *q, const sgrt_kray *r)
+extern inline void sgrt_bvh_pair_ray_init(sgrt_bvh_pair_ray *q, const sgrt_kray *r)
 {
     sgrt_bvh_pair_ray_signs(q, (uint)signbit(r->dir.x) | ((uint)signbit(r->dir.y) << 1) |
                                    ((uint)signbit(r->dir.z) << 2));
@@ -119,8 +119,9 @@ SGRT_FORCE_INLINE int2 sgrt_bvh_pair_test(const sgrt_box_ray *b, const sgrt_bvh_
 }
 
 /** Shared single-ray traversal; anyhit != 0 stops at the first hit. */
-inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tris, __global const sgrt_bvh_node *nodes,
-                          __global const uint *indices, sgrt_hit *hit, int anyhit SGRT_CTR_PARAM)
+extern inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tris,
+                                 __global const sgrt_bvh_node *nodes, __global const uint *indices, sgrt_hit *hit,
+                                 int anyhit SGRT_CTR_PARAM)
 {
     hit->t = INFINITY;
     hit->prim = SGRT_NO_HIT;
@@ -220,14 +221,14 @@ inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tris, __
     }
 }
 
-inline void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                               uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
+extern inline void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle *tris,
+                                      uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
 {
     sgrt_bvh_trace(ray, tris, bvh_nodes, SGRT_BVH_INDICES, hit, 0 SGRT_CTR_ARG);
 }
 
-inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                          uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
+extern inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
+                                 uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
 {
     return sgrt_bvh_trace(ray, tris, bvh_nodes, SGRT_BVH_INDICES, hit, 1 SGRT_CTR_ARG);
 }
@@ -481,9 +482,9 @@ SGRT_FORCE_INLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_pa
 
 /** Packet traversal: the uniform-sign variant when the packet's lanes
  *  agree on every direction sign, else planes lane by lane. */
-inline void sgrt_bvh_trace16(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                             __global const sgrt_bvh_node *nodes, __global const uint *indices,
-                             sgrt_kpacket_hit *h, int anyhit SGRT_CTR_PARAM)
+extern inline void sgrt_bvh_trace16(sgrt_kpacket *p, __global const sgrt_triangle *tris,
+                                    __global const sgrt_bvh_node *nodes, __global const uint *indices,
+                                    sgrt_kpacket_hit *h, int anyhit SGRT_CTR_PARAM)
 {
     sgrt_box_packet q;
     sgrt_box_packet_init(&q, p);
@@ -499,15 +500,16 @@ inline void sgrt_bvh_trace16(sgrt_kpacket *p, __global const sgrt_triangle *tris
         sgrt_bvh_trace16_signs(p, &q, tris, nodes, indices, h, anyhit, back, 0 SGRT_CTR_ARG);
 }
 
-inline void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                      uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                                      sgrt_kpacket_hit *h SGRT_CTR_PARAM)
+extern inline void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
+                                             uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
+                                             sgrt_kpacket_hit *h SGRT_CTR_PARAM)
 {
     sgrt_bvh_trace16(p, tris, bvh_nodes, SGRT_BVH_INDICES, h, 0 SGRT_CTR_ARG);
 }
 
-inline void sgrt_accel_any_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                  uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_kpacket_hit *h SGRT_CTR_PARAM)
+extern inline void sgrt_accel_any_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
+                                         uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
+                                         sgrt_kpacket_hit *h SGRT_CTR_PARAM)
 {
     sgrt_bvh_trace16(p, tris, bvh_nodes, SGRT_BVH_INDICES, h, 1 SGRT_CTR_ARG);
 }

@@ -51,16 +51,22 @@
 #define SGRT_KD_SLACK 9.5367431640625e-7f
 
 /** Minimum / maximum (the ternary form is faster than fmin / fmax in scalar PoCL code, §4). */
-inline float sgrt_kd_min(float a, float b) { return a < b ? a : b; }
-inline float sgrt_kd_max(float a, float b) { return a > b ? a : b; }
+extern inline float sgrt_kd_min(float a, float b) { return a < b ? a : b; }
+extern inline float sgrt_kd_max(float a, float b) { return a > b ? a : b; }
 /** t moved down / up by the relative slack; +-inf stay. */
-inline float sgrt_kd_lower(float t) { return t >= 0.0f ? t * (1.0f - SGRT_KD_SLACK) : t * (1.0f + SGRT_KD_SLACK); }
-inline float sgrt_kd_upper(float t) { return t >= 0.0f ? t * (1.0f + SGRT_KD_SLACK) : t * (1.0f - SGRT_KD_SLACK); }
+extern inline float sgrt_kd_lower(float t)
+{
+    return t >= 0.0f ? t * (1.0f - SGRT_KD_SLACK) : t * (1.0f + SGRT_KD_SLACK);
+}
+extern inline float sgrt_kd_upper(float t)
+{
+    return t >= 0.0f ? t * (1.0f + SGRT_KD_SLACK) : t * (1.0f - SGRT_KD_SLACK);
+}
 
 /** One slab of the root box: entry / exit with the slack, into [*t0, *t1].
  *  No NaN is formed: a slab plane through the origin gives -inf (entry) /
  *  +inf (exit), exact for a zero direction component, conservative else. */
-inline void sgrt_kd_slab(float lo, float hi, float o, float inv, float *t0, float *t1)
+extern inline void sgrt_kd_slab(float lo, float hi, float o, float inv, float *t0, float *t1)
 {
     int pos = inv >= 0.0f;
     float de = (pos ? lo : hi) - o, dx = (pos ? hi : lo) - o;
@@ -70,7 +76,7 @@ inline void sgrt_kd_slab(float lo, float hi, float o, float inv, float *t0, floa
 }
 
 /** Clip [*tn, *tf] to the root box (with the slack); 0 when the ray misses it. */
-inline int sgrt_kd_clip_root(const sgrt_kray *ray, __global const float *box, float *tn, float *tf)
+extern inline int sgrt_kd_clip_root(const sgrt_kray *ray, __global const float *box, float *tn, float *tf)
 {
     float t0 = *tn, t1 = *tf;
     sgrt_kd_slab(box[0], box[4], ray->org.x, ray->inv.x, &t0, &t1);
@@ -82,8 +88,8 @@ inline int sgrt_kd_clip_root(const sgrt_kray *ray, __global const float *box, fl
 }
 
 /** The traversal; anyhit != 0 stops at the first hit. Returns 1 on a hit. */
-inline int sgrt_kd_trace(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                         uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit, int anyhit SGRT_CTR_PARAM)
+extern inline int sgrt_kd_trace(sgrt_kray *ray, __global const sgrt_triangle *tris,
+                                uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit, int anyhit SGRT_CTR_PARAM)
 {
     hit->t = INFINITY;
     hit->prim = SGRT_NO_HIT;
@@ -163,14 +169,14 @@ inline int sgrt_kd_trace(sgrt_kray *ray, __global const sgrt_triangle *tris,
     }
 }
 
-inline void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                               uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
+extern inline void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle *tris,
+                                      uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
 {
     sgrt_kd_trace(ray, tris, num_triangles SGRT_ACCEL_KERNEL_ARGS, hit, 0 SGRT_CTR_ARG);
 }
 
-inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                          uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
+extern inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
+                                 uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
 {
     return sgrt_kd_trace(ray, tris, num_triangles SGRT_ACCEL_KERNEL_ARGS, hit, 1 SGRT_CTR_ARG);
 }
@@ -184,17 +190,17 @@ inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
  * ancestor of the current node. */
 #define SGRT_ACCEL_HAS_PACKET 1
 
-inline float16 sgrt_kd_lower16(float16 t)
+extern inline float16 sgrt_kd_lower16(float16 t)
 {
     return select(t * (float16)(1.0f + SGRT_KD_SLACK), t * (float16)(1.0f - SGRT_KD_SLACK), t >= (float16)0.0f);
 }
-inline float16 sgrt_kd_upper16(float16 t)
+extern inline float16 sgrt_kd_upper16(float16 t)
 {
     return select(t * (float16)(1.0f - SGRT_KD_SLACK), t * (float16)(1.0f + SGRT_KD_SLACK), t >= (float16)0.0f);
 }
 
 /** sgrt_kd_slab lane by lane. */
-inline void sgrt_kd_slab16(float lo, float hi, float16 o, float16 inv, float16 *t0, float16 *t1)
+extern inline void sgrt_kd_slab16(float lo, float hi, float16 o, float16 inv, float16 *t0, float16 *t1)
 {
     int16 pos = inv >= (float16)0.0f;
     float16 de = select((float16)hi, (float16)lo, pos) - o, dx = select((float16)lo, (float16)hi, pos) - o;
@@ -205,9 +211,9 @@ inline void sgrt_kd_slab16(float lo, float hi, float16 o, float16 inv, float16 *
 }
 
 /** Packet traversal; anyhit != 0: a lane stops at its first hit. */
-inline void sgrt_kd_trace_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                 uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_kpacket_hit *h,
-                                 int anyhit SGRT_CTR_PARAM)
+extern inline void sgrt_kd_trace_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
+                                        uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_kpacket_hit *h,
+                                        int anyhit SGRT_CTR_PARAM)
 {
     h->t = (float16)INFINITY;
     h->u = h->v = (float16)0.0f;
@@ -326,15 +332,16 @@ inline void sgrt_kd_trace_packet(sgrt_kpacket *p, __global const sgrt_triangle *
     }
 }
 
-inline void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                      uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                                      sgrt_kpacket_hit *h SGRT_CTR_PARAM)
+extern inline void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
+                                             uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
+                                             sgrt_kpacket_hit *h SGRT_CTR_PARAM)
 {
     sgrt_kd_trace_packet(p, tris, num_triangles SGRT_ACCEL_KERNEL_ARGS, h, 0 SGRT_CTR_ARG);
 }
 
-inline void sgrt_accel_any_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                  uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_kpacket_hit *h SGRT_CTR_PARAM)
+extern inline void sgrt_accel_any_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
+                                         uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
+                                         sgrt_kpacket_hit *h SGRT_CTR_PARAM)
 {
     sgrt_kd_trace_packet(p, tris, num_triangles SGRT_ACCEL_KERNEL_ARGS, h, 1 SGRT_CTR_ARG);
 }

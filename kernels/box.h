@@ -49,7 +49,7 @@ typedef struct sgrt_box_ray {
 } sgrt_box_ray;
 
 /** Constants of ray r for boxes that keep hi.x `hi` floats after lo.x. */
-inline void sgrt_box_ray_init(sgrt_box_ray *b, const sgrt_kray *r, uint hi)
+extern inline void sgrt_box_ray_init(sgrt_box_ray *b, const sgrt_kray *r, uint hi)
 {
     b->ox = r->org.x;
     b->oy = r->org.y;
@@ -72,8 +72,8 @@ inline void sgrt_box_ray_init(sgrt_box_ray *b, const sgrt_kray *r, uint hi)
 
 /** Robust slab test of the box at f against [tmin, tmax]: the clipped
  *  interval in [*tn, *tf]; returns 1 when it is not empty. */
-inline int sgrt_box_test(const sgrt_box_ray *b, __global const float *f, float tmin, float tmax, float *tn,
-                         float *tf)
+extern inline int sgrt_box_test(const sgrt_box_ray *b, __global const float *f, float tmin, float tmax, float *tn,
+                                float *tf)
 {
     float tnx = (f[b->nx] - b->ox) * b->ix;
     float tny = (f[b->ny] - b->oy) * b->iy;
@@ -99,7 +99,7 @@ typedef struct sgrt_box_packet {
     int16 negx, negy, negz; /**< lanes with a negative (or -0.0) direction component */
 } sgrt_box_packet;
 
-inline void sgrt_box_packet_init(sgrt_box_packet *q, const sgrt_kpacket *p)
+extern inline void sgrt_box_packet_init(sgrt_box_packet *q, const sgrt_kpacket *p)
 {
     q->px = p->ix * SGRT_BOX_PAD;
     q->py = p->iy * SGRT_BOX_PAD;
@@ -112,7 +112,7 @@ inline void sgrt_box_packet_init(sgrt_box_packet *q, const sgrt_kpacket *p)
 /** 1 when the lanes of `live` agree on the direction's sign along every
  *  axis (the common case of a coherent packet): a traversal can then
  *  choose near and far planes once for all lanes (sgrt_box_slabs16). */
-inline int sgrt_box_packet_uniform(const sgrt_box_packet *q, int16 live)
+extern inline int sgrt_box_packet_uniform(const sgrt_box_packet *q, int16 live)
 {
     return !(sgrt_any16(live & q->negx) && sgrt_any16(live & ~q->negx)) &&
            !(sgrt_any16(live & q->negy) && sgrt_any16(live & ~q->negy)) &&
@@ -159,8 +159,8 @@ SGRT_FORCE_INLINE int16 sgrt_box_planes16(const sgrt_kpacket *p, const sgrt_box_
 
 /** sgrt_box_planes16 for the box at f that keeps hi.x `hi` floats after
  *  lo.x (lo at f[0..2], hi at f[hi..hi + 2]). */
-inline int16 sgrt_box_test16(const sgrt_kpacket *p, const sgrt_box_packet *q, __global const float *f, uint hi,
-                             float16 tmin, float16 tmax, int16 mask, float16 *tn, float16 *tf)
+extern inline int16 sgrt_box_test16(const sgrt_kpacket *p, const sgrt_box_packet *q, __global const float *f, uint hi,
+                                    float16 tmin, float16 tmax, int16 mask, float16 *tn, float16 *tf)
 {
     return sgrt_box_planes16(p, q, f[0], f[1], f[2], f[hi], f[hi + 1u], f[hi + 2u], tmin, tmax, mask, tn, tf);
 }

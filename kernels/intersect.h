@@ -43,11 +43,11 @@ typedef struct sgrt_kray {
     float sx, sy, sz; /**< shear constants */
 } sgrt_kray;
 
-inline float sgrt_comp(float3 v, int k) { return k == 0 ? v.x : (k == 1 ? v.y : v.z); }
+extern inline float sgrt_comp(float3 v, int k) { return k == 0 ? v.x : (k == 1 ? v.y : v.z); }
 
 /** Prepare a ray; returns 0 for a ray that can hit nothing (zero or
  *  non-finite direction, NaN interval, tmax <= tmin). */
-inline int sgrt_kray_init(sgrt_kray *r, float3 o, float tmin, float3 d, float tmax)
+extern inline int sgrt_kray_init(sgrt_kray *r, float3 o, float tmin, float3 d, float tmax)
 {
     r->org = o;
     r->dir = d;
@@ -78,8 +78,8 @@ inline int sgrt_kray_init(sgrt_kray *r, float3 o, float tmin, float3 d, float tm
 
 /** Test one triangle against the ray's current interval [tmin, tmax).
  *  Returns 1 and sets *t, *u, *v (barycentrics of v1, v2) on a hit. */
-inline int sgrt_intersect(const sgrt_kray *r, float3 v0, float3 v1, float3 v2, float *t, float *u,
-                          float *v)
+extern inline int sgrt_intersect(const sgrt_kray *r, float3 v0, float3 v1, float3 v2, float *t, float *u,
+                                 float *v)
 {
     float3 a = v0 - r->org, b = v1 - r->org, c = v2 - r->org;
     float az = sgrt_comp(a, r->kz), bz = sgrt_comp(b, r->kz), cz = sgrt_comp(c, r->kz);
@@ -119,8 +119,8 @@ inline int sgrt_intersect(const sgrt_kray *r, float3 v0, float3 v1, float3 v2, f
 }
 
 /** Load triangle `id` from the triangle buffer and test it. */
-inline int sgrt_intersect_id(const sgrt_kray *r, __global const sgrt_triangle *tris, uint id,
-                             float *t, float *u, float *v)
+extern inline int sgrt_intersect_id(const sgrt_kray *r, __global const sgrt_triangle *tris, uint id,
+                                    float *t, float *u, float *v)
 {
     sgrt_triangle tri = tris[id];
     return sgrt_intersect(r, tri.v0.xyz, tri.v1.xyz, tri.v2.xyz, t, u, v);
@@ -128,7 +128,7 @@ inline int sgrt_intersect_id(const sgrt_kray *r, __global const sgrt_triangle *t
 
 /** Test triangle `id` and, on a hit nearer than the ray's tmax, record it:
  *  shrink tmax and fill *hit. The leaf step every traversal shares. */
-inline int sgrt_test_prim(sgrt_kray *r, __global const sgrt_triangle *tris, uint id, sgrt_hit *hit)
+extern inline int sgrt_test_prim(sgrt_kray *r, __global const sgrt_triangle *tris, uint id, sgrt_hit *hit)
 {
     float t, u, v;
     if (!sgrt_intersect_id(r, tris, id, &t, &u, &v))

@@ -36,14 +36,14 @@ typedef struct sgrt_kpacket_hit {
 } sgrt_kpacket_hit;
 
 /** Lane-wise component k of (x, y, z). */
-inline float16 sgrt_comp16(float16 x, float16 y, float16 z, int16 k)
+extern inline float16 sgrt_comp16(float16 x, float16 y, float16 z, int16 k)
 {
     return select(select(z, y, k == (int16)1), x, k == (int16)0);
 }
 
 /** Component `axis` (0, 1, 2, the same for all lanes) of a packet's
  *  structure-of-arrays vectors (x, y, z). */
-inline float16 sgrt_lanes16(float16 x, float16 y, float16 z, uint axis)
+extern inline float16 sgrt_lanes16(float16 x, float16 y, float16 z, uint axis)
 {
     return axis == 0u ? x : (axis == 1u ? y : z);
 }
@@ -102,7 +102,7 @@ SGRT_FORCE_INLINE int sgrt_any16(int16 m)
 /** Front-to-back order of a packet along an axis: 1 (ascending
  *  coordinates) unless more lanes of `back` than of `fwd` run descending
  *  (the SG's cells, the LSG's children, the BVH's children). */
-inline int sgrt_ascending16(int16 fwd, int16 back)
+extern inline int sgrt_ascending16(int16 fwd, int16 back)
 {
     int16 cpos = select((int16)0, (int16)1, fwd);
     int16 cneg = select((int16)0, (int16)1, back);

@@ -18,7 +18,7 @@
 #include "sgrt/layout.h"
 
 #ifdef __OPENCL_C_VERSION__
-#define SGRT_RNG_INLINE inline
+#define SGRT_RNG_INLINE extern inline /* features.h */
 #define SGRT_RNG_MULHI(a, b) mul_hi((a), (b))
 #else
 #define SGRT_RNG_INLINE static inline

@@ -180,7 +180,7 @@ typedef struct sgrt_counters {
  *               bits 2..30  zero
  * The root's near plane of axis a is float a (lo) or a + 4 (hi). */
 #ifdef __OPENCL_C_VERSION__
-#define SGRT_BVH_INLINE inline
+#define SGRT_BVH_INLINE extern inline /* kernels/features.h */
 #else
 #define SGRT_BVH_INLINE static inline
 #endif
@@ -273,7 +273,7 @@ static inline sgrt_bvh_pair sgrt_bvh_make_pair(const sgrt_bvh_node *a, const sgr
  *          bits 2..31 (SGRT_KD_PAYLOAD_SHIFT, SGRT_KD_PAYLOAD_MASK):
  *                     inner: index of the left child; leaf: primitive count */
 #ifdef __OPENCL_C_VERSION__
-#define SGRT_KD_INLINE inline
+#define SGRT_KD_INLINE extern inline /* kernels/features.h */
 #else
 #define SGRT_KD_INLINE static inline
 #endif
@@ -354,7 +354,7 @@ SGRT_KD_INLINE sgrt_u32 sgrt_kd_leaf_word(sgrt_u32 count)
 #define SGRT_SG_NODE_BYTES 8u           /**< bytes per node */
 
 #ifdef __OPENCL_C_VERSION__
-#define SGRT_SG_INLINE inline
+#define SGRT_SG_INLINE extern inline /* kernels/features.h */
 #else
 #define SGRT_SG_INLINE static inline
 #endif
@@ -427,7 +427,7 @@ SGRT_SG_INLINE sgrt_u32 sgrt_sg_leaf_word(sgrt_u32 count)
 #define SGRT_LSG_BOX_HI 3u                               /**< offset of hi.x after lo.x in a node's box */
 
 #ifdef __OPENCL_C_VERSION__
-#define SGRT_LSG_INLINE inline
+#define SGRT_LSG_INLINE extern inline /* kernels/features.h */
 #else
 #define SGRT_LSG_INLINE static inline
 #endif
@@ -440,7 +440,10 @@ SGRT_LSG_INLINE sgrt_u32 sgrt_lsg_inner_word(sgrt_u32 axis, sgrt_u32 res, sgrt_u
            (inner ? SGRT_LSG_INNER_FLAG : 0u);
 }
 /** Offset, in floats, of node `node`'s loose box (lo.x) in the planes array. */
-SGRT_LSG_INLINE sgrt_u32 sgrt_lsg_plane_offset(sgrt_u32 node) { return SGRT_SG_PLANE_HEADER + SGRT_LSG_NODE_PLANES * node; }
+SGRT_LSG_INLINE sgrt_u32 sgrt_lsg_plane_offset(sgrt_u32 node)
+{
+    return SGRT_SG_PLANE_HEADER + SGRT_LSG_NODE_PLANES * node;
+}
 /* ---- end of LSG layout ---- */
 
 #endif /* SGRT_LAYOUT_H */
