@@ -129,6 +129,16 @@ if(SGRT_BUILD_TESTS)
         ENVIRONMENT "SGRT_CACHE_DIR=${CMAKE_BINARY_DIR}/kernel-cache")
     endforeach()
   endforeach()
+  # The kernels for GPU targets (NVIDIA PTX, AMD GCN) with the clang PoCL
+  # depends on: no diagnostic, no undefined helper (tests/kernel/gpu-compile.sh).
+  # Skipped (exit 77) without such a clang; not in sanitizer builds, which
+  # would only run the same compiles again.
+  find_program(SGRT_CLANG NAMES clang-15 clang)
+  if(NOT SGRT_SANITIZE)
+    add_test(NAME kernel_gpu_compile
+      COMMAND ${CMAKE_SOURCE_DIR}/tests/kernel/gpu-compile.sh ${SGRT_CLANG} ${CMAKE_SOURCE_DIR})
+    set_tests_properties(kernel_gpu_compile PROPERTIES LABELS kernel TIMEOUT 600 SKIP_RETURN_CODE 77)
+  endif()
   # The install target: a consumer links libsgrt through the CMake package
   # config and through pkg-config; the installed sgrt finds its kernels.
   # (Not in sanitizer builds: the consumer is built without the runtime.)

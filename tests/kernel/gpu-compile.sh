@@ -1,0 +1,167 @@
+#!/usr/bin/env bash
+# tests/kernel/gpu-compile.sh — every kernel program compiled for two GPU
+# targets by clang's OpenCL C 1.2 front end (the clang PoCL depends on):
+# NVIDIA PTX (nvptx64-nvidia-nvcl) and AMD GCN (amdgcn-amd-amdhsa, gfx900).
+# PoCL runs the kernels on the CPU here; this checks that the same sources,
+# with the options the runtime passes (host/cl/device_scene.c), also build
+# for GPUs: no diagnostic with -Werror (CPU-only builtins stay behind their
+# guards, kernels/features.h), and no sgrt_ function left declared but not
+# defined once the target's optimiser has made its inlining choices (a plain
+# C99 `inline` helper that the compiler keeps as a call fails to link on a
+# GPU; kernels/features.h). Nothing runs: a GPU run needs a GPU.
+#
+#   tests/kernel/gpu-compile.sh CLANG SOURCE_DIR            the check (CTest)
+#   tests/kernel/gpu-compile.sh CLANG SOURCE_DIR --report   resource table
+#
+# Check: every structure id (0 brute force .. 6 kD-tree) with no feature bit
+# at stack depth 24 and with every bit (SGRT_FEATURE_*, include/sgrt/layout.h)
+# at depth 64 (the generic build's), for both targets. Exit 0: all built without
+# a diagnostic or undefined sgrt_ function; 1: one failed (each is listed
+# with the compiler's output); 77: this clang lacks a GPU target (CTest
+# reports a skip).
+#
+# --report (docs/notes.md "Kernels for GPU targets"): the OpenCL builtins
+# linked from libclc (Debian's libclc-15; SGRT_LIBCLC_DIR, default
+# /usr/lib/clc), per structure and kernel the compiler's resource figures:
+# amdgcn gfx900 vector registers, scratch bytes per work-item and occupancy
+# (waves per SIMD) from the assembly; for PTX, where ptxas (CUDA) is on
+# PATH, sm_90 registers, stack frame and spill bytes (clang 15 emits PTX for
+# sm_80 at most; ptxas compiles it for sm_90). Features: SGRT_FEATURE_TRI_ORDER
+# for the structures that upload leaf-ordered triangles (LSG, LSG-SAH,
+# BVH), none otherwise; stack depth 32. Figures of the compilers' output,
+# not measurements of a run.
+set -euo pipefail
+usage="usage: gpu-compile.sh CLANG SOURCE_DIR [--report]"
+clang="${1:?$usage}"
+src="${2:?$usage}"
+mode="${3:-check}"
+nv_target="nvptx64-nvidia-nvcl"
+amd_target="amdgcn-amd-amdhsa -mcpu=gfx900 -nogpulib"
+
+if ! command -v "$clang" >/dev/null 2>&1; then
+    echo "gpu-compile: no clang at '$clang': skipped" >&2
+    exit 77
+fi
+have="$("$clang" --print-targets 2>/dev/null || true)"
+for t in nvptx64 amdgcn; do
+    if ! grep -q "^ *$t " <<<"$have"; then
+        echo "gpu-compile: $clang has no $t target: skipped" >&2
+        exit 77
+    fi
+done
+
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+export clang src work nv_target amd_target
+
+# build_one TARGET(nv|amd) ACCEL MASK STACK [EXTRA...]: IR and assembly of
+# one program; writes $tag.fail with the reason when it does not build clean.
+build_one() {
+    local t=$1 accel=$2 mask=$3 stack=$4
+    shift 4
+    local tag="${t}_a${accel}_f${mask}_s${stack}" target
+    if [ "$t" = nv ]; then target="$nv_target"; else target="$amd_target"; fi
+    local opts=(-x cl -cl-std=CL1.2 -Xclang -finclude-default-header -O2 -Werror -I"$src/kernels"
+        -I"$src/include" -DSGRT_FEATURES="${mask}u" -DSGRT_ACCEL="${accel}u" -DSGRT_STACK_SIZE="$stack" "$@")
+    local what="${t/nv/nvptx64}"
+    what="${what/amd/amdgcn} accel $accel features $mask stack $stack"
+    # shellcheck disable=SC2086
+    if ! "$clang" -target $target "${opts[@]}" -S -emit-llvm -o "$work/$tag.ll" "$src/kernels/sgrt.cl" \
+        >"$work/$tag.log" 2>&1 || [ -s "$work/$tag.log" ]; then
+        echo "FAIL $what: the front end" >"$work/$tag.fail"
+        return 0
+    fi
+    if grep -q '^declare .*@sgrt_' "$work/$tag.ll"; then
+        {
+            echo "FAIL $what: sgrt_ functions declared but not defined (a call the program cannot link):"
+            grep '^declare .*@sgrt_' "$work/$tag.ll" | sed 's/(.*//'
+        } >"$work/$tag.fail"
+        return 0
+    fi
+    # shellcheck disable=SC2086
+    if ! "$clang" -target $target "${opts[@]}" -S -o "$work/$tag.s" "$src/kernels/sgrt.cl" \
+        >"$work/$tag.log" 2>&1 || [ -s "$work/$tag.log" ]; then
+        echo "FAIL $what: the back end" >"$work/$tag.fail"
+    fi
+}
+export -f build_one
+
+if [ "$mode" = check ]; then
+    for t in nv amd; do
+        for accel in 0 1 2 3 4 5 6; do
+            echo "$t $accel 0x0 24"
+            echo "$t $accel 0xff 64"
+        done
+    done >"$work/jobs"
+    xargs -P "$(nproc)" -L 1 bash -c 'build_one "$@"' _ <"$work/jobs"
+    status=0
+    for f in "$work"/*.fail; do
+        [ -e "$f" ] || continue
+        status=1
+        cat "$f"
+        sed 's/^/    /' "${f%.fail}.log" | head -20
+    done
+    if [ "$status" -eq 0 ]; then
+        echo "gpu-compile: $(wc -l <"$work/jobs") programs built for nvptx64 and amdgcn (gfx900)" \
+            "without a diagnostic or an undefined sgrt_ function"
+    fi
+    exit "$status"
+fi
+
+if [ "$mode" != --report ]; then
+    echo "$usage" >&2
+    exit 2
+fi
+clc="${SGRT_LIBCLC_DIR:-/usr/lib/clc}"
+for f in nvptx64--nvidiacl.bc amdgcn--amdhsa.bc; do
+    if [ ! -r "$clc/$f" ]; then
+        echo "gpu-compile: --report needs libclc's $clc/$f (apt-get install libclc-15)" >&2
+        exit 2
+    fi
+done
+names=(brute sg sg-sah lsg lsg-sah bvh kd)
+for accel in 0 1 2 3 4 5 6; do
+    mask=0x0
+    case $accel in 3 | 4 | 5) mask=0x80 ;; esac
+    echo "nv $accel $mask 32 -march=sm_80 -Xclang -mlink-builtin-bitcode -Xclang $clc/nvptx64--nvidiacl.bc" \
+        "-Wno-linker-warnings"
+    echo "amd $accel $mask 32 -Xclang -mlink-builtin-bitcode -Xclang $clc/amdgcn--amdhsa.bc -Wno-linker-warnings"
+done >"$work/jobs"
+xargs -P "$(nproc)" -L 1 bash -c 'build_one "$@"' _ <"$work/jobs"
+if ls "$work"/*.fail >/dev/null 2>&1; then
+    cat "$work"/*.fail
+    exit 1
+fi
+have_ptxas=0
+command -v ptxas >/dev/null 2>&1 && have_ptxas=1
+printf '| structure | kernel | gfx900 VGPRs | gfx900 scratch B | gfx900 waves/SIMD |'
+[ "$have_ptxas" -eq 1 ] && printf ' sm_90 registers | sm_90 stack B | sm_90 spill stores B |'
+printf '\n|---|---|---|---|---|'
+[ "$have_ptxas" -eq 1 ] && printf -- '---|---|---|'
+printf '\n'
+for accel in 0 1 2 3 4 5 6; do
+    mask=0x0
+    case $accel in 3 | 4 | 5) mask=0x80 ;; esac
+    amd="$work/amd_a${accel}_f${mask}_s32.s"
+    nv="$work/nv_a${accel}_f${mask}_s32.s"
+    if [ "$have_ptxas" -eq 1 ]; then
+        ptxas -v --gpu-name sm_90 "$nv" -o "$work/nv.cubin" >"$work/ptxas.txt" 2>&1
+    fi
+    for kernel in sgrt_trace sgrt_trace_packet sgrt_raycast sgrt_pathtrace; do
+        row=$(awk -v k="$kernel" '
+            /^\t\.amdhsa_kernel / { cur = $2 }
+            cur == k && /^; NumVgprs:/ { v = $3 }
+            cur == k && /^; ScratchSize:/ { s = $3 }
+            cur == k && /^; Occupancy:/ { o = $3; cur = "" }
+            END { printf "%s | %s | %s", v, s, o }' "$amd")
+        printf '| %s | %s | %s |' "${names[$accel]}" "$kernel" "$row"
+        if [ "$have_ptxas" -eq 1 ]; then
+            awk -v k="$kernel" '
+                /Compiling entry function/ { cur = ($0 ~ "\047" k "\047") }
+                cur && /bytes stack frame/ { st = $1; sp = $5 }
+                cur && /Used [0-9]+ registers/ { r = $5; cur = 0 }
+                END { printf " %s | %s | %s |", r, st, sp }' "$work/ptxas.txt"
+        fi
+        printf '\n'
+    done
+done
