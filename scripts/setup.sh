@@ -68,5 +68,23 @@ sgrt_need_matplotlib() {
     fi
 }
 
+# The GPU compile check (tests/kernel/gpu-compile.sh) links the OpenCL
+# builtins as a driver would when libclc is there (Debian's libclc-15, for the
+# LLVM of PoCL's clang; about 78 MB). scripts/test.sh asks for it; rendering
+# does not need it, and without it the check compiles with the builtins
+# unlinked.
+sgrt_need_libclc() {
+    [ -r /usr/lib/clc/amdgcn--amdhsa.bc ] && [ -r /usr/lib/clc/nvptx64--nvidiacl.bc ] && return 0
+    if [ "$(id -u)" -eq 0 ]; then
+        echo "setup: installing libclc-15 (GPU compile check)" >&2
+        if ! { apt-get update -qq &&
+            DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends libclc-15 >/dev/null; }; then
+            echo "setup: libclc-15 not installed; the GPU compile check runs with its builtins unlinked" >&2
+        fi
+    else
+        echo "setup: the GPU compile check links builtins with libclc: sudo apt-get install -y libclc-15" >&2
+    fi
+}
+
 sgrt_install
 sgrt_configure

@@ -14,15 +14,17 @@
 #   tests/kernel/gpu-compile.sh CLANG SOURCE_DIR --report   resource table
 #
 # Check: every structure id (0 brute force .. 6 kD-tree) with no feature bit
-# at stack depth 24 and with every bit (SGRT_FEATURE_*, include/sgrt/layout.h)
-# at depth 64 (the generic build's), for both targets. Exit 0: all built without
-# a diagnostic or undefined sgrt_ function; 1: one failed (each is listed
-# with the compiler's output); 77: this clang lacks a GPU target (CTest
-# reports a skip).
+# at stack depth 24, with SGRT_FEATURE_TRI_ORDER at 32 and with every bit
+# (SGRT_FEATURE_*, include/sgrt/layout.h) at 64 (the generic build's), for
+# both targets; the OpenCL builtins linked from libclc (SGRT_LIBCLC_DIR,
+# default /usr/lib/clc; Debian's libclc-15, which scripts/test.sh installs)
+# when it is there, as a driver links them, else left unlinked. Exit 0: all
+# built without a diagnostic or undefined sgrt_ function; 1: one failed (each
+# is listed with the compiler's output); 77: this clang lacks a GPU target
+# (CTest reports a skip).
 #
-# --report (docs/notes.md "Kernels for GPU targets"): the OpenCL builtins
-# linked from libclc (Debian's libclc-15; SGRT_LIBCLC_DIR, default
-# /usr/lib/clc), per structure and kernel the compiler's resource figures:
+# --report (docs/notes.md "Kernels for GPU targets"; needs libclc): per
+# structure and kernel the compiler's resource figures:
 # amdgcn gfx900 vector registers, scratch bytes per work-item and occupancy
 # (waves per SIMD) from the assembly; for PTX, where ptxas (CUDA) is on
 # PATH, sm_90 registers, stack frame and spill bytes (clang 15 emits PTX for
@@ -86,11 +88,27 @@ build_one() {
 }
 export -f build_one
 
+clc="${SGRT_LIBCLC_DIR:-/usr/lib/clc}"
+nv_clc="-Xclang -mlink-builtin-bitcode -Xclang $clc/nvptx64--nvidiacl.bc -Wno-linker-warnings"
+amd_clc="-Xclang -mlink-builtin-bitcode -Xclang $clc/amdgcn--amdhsa.bc -Wno-linker-warnings"
+have_clc=0
+[ -r "$clc/nvptx64--nvidiacl.bc" ] && [ -r "$clc/amdgcn--amdhsa.bc" ] && have_clc=1
+
 if [ "$mode" = check ]; then
+    # With libclc the builtins are linked as a driver links them, and the
+    # inliner decides on the program's real sizes (the unlinked build kept
+    # other calls: sgrt_sample_cosine only showed up linked).
+    nv_x="" amd_x="" with="builtins unlinked (no libclc)"
+    if [ "$have_clc" -eq 1 ]; then
+        nv_x="$nv_clc" amd_x="$amd_clc" with="libclc builtins linked"
+    fi
     for t in nv amd; do
+        x="$nv_x"
+        [ "$t" = amd ] && x="$amd_x"
         for accel in 0 1 2 3 4 5 6; do
-            echo "$t $accel 0x0 24"
-            echo "$t $accel 0xff 64"
+            echo "$t $accel 0x0 24 $x"
+            echo "$t $accel 0x80 32 $x"
+            echo "$t $accel 0xff 64 $x"
         done
     done >"$work/jobs"
     xargs -P "$(nproc)" -L 1 bash -c 'build_one "$@"' _ <"$work/jobs"
@@ -102,8 +120,8 @@ if [ "$mode" = check ]; then
         sed 's/^/    /' "${f%.fail}.log" | head -20
     done
     if [ "$status" -eq 0 ]; then
-        echo "gpu-compile: $(wc -l <"$work/jobs") programs built for nvptx64 and amdgcn (gfx900)" \
-            "without a diagnostic or an undefined sgrt_ function"
+        echo "gpu-compile: $(wc -l <"$work/jobs") programs built for nvptx64 and amdgcn (gfx900)," \
+            "$with, without a diagnostic or an undefined sgrt_ function"
     fi
     exit "$status"
 fi
@@ -112,20 +130,17 @@ if [ "$mode" != --report ]; then
     echo "$usage" >&2
     exit 2
 fi
-clc="${SGRT_LIBCLC_DIR:-/usr/lib/clc}"
-for f in nvptx64--nvidiacl.bc amdgcn--amdhsa.bc; do
-    if [ ! -r "$clc/$f" ]; then
-        echo "gpu-compile: --report needs libclc's $clc/$f (apt-get install libclc-15)" >&2
-        exit 2
-    fi
-done
+if [ "$have_clc" -eq 0 ]; then
+    echo "gpu-compile: --report needs libclc's $clc/nvptx64--nvidiacl.bc and amdgcn--amdhsa.bc" \
+        "(apt-get install libclc-15)" >&2
+    exit 2
+fi
 names=(brute sg sg-sah lsg lsg-sah bvh kd)
 for accel in 0 1 2 3 4 5 6; do
     mask=0x0
     case $accel in 3 | 4 | 5) mask=0x80 ;; esac
-    echo "nv $accel $mask 32 -march=sm_80 -Xclang -mlink-builtin-bitcode -Xclang $clc/nvptx64--nvidiacl.bc" \
-        "-Wno-linker-warnings"
-    echo "amd $accel $mask 32 -Xclang -mlink-builtin-bitcode -Xclang $clc/amdgcn--amdhsa.bc -Wno-linker-warnings"
+    echo "nv $accel $mask 32 -march=sm_80 $nv_clc"
+    echo "amd $accel $mask 32 $amd_clc"
 done >"$work/jobs"
 xargs -P "$(nproc)" -L 1 bash -c 'build_one "$@"' _ <"$work/jobs"
 if ls "$work"/*.fail >/dev/null 2>&1; then
