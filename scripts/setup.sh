@@ -70,9 +70,9 @@ sgrt_need_matplotlib() {
 
 # The GPU compile check (tests/kernel/gpu-compile.sh) links the OpenCL
 # builtins as a driver would when libclc is there (Debian's libclc-15, for the
-# LLVM of PoCL's clang; about 78 MB). scripts/test.sh asks for it; rendering
-# does not need it, and without it the check compiles with the builtins
-# unlinked.
+# LLVM of PoCL's clang; 77,554 kB installed). scripts/test.sh asks for it;
+# rendering does not need it, and without it the check compiles with the
+# builtins unlinked.
 sgrt_need_libclc() {
     [ -r /usr/lib/clc/amdgcn--amdhsa.bc ] && [ -r /usr/lib/clc/nvptx64--nvidiacl.bc ] && return 0
     if [ "$(id -u)" -eq 0 ]; then
