@@ -8,7 +8,9 @@
 # guards, kernels/features.h), and no sgrt_ function left declared but not
 # defined once the target's optimiser has made its inlining choices (a plain
 # C99 `inline` helper that the compiler keeps as a call fails to link on a
-# GPU; kernels/features.h). Nothing runs: a GPU run needs a GPU.
+# GPU; kernels/features.h), and no double-precision value (GPUs run it at a
+# fraction of the float rate, some not at all). Nothing runs: a GPU run needs
+# a GPU.
 #
 #   tests/kernel/gpu-compile.sh CLANG SOURCE_DIR            the check (CTest)
 #   tests/kernel/gpu-compile.sh CLANG SOURCE_DIR --report   resource table
@@ -80,6 +82,16 @@ build_one() {
         } >"$work/$tag.fail"
         return 0
     fi
+    # Both targets support cl_khr_fp64, so an unsuffixed literal (1.0) or a
+    # double variable compiles to double arithmetic: 1/2 to 1/64 of the float
+    # rate on GPUs, absent on devices without fp64. The kernels use none.
+    if grep -q -E '\bdouble\b' "$work/$tag.ll"; then
+        {
+            echo "FAIL $what: double-precision values in the program (a literal without f?):"
+            grep -E '\bdouble\b' "$work/$tag.ll" | head -5
+        } >"$work/$tag.fail"
+        return 0
+    fi
     # shellcheck disable=SC2086
     if ! "$clang" -target $target "${opts[@]}" -S -o "$work/$tag.s" "$src/kernels/sgrt.cl" \
         >"$work/$tag.log" 2>&1 || [ -s "$work/$tag.log" ]; then
@@ -106,9 +118,10 @@ if [ "$mode" = check ]; then
         x="$nv_x"
         [ "$t" = amd ] && x="$amd_x"
         for accel in 0 1 2 3 4 5 6; do
-            echo "$t $accel 0x0 24 $x"
-            echo "$t $accel 0x80 32 $x"
-            echo "$t $accel 0xff 64 $x"
+            # no trailing blank: xargs -L would join the next line to it
+            echo "$t $accel 0x0 24${x:+ $x}"
+            echo "$t $accel 0x80 32${x:+ $x}"
+            echo "$t $accel 0xff 64${x:+ $x}"
         done
     done >"$work/jobs"
     xargs -P "$(nproc)" -L 1 bash -c 'build_one "$@"' _ <"$work/jobs"
@@ -121,7 +134,7 @@ if [ "$mode" = check ]; then
     done
     if [ "$status" -eq 0 ]; then
         echo "gpu-compile: $(wc -l <"$work/jobs") programs built for nvptx64 and amdgcn (gfx900)," \
-            "$with, without a diagnostic or an undefined sgrt_ function"
+            "$with, without a diagnostic, an undefined sgrt_ function or a double"
     fi
     exit "$status"
 fi
