@@ -130,7 +130,8 @@ if(SGRT_BUILD_TESTS)
     endforeach()
   endforeach()
   # The kernels for GPU targets (NVIDIA PTX, AMD GCN) with the clang PoCL
-  # depends on: no diagnostic, no undefined helper (tests/kernel/gpu-compile.sh).
+  # depends on: no diagnostic, no undefined helper, no double-precision value
+  # (tests/kernel/gpu-compile.sh).
   # Skipped (exit 77) without such a clang; not in sanitizer builds, which
   # would only run the same compiles again.
   find_program(SGRT_CLANG NAMES clang-15 clang)

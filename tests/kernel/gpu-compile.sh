@@ -21,9 +21,9 @@
 # both targets; the OpenCL builtins linked from libclc (SGRT_LIBCLC_DIR,
 # default /usr/lib/clc; Debian's libclc-15, which scripts/test.sh installs)
 # when it is there, as a driver links them, else left unlinked. Exit 0: all
-# built without a diagnostic or undefined sgrt_ function; 1: one failed (each
-# is listed with the compiler's output); 77: this clang lacks a GPU target
-# (CTest reports a skip).
+# built without a diagnostic, an undefined sgrt_ function or a double; 1: one
+# failed (each is listed with the compiler's output); 77: this clang lacks a
+# GPU target (CTest reports a skip).
 #
 # --report (docs/notes.md "Kernels for GPU targets"; needs libclc): per
 # structure and kernel the compiler's resource figures:
@@ -100,6 +100,20 @@ build_one() {
 }
 export -f build_one
 
+# run_jobs: build every line of $work/jobs; lists each failure with the
+# compiler's output and returns 1 when there was one.
+run_jobs() {
+    xargs -P "$(nproc)" -L 1 bash -c 'build_one "$@"' _ <"$work/jobs"
+    local f status=0
+    for f in "$work"/*.fail; do
+        [ -e "$f" ] || continue
+        status=1
+        cat "$f"
+        sed 's/^/    /' "${f%.fail}.log" | head -20
+    done
+    return "$status"
+}
+
 clc="${SGRT_LIBCLC_DIR:-/usr/lib/clc}"
 nv_clc="-Xclang -mlink-builtin-bitcode -Xclang $clc/nvptx64--nvidiacl.bc -Wno-linker-warnings"
 amd_clc="-Xclang -mlink-builtin-bitcode -Xclang $clc/amdgcn--amdhsa.bc -Wno-linker-warnings"
@@ -124,19 +138,10 @@ if [ "$mode" = check ]; then
             echo "$t $accel 0xff 64${x:+ $x}"
         done
     done >"$work/jobs"
-    xargs -P "$(nproc)" -L 1 bash -c 'build_one "$@"' _ <"$work/jobs"
-    status=0
-    for f in "$work"/*.fail; do
-        [ -e "$f" ] || continue
-        status=1
-        cat "$f"
-        sed 's/^/    /' "${f%.fail}.log" | head -20
-    done
-    if [ "$status" -eq 0 ]; then
-        echo "gpu-compile: $(wc -l <"$work/jobs") programs built for nvptx64 and amdgcn (gfx900)," \
-            "$with, without a diagnostic, an undefined sgrt_ function or a double"
-    fi
-    exit "$status"
+    run_jobs || exit 1
+    echo "gpu-compile: $(wc -l <"$work/jobs") programs built for nvptx64 and amdgcn (gfx900)," \
+        "$with, without a diagnostic, an undefined sgrt_ function or a double"
+    exit 0
 fi
 
 if [ "$mode" != --report ]; then
@@ -149,17 +154,16 @@ if [ "$have_clc" -eq 0 ]; then
     exit 2
 fi
 names=(brute sg sg-sah lsg lsg-sah bvh kd)
+# The feature mask a structure's programs get in the report: leaf-ordered
+# triangles for LSG, LSG-SAH and BVH (host/build/accel.c), none otherwise.
+report_mask() {
+    case $1 in 3 | 4 | 5) echo 0x80 ;; *) echo 0x0 ;; esac
+}
 for accel in 0 1 2 3 4 5 6; do
-    mask=0x0
-    case $accel in 3 | 4 | 5) mask=0x80 ;; esac
-    echo "nv $accel $mask 32 -march=sm_80 $nv_clc"
-    echo "amd $accel $mask 32 $amd_clc"
+    echo "nv $accel $(report_mask "$accel") 32 -march=sm_80 $nv_clc"
+    echo "amd $accel $(report_mask "$accel") 32 $amd_clc"
 done >"$work/jobs"
-xargs -P "$(nproc)" -L 1 bash -c 'build_one "$@"' _ <"$work/jobs"
-if ls "$work"/*.fail >/dev/null 2>&1; then
-    cat "$work"/*.fail
-    exit 1
-fi
+run_jobs || exit 1
 have_ptxas=0
 command -v ptxas >/dev/null 2>&1 && have_ptxas=1
 printf '| structure | kernel | gfx900 VGPRs | gfx900 scratch B | gfx900 waves/SIMD |'
@@ -168,12 +172,13 @@ printf '\n|---|---|---|---|---|'
 [ "$have_ptxas" -eq 1 ] && printf -- '---|---|---|'
 printf '\n'
 for accel in 0 1 2 3 4 5 6; do
-    mask=0x0
-    case $accel in 3 | 4 | 5) mask=0x80 ;; esac
+    mask=$(report_mask "$accel")
     amd="$work/amd_a${accel}_f${mask}_s32.s"
     nv="$work/nv_a${accel}_f${mask}_s32.s"
-    if [ "$have_ptxas" -eq 1 ]; then
-        ptxas -v --gpu-name sm_90 "$nv" -o "$work/nv.cubin" >"$work/ptxas.txt" 2>&1
+    if [ "$have_ptxas" -eq 1 ] && ! ptxas -v --gpu-name sm_90 "$nv" -o "$work/nv.cubin" >"$work/ptxas.txt" 2>&1; then
+        echo "gpu-compile: ptxas failed on ${names[$accel]}'s PTX:" >&2
+        sed 's/^/    /' "$work/ptxas.txt" | head -20 >&2
+        exit 1
     fi
     for kernel in sgrt_trace sgrt_trace_packet sgrt_raycast sgrt_pathtrace; do
         row=$(awk -v k="$kernel" '
