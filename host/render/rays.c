@@ -6,26 +6,56 @@
 
 #include "util/error.h"
 
+/* Bits 0, 2, 4, ... of a Morton code, packed: one coordinate. */
+static uint32_t morton_coord(uint64_t code)
+{
+    uint64_t c = code & 0x5555555555555555u;
+    c = (c | c >> 1) & 0x3333333333333333u;
+    c = (c | c >> 2) & 0x0f0f0f0f0f0f0f0fu;
+    c = (c | c >> 4) & 0x00ff00ff00ff00ffu;
+    c = (c | c >> 8) & 0x0000ffff0000ffffu;
+    c = (c | c >> 16) & 0x00000000ffffffffu;
+    return (uint32_t)c;
+}
+
+void sgrt_rays_primary_pixels(uint32_t w, uint32_t h, uint32_t *pixel)
+{
+    uint32_t tw = (w + 3u) / 4u, th = (h + 3u) / 4u, side = 1;
+    while (side < tw || side < th)
+        side *= 2u;
+    uint32_t i = 0;
+    for (uint64_t code = 0; code < (uint64_t)side * side; ++code) {
+        uint32_t tx = 4u * morton_coord(code), ty = 4u * morton_coord(code >> 1);
+        if (tx >= w || ty >= h)
+            continue; /* a code past the tile grid */
+        for (uint32_t y = ty; y < ty + 4 && y < h; ++y)
+            for (uint32_t x = tx; x < tx + 4 && x < w; ++x)
+                pixel[i++] = y * w + x;
+    }
+}
+
 sgrt_status sgrt_rays_primary(const sgrt_scene *scene, uint32_t w, uint32_t h, sgrt_ray **rays, uint32_t *count)
 {
     sgrt_camera cam = sgrt_scene_kernel_camera(scene);
     sgrt_ray *r = sgrt_malloc((size_t)w * h * sizeof *r, "primary rays");
-    if (!r)
+    uint32_t *pixel = sgrt_malloc((size_t)w * h * sizeof *pixel, "primary ray order");
+    if (!r || !pixel) {
+        free(r);
+        free(pixel);
         return SGRT_ERR_OUT_OF_MEMORY;
-    uint32_t i = 0;
-    for (uint32_t ty = 0; ty < h; ty += 4)
-        for (uint32_t tx = 0; tx < w; tx += 4)
-            for (uint32_t y = ty; y < ty + 4 && y < h; ++y)
-                for (uint32_t x = tx; x < tx + 4 && x < w; ++x) {
-                    float sx = 2.0f * ((float)x + 0.5f) / (float)w - 1.0f;
-                    float sy = 1.0f - 2.0f * ((float)y + 0.5f) / (float)h;
-                    r[i++] = (sgrt_ray){cam.eye.x, cam.eye.y, cam.eye.z, 0.0f,
-                                        cam.forward.x + sx * cam.right.x + sy * cam.up.x,
-                                        cam.forward.y + sx * cam.right.y + sy * cam.up.y,
-                                        cam.forward.z + sx * cam.right.z + sy * cam.up.z, INFINITY};
-                }
+    }
+    sgrt_rays_primary_pixels(w, h, pixel);
+    for (uint32_t i = 0; i < w * h; ++i) {
+        uint32_t x = pixel[i] % w, y = pixel[i] / w;
+        float sx = 2.0f * ((float)x + 0.5f) / (float)w - 1.0f;
+        float sy = 1.0f - 2.0f * ((float)y + 0.5f) / (float)h;
+        r[i] = (sgrt_ray){cam.eye.x, cam.eye.y, cam.eye.z, 0.0f, cam.forward.x + sx * cam.right.x + sy * cam.up.x,
+                          cam.forward.y + sx * cam.right.y + sy * cam.up.y,
+                          cam.forward.z + sx * cam.right.z + sy * cam.up.z, INFINITY};
+    }
+    free(pixel);
     *rays = r;
-    *count = i;
+    *count = w * h;
     return SGRT_OK;
 }
 

@@ -1,8 +1,9 @@
 /* rays.h — the benchmark ray sets (DESIGN.md §6): primary, shadow and
  * diffuse rays generated on the host so that every structure traces the
  * very same rays. Order matters for packet kernels: primary rays come in
- * 4x4 pixel tiles, and shadow and diffuse rays keep the order of the
- * primary hits they start from (so consecutive rays stay coherent). */
+ * 4x4 pixel tiles (one packet each), the tiles in Morton order, and
+ * shadow and diffuse rays keep the order of the primary hits they start
+ * from (so consecutive rays stay coherent). */
 #ifndef SGRT_HOST_RAYS_H
 #define SGRT_HOST_RAYS_H
 
@@ -10,8 +11,17 @@
 
 #include "scene/scene.h"
 
-/** Camera rays at w x h (multiples of 4 are not required: tiles at the
- *  border are cut), tile order; caller frees *rays. */
+/** The order of the camera rays: pixel[i] = y w + x of ray i, for all
+ *  w h pixels. Pixels come in 4x4 tiles (row by row inside a tile; tiles
+ *  at the right and bottom border are cut when w or h is not a multiple
+ *  of 4), the tiles in Morton (Z) order over the tile grid, so that any
+ *  4^k consecutive whole tiles of a power-of-two grid form a square and
+ *  consecutive packets and work-groups stay close on screen (docs/notes.md,
+ *  "Primary rays in Morton order"). */
+void sgrt_rays_primary_pixels(uint32_t w, uint32_t h, uint32_t *pixel);
+
+/** Camera rays at w x h in the order of sgrt_rays_primary_pixels; caller
+ *  frees *rays. */
 sgrt_status sgrt_rays_primary(const sgrt_scene *scene, uint32_t w, uint32_t h, sgrt_ray **rays, uint32_t *count);
 
 /** Surface point and facing unit normal of a hit of ray r (barycentric

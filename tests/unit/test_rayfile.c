@@ -1,10 +1,13 @@
 /* test_rayfile.c — the .rays and .hits formats of DESIGN.md §5, byte for
- * byte, and every malformed-file class with its message. */
+ * byte, and every malformed-file class with its message; the order of the
+ * generated camera rays (render/rays.h). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "render/rays.h"
+#include "scene/scene.h"
 #include "support.h"
 #include "util/rayfile.h"
 
@@ -142,6 +145,88 @@ static void test_unreadable_paths(void **state)
     assert_non_null(strstr(sgrt_last_error(), "/nonexistent/dir/x.hits"));
 }
 
+/* Every run of 4^k consecutive tiles starting at a multiple of 4^k covers
+ * a square of 2^k x 2^k tiles aligned to 2^k (16 rays per whole tile). */
+static void expect_tile_squares(const uint32_t *pixel, uint32_t w, uint32_t tiles, uint32_t k)
+{
+    uint32_t run = 1u << (2 * k), side = 1u << k;
+    for (uint32_t first = 0; first + run <= tiles; first += run) {
+        uint32_t x0 = UINT32_MAX, y0 = UINT32_MAX, x1 = 0, y1 = 0;
+        for (uint32_t t = first; t < first + run; ++t) {
+            uint32_t tx = pixel[16 * t] % w / 4, ty = pixel[16 * t] / w / 4;
+            x0 = tx < x0 ? tx : x0, y0 = ty < y0 ? ty : y0;
+            x1 = tx > x1 ? tx : x1, y1 = ty > y1 ? ty : y1;
+        }
+        assert_int_equal(x1 - x0 + 1, side);
+        assert_int_equal(y1 - y0 + 1, side);
+        assert_int_equal(x0 % side, 0);
+        assert_int_equal(y0 % side, 0);
+    }
+}
+
+/* The camera rays' order: every pixel exactly once; where w and h are
+ * multiples of 4, 16 consecutive rays from a multiple of 16 are one 4x4
+ * tile, row by row; the tiles in Morton order, so that a benchmark's
+ * work-group of 64 packets is a square of 8x8 tiles (32x32 pixels). */
+static void test_primary_ray_order(void **state)
+{
+    (void)state;
+    static const uint32_t sizes[][2] = {{1024, 768}, {64, 64}, {16, 48}, {13, 7}, {1, 1}, {3, 9}, {4, 20}};
+    for (size_t s = 0; s < sizeof sizes / sizeof sizes[0]; ++s) {
+        uint32_t w = sizes[s][0], h = sizes[s][1], n = w * h;
+        uint32_t *pixel = malloc(n * sizeof *pixel);
+        unsigned char *seen = calloc(n, 1);
+        assert_non_null(pixel);
+        assert_non_null(seen);
+        for (uint32_t i = 0; i < n; ++i)
+            pixel[i] = UINT32_MAX;
+        sgrt_rays_primary_pixels(w, h, pixel);
+        for (uint32_t i = 0; i < n; ++i) {
+            assert_true(pixel[i] < n);
+            assert_int_equal(seen[pixel[i]], 0);
+            seen[pixel[i]] = 1;
+        }
+        if (w % 4 == 0 && h % 4 == 0) {
+            for (uint32_t t = 0; t < n / 16; ++t) {
+                uint32_t x0 = pixel[16 * t] % w, y0 = pixel[16 * t] / w;
+                assert_int_equal(x0 % 4, 0);
+                assert_int_equal(y0 % 4, 0);
+                for (uint32_t j = 0; j < 16; ++j)
+                    assert_int_equal(pixel[16 * t + j], (y0 + j / 4) * w + x0 + j % 4);
+            }
+            /* squares up to the largest power of two dividing both sides
+             * of the tile grid (1024x768: 64 tiles, 8x8 already matters) */
+            for (uint32_t k = 1; (w / 4) % (1u << k) == 0 && (h / 4) % (1u << k) == 0; ++k)
+                expect_tile_squares(pixel, w, n / 16, k);
+        }
+        free(pixel);
+        free(seen);
+    }
+    /* The rays follow that order: ray i runs through the centre of pixel
+     * pixel[i], i.e. its direction is forward + sx right + sy up with the
+     * pixel's screen coordinates (sx, sy) (the camera's axes are
+     * orthogonal, so sx and sy are recovered by projection). */
+    sgrt_scene *scene = NULL;
+    SGRT_ASSERT_OK(sgrt_scene_builtin("cornell", &scene));
+    uint32_t w = 24, h = 12, pixel[24 * 12];
+    sgrt_ray *rays = sgrt_test_camera_rays(scene, w, h);
+    sgrt_rays_primary_pixels(w, h, pixel);
+    sgrt_camera cam = sgrt_scene_kernel_camera(scene);
+    float rr = cam.right.x * cam.right.x + cam.right.y * cam.right.y + cam.right.z * cam.right.z;
+    float uu = cam.up.x * cam.up.x + cam.up.y * cam.up.y + cam.up.z * cam.up.z;
+    for (uint32_t i = 0; i < w * h; ++i) {
+        float sx = 2.0f * ((float)(pixel[i] % w) + 0.5f) / (float)w - 1.0f;
+        float sy = 1.0f - 2.0f * ((float)(pixel[i] / w) + 0.5f) / (float)h;
+        const sgrt_ray *r = &rays[i];
+        float dr = r->dx * cam.right.x + r->dy * cam.right.y + r->dz * cam.right.z;
+        float du = r->dx * cam.up.x + r->dy * cam.up.y + r->dz * cam.up.z;
+        assert_float_equal(dr / rr, sx, 1e-5);
+        assert_float_equal(du / uu, sy, 1e-5);
+    }
+    free(rays);
+    sgrt_scene_destroy(scene);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -149,6 +234,7 @@ int main(void)
         cmocka_unit_test(test_hits_exact_bytes),
         cmocka_unit_test(test_rays_bad_input),
         cmocka_unit_test(test_unreadable_paths),
+        cmocka_unit_test(test_primary_ray_order),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
