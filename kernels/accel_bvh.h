@@ -454,6 +454,15 @@ SGRT_FORCE_INLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_pa
 #endif
         }
         SGRT_COUNT(tln, 1);
+#if SGRT_HAS_TRI_ORDER
+        /* When the top of the stack is a leaf, the pop after this leaf
+         * most likely returns it: its first triangle is asked for now, so
+         * that the load overlaps this leaf's tests (the prefetch above
+         * comes only a few instructions before its triangle is read;
+         * docs/notes.md, "BVH packets: the next leaf asked for early"). */
+        if (sp > 0 && (stack_w1[sp - 1] & SGRT_BVH_LEAF_FLAG))
+            SGRT_PREFETCH((__global const float *)(tris + stack_w0[sp - 1]));
+#endif
         uint end = w0 + (w1 & SGRT_BVH_COUNT_MASK);
         int16 saved = p->active;
         p->active = mask;
