@@ -73,8 +73,10 @@ static uint64_t count_nodes(const bvh_slot *slots, uint32_t s, uint64_t *refs)
     return 1 + count_nodes(slots, slots[s].first, refs) + count_nodes(slots, slots[s].first + 1, refs);
 }
 
-/** Copy slot s to node i, children depth first with siblings adjacent. */
-static void place(flattener *f, uint32_t s, uint32_t i, uint32_t depth)
+/** Copy slot s's box to node i (at `depth`) and count it; an inner node
+ *  gets its inner word here and its children's slot index later
+ *  (place_group), a leaf its triangle range later (place_leaf). */
+static void place_node(flattener *f, uint32_t s, uint32_t i, uint32_t depth)
 {
     const bvh_slot *sl = &f->slots[s];
     sgrt_bvh_node *n = &f->out[i];
@@ -87,11 +89,8 @@ static void place(flattener *f, uint32_t s, uint32_t i, uint32_t depth)
     double a = area_d(sl->lo, sl->hi);
     f->st.area_sum += a;
     if (sl->leaf) {
-        /* the leaf's references, packed: build ranges have gaps */
-        n->word0 = f->next_ref;
+        n->word0 = 0u;
         n->word1 = sgrt_bvh_leaf_word(sl->count);
-        for (uint32_t k = 0; k < sl->count; ++k)
-            f->order[f->next_ref++] = f->prims[sl->first + k].id;
         f->st.leaves++;
         f->st.depth_sum += depth;
         if (depth > f->st.max_depth)
@@ -99,24 +98,85 @@ static void place(flattener *f, uint32_t s, uint32_t i, uint32_t depth)
         f->st.sah_sum += (double)f->cost_i * (double)sl->count * a;
         return;
     }
-    uint32_t c = f->next;
-    f->next += 2;
-    n->word0 = c;
+    n->word0 = 0u;
     n->word1 = sgrt_bvh_inner_word(sl->count);
     f->st.inner++;
     f->st.sah_sum += (double)f->cost_t * a;
-    place(f, sl->first, c, depth + 1);
-    place(f, sl->first + 1, c + 1, depth + 1);
 }
 
-/** Replace every sibling pair (slots c and c + 1, c odd) of the flattened
- *  tree by its pair record (layout.h "BVH layout"): place() writes one
- *  sgrt_bvh_node per slot, the kernels read siblings interleaved by axis.
- *  The root (slot 0) stays one node; 1 + 2 * inner slots, so every slot
- *  after it is in exactly one pair. */
-static void pack_pairs(sgrt_bvh_node *nodes, uint64_t num_nodes)
+/** Leaf slot s at node i: its references, packed (build ranges have
+ *  gaps), as the next range of the leaf order. */
+static void place_leaf(flattener *f, uint32_t s, uint32_t i)
 {
-    for (uint64_t c = 1; c + 1 < num_nodes; c += 2) {
+    const bvh_slot *sl = &f->slots[s];
+    f->out[i].word0 = f->next_ref;
+    for (uint32_t k = 0; k < sl->count; ++k)
+        f->order[f->next_ref++] = f->prims[sl->first + k].id;
+}
+
+/** Give inner slot s at node i (already placed, at `depth`) its children
+ *  and, for inner children, their children, in one run of slots: the
+ *  children's pair, then the pairs of child 0's and child 1's children.
+ *  Those are the three records a packet's two-level step reads at this
+ *  node (kernels/accel_bvh.h), so they lie within 192 bytes instead of
+ *  the third one past child 0's whole subtree; the single-ray kernel
+ *  reads the first and one of the others, asking for both. Below, the
+ *  grandchildren repeat this in depth-first order, which is also the
+ *  leaves' order (as a plain depth-first layout has it). */
+static void place_group(flattener *f, uint32_t s, uint32_t i, uint32_t depth)
+{
+    const bvh_slot *sl = &f->slots[s];
+    uint32_t c = f->next;
+    f->next += 2;
+    f->out[i].word0 = c;
+    uint32_t gc[2] = {0, 0};
+    for (uint32_t k = 0; k < 2; ++k)
+        place_node(f, sl->first + k, c + k, depth + 1);
+    for (uint32_t k = 0; k < 2; ++k) {
+        const bvh_slot *ch = &f->slots[sl->first + k];
+        if (ch->leaf)
+            continue;
+        gc[k] = f->next;
+        f->next += 2;
+        f->out[c + k].word0 = gc[k];
+        for (uint32_t j = 0; j < 2; ++j)
+            place_node(f, ch->first + j, gc[k] + j, depth + 2);
+    }
+    for (uint32_t k = 0; k < 2; ++k) {
+        const bvh_slot *ch = &f->slots[sl->first + k];
+        if (ch->leaf) {
+            place_leaf(f, sl->first + k, c + k);
+            continue;
+        }
+        for (uint32_t j = 0; j < 2; ++j) {
+            uint32_t g = ch->first + j;
+            if (f->slots[g].leaf)
+                place_leaf(f, g, gc[k] + j);
+            else
+                place_group(f, g, gc[k] + j, depth + 2);
+        }
+    }
+}
+
+/** The whole tree from the root slot (0) at node 0. */
+static void place(flattener *f)
+{
+    place_node(f, 0, 0, 0);
+    if (f->slots[0].leaf)
+        place_leaf(f, 0, 0);
+    else
+        place_group(f, 0, 0, 0);
+}
+
+/** Replace every sibling pair (slots c and c + 1, c even) of the
+ *  flattened tree by its pair record (layout.h "BVH layout"): place()
+ *  writes one sgrt_bvh_node per slot, the kernels read siblings
+ *  interleaved by axis. The root (slot 0) stays one node, slot 1 is the
+ *  pad; 2 + 2 * inner slots, so every slot after the pad is in exactly
+ *  one pair. */
+static void pack_pairs(sgrt_bvh_node *nodes, uint64_t num_slots)
+{
+    for (uint64_t c = SGRT_BVH_FIRST_PAIR; c + 1 < num_slots; c += 2) {
         sgrt_bvh_pair p = sgrt_bvh_make_pair(&nodes[c], &nodes[c + 1]);
         memcpy(&nodes[c], &p, sizeof p);
     }
@@ -233,7 +293,10 @@ sgrt_status sgrt_build_bvh(const sgrt_scene *scene, const sgrt_accel_params *par
     {
         uint64_t refs = 0;
         uint64_t num_nodes = n ? count_nodes(slots, 0, &refs) : 1;
-        size_t node_bytes = (size_t)num_nodes * sizeof(sgrt_bvh_node);
+        /* the pad slot after an inner root (layout.h): pair records on
+         * 64-byte boundaries of the device buffer */
+        uint64_t num_slots = num_nodes > 1 ? num_nodes + 1 : num_nodes;
+        size_t node_bytes = (size_t)num_slots * sizeof(sgrt_bvh_node);
         size_t index_bytes = (size_t)(refs ? refs : 1) * sizeof(uint32_t);
         block = sgrt_malloc(node_bytes + index_bytes, "bvh nodes and indices");
         if (!block) {
@@ -242,11 +305,14 @@ sgrt_status sgrt_build_bvh(const sgrt_scene *scene, const sgrt_accel_params *par
         }
         sgrt_bvh_node *nodes = block;
         uint32_t *indices = (uint32_t *)((char *)block + node_bytes);
-        flattener f = {slots, prims, nodes, indices, 1, 0, params->cost_traversal, params->cost_intersect, {0}};
+        flattener f = {.slots = slots, .prims = prims, .out = nodes, .order = indices, .next = SGRT_BVH_FIRST_PAIR,
+                       .cost_t = params->cost_traversal, .cost_i = params->cost_intersect};
         double root_area = 0.0;
         if (n) {
-            place(&f, 0, 0, 0);
-            pack_pairs(nodes, num_nodes);
+            if (num_slots > 1)
+                nodes[SGRT_BVH_PAD_SLOT] = (sgrt_bvh_node){0};
+            place(&f);
+            pack_pairs(nodes, num_slots);
             root_area = area_d(slots[0].lo, slots[0].hi);
         } else {
             /* Empty scene: one empty leaf whose box no ray enters. */

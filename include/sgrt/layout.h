@@ -162,10 +162,15 @@ typedef struct sgrt_counters {
  * Slot 0 is the root, one box (sgrt_bvh_node):
  *   bytes  0..15: lo_x, lo_y, lo_z (box minimum), word0
  *   bytes 16..31: hi_x, hi_y, hi_z (box maximum), word1
- * Every other node is one of two siblings; siblings are slots c and c + 1
- * (c odd), stored together as one 64-byte pair record (sgrt_bvh_pair), the
- * two boxes interleaved by axis so that one two-lane vector operation tests
- * both (kernels/accel_bvh.h):
+ * When the root is inner, slot 1 is a pad (zeros, never read;
+ * SGRT_BVH_PAD_SLOT), so that every pair record starts at a multiple of 64
+ * bytes of the buffer: one cache line on CPUs (OpenCL aligns a buffer to
+ * CL_DEVICE_MEM_BASE_ADDR_ALIGN, at least 128 bytes on a full-profile
+ * device). Every other node is one of two siblings; siblings are slots c
+ * and c + 1 (c even, from SGRT_BVH_FIRST_PAIR; the kernels follow word0
+ * and would read any c), stored together as one 64-byte pair record
+ * (sgrt_bvh_pair), the two boxes interleaved by axis so that one two-lane
+ * vector operation tests both (kernels/accel_bvh.h):
  *   floats 0..11: lo_x[2], hi_x[2], lo_y[2], hi_y[2], lo_z[2], hi_z[2]
  *   words 12..15: word0[2], word1[2]
  * (index [k]: child k, slot c + k). Lo of axis a of child k is float
@@ -178,7 +183,11 @@ typedef struct sgrt_counters {
  *        leaf:  bits 0..30  primitive count (SGRT_BVH_COUNT_MASK)
  *        inner: bits 0..1   split axis (0 x, 1 y, 2 z; SGRT_BVH_AXIS_MASK),
  *               bits 2..30  zero
- * The root's near plane of axis a is float a (lo) or a + 4 (hi). */
+ * The root's near plane of axis a is float a (lo) or a + 4 (hi).
+ * Order of the records (host/build/bvh.c): an inner node's children's
+ * pair is followed by the pairs of its inner children's children, the
+ * records one two-level packet step reads (kernels/accel_bvh.h); the
+ * grandchildren repeat this depth first. */
 #ifdef __OPENCL_C_VERSION__
 #define SGRT_BVH_INLINE extern inline /* kernels/features.h */
 #else
@@ -211,6 +220,8 @@ typedef struct sgrt_bvh_pair {
 } sgrt_bvh_pair;
 
 #define SGRT_BVH_PAIR_BYTES 64u  /**< sizeof(sgrt_bvh_pair): two slots */
+#define SGRT_BVH_PAD_SLOT 1u     /**< the pad after an inner root */
+#define SGRT_BVH_FIRST_PAIR 2u   /**< slot of the root's children (the first pair record) */
 #define SGRT_BVH_PAIR_LO(a) (4u * (a))      /**< float offset of lo of axis a, child 0, in a pair */
 #define SGRT_BVH_PAIR_HI(a) (4u * (a) + 2u) /**< float offset of hi of axis a, child 0 */
 #define SGRT_BVH_PAIR_WORD0 12u             /**< float offset of word0 of child 0 */

@@ -65,13 +65,14 @@ static int contains(const sgrt_bvh_node *outer, const float lo[3], const float h
            outer->hi_y >= hi[1] && outer->hi_z >= hi[2];
 }
 
-/** Node of slot i: the root, or child (i - 1) % 2 of the pair record at
- *  the odd slot below it (layout.h "BVH layout"). */
+/** Node of slot i: the root, or child i % 2 of the pair record at the
+ *  even slot below it (layout.h "BVH layout"; slot 1 is the pad). */
 static sgrt_bvh_node node_at(const walk *w, uint32_t i)
 {
     if (i == 0)
         return w->nodes[0];
-    uint32_t k = (i - 1u) & 1u;
+    assert_int_not_equal(i, SGRT_BVH_PAD_SLOT);
+    uint32_t k = i & 1u;
     sgrt_bvh_pair p;
     memcpy(&p, &w->nodes[i - k], sizeof p);
     return sgrt_bvh_pair_child(&p, k);
@@ -112,8 +113,20 @@ static void walk_node(walk *w, uint32_t i, uint32_t depth)
     w->inner++;
     assert_true(sgrt_bvh_inner_axis(n->word1) < 3);
     uint32_t c = n->word0;
-    assert_true(c > i && c + 1 < w->num_nodes);
-    assert_int_equal(c % 2, 1); /* siblings are one pair record */
+    assert_true(c > i && c >= SGRT_BVH_FIRST_PAIR && c + 1 < w->num_nodes);
+    assert_int_equal(c % 2, 0); /* siblings are one pair record, on a 64-byte boundary */
+    if (depth % 2 == 0) {
+        /* the records of a two-level step in one run: the children's
+         * pair, then the inner children's children's pairs */
+        uint32_t next = c + 2;
+        for (uint32_t k = 0; k < 2; ++k) {
+            sgrt_bvh_node ch = node_at(w, c + k);
+            if (!sgrt_bvh_is_leaf(ch.word1)) {
+                assert_int_equal(ch.word0, next);
+                next += 2;
+            }
+        }
+    }
     for (uint32_t k = 0; k < 2; ++k) {
         const sgrt_bvh_node chn = node_at(w, c + k), *ch = &chn;
         float lo[3] = {ch->lo_x, ch->lo_y, ch->lo_z}, hi[3] = {ch->hi_x, ch->hi_y, ch->hi_z};
@@ -200,6 +213,11 @@ static sgrt_accel *build_checked(const sgrt_scene *s, const sgrt_accel_params *p
     w.seen = calloc(s->num_triangles ? s->num_triangles : 1, sizeof *w.seen);
     w.ref_box = malloc(((size_t)a->tri_count + 1) * sizeof *w.ref_box);
     assert_true(w.seen && w.ref_box);
+    if (w.num_nodes > 1) {
+        /* an inner root: the pad after it is zeros */
+        static const sgrt_bvh_node zero;
+        assert_memory_equal(&w.nodes[SGRT_BVH_PAD_SLOT], &zero, sizeof zero);
+    }
     walk_node(&w, 0, 0);
     /* every triangle at least once; exactly once without spatial splits */
     uint32_t nt = s->num_triangles;
@@ -214,7 +232,7 @@ static sgrt_accel *build_checked(const sgrt_scene *s, const sgrt_accel_params *p
     check_coverage(&w);
     free(w.seen);
     free(w.ref_box);
-    assert_int_equal(info.num_nodes, w.num_nodes);
+    assert_int_equal(info.num_nodes, w.num_nodes > 1 ? w.num_nodes - 1 : 1); /* slots but the pad */
     assert_int_equal(info.num_nodes, w.inner + w.leaves);
     assert_int_equal(info.num_inner, w.inner);
     assert_int_equal(info.num_leaves, w.leaves);
