@@ -86,10 +86,10 @@ static void place_node(flattener *f, uint32_t s, uint32_t i, uint32_t depth)
     n->hi_x = sl->hi[0];
     n->hi_y = sl->hi[1];
     n->hi_z = sl->hi[2];
+    n->word0 = 0u; /* set by place_group or place_leaf */
     double a = area_d(sl->lo, sl->hi);
     f->st.area_sum += a;
     if (sl->leaf) {
-        n->word0 = 0u;
         n->word1 = sgrt_bvh_leaf_word(sl->count);
         f->st.leaves++;
         f->st.depth_sum += depth;
@@ -98,7 +98,6 @@ static void place_node(flattener *f, uint32_t s, uint32_t i, uint32_t depth)
         f->st.sah_sum += (double)f->cost_i * (double)sl->count * a;
         return;
     }
-    n->word0 = 0u;
     n->word1 = sgrt_bvh_inner_word(sl->count);
     f->st.inner++;
     f->st.sah_sum += (double)f->cost_t * a;
