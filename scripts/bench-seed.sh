@@ -15,7 +15,7 @@
 #                                    to add structures to an earlier run)
 #   extra arguments after the flags go to every `sgrt bench` call (e.g. --device 1)
 #   SGRT_BENCH_ACCELS  comma-separated structures (default: every one `sgrt info --accels` lists)
-#   SGRT_BENCH_PAIRS   processes per scene of the paired BVH-Embree comparison at the end (default 6,
+#   SGRT_BENCH_PAIRS   processes per scene of the paired BVH-Embree comparison at the end (default 12,
 #                      --quick 2; 0: none; only when both bvh and embree are benchmarked)
 #
 # Raw records go to out/bench/<scene>.json; scripts/results.py turns them
@@ -33,7 +33,7 @@ while [ $# -gt 0 ]; do
         *) break ;;
     esac
 done
-pairs=${SGRT_BENCH_PAIRS:-6}; [ "$quick" = 1 ] && pairs=${SGRT_BENCH_PAIRS:-2}
+pairs=${SGRT_BENCH_PAIRS:-12}; [ "$quick" = 1 ] && pairs=${SGRT_BENCH_PAIRS:-2}
 [[ "$pairs" =~ ^[0-9]+$ ]] || { echo "bench-seed.sh: SGRT_BENCH_PAIRS must be a count, not '$pairs'" >&2; exit 2; }
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 # PoCL's worker threads pinned to cores unless the caller says otherwise:
@@ -90,7 +90,8 @@ done
 # BVH against Embree, paired (issue 5's targets): both timed in one process,
 # seconds apart, so that the machine's drift between a round's structures
 # (up to a minute apart above) cancels in each process's ratio; every scene
-# in turn, SGRT_BENCH_PAIRS processes per scene (default 6, --quick 2).
+# in turn, SGRT_BENCH_PAIRS processes per scene (default 12, --quick 2;
+# docs/notes.md: with 6 the dragon's median moved by 0.1 between runs).
 if echo ",$accels," | grep -q ",bvh," && echo ",$accels," | grep -q ",embree,"; then
     mkdir -p "$out/paired"
     for ((k = 1; k <= pairs; k++)); do
