@@ -91,7 +91,8 @@ done
 # seconds apart, so that the machine's drift between a round's structures
 # (up to a minute apart above) cancels in each process's ratio; every scene
 # in turn, SGRT_BENCH_PAIRS processes per scene (default 12, --quick 2;
-# docs/notes.md: with 6 the dragon's median moved by 0.1 between runs).
+# docs/notes.md: the dragon's paired median of one build ranged from 0.962
+# to 1.074 over the sixteenth session's runs of 6 and 12 processes).
 if echo ",$accels," | grep -q ",bvh," && echo ",$accels," | grep -q ",embree,"; then
     mkdir -p "$out/paired"
     for ((k = 1; k <= pairs; k++)); do
