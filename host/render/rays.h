@@ -14,8 +14,8 @@
 /** The order of the camera rays: pixel[i] = y w + x of ray i, for all
  *  w h pixels. Pixels come in 4x4 tiles (row by row inside a tile; tiles
  *  at the right and bottom border are cut when w or h is not a multiple
- *  of 4), the tiles in Morton (Z) order over the tile grid, so that any
- *  4^k consecutive whole tiles of a power-of-two grid form a square and
+ *  of 4), the tiles in Morton (Z) order over the tile grid, so that every
+ *  aligned run of 4^k whole tiles of a power-of-two grid is a square and
  *  consecutive packets and work-groups stay close on screen (docs/notes.md,
  *  "Primary rays in Morton order"). */
 void sgrt_rays_primary_pixels(uint32_t w, uint32_t h, uint32_t *pixel);

@@ -43,8 +43,9 @@ sgrt_scene *sgrt_test_lsg_deep_scene(uint32_t n);
  *  (a flat axis gets a quarter of the largest extent),
  *  directions uniform on the sphere, [0, inf). Caller frees. */
 sgrt_ray *sgrt_test_random_rays(const sgrt_scene *scene, uint32_t count, uint64_t seed);
-/** The scene camera's primary rays at w x h, ordered in 4x4 pixel tiles
- *  (packet order); w and h multiples of 4. Caller frees. */
+/** The scene camera's primary rays at w x h in sgrt_rays_primary's order
+ *  (4x4 pixel tiles, one packet each, in Morton order); w and h multiples
+ *  of 4. Caller frees. */
 sgrt_ray *sgrt_test_camera_rays(const sgrt_scene *scene, uint32_t w, uint32_t h);
 /** Build `type` over the scene, trace the rays on the device (closest, or
  *  any hit when occluded; packet kernel when packet), and compare with the

@@ -195,7 +195,8 @@ static void test_primary_ray_order(void **state)
                     assert_int_equal(pixel[16 * t + j], (y0 + j / 4) * w + x0 + j % 4);
             }
             /* squares up to the largest power of two dividing both sides
-             * of the tile grid (1024x768: 64 tiles, 8x8 already matters) */
+             * of the tile grid (1024x768: up to 64x64 tiles; a work-group
+             * of 64 packets is the 8x8 case) */
             for (uint32_t k = 1; (w / 4) % (1u << k) == 0 && (h / 4) % (1u << k) == 0; ++k)
                 expect_tile_squares(pixel, w, n / 16, k);
         }
