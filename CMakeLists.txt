@@ -116,19 +116,28 @@ if(SGRT_BUILD_TESTS)
     file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${kind}/test_*.c)
     foreach(src ${tests})
       get_filename_component(name ${src} NAME_WE)
-      add_executable(${name} ${src} ${CMAKE_SOURCE_DIR}/tests/support/support.c)
+      add_executable(${name} ${src} ${CMAKE_SOURCE_DIR}/tests/support/support.c
+        ${CMAKE_SOURCE_DIR}/tests/support/exact_rays.c)
       target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR}/tests/support)
       target_compile_options(${name} PRIVATE ${SGRT_WARNINGS})
       target_compile_definitions(${name} PRIVATE CL_TARGET_OPENCL_VERSION=120
         SGRT_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"
         SGRT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
         SGRT_CLI="$<TARGET_FILE:sgrt_cli>")
-      target_link_libraries(${name} PRIVATE sgrt ${CMOCKA_LIBRARIES} cmocka m)
+      target_link_libraries(${name} PRIVATE sgrt ${CMOCKA_LIBRARIES} cmocka OpenMP::OpenMP_C m)
       add_test(NAME ${name} COMMAND ${name})
       set_tests_properties(${name} PROPERTIES LABELS ${kind} TIMEOUT ${SGRT_TEST_TIMEOUT}
         ENVIRONMENT "SGRT_CACHE_DIR=${CMAKE_BINARY_DIR}/kernel-cache")
     endforeach()
   endforeach()
+  # The exactness measurement (scripts/bench-exactness.sh): every structure
+  # and Embree against the host oracle on the ray classes of exact_rays.h.
+  add_executable(sgrt_exactness ${CMAKE_SOURCE_DIR}/tests/tools/exactness.c
+    ${CMAKE_SOURCE_DIR}/tests/support/exact_rays.c)
+  target_include_directories(sgrt_exactness PRIVATE ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR}/tests/support)
+  target_compile_options(sgrt_exactness PRIVATE ${SGRT_WARNINGS})
+  target_compile_definitions(sgrt_exactness PRIVATE CL_TARGET_OPENCL_VERSION=120)
+  target_link_libraries(sgrt_exactness PRIVATE sgrt OpenMP::OpenMP_C m)
   # The kernels for GPU targets (NVIDIA PTX, AMD GCN) with the clang PoCL
   # depends on: no diagnostic, no undefined helper, no double-precision value
   # (tests/kernel/gpu-compile.sh).

@@ -1,32 +1,65 @@
 /* intersect.h — watertight ray-triangle intersection (Woop, Benthin and
- * Wald, "Watertight Ray/Triangle Intersection", JCGT 2(1), 2013).
+ * Wald, "Watertight Ray/Triangle Intersection", JCGT 2(1), 2013) whose every
+ * decision is the one exact arithmetic makes on the same float ray and
+ * float vertices (docs/exactness.md).
  *
  * Per ray: the dominant direction axis kz (kx, ky the others, swapped when
  * d[kz] < 0 to keep the winding) and the shear Sx, Sy, Sz, computed once.
  * Per triangle: vertices relative to the origin, sheared, three 2-D edge
- * functions U, V, W. A ray is inside when all three have the same sign (zero
- * counts as both), so a ray through a shared edge or vertex hits at least one
- * of the triangles: the edge function of a shared edge is computed from the
- * same two products in the opposite order, which negates it exactly because
- * FP contraction is off (no fused multiply-add changes one side only). The
- * paper's double-precision fallback for U, V or W exactly 0 is not needed for
- * that reason; it would only refine which triangle wins a tie.
- * Zero and -0.0 direction components never divide: kz is the largest |d|
- * component, and a ray with d = 0 is rejected by the callers' setup.
+ * functions U, V, W. The ray is inside when all three have the same sign
+ * (zero counts as both). Zero and -0.0 direction components never divide:
+ * kz is the largest |d| component, and a ray with d = 0 is rejected by
+ * sgrt_kray_init.
  *
- * Grazing guard: when the ray is (nearly) edge-on to the triangle, U, V and
- * W are all rounding noise, so the signs may agree by chance and t = T/det
- * is noise over noise: a "hit" at an arbitrary point of the ray, possibly
- * far from the triangle. A sheared coordinate qx = Q[kx] - Sx Q[kz] carries
- * an error of a few eps times Mqx = |Q[kx]| + |Sx Q[kz]|, the magnitudes it
- * is computed from (likewise Mqy), so the edge function cx by - cy bx is
- * uncertain by a few eps (|cx| Mby + |by| Mcx + |cy| Mbx + |bx| Mcy), and
- * det by the sum E of those terms over the three edges. A |det| below
- * 2^-21 E (8 units of rounding) is treated as edge-on, a miss. The bound
- * follows each vertex and axis, not the distance to the origin: an
- * axis-parallel ray has an exact shear, so a needle 2^-20 wide or a tiny
- * triangle far away is still hit; a ray crossing a closed mesh where it
- * grazes one triangle still hits the neighbour it does not graze. */
+ * Float evaluation and its error bound. Let u = 2^-24 (unit roundoff).
+ * A sheared coordinate x = fl(fl(Q[kx] - O[kx]) - fl(Sx fl(Q[kz] - O[kz])))
+ * differs from the exact X = (Q[kx] - O[kx]) - (d[kx]/d[kz]) (Q[kz] - O[kz])
+ * by at most 4.001 u Mx, Mx = |fl(Q[kx] - O[kx])| + |fl(Sx fl(Q[kz] -
+ * O[kz]))| (two roundings of the subtraction, three of the shear product,
+ * one of the difference; Higham, "Accuracy and Stability of Numerical
+ * Algorithms", 2nd ed., §3.1, Lemma 3.1). An edge function e = cx by - cy bx
+ * then differs from the exact one by at most
+ *     6.01 u Eu + 2 (4.001 u M)^2,  Eu = |cx| Mby + |by| Mcx + |cy| Mbx + |bx| Mcy,
+ * M the largest Mx or My of the ray over the scene (the four first-order
+ * terms, the two product roundings and the subtraction bounded by
+ * 2.0002 u of the same products, and the second-order terms). Both bounds
+ * are used doubled (2^-20 Eu >= 2 x 6.01 u Eu, (1.0625 2^-21 M)^2 >= 2 x
+ * 32.02 u^2 M^2), so that
+ * a sign they decide is the exact sign with a margin larger than the
+ * error of the exact re-evaluation below.
+ *   - Early out, for every triangle, from the ray's scale alone: with
+ *     m = min(-min(e), max(e)) (> 0 when the signs differ), the triangle is
+ *     outside when m > 2^-18 M^2 (Eu <= 4 M^2 for every edge), else when
+ *     m > 2^-20 M N + (1.0625 2^-21 M)^2 with N the sum of the six |sheared
+ *     coordinates| (Eu <= M N). M is computed once per ray from the scene's
+ *     box (sgrt_kray_init): every vertex lies in it, and rounding is
+ *     monotonic, so |fl(Q[k] - O[k])| is at most the larger of the rounded
+ *     distances to the box's two faces and |fl(Sx a)| <= |a| (|Sx| <= 1).
+ *   - Otherwise each edge gets its own bound from its vertices' Mx, My.
+ *     All three beyond their bounds with one sign: inside, decided. One
+ *     beyond on each side: outside. Else undecided.
+ *   - Inside and decided, t = T / det in float is kept when the bounds sum
+ *     to less than half of |det| and t's error bound (sgrt_intersect) is at
+ *     most 2^-18 of t, else t is recomputed exactly.
+ * An undecided triangle (the ray passes within the rounding bound of an edge
+ * or vertex, or is edge-on) and an inaccurate t are re-evaluated in
+ * float-float arithmetic (sgrt_intersect_exact): relative error of order
+ * u^2, on every device (no cl_khr_fp64 needed, the same result everywhere).
+ *
+ * Watertightness. A shared edge's function in the neighbour is computed
+ * from the same two sheared vertices with the products in the opposite
+ * order, which negates it exactly in float (FP contraction is off) and in
+ * float-float (sgrt_ff_mul is commutative, every operation is symmetric
+ * under negation). A sign that the float bounds decide is the exact sign
+ * with twice its error as margin, and the float-float value then has the
+ * same sign; two float-float evaluations of one edge are exact negatives. So
+ * both triangles of an edge see one sign for it, and a ray through a
+ * closed mesh cannot pass between them.
+ *
+ * Edge-on rays. A ray whose float-float determinant is within that
+ * arithmetic's own error bound (2^-40 of its magnitudes, many orders below
+ * the float rounding) lies in the triangle's plane to within u^2 and is a
+ * miss, as is a zero-area triangle; no hit is reported at a noisy t. */
 #ifndef SGRT_K_INTERSECT_H
 #define SGRT_K_INTERSECT_H
 
@@ -41,13 +74,33 @@ typedef struct sgrt_kray {
     float tmax;  /**< end of the interval; closest-hit search shrinks it */
     int kx, ky, kz; /**< axis permutation of the watertight test */
     float sx, sy, sz; /**< shear constants */
+    /** Error scales of the triangle test from the ray's M over the scene's
+     *  box (header comment): 2^-18 M^2, 2^-20 M, (1.0625 2^-21 M)^2. */
+    float eps_loose, eps_n, eps_0;
 } sgrt_kray;
+
+/** The scene's box, a kernel parameter after num_triangles (set by
+ *  sgrt_device_scene_geometry_args): every vertex lies in it. */
+#define SGRT_SCENE_BOX_PARAMS , float4 scene_lo, float4 scene_hi
+#define SGRT_SCENE_BOX scene_lo.xyz, scene_hi.xyz
 
 extern inline float sgrt_comp(float3 v, int k) { return k == 0 ? v.x : (k == 1 ? v.y : v.z); }
 
+/** The ray's M (header comment): an upper bound of |fl(Q[kx] - O[kx])| +
+ *  |fl(Sx fl(Q[kz] - O[kz]))| and its ky twin over every point Q of the box
+ *  [lo, hi]. Returns the three error scales. */
+extern inline float3 sgrt_kray_scales(float3 o, int kx, int ky, int kz, float3 lo, float3 hi)
+{
+    float3 e = fmax(fabs(lo - o), fabs(hi - o));
+    float m = fmax(sgrt_comp(e, kx), sgrt_comp(e, ky)) + sgrt_comp(e, kz);
+    float s = 0x1.1p-21f * m;
+    return (float3)(0x1p-18f * m * m, 0x1p-20f * m, s * s);
+}
+
 /** Prepare a ray; returns 0 for a ray that can hit nothing (zero or
- *  non-finite direction, NaN interval, tmax <= tmin). */
-extern inline int sgrt_kray_init(sgrt_kray *r, float3 o, float tmin, float3 d, float tmax)
+ *  non-finite direction, NaN interval, tmax <= tmin). lo, hi: a box that
+ *  holds every vertex of the scene (the error scales). */
+extern inline int sgrt_kray_init(sgrt_kray *r, float3 o, float tmin, float3 d, float tmax, float3 lo, float3 hi)
 {
     r->org = o;
     r->dir = d;
@@ -71,9 +124,137 @@ extern inline int sgrt_kray_init(sgrt_kray *r, float3 o, float tmin, float3 d, f
     r->sx = sgrt_comp(d, kx) / dz;
     r->sy = sgrt_comp(d, ky) / dz;
     r->sz = 1.0f / dz;
+    float3 s = sgrt_kray_scales(o, kx, ky, kz, lo, hi);
+    r->eps_loose = s.x;
+    r->eps_n = s.y;
+    r->eps_0 = s.z;
     int ok = isfinite(o.x) && isfinite(o.y) && isfinite(o.z) && isfinite(d.x) && isfinite(d.y) &&
              isfinite(d.z) && dz != 0.0f && !isnan(tmin) && !isnan(tmax) && tmax > tmin;
     return ok;
+}
+
+/* ---- float-float arithmetic -------------------------------------------
+ * A value hi + lo with |lo| <= u |hi| (Dekker 1971; the algorithms of
+ * Muller et al., "Handbook of Floating-Point Arithmetic", 2nd ed., §4.3
+ * and §14). two_sum and two_prod are exact (round to nearest, no overflow;
+ * two_prod through a correctly rounded fma, which OpenCL's fma() is). */
+typedef struct sgrt_ff {
+    float hi, lo;
+} sgrt_ff;
+
+extern inline sgrt_ff sgrt_ff_two_sum(float a, float b)
+{
+    float s = a + b, bb = s - a;
+    sgrt_ff r = {s, (a - (s - bb)) + (b - bb)};
+    return r;
+}
+
+/** hi + lo renormalised; needs |a| >= |b| or a == 0. */
+extern inline sgrt_ff sgrt_ff_fast(float a, float b)
+{
+    float s = a + b;
+    sgrt_ff r = {s, b - (s - a)};
+    return r;
+}
+
+extern inline sgrt_ff sgrt_ff_two_prod(float a, float b)
+{
+    float p = a * b;
+    sgrt_ff r = {p, fma(a, b, -p)};
+    return r;
+}
+
+extern inline sgrt_ff sgrt_ff_neg(sgrt_ff x)
+{
+    sgrt_ff r = {-x.hi, -x.lo};
+    return r;
+}
+
+/** x + y, relative error at most 3 u^2 (the accurate sum, Handbook §14.2). */
+extern inline sgrt_ff sgrt_ff_add(sgrt_ff x, sgrt_ff y)
+{
+    sgrt_ff s = sgrt_ff_two_sum(x.hi, y.hi), t = sgrt_ff_two_sum(x.lo, y.lo);
+    s = sgrt_ff_fast(s.hi, s.lo + t.hi);
+    return sgrt_ff_fast(s.hi, s.lo + t.lo);
+}
+
+extern inline sgrt_ff sgrt_ff_sub(sgrt_ff x, sgrt_ff y) { return sgrt_ff_add(x, sgrt_ff_neg(y)); }
+
+/** x y, relative error at most 7 u^2; commutative bit for bit (the two
+ *  cross products are added in an order that does not depend on which
+ *  factor comes first). */
+extern inline sgrt_ff sgrt_ff_mul(sgrt_ff x, sgrt_ff y)
+{
+    sgrt_ff p = sgrt_ff_two_prod(x.hi, y.hi);
+    float c = x.hi * y.lo + x.lo * y.hi;
+    return sgrt_ff_fast(p.hi, p.lo + c);
+}
+
+/** x f for a float f. */
+extern inline sgrt_ff sgrt_ff_mul_f(sgrt_ff x, float f)
+{
+    sgrt_ff p = sgrt_ff_two_prod(x.hi, f);
+    return sgrt_ff_fast(p.hi, p.lo + x.lo * f);
+}
+
+/** x / y to about u^2 (one correction step); y.hi != 0. */
+extern inline sgrt_ff sgrt_ff_div(sgrt_ff x, sgrt_ff y)
+{
+    float q1 = x.hi / y.hi;
+    sgrt_ff r = sgrt_ff_sub(x, sgrt_ff_mul_f(y, q1));
+    return sgrt_ff_fast(q1, r.hi / y.hi);
+}
+
+/** The 2-D cross product p.x q.y - p.y q.x of two sheared vertices. */
+extern inline sgrt_ff sgrt_ff_edge(sgrt_ff px, sgrt_ff py, sgrt_ff qx, sgrt_ff qy)
+{
+    return sgrt_ff_sub(sgrt_ff_mul(px, qy), sgrt_ff_mul(py, qx));
+}
+
+/** The watertight test re-evaluated in float-float: vertices relative to
+ *  the origin exactly (two_sum), the shear without rounding it (coordinates
+ *  scaled by d[kz]: X' = Q[kx] d[kz] - d[kx] Q[kz], with d scaled by a power
+ *  of two so that |d[kz]| is in [1, 2)), edge functions and determinant to
+ *  about u^2 of their magnitudes; t = (sum e_i Q_i[kz] / det) / d[kz] and
+ *  the barycentrics rounded to float once. A determinant within 2^-40 of
+ *  its magnitudes is edge-on: a miss. Returns 1 for a hit in [tmin, tmax). */
+extern inline int sgrt_intersect_exact(float3 o, float3 d, int kx, int ky, int kz, float tmin, float tmax, float3 v0,
+                                       float3 v1, float3 v2, float *t, float *u, float *v)
+{
+    float dzr = sgrt_comp(d, kz);
+    float scale = ldexp(1.0f, -ilogb(dzr));
+    float dz = dzr * scale, dx = sgrt_comp(d, kx) * scale, dy = sgrt_comp(d, ky) * scale;
+    float ox = sgrt_comp(o, kx), oy = sgrt_comp(o, ky), oz = sgrt_comp(o, kz);
+    float3 vv[3] = {v0, v1, v2};
+    sgrt_ff X[3], Y[3], Z[3];
+    float mag = 0.0f, n2 = 0.0f;
+    for (int i = 0; i < 3; ++i) {
+        sgrt_ff qx = sgrt_ff_two_sum(sgrt_comp(vv[i], kx), -ox);
+        sgrt_ff qy = sgrt_ff_two_sum(sgrt_comp(vv[i], ky), -oy);
+        Z[i] = sgrt_ff_two_sum(sgrt_comp(vv[i], kz), -oz);
+        X[i] = sgrt_ff_sub(sgrt_ff_mul_f(qx, dz), sgrt_ff_mul_f(Z[i], dx));
+        Y[i] = sgrt_ff_sub(sgrt_ff_mul_f(qy, dz), sgrt_ff_mul_f(Z[i], dy));
+        float zm = fabs(Z[i].hi * dx) + fabs(Z[i].hi * dy);
+        mag = fmax(mag, fabs(qx.hi * dz) + fabs(qy.hi * dz) + zm);
+        n2 += fabs(X[i].hi) + fabs(Y[i].hi);
+    }
+    sgrt_ff eu = sgrt_ff_edge(X[2], Y[2], X[1], Y[1]);
+    sgrt_ff ev = sgrt_ff_edge(X[0], Y[0], X[2], Y[2]);
+    sgrt_ff ew = sgrt_ff_edge(X[1], Y[1], X[0], Y[0]);
+    if ((eu.hi < 0.0f || ev.hi < 0.0f || ew.hi < 0.0f) && (eu.hi > 0.0f || ev.hi > 0.0f || ew.hi > 0.0f))
+        return 0;
+    sgrt_ff det = sgrt_ff_add(sgrt_ff_add(eu, ev), ew);
+    if (!(fabs(det.hi) > 0x1p-40f * mag * n2))
+        return 0;
+    sgrt_ff tn = sgrt_ff_add(sgrt_ff_add(sgrt_ff_mul(eu, Z[0]), sgrt_ff_mul(ev, Z[1])), sgrt_ff_mul(ew, Z[2]));
+    sgrt_ff q = sgrt_ff_div(tn, det);
+    float th = (q.hi + q.lo) / dzr;
+    if (!(th >= tmin && th < tmax))
+        return 0;
+    *t = th;
+    *u = ev.hi / det.hi;
+    *v = ew.hi / det.hi;
+    return 1;
 }
 
 /** Test one triangle against the ray's current interval [tmin, tmax).
@@ -83,33 +264,57 @@ extern inline int sgrt_intersect(const sgrt_kray *r, float3 v0, float3 v1, float
 {
     float3 a = v0 - r->org, b = v1 - r->org, c = v2 - r->org;
     float az = sgrt_comp(a, r->kz), bz = sgrt_comp(b, r->kz), cz = sgrt_comp(c, r->kz);
-    float ax = sgrt_comp(a, r->kx) - r->sx * az;
-    float ay = sgrt_comp(a, r->ky) - r->sy * az;
-    float bx = sgrt_comp(b, r->kx) - r->sx * bz;
-    float by = sgrt_comp(b, r->ky) - r->sy * bz;
-    float cx = sgrt_comp(c, r->kx) - r->sx * cz;
-    float cy = sgrt_comp(c, r->ky) - r->sy * cz;
+    float pax = r->sx * az, pay = r->sy * az, pbx = r->sx * bz, pby = r->sy * bz, pcx = r->sx * cz,
+          pcy = r->sy * cz;
+    float ax = sgrt_comp(a, r->kx) - pax;
+    float ay = sgrt_comp(a, r->ky) - pay;
+    float bx = sgrt_comp(b, r->kx) - pbx;
+    float by = sgrt_comp(b, r->ky) - pby;
+    float cx = sgrt_comp(c, r->kx) - pcx;
+    float cy = sgrt_comp(c, r->ky) - pcy;
     float eu = cx * by - cy * bx;
     float ev = ax * cy - ay * cx;
     float ew = bx * ay - by * ax;
-    /* Outside when the signs differ: the smallest is < 0 and the largest
-     * > 0. fmin and fmax skip a NaN as the six comparisons of the paper
-     * do, so the test is theirs; two compares instead of up to six
-     * data-dependent branches (docs/notes.md, "Kernel micro-optimisations"). */
-    if (fmin(fmin(eu, ev), ew) < 0.0f && fmax(fmax(eu, ev), ew) > 0.0f)
+    /* Early out (header comment): m > 0 when the signs differ. fmin and
+     * fmax skip a NaN as the comparisons of the paper do. */
+    float m = fmin(-fmin(fmin(eu, ev), ew), fmax(fmax(eu, ev), ew));
+    if (m > r->eps_loose)
         return 0;
+    if (m > 0.0f) {
+        float n = ((fabs(ax) + fabs(ay)) + (fabs(bx) + fabs(by))) + (fabs(cx) + fabs(cy));
+        if (m > r->eps_n * n + r->eps_0)
+            return 0;
+    }
+    /* Per-edge bounds from each vertex's magnitudes. */
+    float max_ = fabs(sgrt_comp(a, r->kx)) + fabs(pax), may = fabs(sgrt_comp(a, r->ky)) + fabs(pay);
+    float mbx = fabs(sgrt_comp(b, r->kx)) + fabs(pbx), mby = fabs(sgrt_comp(b, r->ky)) + fabs(pby);
+    float mcx = fabs(sgrt_comp(c, r->kx)) + fabs(pcx), mcy = fabs(sgrt_comp(c, r->ky)) + fabs(pcy);
+    float tu = 0x1p-20f * (((fabs(cx) * mby + fabs(by) * mcx) + fabs(cy) * mbx) + fabs(bx) * mcy) + r->eps_0;
+    float tv = 0x1p-20f * (((fabs(ax) * mcy + fabs(cy) * max_) + fabs(ay) * mcx) + fabs(cx) * may) + r->eps_0;
+    float tw = 0x1p-20f * (((fabs(bx) * may + fabs(ay) * mbx) + fabs(by) * max_) + fabs(ax) * mby) + r->eps_0;
+    int pos = eu > tu && ev > tv && ew > tw, neg = eu < -tu && ev < -tv && ew < -tw;
+    if (!pos && !neg) {
+        int out = (eu < -tu || ev < -tv || ew < -tw) && (eu > tu || ev > tv || ew > tw);
+        if (out)
+            return 0;
+        return sgrt_intersect_exact(r->org, r->dir, r->kx, r->ky, r->kz, r->tmin, r->tmax, v0, v1, v2, t, u, v);
+    }
     float det = eu + ev + ew;
-    float max_ = fabs(sgrt_comp(a, r->kx)) + fabs(r->sx * az), may = fabs(sgrt_comp(a, r->ky)) + fabs(r->sy * az);
-    float mbx = fabs(sgrt_comp(b, r->kx)) + fabs(r->sx * bz), mby = fabs(sgrt_comp(b, r->ky)) + fabs(r->sy * bz);
-    float mcx = fabs(sgrt_comp(c, r->kx)) + fabs(r->sx * cz), mcy = fabs(sgrt_comp(c, r->ky)) + fabs(r->sy * cz);
-    float bound = fabs(cx) * mby + fabs(by) * mcx + fabs(cy) * mbx + fabs(bx) * mcy + fabs(ax) * mcy +
-                  fabs(cy) * max_ + fabs(ay) * mcx + fabs(cx) * may + fabs(bx) * may + fabs(ay) * mbx +
-                  fabs(by) * max_ + fabs(ax) * mby;
-    if (!(fabs(det) > 0x1p-21f * bound))
-        return 0;
     float tt = (eu * az + ev * bz + ew * cz) * r->sz;
     float rcp = 1.0f / det;
     float th = tt * rcp;
+    /* Error bound of th (docs/exactness.md): the barycentrics sum to 1 in
+     * both the exact and the float evaluation, so their errors move t by at
+     * most 2 se / (|det| - se) times the triangle's depth spread (se the sum
+     * of the edge bounds, below |det| / 2 here); the depths' rounding, that
+     * of the sum T and the spread's own by 16 u of the largest |depth|; all
+     * over |d[kz]|, against 2^-18 |th| (the rest of th's rounding is 3 u). */
+    float zs = fmax(fmax(az, bz), cz) - fmin(fmin(az, bz), cz);
+    float zm = fmax(fmax(fabs(az), fabs(bz)), fabs(cz));
+    float se = (tu + tv) + tw;
+    float bound = (2.0f * se * zs / (fabs(det) - se) + 0x1p-20f * zm) * fabs(r->sz);
+    if (!(se < 0.5f * fabs(det) && bound <= 0x1p-18f * fabs(th)))
+        return sgrt_intersect_exact(r->org, r->dir, r->kx, r->ky, r->kz, r->tmin, r->tmax, v0, v1, v2, t, u, v);
     if (!(th >= r->tmin && th < r->tmax))
         return 0;
     *t = th;

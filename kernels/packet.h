@@ -17,6 +17,7 @@ typedef struct sgrt_kpacket {
     int16 kx, ky, kz;    /**< watertight axis permutation per lane */
     float16 sx, sy, sz;  /**< shear per lane */
     int16 active;        /**< -1 for lanes that trace, 0 for padding or invalid rays */
+    float16 eps_loose, eps_n, eps_0; /**< error scales of the triangle test (intersect.h) */
     /** 1 when every valid lane has the same permutation (ukx, uky, ukz):
      *  the triangle test then permutes each vertex once, as scalars, and
      *  the lanes' origins once per packet (okx, oky, okz); 0 otherwise */
@@ -115,9 +116,11 @@ extern inline int sgrt_ascending16(int16 fwd, int16 back)
 /** Prepare a packet from its rays' components, all 16 lanes at once, by
  *  the rules of sgrt_kray_init (intersect.h) lane by lane: reciprocal
  *  directions, the watertight permutation and shear, and the validity test
- *  (an invalid ray is an inactive lane with an empty interval). */
+ *  (an invalid ray is an inactive lane with an empty interval), and the
+ *  error scales of the triangle test from the scene's box [lo, hi]
+ *  (sgrt_kray_scales, the same arithmetic lane by lane). */
 SGRT_FORCE_INLINE void sgrt_kpacket_init(sgrt_kpacket *p, float16 ox, float16 oy, float16 oz, float16 tmin,
-                                         float16 dx, float16 dy, float16 dz, float16 tmax)
+                                         float16 dx, float16 dy, float16 dz, float16 tmax, float3 lo, float3 hi)
 {
     p->ox = ox;
     p->oy = oy;
@@ -162,6 +165,14 @@ SGRT_FORCE_INLINE void sgrt_kpacket_init(sgrt_kpacket *p, float16 ox, float16 oy
     p->oky = sgrt_lanes16(ox, oy, oz, (uint)p->uky);
     p->okz = sgrt_lanes16(ox, oy, oz, (uint)p->ukz);
     p->crossing = !sgrt_any16(ok & (isinf(p->ix) | isinf(p->iy) | isinf(p->iz)));
+    float16 ex = fmax(fabs((float16)lo.x - ox), fabs((float16)hi.x - ox));
+    float16 ey = fmax(fabs((float16)lo.y - oy), fabs((float16)hi.y - oy));
+    float16 ez = fmax(fabs((float16)lo.z - oz), fabs((float16)hi.z - oz));
+    float16 m = fmax(sgrt_comp16(ex, ey, ez, k_x), sgrt_comp16(ex, ey, ez, k_y)) + sgrt_comp16(ex, ey, ez, kz);
+    float16 sc = (float16)0x1.1p-21f * m;
+    p->eps_loose = (float16)0x1p-18f * m * m;
+    p->eps_n = (float16)0x1p-20f * m;
+    p->eps_0 = sc * sc;
 }
 
 /** Lanes a and b of the eight 16-float loads r0..r7 of 16 ray records (two
@@ -172,7 +183,8 @@ SGRT_FORCE_INLINE void sgrt_kpacket_init(sgrt_kpacket *p, float16 ox, float16 oy
 /** Load the packet of rays first .. first + 15 of count (sgrt_ray records,
  *  8 floats each: ox oy oz tmin dx dy dz tmax); lanes past count are
  *  padding (inactive). A full packet is read as eight 16-float loads. */
-SGRT_FORCE_INLINE void sgrt_kpacket_load(sgrt_kpacket *p, __global const sgrt_ray *rays, uint first, uint count)
+SGRT_FORCE_INLINE void sgrt_kpacket_load(sgrt_kpacket *p, __global const sgrt_ray *rays, uint first, uint count,
+                                         float3 lo, float3 hi)
 {
     if (first + 16u <= count) {
         __global const float *f = (__global const float *)(rays + first);
@@ -188,7 +200,7 @@ SGRT_FORCE_INLINE void sgrt_kpacket_load(sgrt_kpacket *p, __global const sgrt_ra
         float16 r4 = vload16(4, f), r5 = vload16(5, f), r6 = vload16(6, f), r7 = vload16(7, f);
         sgrt_kpacket_init(p, SGRT_RAY_COMPONENT(s0, s8), SGRT_RAY_COMPONENT(s1, s9), SGRT_RAY_COMPONENT(s2, sa),
                           SGRT_RAY_COMPONENT(s3, sb), SGRT_RAY_COMPONENT(s4, sc), SGRT_RAY_COMPONENT(s5, sd),
-                          SGRT_RAY_COMPONENT(s6, se), SGRT_RAY_COMPONENT(s7, sf));
+                          SGRT_RAY_COMPONENT(s6, se), SGRT_RAY_COMPONENT(s7, sf), lo, hi);
         return;
     }
     /* The last, partial packet: padding lanes get an empty interval
@@ -208,46 +220,97 @@ SGRT_FORCE_INLINE void sgrt_kpacket_load(sgrt_kpacket *p, __global const sgrt_ra
         c[7][l] = in.tmax;
     }
     sgrt_kpacket_init(p, vload16(0, c[0]), vload16(0, c[1]), vload16(0, c[2]), vload16(0, c[3]), vload16(0, c[4]),
-                      vload16(0, c[5]), vload16(0, c[6]), vload16(0, c[7]));
+                      vload16(0, c[5]), vload16(0, c[6]), vload16(0, c[7]), lo, hi);
 }
 
-/** The watertight test of intersect.h on 16 lanes, from the vertices
+/** The float part of the test of intersect.h on 16 lanes, from the vertices
  *  relative to the lanes' origins, already permuted (a_x = A[kx] - O[kx],
- *  ..., c_z = C[kz] - O[kz]); returns the active lanes that hit in
- *  [tmin, tmax) and writes their t, u, v (other lanes untouched). */
+ *  ..., c_z = C[kz] - O[kz]), with the same arithmetic as sgrt_intersect
+ *  lane by lane; returns the active lanes that hit in [tmin, tmax) and
+ *  writes their t, u, v (other lanes untouched). *exact receives the lanes
+ *  the float bounds leave undecided or whose t they cannot vouch for: the
+ *  caller re-evaluates those with sgrt_intersect_exact. */
 SGRT_FORCE_INLINE int16 sgrt_intersect16_permuted(const sgrt_kpacket *p, float16 a_x, float16 a_y, float16 a_z,
                                                   float16 b_x, float16 b_y, float16 b_z, float16 c_x,
-                                                  float16 c_y, float16 c_z, float16 *t, float16 *u, float16 *v)
+                                                  float16 c_y, float16 c_z, float16 *t, float16 *u, float16 *v,
+                                                  int16 *exact)
 {
-    float16 ax = a_x - p->sx * a_z, ay = a_y - p->sy * a_z;
-    float16 bx = b_x - p->sx * b_z, by = b_y - p->sy * b_z;
-    float16 cx = c_x - p->sx * c_z, cy = c_y - p->sy * c_z;
+    float16 pax = p->sx * a_z, pay = p->sy * a_z, pbx = p->sx * b_z, pby = p->sy * b_z, pcx = p->sx * c_z,
+            pcy = p->sy * c_z;
+    float16 ax = a_x - pax, ay = a_y - pay;
+    float16 bx = b_x - pbx, by = b_y - pby;
+    float16 cx = c_x - pcx, cy = c_y - pcy;
     float16 eu = cx * by - cy * bx;
     float16 ev = ax * cy - ay * cx;
     float16 ew = bx * ay - by * ax;
-    float16 zero = (float16)0.0f;
-    int16 neg = (eu < zero) | (ev < zero) | (ew < zero);
-    int16 pos = (eu > zero) | (ev > zero) | (ew > zero);
-    /* Early out: most triangles of a leaf lie outside every lane, and the
-     * guard and the division below are the larger half of the work. */
-    int16 inside = p->active & ~(neg & pos);
-    if (!sgrt_any16(inside))
+    *exact = (int16)0;
+    /* Early out: most triangles of a leaf lie outside every lane by far
+     * more than the ray's loose bound, and the rest of the test is the
+     * larger half of the work. */
+    float16 m = fmin(-fmin(fmin(eu, ev), ew), fmax(fmax(eu, ev), ew));
+    int16 cand = p->active & ~(m > p->eps_loose);
+    if (!sgrt_any16(cand))
         return (int16)0;
+    float16 n = ((fabs(ax) + fabs(ay)) + (fabs(bx) + fabs(by))) + (fabs(cx) + fabs(cy));
+    cand &= ~((m > (float16)0.0f) & (m > p->eps_n * n + p->eps_0));
+    if (!sgrt_any16(cand))
+        return (int16)0;
+    float16 max_ = fabs(a_x) + fabs(pax), may = fabs(a_y) + fabs(pay);
+    float16 mbx = fabs(b_x) + fabs(pbx), mby = fabs(b_y) + fabs(pby);
+    float16 mcx = fabs(c_x) + fabs(pcx), mcy = fabs(c_y) + fabs(pcy);
+    float16 k20 = (float16)0x1p-20f;
+    float16 tu = k20 * (((fabs(cx) * mby + fabs(by) * mcx) + fabs(cy) * mbx) + fabs(bx) * mcy) + p->eps_0;
+    float16 tv = k20 * (((fabs(ax) * mcy + fabs(cy) * max_) + fabs(ay) * mcx) + fabs(cx) * may) + p->eps_0;
+    float16 tw = k20 * (((fabs(bx) * may + fabs(ay) * mbx) + fabs(by) * max_) + fabs(ax) * mby) + p->eps_0;
+    int16 pos = (eu > tu) & (ev > tv) & (ew > tw), neg = (eu < -tu) & (ev < -tv) & (ew < -tw);
+    int16 out = ((eu < -tu) | (ev < -tv) | (ew < -tw)) & ((eu > tu) | (ev > tv) | (ew > tw));
+    int16 decided = cand & (pos | neg);
+    int16 undecided = cand & ~(pos | neg) & ~out;
     float16 det = eu + ev + ew;
-    /* The grazing guard of intersect.h, lane by lane. */
-    float16 max_ = fabs(a_x) + fabs(p->sx * a_z), may = fabs(a_y) + fabs(p->sy * a_z);
-    float16 mbx = fabs(b_x) + fabs(p->sx * b_z), mby = fabs(b_y) + fabs(p->sy * b_z);
-    float16 mcx = fabs(c_x) + fabs(p->sx * c_z), mcy = fabs(c_y) + fabs(p->sy * c_z);
-    float16 bound = fabs(cx) * mby + fabs(by) * mcx + fabs(cy) * mbx + fabs(bx) * mcy + fabs(ax) * mcy +
-                    fabs(cy) * max_ + fabs(ay) * mcx + fabs(cx) * may + fabs(bx) * may + fabs(ay) * mbx +
-                    fabs(by) * max_ + fabs(ax) * mby;
     float16 tt = (eu * a_z + ev * b_z + ew * c_z) * p->sz;
     float16 rcp = (float16)1.0f / det;
     float16 th = tt * rcp;
-    int16 hit = inside & (fabs(det) > (float16)0x1p-21f * bound) & (th >= p->tmin) & (th < p->tmax);
+    /* The error bound of t of sgrt_intersect, lane by lane. */
+    float16 zs = fmax(fmax(a_z, b_z), c_z) - fmin(fmin(a_z, b_z), c_z);
+    float16 zm = fmax(fmax(fabs(a_z), fabs(b_z)), fabs(c_z));
+    float16 se = (tu + tv) + tw;
+    float16 bound = ((float16)2.0f * se * zs / (fabs(det) - se) + (float16)0x1p-20f * zm) * fabs(p->sz);
+    int16 tok = (se < (float16)0.5f * fabs(det)) & (bound <= (float16)0x1p-18f * fabs(th));
+    *exact = undecided | (decided & ~tok);
+    int16 hit = decided & tok & (th >= p->tmin) & (th < p->tmax);
     *t = select(*t, th, hit);
     *u = select(*u, ev * rcp, hit);
     *v = select(*v, ew * rcp, hit);
+    return hit;
+}
+
+/** Lane l of a float16 / int16 (private vectors). */
+#define SGRT_LANE_F(x, l) (((const float *)&(x))[l])
+#define SGRT_LANE_I(x, l) (((const int *)&(x))[l])
+
+/** The exact re-evaluation of intersect.h for the lanes of mask `exact`,
+ *  one lane at a time with the single-ray code: the same hits as
+ *  sgrt_intersect. Adds the lanes that hit to `hit` and writes their t, u,
+ *  v. */
+extern inline int16 sgrt_intersect16_exact(const sgrt_kpacket *p, __global const sgrt_triangle *tri, int16 exact,
+                                           int16 hit, float16 *t, float16 *u, float16 *v)
+{
+    sgrt_triangle tv = *tri;
+    for (int l = 0; l < SGRT_PACKET_SIZE; ++l) {
+        if (!SGRT_LANE_I(exact, l))
+            continue;
+        float th, uh, vh;
+        float3 o = (float3)(SGRT_LANE_F(p->ox, l), SGRT_LANE_F(p->oy, l), SGRT_LANE_F(p->oz, l));
+        float3 d = (float3)(SGRT_LANE_F(p->dx, l), SGRT_LANE_F(p->dy, l), SGRT_LANE_F(p->dz, l));
+        if (sgrt_intersect_exact(o, d, SGRT_LANE_I(p->kx, l), SGRT_LANE_I(p->ky, l), SGRT_LANE_I(p->kz, l),
+                                 SGRT_LANE_F(p->tmin, l), SGRT_LANE_F(p->tmax, l), tv.v0.xyz, tv.v1.xyz, tv.v2.xyz,
+                                 &th, &uh, &vh)) {
+            ((float *)t)[l] = th;
+            ((float *)u)[l] = uh;
+            ((float *)v)[l] = vh;
+            ((int *)&hit)[l] = -1;
+        }
+    }
     return hit;
 }
 
@@ -261,25 +324,30 @@ SGRT_FORCE_INLINE int16 sgrt_intersect16_permuted(const sgrt_kpacket *p, float16
 SGRT_FORCE_INLINE int16 sgrt_intersect16(const sgrt_kpacket *p, __global const sgrt_triangle *tri, float16 *t,
                                          float16 *u, float16 *v)
 {
+    int16 hit, exact;
     if (p->kuniform) {
         __global const float *f = (__global const float *)tri; /* v0 at 0..2, v1 at 4..6, v2 at 8..10 */
         int kx = p->ukx, ky = p->uky, kz = p->ukz;
-        return sgrt_intersect16_permuted(p, (float16)f[kx] - p->okx, (float16)f[ky] - p->oky,
-                                         (float16)f[kz] - p->okz, (float16)f[4 + kx] - p->okx,
-                                         (float16)f[4 + ky] - p->oky, (float16)f[4 + kz] - p->okz,
-                                         (float16)f[8 + kx] - p->okx, (float16)f[8 + ky] - p->oky,
-                                         (float16)f[8 + kz] - p->okz, t, u, v);
+        hit = sgrt_intersect16_permuted(p, (float16)f[kx] - p->okx, (float16)f[ky] - p->oky,
+                                        (float16)f[kz] - p->okz, (float16)f[4 + kx] - p->okx,
+                                        (float16)f[4 + ky] - p->oky, (float16)f[4 + kz] - p->okz,
+                                        (float16)f[8 + kx] - p->okx, (float16)f[8 + ky] - p->oky,
+                                        (float16)f[8 + kz] - p->okz, t, u, v, &exact);
+    } else {
+        sgrt_triangle tv = *tri;
+        float3 v0 = tv.v0.xyz, v1 = tv.v1.xyz, v2 = tv.v2.xyz;
+        float16 a_x = (float16)v0.x - p->ox, a_y = (float16)v0.y - p->oy, a_z = (float16)v0.z - p->oz;
+        float16 b_x = (float16)v1.x - p->ox, b_y = (float16)v1.y - p->oy, b_z = (float16)v1.z - p->oz;
+        float16 c_x = (float16)v2.x - p->ox, c_y = (float16)v2.y - p->oy, c_z = (float16)v2.z - p->oz;
+        hit = sgrt_intersect16_permuted(
+            p, sgrt_comp16(a_x, a_y, a_z, p->kx), sgrt_comp16(a_x, a_y, a_z, p->ky),
+            sgrt_comp16(a_x, a_y, a_z, p->kz), sgrt_comp16(b_x, b_y, b_z, p->kx), sgrt_comp16(b_x, b_y, b_z, p->ky),
+            sgrt_comp16(b_x, b_y, b_z, p->kz), sgrt_comp16(c_x, c_y, c_z, p->kx), sgrt_comp16(c_x, c_y, c_z, p->ky),
+            sgrt_comp16(c_x, c_y, c_z, p->kz), t, u, v, &exact);
     }
-    sgrt_triangle tv = *tri;
-    float3 v0 = tv.v0.xyz, v1 = tv.v1.xyz, v2 = tv.v2.xyz;
-    float16 a_x = (float16)v0.x - p->ox, a_y = (float16)v0.y - p->oy, a_z = (float16)v0.z - p->oz;
-    float16 b_x = (float16)v1.x - p->ox, b_y = (float16)v1.y - p->oy, b_z = (float16)v1.z - p->oz;
-    float16 c_x = (float16)v2.x - p->ox, c_y = (float16)v2.y - p->oy, c_z = (float16)v2.z - p->oz;
-    return sgrt_intersect16_permuted(
-        p, sgrt_comp16(a_x, a_y, a_z, p->kx), sgrt_comp16(a_x, a_y, a_z, p->ky), sgrt_comp16(a_x, a_y, a_z, p->kz),
-        sgrt_comp16(b_x, b_y, b_z, p->kx), sgrt_comp16(b_x, b_y, b_z, p->ky), sgrt_comp16(b_x, b_y, b_z, p->kz),
-        sgrt_comp16(c_x, c_y, c_z, p->kx), sgrt_comp16(c_x, c_y, c_z, p->ky), sgrt_comp16(c_x, c_y, c_z, p->kz), t,
-        u, v);
+    if (sgrt_any16(exact))
+        hit = sgrt_intersect16_exact(p, tri, exact, hit, t, u, v);
+    return hit;
 }
 
 #endif

@@ -101,14 +101,14 @@ extern inline float sgrt_power_heuristic(float a, float b)
     do {                                                                                                       \
         sgrt_kray shadow_;                                                                                     \
         sgrt_hit blocker_;                                                                                     \
-        (result) = sgrt_kray_init(&shadow_, (p), 0.0f, (q) - (p), 1.0f)                                          \
+        (result) = sgrt_kray_init(&shadow_, (p), 0.0f, (q) - (p), 1.0f, SGRT_SCENE_BOX)                                        \
                        ? sgrt_accel_any(&shadow_, tris, num_triangles SGRT_ACCEL_KERNEL_ARGS,                  \
                                         &blocker_ SGRT_CTR_ARG)                                                \
                        : 1;                                                                                    \
     } while (0)
 
 __kernel void sgrt_pathtrace(const sgrt_camera cam, const sgrt_frame frame, __global const sgrt_triangle *tris,
-                             uint num_triangles SGRT_ACCEL_KERNEL_PARAMS SGRT_MATERIAL_KERNEL_PARAMS
+                             uint num_triangles SGRT_SCENE_BOX_PARAMS SGRT_ACCEL_KERNEL_PARAMS SGRT_MATERIAL_KERNEL_PARAMS
                                  SGRT_LIGHT_KERNEL_PARAMS SGRT_EMITTER_KERNEL_PARAMS,
                              __global float4 *accum)
 {
@@ -136,7 +136,7 @@ __kernel void sgrt_pathtrace(const sgrt_camera cam, const sgrt_frame frame, __gl
             int tail = depth > frame.max_bounces;
             sgrt_kray ray;
             sgrt_hit hit;
-            if (!sgrt_kray_init(&ray, org, 0.0f, dir, INFINITY))
+            if (!sgrt_kray_init(&ray, org, 0.0f, dir, INFINITY, SGRT_SCENE_BOX))
                 break;
             sgrt_accel_closest(&ray, tris, num_triangles SGRT_ACCEL_KERNEL_ARGS, &hit SGRT_CTR_ARG);
             if (hit.prim == SGRT_NO_HIT)

@@ -14,7 +14,7 @@
 
 __kernel void sgrt_raycast(__global float4 *image, const sgrt_camera cam, const sgrt_frame frame,
                            __global const sgrt_triangle *tris,
-                           uint num_triangles SGRT_ACCEL_KERNEL_PARAMS SGRT_MATERIAL_KERNEL_PARAMS
+                           uint num_triangles SGRT_SCENE_BOX_PARAMS SGRT_ACCEL_KERNEL_PARAMS SGRT_MATERIAL_KERNEL_PARAMS
                                SGRT_LIGHT_KERNEL_PARAMS)
 {
     uint x = get_global_id(0), y = get_global_id(1);
@@ -31,7 +31,7 @@ __kernel void sgrt_raycast(__global float4 *image, const sgrt_camera cam, const 
     for (int depth = 0; depth <= SGRT_MIRROR_DEPTH; ++depth) {
         sgrt_kray ray;
         sgrt_hit hit;
-        if (!sgrt_kray_init(&ray, org, 0.0f, dir, INFINITY))
+        if (!sgrt_kray_init(&ray, org, 0.0f, dir, INFINITY, SGRT_SCENE_BOX))
             break;
         sgrt_accel_closest(&ray, tris, num_triangles SGRT_ACCEL_KERNEL_ARGS, &hit SGRT_CTR_ARG);
         if (hit.prim == SGRT_NO_HIT)
@@ -57,7 +57,7 @@ __kernel void sgrt_raycast(__global float4 *image, const sgrt_camera cam, const 
             sgrt_kray shadow;
             sgrt_hit blocker;
             /* t in units of to_light: the light sits at t = 1. */
-            if (sgrt_kray_init(&shadow, p_off, 0.0f, to_light, 1.0f) &&
+            if (sgrt_kray_init(&shadow, p_off, 0.0f, to_light, 1.0f, SGRT_SCENE_BOX) &&
                 sgrt_accel_any(&shadow, tris, num_triangles SGRT_ACCEL_KERNEL_ARGS,
                                &blocker SGRT_CTR_ARG))
                 continue;

@@ -13,7 +13,7 @@
 
 __kernel void sgrt_trace(__global const sgrt_ray *rays, __global sgrt_hit *hits, uint count,
                          __global const sgrt_triangle *tris,
-                         uint num_triangles SGRT_ACCEL_KERNEL_PARAMS SGRT_STATS_KERNEL_PARAM)
+                         uint num_triangles SGRT_SCENE_BOX_PARAMS SGRT_ACCEL_KERNEL_PARAMS SGRT_STATS_KERNEL_PARAM)
 {
     uint gid = get_global_id(0);
     if (gid >= count)
@@ -28,8 +28,8 @@ __kernel void sgrt_trace(__global const sgrt_ray *rays, __global sgrt_hit *hits,
     sgrt_counters *ctr = &c;
 #endif
     sgrt_kray ray;
-    if (sgrt_kray_init(&ray, (float3)(in.ox, in.oy, in.oz), in.tmin, (float3)(in.dx, in.dy, in.dz),
-                       in.tmax)) {
+    if (sgrt_kray_init(&ray, (float3)(in.ox, in.oy, in.oz), in.tmin, (float3)(in.dx, in.dy, in.dz), in.tmax,
+                       SGRT_SCENE_BOX)) {
 #if SGRT_HAS_ANY_HIT
         sgrt_accel_any(&ray, tris, num_triangles SGRT_ACCEL_KERNEL_ARGS, &hit SGRT_CTR_ARG);
 #else
@@ -49,7 +49,7 @@ __kernel void sgrt_trace(__global const sgrt_ray *rays, __global sgrt_hit *hits,
  * packet and go to counters[g]. */
 __kernel void sgrt_trace_packet(__global const sgrt_ray *rays, __global sgrt_hit *hits, uint count,
                                 __global const sgrt_triangle *tris,
-                                uint num_triangles SGRT_ACCEL_KERNEL_PARAMS SGRT_STATS_KERNEL_PARAM)
+                                uint num_triangles SGRT_SCENE_BOX_PARAMS SGRT_ACCEL_KERNEL_PARAMS SGRT_STATS_KERNEL_PARAM)
 {
     uint g = get_global_id(0);
     uint first = g * SGRT_PACKET_SIZE;
@@ -60,7 +60,7 @@ __kernel void sgrt_trace_packet(__global const sgrt_ray *rays, __global sgrt_hit
     sgrt_counters *ctr = &c;
 #endif
     sgrt_kpacket p;
-    sgrt_kpacket_load(&p, rays, first, count);
+    sgrt_kpacket_load(&p, rays, first, count, SGRT_SCENE_BOX);
     sgrt_kpacket_hit h;
 #if SGRT_HAS_ANY_HIT
     sgrt_accel_any_packet(&p, tris, num_triangles SGRT_ACCEL_KERNEL_ARGS, &h SGRT_CTR_ARG);

@@ -143,6 +143,23 @@ sgrt_status sgrt_device_scene_create(sgrt_context *ctx, const sgrt_scene *scene,
             st = SGRT_ERR_OUT_OF_MEMORY;
             goto fail;
         }
+        /* The box of the uploaded vertices: the triangle test's error scales
+         * (kernels/intersect.h). Empty scenes get a point. */
+        cl_float4 lo = {{0.0f, 0.0f, 0.0f, 0.0f}}, hi = lo;
+        for (uint32_t i = 0; i < nt; ++i) {
+            const sgrt_float4 *v[3] = {&tris[i].v0, &tris[i].v1, &tris[i].v2};
+            for (int k = 0; k < 3; ++k) {
+                const float c[3] = {v[k]->x, v[k]->y, v[k]->z};
+                for (int a = 0; a < 3; ++a) {
+                    if ((i == 0 && k == 0) || c[a] < lo.s[a])
+                        lo.s[a] = c[a];
+                    if ((i == 0 && k == 0) || c[a] > hi.s[a])
+                        hi.s[a] = c[a];
+                }
+            }
+        }
+        ds->box_lo = lo;
+        ds->box_hi = hi;
         st = upload(ds, "triangles", tris, (size_t)nt * sizeof(sgrt_triangle), &ds->tris);
         free(tris);
         if (st != SGRT_OK)
@@ -238,6 +255,8 @@ sgrt_status sgrt_device_scene_geometry_args(const sgrt_device_scene *ds, cl_kern
     cl_uint n = sgrt_device_scene_triangles(ds);
     SGRT_CL_TRY(clSetKernelArg(kernel, (*arg)++, sizeof(cl_mem), &ds->tris), st, fail);
     SGRT_CL_TRY(clSetKernelArg(kernel, (*arg)++, sizeof(cl_uint), &n), st, fail);
+    SGRT_CL_TRY(clSetKernelArg(kernel, (*arg)++, sizeof(cl_float4), &ds->box_lo), st, fail);
+    SGRT_CL_TRY(clSetKernelArg(kernel, (*arg)++, sizeof(cl_float4), &ds->box_hi), st, fail);
     for (uint32_t i = 0; i < ds->accel->num_buffers; ++i)
         SGRT_CL_TRY(clSetKernelArg(kernel, (*arg)++, sizeof(cl_mem), &ds->accel_mem[i]), st, fail);
 fail:

@@ -31,6 +31,7 @@ typedef struct sgrt_device_scene {
     char options[SGRT_OPTIONS_MAX]; /**< the -D options the program was built with */
     cl_program program;            /**< owned by ctx's program cache */
     cl_mem tris;                   /**< sgrt_triangle per triangle */
+    cl_float4 box_lo, box_hi;      /**< box of the uploaded vertices (kernel argument) */
     cl_mem accel_mem[SGRT_ACCEL_MAX_BUFFERS];
     cl_mem materials, tri_material, lights; /**< NULL when the features leave them out */
     sgrt_device_buffer buffers[SGRT_DEVICE_MAX_BUFFERS];
@@ -91,7 +92,8 @@ void sgrt_device_scene_hits_to_scene(const sgrt_device_scene *ds, sgrt_hit *hits
  *  place; an id out of range is an error naming it. */
 sgrt_status sgrt_device_scene_ids_to_device(const sgrt_device_scene *ds, uint32_t *ids, uint32_t count);
 
-/** Set the geometry block of kernel arguments from index *arg on; advances *arg. */
+/** Set the geometry block of kernel arguments from index *arg on (triangles,
+ *  their count, the box of their vertices, the accel buffers); advances *arg. */
 sgrt_status sgrt_device_scene_geometry_args(const sgrt_device_scene *ds, cl_kernel kernel, cl_uint *arg);
 /** Set the material and light blocks (those the features include). */
 sgrt_status sgrt_device_scene_shading_args(const sgrt_device_scene *ds, cl_kernel kernel, cl_uint *arg);
