@@ -33,7 +33,7 @@ extern inline void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triang
     hit->u = hit->v = 0.0f;
     for (uint i = 0; i < num_triangles; ++i) {
         SGRT_COUNT(pit, 1);
-        sgrt_test_prim(ray, tris, i, hit);
+        sgrt_test_prim(ray, tris, i, hit SGRT_CTR_ARG);
     }
 }
 
@@ -46,7 +46,7 @@ extern inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *t
     hit->u = hit->v = 0.0f;
     for (uint i = 0; i < num_triangles; ++i) {
         SGRT_COUNT(pit, 1);
-        if (sgrt_test_prim(ray, tris, i, hit))
+        if (sgrt_test_prim(ray, tris, i, hit SGRT_CTR_ARG))
             return 1;
     }
     return 0;
@@ -63,7 +63,7 @@ extern inline void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgr
     h->prim = (uint16)SGRT_NO_HIT;
     for (uint i = 0; i < num_triangles; ++i) {
         SGRT_COUNT(pit, 1);
-        int16 hit = sgrt_intersect16(p, tris + i, &h->t, &h->u, &h->v);
+        int16 hit = sgrt_intersect16(p, tris + i, &h->t, &h->u, &h->v SGRT_CTR_ARG);
         p->tmax = select(p->tmax, h->t, hit);
         h->prim = select(h->prim, (uint16)i, as_uint16(hit));
     }
@@ -78,7 +78,7 @@ extern inline void sgrt_accel_any_packet(sgrt_kpacket *p, __global const sgrt_tr
     h->prim = (uint16)SGRT_NO_HIT;
     for (uint i = 0; i < num_triangles && sgrt_any16(p->active); ++i) {
         SGRT_COUNT(pit, 1);
-        int16 hit = sgrt_intersect16(p, tris + i, &h->t, &h->u, &h->v);
+        int16 hit = sgrt_intersect16(p, tris + i, &h->t, &h->u, &h->v SGRT_CTR_ARG);
         h->prim = select(h->prim, (uint16)i, as_uint16(hit));
         p->active &= ~hit; /* a lane is done at its first hit */
     }

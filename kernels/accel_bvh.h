@@ -200,7 +200,7 @@ extern inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *t
         uint end = w0 + (w1 & SGRT_BVH_COUNT_MASK);
         for (uint i = w0; i < end; ++i) {
             SGRT_COUNT(pit, 1);
-            if (sgrt_test_prim(ray, tris, SGRT_LEAF_PRIM(indices, i), hit)) {
+            if (sgrt_test_prim(ray, tris, SGRT_LEAF_PRIM(indices, i), hit SGRT_CTR_ARG)) {
                 found = 1;
                 if (anyhit)
                     return 1;
@@ -469,7 +469,7 @@ SGRT_FORCE_INLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_pa
         for (uint i = w0; i < end; ++i) {
             uint id = SGRT_LEAF_PRIM(indices, i);
             SGRT_COUNT(pit, 1);
-            int16 hit = sgrt_intersect16(p, tris + id, &h->t, &h->u, &h->v);
+            int16 hit = sgrt_intersect16(p, tris + id, &h->t, &h->u, &h->v SGRT_CTR_ARG);
             h->prim = select(h->prim, (uint16)id, as_uint16(hit));
             if (anyhit) {
                 live &= ~hit;

@@ -147,7 +147,7 @@ extern inline int sgrt_kd_trace(sgrt_kray *ray, __global const sgrt_triangle *tr
         for (uint i = 0; i < count; ++i) {
             uint prim = count == 1 ? n.word0 : kd_indices[n.word0 + i];
             SGRT_COUNT(pit, 1);
-            if (sgrt_test_prim(ray, tris, prim, hit)) {
+            if (sgrt_test_prim(ray, tris, prim, hit SGRT_CTR_ARG)) {
                 found = 1;
                 if (anyhit)
                     return 1;
@@ -300,7 +300,7 @@ extern inline void sgrt_kd_trace_packet(sgrt_kpacket *p, __global const sgrt_tri
         for (uint i = 0; i < count; ++i) {
             uint prim = count == 1 ? n.word0 : kd_indices[n.word0 + i];
             SGRT_COUNT(pit, 1);
-            int16 hit = sgrt_intersect16(p, tris + prim, &h->t, &h->u, &h->v);
+            int16 hit = sgrt_intersect16(p, tris + prim, &h->t, &h->u, &h->v SGRT_CTR_ARG);
             h->prim = select(h->prim, (uint16)prim, as_uint16(hit));
             if (anyhit) {
                 valid &= ~hit;

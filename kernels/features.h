@@ -82,6 +82,19 @@
 #define SGRT_FORCE_INLINE extern inline
 #endif
 
+/* SGRT_NOINLINE: `extern inline` kept out of line where the compiler can be
+ * told (clang's noinline): for rare, large paths called from hot loops (the
+ * exact re-evaluation of intersect.h), so that their code and the memory
+ * they need for lane-indexed accesses stay out of the loop. */
+#if defined(__has_attribute)
+#if __has_attribute(noinline)
+#define SGRT_NOINLINE extern inline __attribute__((noinline))
+#endif
+#endif
+#ifndef SGRT_NOINLINE
+#define SGRT_NOINLINE extern inline
+#endif
+
 /* SGRT_PREFETCH(p): a hint to fetch the cache line at global address p.
  * OpenCL's own prefetch() is an empty function in PoCL, so on a CPU target
  * (clang for x86-64 or AArch64, where the builtin becomes a prefetch

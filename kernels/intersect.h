@@ -22,25 +22,25 @@
  *     6.01 u Eu + 2 (4.001 u M)^2,  Eu = |cx| Mby + |by| Mcx + |cy| Mbx + |bx| Mcy,
  * M the largest Mx or My of the ray over the scene (the four first-order
  * terms, the two product roundings and the subtraction bounded by
- * 2.0002 u of the same products, and the second-order terms). Both bounds
- * are used doubled (2^-20 Eu >= 2 x 6.01 u Eu, (1.0625 2^-21 M)^2 >= 2 x
- * 32.02 u^2 M^2), so that
- * a sign they decide is the exact sign with a margin larger than the
- * error of the exact re-evaluation below.
+ * 2.0002 u of the same products, and the second-order terms). The kernels
+ * use 8 u Eu and (1.4375 2^-22 M)^2 = 33.06 u^2 M^2: a sign beyond them is
+ * the exact sign with a margin (a third of the bound) far larger than the
+ * error of the float-float re-evaluation below, so both agree on it.
  *   - Early out, for every triangle, from the ray's scale alone: with
  *     m = min(-min(e), max(e)) (> 0 when the signs differ), the triangle is
- *     outside when m > 2^-18 M^2 (Eu <= 4 M^2 for every edge), else when
- *     m > 2^-20 M N + (1.0625 2^-21 M)^2 with N the sum of the six |sheared
- *     coordinates| (Eu <= M N). M is computed once per ray from the scene's
- *     box (sgrt_kray_init): every vertex lies in it, and rounding is
- *     monotonic, so |fl(Q[k] - O[k])| is at most the larger of the rounded
- *     distances to the box's two faces and |fl(Sx a)| <= |a| (|Sx| <= 1).
+ *     outside when m > 2^-19 M^2 (Eu <= 4 M^2 for every edge: 24.05 u M^2
+ *     in all), else when m > 2^-21 M N + (1.4375 2^-22 M)^2 with N the sum
+ *     of the six |sheared coordinates| (Eu <= M N). M is computed once per
+ *     ray from the scene's box (sgrt_kray_init): every vertex lies in it,
+ *     and rounding is monotonic, so |fl(Q[k] - O[k])| is at most the larger
+ *     of the rounded distances to the box's two faces and |fl(Sx a)| <= |a|
+ *     (|Sx| <= 1).
  *   - Otherwise each edge gets its own bound from its vertices' Mx, My.
  *     All three beyond their bounds with one sign: inside, decided. One
  *     beyond on each side: outside. Else undecided.
  *   - Inside and decided, t = T / det in float is kept when the bounds sum
- *     to less than half of |det| and t's error bound (sgrt_intersect) is at
- *     most 2^-18 of t, else t is recomputed exactly.
+ *     to less than a quarter of |det| and t's error bound (sgrt_intersect)
+ *     is at most 2^-17 of t, else t is recomputed exactly.
  * An undecided triangle (the ray passes within the rounding bound of an edge
  * or vertex, or is edge-on) and an inaccurate t are re-evaluated in
  * float-float arithmetic (sgrt_intersect_exact): relative error of order
@@ -51,8 +51,7 @@
  * order, which negates it exactly in float (FP contraction is off) and in
  * float-float (sgrt_ff_mul is commutative, every operation is symmetric
  * under negation). A sign that the float bounds decide is the exact sign
- * with twice its error as margin, and the float-float value then has the
- * same sign; two float-float evaluations of one edge are exact negatives. So
+ * with a margin, and the float-float value then has the same sign; two float-float evaluations of one edge are exact negatives. So
  * both triangles of an edge see one sign for it, and a ray through a
  * closed mesh cannot pass between them.
  *
@@ -75,7 +74,7 @@ typedef struct sgrt_kray {
     int kx, ky, kz; /**< axis permutation of the watertight test */
     float sx, sy, sz; /**< shear constants */
     /** Error scales of the triangle test from the ray's M over the scene's
-     *  box (header comment): 2^-18 M^2, 2^-20 M, (1.0625 2^-21 M)^2. */
+     *  box (header comment): 2^-19 M^2, 2^-21 M, (1.4375 2^-22 M)^2. */
     float eps_loose, eps_n, eps_0;
 } sgrt_kray;
 
@@ -93,8 +92,8 @@ extern inline float3 sgrt_kray_scales(float3 o, int kx, int ky, int kz, float3 l
 {
     float3 e = fmax(fabs(lo - o), fabs(hi - o));
     float m = fmax(sgrt_comp(e, kx), sgrt_comp(e, ky)) + sgrt_comp(e, kz);
-    float s = 0x1.1p-21f * m;
-    return (float3)(0x1p-18f * m * m, 0x1p-20f * m, s * s);
+    float s = 0x1.7p-22f * m;
+    return (float3)(0x1p-19f * m * m, 0x1p-21f * m, s * s);
 }
 
 /** Prepare a ray; returns 0 for a ray that can hit nothing (zero or
@@ -218,7 +217,7 @@ extern inline sgrt_ff sgrt_ff_edge(sgrt_ff px, sgrt_ff py, sgrt_ff qx, sgrt_ff q
  *  about u^2 of their magnitudes; t = (sum e_i Q_i[kz] / det) / d[kz] and
  *  the barycentrics rounded to float once. A determinant within 2^-40 of
  *  its magnitudes is edge-on: a miss. Returns 1 for a hit in [tmin, tmax). */
-extern inline int sgrt_intersect_exact(float3 o, float3 d, int kx, int ky, int kz, float tmin, float tmax, float3 v0,
+SGRT_NOINLINE int sgrt_intersect_exact(float3 o, float3 d, int kx, int ky, int kz, float tmin, float tmax, float3 v0,
                                        float3 v1, float3 v2, float *t, float *u, float *v)
 {
     float dzr = sgrt_comp(d, kz);
@@ -260,7 +259,7 @@ extern inline int sgrt_intersect_exact(float3 o, float3 d, int kx, int ky, int k
 /** Test one triangle against the ray's current interval [tmin, tmax).
  *  Returns 1 and sets *t, *u, *v (barycentrics of v1, v2) on a hit. */
 extern inline int sgrt_intersect(const sgrt_kray *r, float3 v0, float3 v1, float3 v2, float *t, float *u,
-                                 float *v)
+                                 float *v SGRT_CTR_PARAM)
 {
     float3 a = v0 - r->org, b = v1 - r->org, c = v2 - r->org;
     float az = sgrt_comp(a, r->kz), bz = sgrt_comp(b, r->kz), cz = sgrt_comp(c, r->kz);
@@ -272,9 +271,8 @@ extern inline int sgrt_intersect(const sgrt_kray *r, float3 v0, float3 v1, float
     float by = sgrt_comp(b, r->ky) - pby;
     float cx = sgrt_comp(c, r->kx) - pcx;
     float cy = sgrt_comp(c, r->ky) - pcy;
-    float eu = cx * by - cy * bx;
-    float ev = ax * cy - ay * cx;
-    float ew = bx * ay - by * ax;
+    float pu1 = cx * by, pu2 = cy * bx, pv1 = ax * cy, pv2 = ay * cx, pw1 = bx * ay, pw2 = by * ax;
+    float eu = pu1 - pu2, ev = pv1 - pv2, ew = pw1 - pw2;
     /* Early out (header comment): m > 0 when the signs differ. fmin and
      * fmax skip a NaN as the comparisons of the paper do. */
     float m = fmin(-fmin(fmin(eu, ev), ew), fmax(fmax(eu, ev), ew));
@@ -289,33 +287,54 @@ extern inline int sgrt_intersect(const sgrt_kray *r, float3 v0, float3 v1, float
     float max_ = fabs(sgrt_comp(a, r->kx)) + fabs(pax), may = fabs(sgrt_comp(a, r->ky)) + fabs(pay);
     float mbx = fabs(sgrt_comp(b, r->kx)) + fabs(pbx), mby = fabs(sgrt_comp(b, r->ky)) + fabs(pby);
     float mcx = fabs(sgrt_comp(c, r->kx)) + fabs(pcx), mcy = fabs(sgrt_comp(c, r->ky)) + fabs(pcy);
-    float tu = 0x1p-20f * (((fabs(cx) * mby + fabs(by) * mcx) + fabs(cy) * mbx) + fabs(bx) * mcy) + r->eps_0;
-    float tv = 0x1p-20f * (((fabs(ax) * mcy + fabs(cy) * max_) + fabs(ay) * mcx) + fabs(cx) * may) + r->eps_0;
-    float tw = 0x1p-20f * (((fabs(bx) * may + fabs(ay) * mbx) + fabs(by) * max_) + fabs(ax) * mby) + r->eps_0;
+    float tu = 0x1p-21f * (((fabs(cx) * mby + fabs(by) * mcx) + fabs(cy) * mbx) + fabs(bx) * mcy) + r->eps_0;
+    float tv = 0x1p-21f * (((fabs(ax) * mcy + fabs(cy) * max_) + fabs(ay) * mcx) + fabs(cx) * may) + r->eps_0;
+    float tw = 0x1p-21f * (((fabs(bx) * may + fabs(ay) * mbx) + fabs(by) * max_) + fabs(ax) * mby) + r->eps_0;
     int pos = eu > tu && ev > tv && ew > tw, neg = eu < -tu && ev < -tv && ew < -tw;
     if (!pos && !neg) {
         int out = (eu < -tu || ev < -tv || ew < -tw) && (eu > tu || ev > tv || ew > tw);
         if (out)
             return 0;
+        SGRT_COUNT(exact, 1);
         return sgrt_intersect_exact(r->org, r->dir, r->kx, r->ky, r->kz, r->tmin, r->tmax, v0, v1, v2, t, u, v);
     }
     float det = eu + ev + ew;
     float tt = (eu * az + ev * bz + ew * cz) * r->sz;
     float rcp = 1.0f / det;
     float th = tt * rcp;
-    /* Error bound of th (docs/exactness.md): the barycentrics sum to 1 in
-     * both the exact and the float evaluation, so their errors move t by at
-     * most 2 se / (|det| - se) times the triangle's depth spread (se the sum
-     * of the edge bounds, below |det| / 2 here); the depths' rounding, that
-     * of the sum T and the spread's own by 16 u of the largest |depth|; all
-     * over |d[kz]|, against 2^-18 |th| (the rest of th's rounding is 3 u). */
+    /* Error bound of th (docs/exactness.md). th d[kz] is the depth, at the
+     * ray, of the plane through the float vertices (x, y, z) with the
+     * edge functions' product roundings (rho, at most 2.0002 u of the
+     * products) on top. Moving the vertices by at most Delta = 4.001 u of
+     * the largest magnitude moves that depth by at most the plane's slope
+     * (|gx| + |gy|) / |det| times Delta (first order; doubled, as the
+     * bounds are below a quarter of |det|); the product roundings move the
+     * barycentrics, which sum to 1, by at most rho / |det| each, times the
+     * depth spread zs; the depths' and the sum's roundings add 16 u of the
+     * largest |depth|; th's own rounding 4 u of it. A hit outside
+     * [tmin, tmax) by more than that is a miss. Otherwise th is kept when
+     * the bound is at most 2^-17 |th| and th is beyond tmin by more than
+     * it, else re-evaluated. tmax is compared with th as it is: during a
+     * closest-hit search it is the t of the best hit so far, both are
+     * within 2^-17 of their exact values, and a structure that tests a
+     * triangle again (the SG's references in several cells) finds the same
+     * th, which must not count as nearer. */
+    float gx = (az * (by - cy) + bz * (cy - ay)) + cz * (ay - by);
+    float gy = (az * (cx - bx) + bz * (ax - cx)) + cz * (bx - ax);
+    float mm = fmax(fmax(fmax(max_, may), fmax(mbx, mby)), fmax(mcx, mcy));
+    float rho = 0x1.1p-23f * (((fabs(pu1) + fabs(pu2)) + (fabs(pv1) + fabs(pv2))) + (fabs(pw1) + fabs(pw2)));
     float zs = fmax(fmax(az, bz), cz) - fmin(fmin(az, bz), cz);
     float zm = fmax(fmax(fabs(az), fabs(bz)), fabs(cz));
-    float se = (tu + tv) + tw;
-    float bound = (2.0f * se * zs / (fabs(det) - se) + 0x1p-20f * zm) * fabs(r->sz);
-    if (!(se < 0.5f * fabs(det) && bound <= 0x1p-18f * fabs(th)))
+    float se = (tu + tv) + tw, adet = fabs(det);
+    float err = (2.0f * (fabs(gx) + fabs(gy)) * (0x1.1p-22f * mm) + 2.5f * rho * zs) / adet + 0x1p-20f * zm;
+    float terr = err * fabs(r->sz) + 0x1p-22f * fabs(th), lo = th - terr, hi = th + terr;
+    if (se < 0.25f * adet && (hi < r->tmin || lo >= r->tmax))
+        return 0; /* outside the interval whatever the rounding */
+    if (!(se < 0.25f * adet && terr <= 0x1p-17f * fabs(th) && lo >= r->tmin)) {
+        SGRT_COUNT(exact, 1);
         return sgrt_intersect_exact(r->org, r->dir, r->kx, r->ky, r->kz, r->tmin, r->tmax, v0, v1, v2, t, u, v);
-    if (!(th >= r->tmin && th < r->tmax))
+    }
+    if (!(th < r->tmax))
         return 0;
     *t = th;
     *u = ev * rcp;
@@ -325,18 +344,19 @@ extern inline int sgrt_intersect(const sgrt_kray *r, float3 v0, float3 v1, float
 
 /** Load triangle `id` from the triangle buffer and test it. */
 extern inline int sgrt_intersect_id(const sgrt_kray *r, __global const sgrt_triangle *tris, uint id,
-                                    float *t, float *u, float *v)
+                                    float *t, float *u, float *v SGRT_CTR_PARAM)
 {
     sgrt_triangle tri = tris[id];
-    return sgrt_intersect(r, tri.v0.xyz, tri.v1.xyz, tri.v2.xyz, t, u, v);
+    return sgrt_intersect(r, tri.v0.xyz, tri.v1.xyz, tri.v2.xyz, t, u, v SGRT_CTR_ARG);
 }
 
 /** Test triangle `id` and, on a hit nearer than the ray's tmax, record it:
  *  shrink tmax and fill *hit. The leaf step every traversal shares. */
-extern inline int sgrt_test_prim(sgrt_kray *r, __global const sgrt_triangle *tris, uint id, sgrt_hit *hit)
+extern inline int sgrt_test_prim(sgrt_kray *r, __global const sgrt_triangle *tris, uint id,
+                                 sgrt_hit *hit SGRT_CTR_PARAM)
 {
     float t, u, v;
-    if (!sgrt_intersect_id(r, tris, id, &t, &u, &v))
+    if (!sgrt_intersect_id(r, tris, id, &t, &u, &v SGRT_CTR_ARG))
         return 0;
     r->tmax = t;
     hit->t = t;

@@ -65,6 +65,15 @@ SGRT_FORCE_INLINE int sgrt_hmax16(int16 v)
     return max(c.x, c.y);
 }
 
+/** Sum of 16 lanes. */
+SGRT_FORCE_INLINE int sgrt_hsum16(int16 v)
+{
+    int8 a = v.lo + v.hi;
+    int4 b = a.lo + a.hi;
+    int2 c = b.lo + b.hi;
+    return c.x + c.y;
+}
+
 /** 1 when some lane of the mask m is set. Every mask of the packet kernels
  *  is a comparison's result or made of them by &, | and ~, so its lanes
  *  are 0 or -1 and this equals OpenCL's any(m) (sign bits). PoCL's any()
@@ -169,9 +178,9 @@ SGRT_FORCE_INLINE void sgrt_kpacket_init(sgrt_kpacket *p, float16 ox, float16 oy
     float16 ey = fmax(fabs((float16)lo.y - oy), fabs((float16)hi.y - oy));
     float16 ez = fmax(fabs((float16)lo.z - oz), fabs((float16)hi.z - oz));
     float16 m = fmax(sgrt_comp16(ex, ey, ez, k_x), sgrt_comp16(ex, ey, ez, k_y)) + sgrt_comp16(ex, ey, ez, kz);
-    float16 sc = (float16)0x1.1p-21f * m;
-    p->eps_loose = (float16)0x1p-18f * m * m;
-    p->eps_n = (float16)0x1p-20f * m;
+    float16 sc = (float16)0x1.7p-22f * m;
+    p->eps_loose = (float16)0x1p-19f * m * m;
+    p->eps_n = (float16)0x1p-21f * m;
     p->eps_0 = sc * sc;
 }
 
@@ -240,9 +249,8 @@ SGRT_FORCE_INLINE int16 sgrt_intersect16_permuted(const sgrt_kpacket *p, float16
     float16 ax = a_x - pax, ay = a_y - pay;
     float16 bx = b_x - pbx, by = b_y - pby;
     float16 cx = c_x - pcx, cy = c_y - pcy;
-    float16 eu = cx * by - cy * bx;
-    float16 ev = ax * cy - ay * cx;
-    float16 ew = bx * ay - by * ax;
+    float16 pu1 = cx * by, pu2 = cy * bx, pv1 = ax * cy, pv2 = ay * cx, pw1 = bx * ay, pw2 = by * ax;
+    float16 eu = pu1 - pu2, ev = pv1 - pv2, ew = pw1 - pw2;
     *exact = (int16)0;
     /* Early out: most triangles of a leaf lie outside every lane by far
      * more than the ray's loose bound, and the rest of the test is the
@@ -258,10 +266,10 @@ SGRT_FORCE_INLINE int16 sgrt_intersect16_permuted(const sgrt_kpacket *p, float16
     float16 max_ = fabs(a_x) + fabs(pax), may = fabs(a_y) + fabs(pay);
     float16 mbx = fabs(b_x) + fabs(pbx), mby = fabs(b_y) + fabs(pby);
     float16 mcx = fabs(c_x) + fabs(pcx), mcy = fabs(c_y) + fabs(pcy);
-    float16 k20 = (float16)0x1p-20f;
-    float16 tu = k20 * (((fabs(cx) * mby + fabs(by) * mcx) + fabs(cy) * mbx) + fabs(bx) * mcy) + p->eps_0;
-    float16 tv = k20 * (((fabs(ax) * mcy + fabs(cy) * max_) + fabs(ay) * mcx) + fabs(cx) * may) + p->eps_0;
-    float16 tw = k20 * (((fabs(bx) * may + fabs(ay) * mbx) + fabs(by) * max_) + fabs(ax) * mby) + p->eps_0;
+    float16 k21 = (float16)0x1p-21f;
+    float16 tu = k21 * (((fabs(cx) * mby + fabs(by) * mcx) + fabs(cy) * mbx) + fabs(bx) * mcy) + p->eps_0;
+    float16 tv = k21 * (((fabs(ax) * mcy + fabs(cy) * max_) + fabs(ay) * mcx) + fabs(cx) * may) + p->eps_0;
+    float16 tw = k21 * (((fabs(bx) * may + fabs(ay) * mbx) + fabs(by) * max_) + fabs(ax) * mby) + p->eps_0;
     int16 pos = (eu > tu) & (ev > tv) & (ew > tw), neg = (eu < -tu) & (ev < -tv) & (ew < -tw);
     int16 out = ((eu < -tu) | (ev < -tv) | (ew < -tw)) & ((eu > tu) | (ev > tv) | (ew > tw));
     int16 decided = cand & (pos | neg);
@@ -271,13 +279,23 @@ SGRT_FORCE_INLINE int16 sgrt_intersect16_permuted(const sgrt_kpacket *p, float16
     float16 rcp = (float16)1.0f / det;
     float16 th = tt * rcp;
     /* The error bound of t of sgrt_intersect, lane by lane. */
+    float16 gx = (a_z * (by - cy) + b_z * (cy - ay)) + c_z * (ay - by);
+    float16 gy = (a_z * (cx - bx) + b_z * (ax - cx)) + c_z * (bx - ax);
+    float16 mm = fmax(fmax(fmax(max_, may), fmax(mbx, mby)), fmax(mcx, mcy));
+    float16 rho =
+        (float16)0x1.1p-23f * (((fabs(pu1) + fabs(pu2)) + (fabs(pv1) + fabs(pv2))) + (fabs(pw1) + fabs(pw2)));
     float16 zs = fmax(fmax(a_z, b_z), c_z) - fmin(fmin(a_z, b_z), c_z);
     float16 zm = fmax(fmax(fabs(a_z), fabs(b_z)), fabs(c_z));
-    float16 se = (tu + tv) + tw;
-    float16 bound = ((float16)2.0f * se * zs / (fabs(det) - se) + (float16)0x1p-20f * zm) * fabs(p->sz);
-    int16 tok = (se < (float16)0.5f * fabs(det)) & (bound <= (float16)0x1p-18f * fabs(th));
-    *exact = undecided | (decided & ~tok);
-    int16 hit = decided & tok & (th >= p->tmin) & (th < p->tmax);
+    float16 se = (tu + tv) + tw, adet = fabs(det);
+    float16 err = ((float16)2.0f * (fabs(gx) + fabs(gy)) * ((float16)0x1.1p-22f * mm) + (float16)2.5f * rho * zs) /
+                      adet +
+                  (float16)0x1p-20f * zm;
+    float16 terr = err * fabs(p->sz) + (float16)0x1p-22f * fabs(th), lo = th - terr, hi = th + terr;
+    int16 small = se < (float16)0.25f * adet;
+    int16 away = small & ((hi < p->tmin) | (lo >= p->tmax));
+    int16 tok = small & (terr <= (float16)0x1p-17f * fabs(th)) & (lo >= p->tmin);
+    *exact = undecided | (decided & ~tok & ~away);
+    int16 hit = decided & tok & (th < p->tmax);
     *t = select(*t, th, hit);
     *u = select(*u, ev * rcp, hit);
     *v = select(*v, ew * rcp, hit);
@@ -290,28 +308,31 @@ SGRT_FORCE_INLINE int16 sgrt_intersect16_permuted(const sgrt_kpacket *p, float16
 
 /** The exact re-evaluation of intersect.h for the lanes of mask `exact`,
  *  one lane at a time with the single-ray code: the same hits as
- *  sgrt_intersect. Adds the lanes that hit to `hit` and writes their t, u,
- *  v. */
-extern inline int16 sgrt_intersect16_exact(const sgrt_kpacket *p, __global const sgrt_triangle *tri, int16 exact,
-                                           int16 hit, float16 *t, float16 *u, float16 *v)
+ *  sgrt_intersect. Returns the lanes that hit and their t, u, v in *t, *u,
+ *  *v (other lanes undefined). Out of line and with outputs of its own, so
+ *  that its lane-indexed memory accesses leave the caller's vectors in
+ *  registers. */
+SGRT_NOINLINE int16 sgrt_intersect16_exact(const sgrt_kpacket *p, __global const sgrt_triangle *tri, int16 exact,
+                                           float16 *t, float16 *u, float16 *v)
 {
     sgrt_triangle tv = *tri;
+    float ft[SGRT_PACKET_SIZE], fu[SGRT_PACKET_SIZE], fv[SGRT_PACKET_SIZE];
+    int fh[SGRT_PACKET_SIZE];
     for (int l = 0; l < SGRT_PACKET_SIZE; ++l) {
+        fh[l] = 0;
+        ft[l] = fu[l] = fv[l] = 0.0f;
         if (!SGRT_LANE_I(exact, l))
             continue;
-        float th, uh, vh;
         float3 o = (float3)(SGRT_LANE_F(p->ox, l), SGRT_LANE_F(p->oy, l), SGRT_LANE_F(p->oz, l));
         float3 d = (float3)(SGRT_LANE_F(p->dx, l), SGRT_LANE_F(p->dy, l), SGRT_LANE_F(p->dz, l));
-        if (sgrt_intersect_exact(o, d, SGRT_LANE_I(p->kx, l), SGRT_LANE_I(p->ky, l), SGRT_LANE_I(p->kz, l),
-                                 SGRT_LANE_F(p->tmin, l), SGRT_LANE_F(p->tmax, l), tv.v0.xyz, tv.v1.xyz, tv.v2.xyz,
-                                 &th, &uh, &vh)) {
-            ((float *)t)[l] = th;
-            ((float *)u)[l] = uh;
-            ((float *)v)[l] = vh;
-            ((int *)&hit)[l] = -1;
-        }
+        fh[l] = -sgrt_intersect_exact(o, d, SGRT_LANE_I(p->kx, l), SGRT_LANE_I(p->ky, l), SGRT_LANE_I(p->kz, l),
+                                      SGRT_LANE_F(p->tmin, l), SGRT_LANE_F(p->tmax, l), tv.v0.xyz, tv.v1.xyz,
+                                      tv.v2.xyz, &ft[l], &fu[l], &fv[l]);
     }
-    return hit;
+    *t = vload16(0, ft);
+    *u = vload16(0, fu);
+    *v = vload16(0, fv);
+    return vload16(0, fh);
 }
 
 /** Test triangle `tri` against all active lanes; returns the lanes that
@@ -322,7 +343,7 @@ extern inline int16 sgrt_intersect16_exact(const sgrt_kpacket *p, __global const
  *  vertex took three masked moves); otherwise lane by lane. The same
  *  values either way, so the same hits. */
 SGRT_FORCE_INLINE int16 sgrt_intersect16(const sgrt_kpacket *p, __global const sgrt_triangle *tri, float16 *t,
-                                         float16 *u, float16 *v)
+                                         float16 *u, float16 *v SGRT_CTR_PARAM)
 {
     int16 hit, exact;
     if (p->kuniform) {
@@ -345,8 +366,15 @@ SGRT_FORCE_INLINE int16 sgrt_intersect16(const sgrt_kpacket *p, __global const s
             sgrt_comp16(b_x, b_y, b_z, p->kz), sgrt_comp16(c_x, c_y, c_z, p->kx), sgrt_comp16(c_x, c_y, c_z, p->ky),
             sgrt_comp16(c_x, c_y, c_z, p->kz), t, u, v, &exact);
     }
-    if (sgrt_any16(exact))
-        hit = sgrt_intersect16_exact(p, tri, exact, hit, t, u, v);
+    if (sgrt_any16(exact)) {
+        float16 te, ue, ve;
+        int16 he = sgrt_intersect16_exact(p, tri, exact, &te, &ue, &ve);
+        *t = select(*t, te, he);
+        *u = select(*u, ue, he);
+        *v = select(*v, ve, he);
+        hit |= he;
+        SGRT_COUNT(exact, (uint)-sgrt_hsum16(exact));
+    }
     return hit;
 }
 

@@ -156,7 +156,7 @@ extern inline int sgrt_sg_leaf(sgrt_kray *ray, __global const sgrt_triangle *tri
         uint id = SGRT_LEAF_PRIM(indices, off + j);
         float t, u, v;
         SGRT_COUNT(pit, 1);
-        if (sgrt_intersect_id(ray, tris, id, &t, &u, &v)) {
+        if (sgrt_intersect_id(ray, tris, id, &t, &u, &v SGRT_CTR_ARG)) {
             hit->t = t;
             hit->prim = id;
             hit->u = u;
@@ -180,7 +180,7 @@ extern inline int sgrt_sg_leaf16(sgrt_kpacket *p, __global const sgrt_triangle *
     for (uint j = 0; j < cnt; ++j) {
         uint id = SGRT_LEAF_PRIM(indices, off + j);
         SGRT_COUNT(pit, 1);
-        int16 hit = sgrt_intersect16(p, tris + id, &h->t, &h->u, &h->v);
+        int16 hit = sgrt_intersect16(p, tris + id, &h->t, &h->u, &h->v SGRT_CTR_ARG);
         h->prim = select(h->prim, (uint16)id, as_uint16(hit));
         if (anyhit)
             p->active &= ~hit;

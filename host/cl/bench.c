@@ -151,7 +151,7 @@ sgrt_status sgrt_bench_count(sgrt_device_scene *ds, const sgrt_ray *rays, uint32
     sgrt_status st = (hits && c) ? SGRT_OK : SGRT_ERR_OUT_OF_MEMORY;
     if (st == SGRT_OK)
         st = sgrt_trace_device(ds, rays, count, packet, hits, c, NULL);
-    *out = (sgrt_bench_counters){0, 0, 0, 0, 0, 0, 0};
+    *out = (sgrt_bench_counters){0, 0, 0, 0, 0, 0, 0, 0};
     for (uint32_t i = 0; st == SGRT_OK && i < items; ++i) {
         out->pit += c[i].pit;
         out->tin += c[i].tin;
@@ -160,6 +160,7 @@ sgrt_status sgrt_bench_count(sgrt_device_scene *ds, const sgrt_ray *rays, uint32
         out->pop += c[i].pop;
         out->stack_bytes += c[i].stack_bytes;
         out->node_bytes += c[i].node_bytes;
+        out->exact += c[i].exact;
     }
     free(hits);
     free(c);

@@ -15,6 +15,7 @@ typedef struct sgrt_bench_timing {
 /** Counter totals over a ray set (from a statistics build). */
 typedef struct sgrt_bench_counters {
     uint64_t pit, tin, tln, push, pop, stack_bytes, node_bytes;
+    uint64_t exact; /**< triangle tests re-evaluated exactly (kernels/intersect.h) */
 } sgrt_bench_counters;
 
 /** Trace the rays `warmup` + `runs` times and report the median, min and

@@ -244,7 +244,7 @@ int sgrt_cmd_bench(int argc, char **argv)
                     continue;
                 sgrt_device_scene *ds = NULL;
                 sgrt_bench_timing tm = {0, 0, 0, 0};
-                sgrt_bench_counters ctr = {0, 0, 0, 0, 0, 0, 0};
+                sgrt_bench_counters ctr = {0, 0, 0, 0, 0, 0, 0, 0};
                 const char *verdict = "ok";
                 char why[512] = "";
                 uint32_t spp = o.spp ? o.spp : 4, bounces = o.bounces_given ? o.bounces : 4;
@@ -357,10 +357,12 @@ int sgrt_cmd_bench(int argc, char **argv)
                     printf("%-10s %-8s %-7s %9u %10.4f %11llu %9.2f %10s\n", sgrt_accel_type_name(types[a]), mode,
                            kname, count, build_s[a], (unsigned long long)mem, per_tri, verdict);
                 if (o.stats && have && !is_raycast && !host)
-                    printf("           counters: pit %llu tin %llu tln %llu push %llu pop %llu stack %llu B node %llu B\n",
+                    printf("           counters: pit %llu tin %llu tln %llu push %llu pop %llu stack %llu B node %llu B "
+                           "exact %llu\n",
                            (unsigned long long)ctr.pit, (unsigned long long)ctr.tin, (unsigned long long)ctr.tln,
                            (unsigned long long)ctr.push, (unsigned long long)ctr.pop,
-                           (unsigned long long)ctr.stack_bytes, (unsigned long long)ctr.node_bytes);
+                           (unsigned long long)ctr.stack_bytes, (unsigned long long)ctr.node_bytes,
+                           (unsigned long long)ctr.exact);
                 if (json) {
                     const sgrt_accel_params *p = &ai->params;
                     fprintf(json, "%s  {\"scene\": ", first_record ? "" : ",\n");
@@ -392,10 +394,11 @@ int sgrt_cmd_bench(int argc, char **argv)
                                 tm.runs, warmup, tm.median, tm.min, tm.max, mrays);
                     if (o.stats && have && !is_raycast && !host)
                         fprintf(json, " \"pit\": %llu, \"tin\": %llu, \"tln\": %llu, \"push\": %llu, \"pop\": %llu,"
-                                      " \"stack_bytes\": %llu, \"node_bytes\": %llu,",
+                                      " \"stack_bytes\": %llu, \"node_bytes\": %llu, \"exact\": %llu,",
                                 (unsigned long long)ctr.pit, (unsigned long long)ctr.tin, (unsigned long long)ctr.tln,
                                 (unsigned long long)ctr.push, (unsigned long long)ctr.pop,
-                                (unsigned long long)ctr.stack_bytes, (unsigned long long)ctr.node_bytes);
+                                (unsigned long long)ctr.stack_bytes, (unsigned long long)ctr.node_bytes,
+                                (unsigned long long)ctr.exact);
                     fprintf(json, " \"kernel_build_s\": %.6f, \"kernel_from_cache\": \"%s\", \"uploaded_bytes\": %llu,"
                                   " \"generic\": %s,",
                             kbuild, kcached == 2 ? "process" : (kcached == 1 ? "disk" : "none"),

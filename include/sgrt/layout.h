@@ -134,7 +134,7 @@ typedef struct sgrt_counters {
     sgrt_u32 pop;        /**< stack pops */
     sgrt_u32 stack_bytes;/**< bytes moved to and from the stack */
     sgrt_u32 node_bytes; /**< bytes of node data read */
-    sgrt_u32 pad0;       /**< padding to 32 bytes */
+    sgrt_u32 exact;      /**< triangle tests re-evaluated exactly (kernels/intersect.h) */
 } sgrt_counters;
 
 /** Sizes and offsets that host and device must agree on, as an X-macro

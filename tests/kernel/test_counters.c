@@ -48,7 +48,7 @@ static void check_set(sgrt_context *ctx, const sgrt_scene *s, const sgrt_accel *
                 fail_msg("%s %s%s: ray %u: statistics build hit %u t=%g, timed build %u t=%g",
                          sgrt_accel_type_name(accel->type), occluded ? "any" : "closest", packet ? " packet" : "", i,
                          h1[i].prim, (double)h1[i].t, h0[i].prim, (double)h0[i].t);
-        sgrt_bench_counters t = {0, 0, 0, 0, 0, 0, 0};
+        sgrt_bench_counters t = {0, 0, 0, 0, 0, 0, 0, 0};
         for (uint32_t i = 0; i < items; ++i) {
             t.pit += c[i].pit, t.tin += c[i].tin, t.tln += c[i].tln, t.push += c[i].push, t.pop += c[i].pop;
             t.stack_bytes += c[i].stack_bytes, t.node_bytes += c[i].node_bytes;

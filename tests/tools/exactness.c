@@ -3,15 +3,18 @@
  * (tests/support/exact_rays.h; scripts/bench-exactness.sh runs it and
  * docs/exactness.md has the figures).
  *
- *   sgrt_exactness SCENE CLASS [--rays N] [--sample K] [--accel LIST]
+ *   sgrt_exactness SCENE CLASS [--rays N] [--sample K] [--scale X] [--oracle FILE] [--accel LIST]
  *
+ * SCENE: a scene file or builtin:NAME; --scale X multiplies its vertices
+ * and camera by X.
  * CLASS: telephoto:UNITS:FOV (the scene camera's direction, UNITS from the
  * box centre, FOV degrees, N = W x H at 4:3), far:UNITS (N rays from origins
  * UNITS from the box centre aimed into the box), edges:DIST:FIRST (N rays
  * aimed at vertices and edge midpoints of triangles FIRST.. from DIST away,
  * inside the box), bounce (one diffuse bounce from each hit of the scene
  * camera's primary rays at 1024 x 768, traced with the BVH). --sample K
- * keeps every K-th ray (the oracle is a brute force). One markdown row per
+ * keeps every K-th ray (the oracle is a brute force); --oracle FILE keeps
+ * the oracle's hits of the rays in FILE for the next run. One markdown row per
  * structure and kernel: rays, differ (hit/miss or t beyond the oracle's
  * tolerance), interior hits lost (oracle barycentrics all >= 1e-3, missed
  * or reported farther), t beyond 1e-5 relative (|cos| >= 1e-3, same
@@ -49,16 +52,22 @@ static void row(const char *cls, const char *accel, const char *kernel, const sg
 int main(int argc, char **argv)
 {
     if (argc < 3) {
-        fprintf(stderr, "usage: sgrt_exactness SCENE CLASS [--rays N] [--sample K] [--accel LIST]\n");
+        fprintf(stderr, "usage: sgrt_exactness SCENE CLASS [--rays N] [--sample K] [--scale X] [--oracle FILE] [--accel LIST]\n");
         return 2;
     }
     uint32_t nrays = 100000, sample = 1;
+    double scale = 1.0;
+    const char *oracle_file = NULL;
     const char *accels = "brute,sg,sg-sah,lsg,lsg-sah,bvh,kd,embree";
     for (int i = 3; i + 1 < argc; i += 2) {
         if (strcmp(argv[i], "--rays") == 0)
             nrays = (uint32_t)strtoul(argv[i + 1], NULL, 10);
         else if (strcmp(argv[i], "--sample") == 0)
             sample = (uint32_t)strtoul(argv[i + 1], NULL, 10);
+        else if (strcmp(argv[i], "--scale") == 0)
+            scale = strtod(argv[i + 1], NULL);
+        else if (strcmp(argv[i], "--oracle") == 0)
+            oracle_file = argv[i + 1];
         else if (strcmp(argv[i], "--accel") == 0)
             accels = argv[i + 1];
         else {
@@ -69,8 +78,17 @@ int main(int argc, char **argv)
     if (sample == 0)
         sample = 1;
     sgrt_scene *s = NULL;
-    if (sgrt_scene_load(argv[1], NULL, &s) != SGRT_OK)
+    if (strncmp(argv[1], "builtin:", 8) == 0 ? sgrt_scene_builtin(argv[1] + 8, &s) != SGRT_OK
+                                              : sgrt_scene_load(argv[1], NULL, &s) != SGRT_OK)
         return die(argv[1]);
+    if (scale != 1.0) {
+        for (uint32_t i = 0; i < 3 * s->num_vertices; ++i)
+            s->vertices[i] = (float)(s->vertices[i] * scale);
+        for (int k = 0; k < 3; ++k) {
+            s->camera.eye[k] = (float)(s->camera.eye[k] * scale);
+            s->camera.look_at[k] = (float)(s->camera.look_at[k] * scale);
+        }
+    }
     sgrt_context *ctx = NULL;
     if (sgrt_context_create(NULL, &ctx) != SGRT_OK)
         return die("OpenCL context");
@@ -140,7 +158,32 @@ int main(int argc, char **argv)
             rays[m++] = rays[i];
         n = m;
     }
-    sgrt_hit *ref = sgrt_xr_oracle(s, rays, n), *got = malloc((n ? n : 1) * sizeof *got);
+    /* --oracle FILE: the oracle's hits of these rays, kept between runs (a
+     * before/after comparison traces the same rays). */
+    sgrt_hit *ref = NULL, *got = malloc((n ? n : 1) * sizeof *got);
+    FILE *of = oracle_file ? fopen(oracle_file, "rb") : NULL;
+    if (of) {
+        ref = malloc((n ? n : 1) * sizeof *ref);
+        sgrt_ray *kept = malloc((n ? n : 1) * sizeof *kept);
+        uint32_t kn = 0;
+        int ok = ref && kept && fread(&kn, sizeof kn, 1, of) == 1 && kn == n && fread(kept, sizeof *kept, n, of) == n &&
+                 memcmp(kept, rays, n * sizeof *rays) == 0 && fread(ref, sizeof *ref, n, of) == n;
+        fclose(of);
+        free(kept);
+        if (!ok) {
+            free(ref);
+            ref = NULL;
+        }
+    }
+    if (!ref) {
+        ref = sgrt_xr_oracle(s, rays, n);
+        if (ref && oracle_file && (of = fopen(oracle_file, "wb")) != NULL) {
+            fwrite(&n, sizeof n, 1, of);
+            fwrite(rays, sizeof *rays, n, of);
+            fwrite(ref, sizeof *ref, n, of);
+            fclose(of);
+        }
+    }
     if (!ref || !got)
         return die("memory");
     char list[256];
