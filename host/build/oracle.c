@@ -1,7 +1,9 @@
 /* oracle.c — host brute force in double precision (the tests' oracle).
  * The same watertight algorithm as kernels/intersect.h (Woop, Benthin and
- * Wald 2013) evaluated in double: for a hit well inside a triangle both agree
- * to float rounding; at shared edges both accept ties, so neither misses. */
+ * Wald 2013) evaluated in double, with the shear multiplied through by
+ * d[kz] instead of divided: for a hit well inside a triangle both agree to
+ * float rounding; at shared edges both accept ties, so neither misses; a
+ * ray exactly through a vertex hits it in both. */
 #include "build/oracle.h"
 
 #include <math.h>
@@ -22,23 +24,27 @@ int sgrt_oracle_triangle(const sgrt_ray *ray, const float v0[3], const float v1[
         kx = ky;
         ky = tmp;
     }
-    double sx = d[kx] / d[kz], sy = d[ky] / d[kz], sz = 1.0 / d[kz];
+    /* The shear without its rounded ratio: coordinates times d[kz]
+     * (X = A[kx] d[kz] - d[kx] A[kz]), so that a ray exactly through a
+     * vertex or along an edge gives exact zeros (the kernels' exact
+     * re-evaluation does the same, kernels/intersect.h); the edge functions
+     * are d[kz]^2 times the paper's, the same signs. */
     double a[3], b[3], c[3];
     for (int i = 0; i < 3; ++i) {
         a[i] = (double)v0[i] - o[i];
         b[i] = (double)v1[i] - o[i];
         c[i] = (double)v2[i] - o[i];
     }
-    double ax = comp(a, kx) - sx * a[kz], ay = comp(a, ky) - sy * a[kz];
-    double bx = comp(b, kx) - sx * b[kz], by = comp(b, ky) - sy * b[kz];
-    double cx = comp(c, kx) - sx * c[kz], cy = comp(c, ky) - sy * c[kz];
+    double ax = comp(a, kx) * d[kz] - d[kx] * a[kz], ay = comp(a, ky) * d[kz] - d[ky] * a[kz];
+    double bx = comp(b, kx) * d[kz] - d[kx] * b[kz], by = comp(b, ky) * d[kz] - d[ky] * b[kz];
+    double cx = comp(c, kx) * d[kz] - d[kx] * c[kz], cy = comp(c, ky) * d[kz] - d[ky] * c[kz];
     double eu = cx * by - cy * bx, ev = ax * cy - ay * cx, ew = bx * ay - by * ax;
     if ((eu < 0.0 || ev < 0.0 || ew < 0.0) && (eu > 0.0 || ev > 0.0 || ew > 0.0))
         return 0;
     double det = eu + ev + ew;
     if (det == 0.0)
         return 0;
-    double th = (eu * a[kz] + ev * b[kz] + ew * c[kz]) * sz / det;
+    double th = (eu * a[kz] + ev * b[kz] + ew * c[kz]) / det / d[kz];
     if (!(th >= (double)ray->tmin && th < (double)ray->tmax))
         return 0;
     *t = th;

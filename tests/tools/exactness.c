@@ -46,6 +46,26 @@ static void row(const char *cls, const char *accel, const char *kernel, const sg
     sgrt_xr_compare(s, rays, ref, got, n, &t);
     printf("| %s | %s | %s | %u | %u | %u / %u | %u / %u | %.3g |\n", cls, accel, kernel, t.rays, t.differ,
            t.interior_lost, t.interior, t.t_bad, t.t_checked, t.t_worst);
+    if (getenv("SGRT_EXACTNESS_VERBOSE") && t.first_bad < n) {
+        const sgrt_ray *r = &rays[t.first_bad];
+        const sgrt_hit *a = &got[t.first_bad], *b = &ref[t.first_bad];
+        double mb = 0.0, cs = 0.0;
+        if (b->prim != SGRT_NO_HIT)
+            sgrt_xr_hit_shape(s, r, b, &mb, &cs);
+        fprintf(stderr, "  first: ray %u o %.9g %.9g %.9g d %.9g %.9g %.9g: got prim %u t %.9g, oracle prim %u t %.9g "
+                        "(u %.3g v %.3g min bary %.3g cos %.3g)\n",
+                t.first_bad, (double)r->ox, (double)r->oy, (double)r->oz, (double)r->dx, (double)r->dy,
+                (double)r->dz, a->prim, (double)a->t, b->prim, (double)b->t, (double)b->u, (double)b->v, mb, cs);
+        fprintf(stderr, "  ray %a %a %a %a %a %a\n", (double)r->ox, (double)r->oy, (double)r->oz, (double)r->dx,
+                (double)r->dy, (double)r->dz);
+        uint32_t pr[2] = {a->prim, b->prim};
+        for (int q = 0; q < 2; ++q)
+            if (pr[q] < s->num_triangles)
+                for (int k = 0; k < 3; ++k) {
+                    const float *v = &s->vertices[3 * s->indices[3 * pr[q] + (uint32_t)k]];
+                    fprintf(stderr, "  tri %u v%d %a %a %a\n", pr[q], k, (double)v[0], (double)v[1], (double)v[2]);
+                }
+    }
     fflush(stdout);
 }
 
