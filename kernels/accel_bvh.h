@@ -14,7 +14,7 @@
  * camera inside a building, every node above a diffuse ray's origin) has
  * equal entry distances there, and the distance order then took child 0
  * whatever the direction. The sign order is also known before the box
- * test ends. Measured in docs/notes.md ("BVH child order").
+ * test ends. Measured in docs/experiments.md ("BVH child order").
  *
  * Slab test: the robust test of box.h (Ize 2013; the reasoning is there).
  * The root is one box (lo at floats 0..2, hi at 4..6); below it siblings
@@ -23,7 +23,7 @@
  * two-lane vectors (sgrt_bvh_pair_test): per axis one load of both near
  * planes and one of both far planes, chosen by the direction's sign, and
  * no shuffle or horizontal operation (a float8 test of the old layout, which
- * needed both, was 38 % slower: docs/notes.md). PoCL runs the single-ray
+ * needed both, was 38 % slower: docs/experiments.md "Kernel micro-optimisations"). PoCL runs the single-ray
  * kernel as scalar code per work-item, so a two-lane operation does the
  * work of two; the packet kernel tests a child across its 16 lanes instead.
  * The single-ray kernel also asks for the pair records of the children's
@@ -152,7 +152,8 @@ extern inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *t
             int2 h = sgrt_bvh_pair_test(&b, &q, f, ray->tmin, tc, &tn);
             uint4 cw = vload4(0, (__global const uint *)f + SGRT_BVH_PAIR_WORD0); /* word0[2], word1[2] */
             /* one level ahead: the pair records of inner children, before
-             * the box test decides which one is next (docs/notes.md) */
+             * the box test decides which one is next (docs/experiments.md,
+             * "BVH prefetch one level ahead") */
             if (!(cw.z & SGRT_BVH_LEAF_FLAG))
                 SGRT_PREFETCH(nodef + 8u * cw.x);
             if (!(cw.w & SGRT_BVH_LEAF_FLAG))
@@ -244,9 +245,9 @@ extern inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *t
  * near plane selected per lane by the direction's sign bit; when all lanes
  * agree on every sign (nearly every packet of primary and shadow rays) the
  * near and far planes are read once as scalars for all lanes instead
- * (docs/notes.md, "Packet fast paths").
+ * (docs/experiments.md, "Packet fast paths").
  *
- * Two levels per step (docs/notes.md, "BVH packets: two levels per
+ * Two levels per step (docs/experiments.md, "BVH packets: two levels per
  * step"): at an inner node X the packet tests the boxes of X's leaf
  * children and of its inner children's children (read from those
  * children's pair records, two independent loads) and skips the test of
@@ -459,7 +460,7 @@ SGRT_FORCE_INLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_pa
          * most likely returns it: its first triangle is asked for now, so
          * that the load overlaps this leaf's tests (the prefetch above
          * comes only a few instructions before its triangle is read;
-         * docs/notes.md, "BVH packets: the next leaf asked for early"). */
+         * docs/experiments.md, "BVH packets: the next leaf asked for early"). */
         if (sp > 0 && (stack_w1[sp - 1] & SGRT_BVH_LEAF_FLAG))
             SGRT_PREFETCH((__global const float *)(tris + stack_w0[sp - 1]));
 #endif

@@ -36,7 +36,7 @@
  * sg_common.h; this file adds the SG's inner step (its two hooks). Its
  * functions are SGRT_FORCE_INLINE (features.h): as calls, PoCL passed
  * their outputs through memory; inlined, single-ray SG-SAH time fell by
- * 9 to 21 % on three scenes (docs/notes.md, "SG-SAH against the BVH"). */
+ * 9 to 21 % on three scenes (docs/experiments.md, "SG-SAH against the BVH"). */
 #ifndef SGRT_K_ACCEL_SG_H
 #define SGRT_K_ACCEL_SG_H
 

@@ -32,7 +32,7 @@
 /** Culling distance of a closest hit, relative: a box or popped entry is
  *  skipped only when it begins beyond tmax x (1 + 2^-20), eight ulp: the
  *  triangle test's t can lie a few ulp below its hit's true distance (rays
- *  from far away; docs/notes.md "Oracle tolerance"), and a box holding an
+ *  from far away; docs/decisions.md "Oracle tolerance"), and a box holding an
  *  even nearer computed hit may begin just beyond it. A hit still needs
  *  t < tmax in the triangle test, so the answer is the brute force's.
  *  (The SG family's pops, the LSG's included, widen tmax by their own

@@ -66,13 +66,13 @@
  * helpers (same times). `extern` and `static` need OpenCL C 1.2
  * (the runtime builds with -cl-std=CL1.2). tests/kernel/gpu-compile.sh
  * checks that no program declares an undefined sgrt_ function
- * (docs/notes.md "Kernels for GPU targets").
+ * (docs/experiments.md "Kernels for GPU targets").
  *
  * SGRT_FORCE_INLINE: `extern inline` that the compiler must honour where it
  * can (clang's always_inline, checked with __has_attribute; plain `extern
  * inline` elsewhere). For hot helpers that PoCL otherwise keeps as calls
- * with their outputs passed through memory (accel_sg.h; docs/notes.md has
- * the measurement and why it is not used everywhere). */
+ * with their outputs passed through memory (accel_sg.h; docs/experiments.md "SG-SAH against the
+ * BVH" has the measurement and why it is not used everywhere). */
 #if defined(__has_attribute)
 #if __has_attribute(always_inline)
 #define SGRT_FORCE_INLINE extern inline __attribute__((always_inline))
@@ -101,7 +101,7 @@
  * node: one child or the other) into a select, a conditional move; then
  * the next node's address, and so the next step's loads, wait for the
  * test that picks it. As a branch the CPU predicts the choice and starts
- * those loads at once (docs/notes.md, "Child choice by branch"). An empty
+ * those loads at once (docs/experiments.md, "Child choice by branch"). An empty
  * volatile asm is a side effect the compiler may not speculate, so the
  * block stays a block; it emits no instruction. On clang for x86-64 and
  * AArch64 (PoCL's CPU targets) only; elsewhere (GPUs, where a select

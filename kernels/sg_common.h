@@ -218,7 +218,7 @@ extern inline int sgrt_sg_pop(const sgrt_sg_entry *stack, int *sp, float tmax, u
                               float *tf SGRT_CTR_PARAM)
 {
     /* tmax widened as the intervals are: the triangle test's t can lie a
-     * few ulp below its hit's true distance (docs/notes.md "Oracle
+     * few ulp below its hit's true distance (docs/decisions.md "Oracle
      * tolerance"); a hit still needs t < tmax */
     float tc = sgrt_sg_up(tmax);
     for (;;) {

@@ -15,7 +15,7 @@
 # an `sgrt` binary (a worktree's build, or a copy of one).
 set -euo pipefail
 # PoCL's worker threads pinned to cores unless the caller says otherwise:
-# unpinned, one timed run in about thirteen took twice its time (docs/notes.md,
+# unpinned, one timed run in about thirteen took twice its time (docs/experiments.md,
 # "Benchmark protocol: PoCL's threads pinned").
 export POCL_AFFINITY="${POCL_AFFINITY:-1}"
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"

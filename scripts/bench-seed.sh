@@ -9,7 +9,7 @@
 #                                    round runs every scene and, per scene, the structures one
 #                                    after another; results.py takes the median of the rounds'
 #                                    medians, so that a burst of load on a shared machine moves one
-#                                    round of one structure, not a figure (docs/notes.md, "Benchmark
+#                                    round of one structure, not a figure (docs/decisions.md, "Benchmark
 #                                    protocol"). Builds, counters and path tracing: round 1 only.
 #   scripts/bench-seed.sh --append   keep earlier records (with SGRT_BENCH_ACCELS=lsg,lsg-sah, say,
 #                                    to add structures to an earlier run)
@@ -37,7 +37,7 @@ pairs=${SGRT_BENCH_PAIRS:-12}; [ "$quick" = 1 ] && pairs=${SGRT_BENCH_PAIRS:-2}
 [[ "$pairs" =~ ^[0-9]+$ ]] || { echo "bench-seed.sh: SGRT_BENCH_PAIRS must be a count, not '$pairs'" >&2; exit 2; }
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 # PoCL's worker threads pinned to cores unless the caller says otherwise:
-# unpinned, one timed run in about thirteen took twice its time (docs/notes.md,
+# unpinned, one timed run in about thirteen took twice its time (docs/experiments.md,
 # "Benchmark protocol: PoCL's threads pinned").
 export POCL_AFFINITY="${POCL_AFFINITY:-1}"
 sgrt_need_matplotlib
@@ -91,7 +91,7 @@ done
 # seconds apart, so that the machine's drift between a round's structures
 # (up to a minute apart above) cancels in each process's ratio; every scene
 # in turn, SGRT_BENCH_PAIRS processes per scene (default 12, --quick 2;
-# docs/notes.md: the dragon's paired median of one build ranged from 0.962
+# docs/experiments.md "BVH pair records grouped and aligned": the dragon's paired median of one build ranged from 0.962
 # to 1.074 over the sixteenth session's runs of 6 and 12 processes).
 if echo ",$accels," | grep -q ",bvh," && echo ",$accels," | grep -q ",embree,"; then
     mkdir -p "$out/paired"

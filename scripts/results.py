@@ -202,9 +202,9 @@ def main():
               "kernel (1 primary ray per pixel + 1 any-hit shadow ray per light, Lambert); trav2 = path tracing "
               "(4 spp, 4 bounces) where measured; constr = median host build time; mem = bytes of nodes + "
               "indices + planes (triangles excluded; LSG, LSG-SAH and BVH have no index buffer, their "
-              "triangles are uploaded in leaf order, docs/notes.md \"Triangle order\"; the BVH's spatial splits "
+              "triangles are uploaded in leaf order, docs/experiments.md \"Triangle order\"; the BVH's spatial splits "
               "upload a cut triangle once per reference, and its mem counts those copies, 48 bytes each, as "
-              "indices: docs/notes.md \"BVH spatial splits\"); " +
+              "indices: docs/experiments.md \"BVH spatial splits\"); " +
               ("times are medians of the runs after a warm-up. " if rounds == 1 else
                f"every scene was timed in {rounds} rounds (each round runs the structures one after another, "
                "every figure as a warm-up and then its timed runs); a time is the median of the rounds' medians "
@@ -303,7 +303,7 @@ def main():
         for scene, name, o, s in ratio_rows:
             md.append(f"| {scene} | {name} | {fmt(o)} | {fmt(s)} |")
 
-    # Issue 7, item 5: GPU figures, or why there are none.
+    # GPU figures, or why there are none (the benchmark specification asks for them).
     devices = [r["device"] for r in allrec if r.get("device")]
     listed = []
     dev_file = os.path.join(a.inp, "devices.txt")
@@ -379,7 +379,7 @@ def paired_table(md, inp, out):
         if os.path.exists(stale):
             os.remove(stale)
         return
-    md.append("\n## BVH against Embree, paired (issue 5)\n")
+    md.append("\n## BVH against Embree, paired (the baselines' targets)\n")
     md.append("BVH and Embree timed in one process seconds apart (`sgrt bench --accel bvh,embree --runs 5`), "
               "so that the machine's drift between them cancels; each cell: the median over the processes of "
               "the ratio of Mrays/s (Embree's median time over the BVH's), smallest and largest in brackets. "

@@ -20,7 +20,7 @@
  *     Per tree level that is O(N) for the binned nodes and O(N) radix passes
  *     (O(n log n) insertion sorts for tiny nodes) below, so about O(N log N)
  *     in all. Against the exact sweep everywhere the SAH cost moved by
- *     -0.03 % (dragon), -0.06 % (Crytek Sponza), 0 % (head); see docs/notes.md.
+ *     -0.03 % (dragon), -0.06 % (Crytek Sponza), 0 % (head); see docs/experiments.md "kD-tree build".
  *  3. Leaf when N <= leaf_size, at the depth limit, or when no split beats
  *     the leaf cost.
  *  4. Perfect splits: a triangle straddling the plane is clipped to each

@@ -16,7 +16,7 @@
  *  at the right and bottom border are cut when w or h is not a multiple
  *  of 4), the tiles in Morton (Z) order over the tile grid, so that every
  *  aligned run of 4^k whole tiles of a power-of-two grid is a square and
- *  consecutive packets and work-groups stay close on screen (docs/notes.md,
+ *  consecutive packets and work-groups stay close on screen (docs/experiments.md,
  *  "Primary rays in Morton order"). */
 void sgrt_rays_primary_pixels(uint32_t w, uint32_t h, uint32_t *pixel);
 

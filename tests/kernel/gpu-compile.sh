@@ -25,7 +25,7 @@
 # failed (each is listed with the compiler's output); 77: this clang lacks a
 # GPU target (CTest reports a skip).
 #
-# --report (docs/notes.md "Kernels for GPU targets"; needs libclc): per
+# --report (docs/experiments.md "Kernels for GPU targets"; needs libclc): per
 # structure and kernel the compiler's resource figures:
 # amdgcn gfx900 vector registers, scratch bytes per work-item and occupancy
 # (waves per SIMD) from the assembly; for PTX, where ptxas (CUDA) is on
