@@ -23,9 +23,10 @@
  * two-lane vectors (sgrt_bvh_pair_test): per axis one load of both near
  * planes and one of both far planes, chosen by the direction's sign, and
  * no shuffle or horizontal operation (a float8 test of the old layout, which
- * needed both, was 38 % slower: docs/experiments.md "Kernel micro-optimisations"). PoCL runs the single-ray
- * kernel as scalar code per work-item, so a two-lane operation does the
- * work of two; the packet kernel tests a child across its 16 lanes instead.
+ * needed both, was 38 % slower: docs/experiments.md "Kernel
+ * micro-optimisations"). PoCL runs the single-ray kernel as scalar code per
+ * work-item, so a two-lane operation does the work of two; the packet
+ * kernel tests a child across its 16 lanes instead.
  * The single-ray kernel also asks for the pair records of the children's
  * children as soon as it has read the children's words (SGRT_PREFETCH of
  * features.h, a prefetch instruction on CPUs, nothing on GPUs): the next
