@@ -120,7 +120,6 @@ if(SGRT_BUILD_TESTS)
       target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR}/tests/support)
       target_compile_options(${name} PRIVATE ${SGRT_WARNINGS})
       target_compile_definitions(${name} PRIVATE CL_TARGET_OPENCL_VERSION=120
-        SGRT_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"
         SGRT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
         SGRT_CLI="$<TARGET_FILE:sgrt_cli>")
       target_link_libraries(${name} PRIVATE sgrt ${CMOCKA_LIBRARIES} cmocka m)

@@ -1,6 +1,6 @@
 /* features.h — maps the host's build options to the guards kernels test.
  *
- * The host passes (host/cl/features.c):
+ * The host passes (host/cl/device_scene.c, sgrt_build_options):
  *   -DSGRT_FEATURES=<mask of SGRT_FEATURE_* from sgrt/layout.h>
  *   -DSGRT_ACCEL=<SGRT_ACCEL_* id>
  *   -DSGRT_STACK_SIZE=<entries the built tree needs>   (structures with a stack)

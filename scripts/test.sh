@@ -10,4 +10,7 @@ sgrt_build
 # Kernel binaries of this build go to a cache inside the build directory.
 export SGRT_CACHE_DIR="$SGRT_BUILD_DIR/kernel-cache"
 cd "$SGRT_BUILD_DIR"
-ctest --output-on-failure --timeout 1200 "$@"
+# Each test carries its own CTest TIMEOUT (SGRT_TEST_TIMEOUT, 900 s by default;
+# kernel_gpu_compile 600 s, install_consumer 300 s), which `ctest --timeout`
+# cannot raise: configure with -DSGRT_TEST_TIMEOUT=SECONDS for a longer limit.
+ctest --output-on-failure "$@"

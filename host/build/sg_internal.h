@@ -1,5 +1,5 @@
-/* sg_internal.h — the Splitted Grid builder (issue 3) and the hooks the
- * Loose Splitted Grid (issue 4) plugs into.
+/* sg_internal.h — the Splitted Grid builder and what the Loose Splitted
+ * Grid shares with it.
  *
  * Phases, in order (one file each):
  *   sg.c        entry points (sgrt_build_sg), parameter checks, the
@@ -30,12 +30,12 @@
  * The kernel pads its ray intervals by a few ulp of t; together these keep
  * every hit point inside some visited cell that references its triangle.
  *
- * The Loose Splitted Grid (issue 4) shares the node words of the SG layout,
+ * The Loose Splitted Grid shares the node words of the SG layout,
  * sg_pad, the parameter checks, the triangle bounds and root box
  * (sg_check_params, sg_triangle_box, sg_root_finish), the clipping and the
  * split-cost helpers, but has its own build
  * driver: it needs r + 1 children (the big primitives' child) and a loose
- * interval per child, which sg_build_common does not allow. See
+ * box per child, which sg_build_common does not allow. See
  * host/build/lsg_internal.h for what is shared and what differs.
  */
 #ifndef SGRT_HOST_SG_INTERNAL_H
@@ -119,8 +119,9 @@ typedef struct sg_variant {
     uint32_t plane_stride; /**< floats per inner node in the planes array */
     /** Split refs[0..n) of a node with box `box` by `split` into res child
      *  arrays (allocated here, owned by the caller afterwards); out_counts[i]
-     *  gets the size of child i. Writes the node's extra plane floats (LSG) to
-     *  planes_extra. Returns 0 on failure (error recorded in ctx). */
+     *  gets the size of child i. Writes the node's plane floats beyond [0]
+     *  and [1] to planes_extra (none in the SG, whose stride is 2: the hook
+     *  dates from when the LSG used this driver with stride 4). Returns 0 on failure (error recorded in ctx). */
     int (*distribute)(struct sg_ctx *c, const sg_ref *refs, uint32_t n, const sg_box *box,
                       const sg_split *split, sg_ref **out_refs, uint32_t *out_counts, float *planes_extra);
 } sg_variant;

@@ -45,8 +45,11 @@ typedef struct sgrt_uint4 { _Alignas(16) uint32_t x; uint32_t y, z, w; } sgrt_ui
 #define SGRT_ACCEL_EMBREE 7u
 
 /* ---- feature bits (SGRT_FEATURES build option) --------------------------
- * The host derives one mask from scene, accel and mode (host/cl/features.c);
- * kernels/features.h maps it to guards. Plain integer expressions so that
+ * The host assembles one mask (host/cl/device_scene.c): the scene's shading
+ * bits (sgrt_scene_shading_features), the structure's own bits
+ * (accel->features: INNER_PRIMS, TRI_ORDER) and the caller's (ANY_HIT for
+ * occlusion, STATS for counters); sgrt_build_options passes it as
+ * -DSGRT_FEATURES, and kernels/features.h maps it to guards. Plain integer expressions so that
  * they work in #if on both sides. */
 #define SGRT_FEATURE_ANY_HIT (1u << 0)      /**< trace kernel answers occlusion only */
 #define SGRT_FEATURE_MATERIALS (1u << 1)    /**< per-triangle material index buffer present */
@@ -324,7 +327,7 @@ SGRT_KD_INLINE sgrt_u32 sgrt_kd_leaf_word(sgrt_u32 count)
 /* ---- end of kD layout ---- */
 
 /* ---- SG layout ----------------------------------------------------------
- * Splitted Grid (issue 3; DESIGN.md §3, seed "Memory Layout"). Three flat
+ * Splitted Grid (docs/design.md "Structures", seed "Memory Layout"). Three flat
  * arrays, the kernel parameters of kernels/accel_sg.h in this order:
  *   nodes    2 x u32 per node (8 bytes), root at index 0; the r children of an
  *            inner node are r consecutive nodes starting at its first child;
@@ -334,8 +337,8 @@ SGRT_KD_INLINE sgrt_u32 sgrt_kd_leaf_word(sgrt_u32 count)
  *            SGRT_SG_PLANE_HEADER + stride * plane index: [0] lower and [1]
  *            upper bounding plane along the node's axis (the extent of the
  *            node's primitives, clipped to the node). The Loose Splitted Grid
- *            (issue 4) uses the same layout with stride 4: [2], [3] = how far
- *            the children's primitives reach beyond their slabs.
+ *            shares the node words but not the planes array: it stores a
+ *            loose box of 6 floats per node ("LSG layout" below).
  *
  * Word 0 of an inner node (leaf flag clear):
  *   bit  31      SGRT_SG_LEAF_FLAG = 0
@@ -361,7 +364,7 @@ SGRT_KD_INLINE sgrt_u32 sgrt_kd_leaf_word(sgrt_u32 count)
 #define SGRT_SG_COUNT_SHIFT 0u          /**< leaf word 0: primitive count */
 #define SGRT_SG_COUNT_MASK 0x7FFFFFFFu  /**< 31 bits */
 #define SGRT_SG_PLANE_HEADER 8u         /**< floats before the first inner node's planes */
-#define SGRT_SG_PLANE_STRIDE 2u         /**< floats per inner node in the SG (LSG: 4) */
+#define SGRT_SG_PLANE_STRIDE 2u         /**< floats per inner node in the SG (LSG: 6 per node) */
 #define SGRT_SG_NODE_BYTES 8u           /**< bytes per node */
 
 #ifdef __OPENCL_C_VERSION__
@@ -393,7 +396,7 @@ SGRT_SG_INLINE sgrt_u32 sgrt_sg_leaf_word(sgrt_u32 count)
 /* ---- end of SG layout ---- */
 
 /* ---- LSG layout ---------------------------------------------------------
- * Loose Splitted Grid (issue 4; DESIGN.md §3; seed "Loose Splitted Grid
+ * Loose Splitted Grid (docs/lsg.md; seed "Loose Splitted Grid
  * I/II"; host/build/lsg*.c, kernels/accel_lsg.h). Node words are those of
  * the SG layout above (sgrt_sg_is_leaf, sgrt_sg_axis, sgrt_sg_res,
  * sgrt_sg_count, sgrt_sg_leaf_word) with two differences: the plane field

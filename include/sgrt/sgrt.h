@@ -109,11 +109,12 @@ typedef struct sgrt_context sgrt_context;
 /** Options for sgrt_context_create; NULL means defaults. */
 typedef struct sgrt_context_options {
     const char *device;   /**< index ("1") or name substring; NULL: first GPU, else first CPU */
-    const char *cache_dir; /**< kernel binary cache; NULL: $SGRT_CACHE_DIR or ~/.cache/sgrt */
+    const char *cache_dir; /**< kernel binary cache; NULL: $SGRT_CACHE_DIR, else
+                                $XDG_CACHE_HOME/sgrt/kernels, else ~/.cache/sgrt/kernels */
     int no_cache;          /**< non-zero: never read or write the binary cache */
     int verbose;           /**< non-zero: print build options and buffers on stderr */
     int generic;           /**< non-zero: no specialisation: every shading feature and its
-                                buffers, whatever the scene needs (the baseline of issue 9) */
+                                buffers, whatever the scene needs (the baseline of scripts/bench-specialise.sh) */
 } sgrt_context_options;
 
 /** Open a device. */
@@ -191,7 +192,7 @@ sgrt_status sgrt_trace(sgrt_context *ctx, const sgrt_accel *accel, const sgrt_ra
 /** Render modes. */
 typedef enum sgrt_render_mode {
     SGRT_MODE_RAYCAST = 0, /**< primary rays, shadow rays, Lambert (Whitted) */
-    SGRT_MODE_PATHTRACE = 1 /**< path tracing (later issue) */
+    SGRT_MODE_PATHTRACE = 1 /**< path tracing with next-event estimation and MIS (docs/pathtrace.md) */
 } sgrt_render_mode;
 
 /** Options for sgrt_render; NULL means defaults. */
