@@ -49,8 +49,8 @@ typedef struct sgrt_uint4 { _Alignas(16) uint32_t x; uint32_t y, z, w; } sgrt_ui
  * bits (sgrt_scene_shading_features), the structure's own bits
  * (accel->features: INNER_PRIMS, TRI_ORDER) and the caller's (ANY_HIT for
  * occlusion, STATS for counters); sgrt_build_options passes it as
- * -DSGRT_FEATURES, and kernels/features.h maps it to guards. Plain integer expressions so that
- * they work in #if on both sides. */
+ * -DSGRT_FEATURES, and kernels/features.h maps it to guards. Plain integer
+ * expressions so that they work in #if on both sides. */
 #define SGRT_FEATURE_ANY_HIT (1u << 0)      /**< trace kernel answers occlusion only */
 #define SGRT_FEATURE_MATERIALS (1u << 1)    /**< per-triangle material index buffer present */
 #define SGRT_FEATURE_POINT_LIGHTS (1u << 2) /**< point light buffer present */
