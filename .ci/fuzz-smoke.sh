@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# .ci/fuzz-smoke.sh — a short bounded fuzzing run for CI (issue 8): every
+# .ci/fuzz-smoke.sh — a short bounded fuzzing run for CI (docs/design.md §7): every
 # harness of tests/fuzz for 20 s from the committed seed corpus (about two
 # minutes in all with the build). Fails on any crash, hang or OOM. Runs as
 # root in CI, where scripts/fuzz.sh installs libclang-rt-14-dev if missing.

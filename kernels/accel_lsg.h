@@ -1,4 +1,4 @@
-/* accel_lsg.h — Loose Splitted Grid traversal (issue 4; seed "Loose
+/* accel_lsg.h — Loose Splitted Grid traversal (docs/lsg.md; seed "Loose
  * Splitted Grid I/II", "Traversal algorithm I/II"; DESIGN.md §3, §4).
  * Fulfils the contract of accel_brute.h, single-ray and packet kernels.
  *

@@ -1,4 +1,4 @@
-/* accel_sg.h — Splitted Grid traversal (issue 3; seed slides "Traversal
+/* accel_sg.h — Splitted Grid traversal (seed slides "Traversal
  * algorithm I/II"; DESIGN.md §3, §4). Fulfils the contract of accel_brute.h.
  *
  * Buffers ("SG layout" in sgrt/layout.h): nodes (uint2), primitive indices,

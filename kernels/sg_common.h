@@ -1,6 +1,7 @@
 /* sg_common.h — the traversal framework that the Splitted Grid
- * (accel_sg.h) and the Loose Splitted Grid (accel_lsg.h) share (issue 4:
- * "one traversal framework, with the loose variant as the difference";
+ * (accel_sg.h) and the Loose Splitted Grid (accel_lsg.h) share (the LSG's
+ * specification: "one traversal framework, with the loose variant as the
+ * difference";
  * seed "Traversal algorithm I/II"; DESIGN.md §3, §4).
  *
  * Shared: the kernel buffers (nodes as SG words, decoded by the accessors

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # scripts/bench-scaling.sh — how each structure's costs grow with the
-# triangle count (issue 7, item 4): the Stanford dragon subdivided at load
+# triangle count (the scaling study of docs/design.md §6): the Stanford dragon subdivided at load
 # time (`--subdivide N`: every triangle into N*N, so 871k, 3.5M and 7.8M
 # triangles for N = 1, 2, 3; the seed's Dragon had 7.9M), and for each
 # structure the construction time, the memory and the per-ray time of

@@ -87,7 +87,9 @@ for ((k = 2; k <= rounds; k++)); do
             | tee -a "$out/$scene.$tag.txt"
     done
 done
-# BVH against Embree, paired (issue 5's targets): both timed in one process,
+# BVH against Embree, paired (the baselines' targets: packets at least
+# Embree's packet16, single rays at least 0.67 of Embree's on primary and 0.5
+# on diffuse rays): both timed in one process,
 # seconds apart, so that the machine's drift between a round's structures
 # (up to a minute apart above) cancels in each process's ratio; every scene
 # in turn, SGRT_BENCH_PAIRS processes per scene (default 12, --quick 2;

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # scripts/bench-specialise.sh — what "leave out what the scene does not need"
-# saves (issue 9): for every scene of ../shared/scenes and every structure,
+# saves: for every scene of ../shared/scenes and every structure,
 # kernel build time cold (no sgrt cache, PoCL's cache off) and cached, bytes
 # uploaded, and traversal/raycast time, specialised against --generic (every
 # shading feature and buffer, stack sized for the deepest possible tree).

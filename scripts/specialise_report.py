@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """scripts/specialise_report.py OUT DST — the tables of scripts/bench-specialise.sh
-(issue 9): per scene, structure, mode and kernel, specialised against
+(leave out what the scene does not need): per scene, structure, mode and kernel, specialised against
 --generic: kernel build cold and cached, bytes uploaded, device time; then a
 summary of what each left-out feature saves. Reads OUT/<scene>-{specialised,
 generic}[-cold].json (sgrt bench --json records); writes DST (markdown)."""
@@ -70,7 +70,7 @@ def main():
                              stack_s=stack(r.get("build_options")), stack_g=stack(g.get("build_options")),
                              date=r.get("date"), device=r.get("device")))
     o = []
-    o.append("# Specialisation: what leaving features out saves (issue 9)\n")
+    o.append("# Specialisation: what leaving features out saves\n")
     o.append("Written by `scripts/bench-specialise.sh` (do not edit by hand). *spec* = options derived from the "
              "scene, structure and mode (`kernels/features.h` guards, stack sized from the tree, buffers only for "
              "what is read); *gen* = `--generic` (materials, point lights, emitters and mirrors compiled in and "

@@ -1,4 +1,4 @@
-/* bvh.c — the SAH BVH baseline (issue 5, DESIGN.md §3), `--accel bvh`.
+/* bvh.c — the SAH BVH baseline (docs/design.md §3), `--accel bvh`.
  *
  * Parameters (sgrt_accel_params; defaults in accel.c: d = 25, leaf 5,
  * T = 1, I = 1):

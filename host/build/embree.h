@@ -1,4 +1,5 @@
-/* embree.h — Embree 3 as an optional comparison and second oracle (issue 5).
+/* embree.h — Embree 3 as an optional comparison and second oracle
+ * (docs/design.md §3).
  *
  * Compiled always; when the library was configured without Embree
  * (SGRT_HAVE_EMBREE == 0) every function answers SGRT_ERR_UNSUPPORTED with

@@ -1,4 +1,4 @@
-/* kd.c — SAH kD-tree baseline (issue 5, `--accel kd`).
+/* kd.c — SAH kD-tree baseline (`--accel kd`; docs/design.md §3).
  *
  * Build phases (one recursive pass, then a flattening pass):
  *  1. References: one (triangle id, clipped box) per triangle; non-finite

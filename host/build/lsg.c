@@ -1,5 +1,5 @@
 /* lsg.c — the Loose Splitted Grid builders, `lsg` (uniform) and `lsg-sah`
- * (issue 4; DESIGN.md §3; seed "Loose Splitted Grid I/II"). Phase order and
+ * (docs/lsg.md; docs/design.md §3; seed "Loose Splitted Grid I/II"). Phase order and
  * what is shared with the Splitted Grid: host/build/lsg_internal.h.
  *
  * The recursion builds a temporary tree; subtrees with more than

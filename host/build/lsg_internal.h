@@ -1,4 +1,4 @@
-/* lsg_internal.h — the Loose Splitted Grid builder (issue 4; DESIGN.md §3;
+/* lsg_internal.h — the Loose Splitted Grid builder (docs/lsg.md; docs/design.md §3;
  * seed slides "Loose Splitted Grid I/II").
  *
  * Phases, in order (one file each):
@@ -81,7 +81,8 @@ typedef struct lsg_ctx {
     lsg_loose_mode mode;
 } lsg_ctx;
 
-/** LSG figures beyond sgrt_accel_info (issue 4, item 5). */
+/** LSG figures beyond sgrt_accel_info (printed by sgrt info; docs/lsg.md
+ *  "Figures"). */
 typedef struct lsg_stats {
     uint64_t inner_prims;     /**< primitives kept in inner nodes */
     uint64_t inner_with_prims;/**< inner nodes that keep some */

@@ -1,5 +1,5 @@
-/* sg.c — the Splitted Grid builders, `sg` (uniform) and `sg-sah` (issue 3;
- * DESIGN.md §3; seed slides "The Splitted Grid" to "Memory Layout").
+/* sg.c — the Splitted Grid builders, `sg` (uniform) and `sg-sah`
+ * (docs/design.md §3; seed slides "The Splitted Grid" to "Memory Layout").
  *
  * The recursion over nodes runs in OpenMP tasks: a subtree with more than
  * SG_TASK_CUTOFF references becomes a chunk of its own (nodes, indices and

@@ -1,5 +1,5 @@
 # tests/fuzz — hostile-input harnesses for the OBJ, MTL, PLY and JSON scene
-# loaders and the .rays reader (issue 8). Enabled by -DSGRT_BUILD_FUZZ=ON.
+# loaders and the .rays reader (docs/design.md §7). Enabled by -DSGRT_BUILD_FUZZ=ON.
 #
 # With clang and libFuzzer (compiler-rt, Debian libclang-rt-14-dev) each
 # fuzz_<name> is a libFuzzer binary built with AddressSanitizer and

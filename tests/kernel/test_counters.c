@@ -1,5 +1,5 @@
-/* test_counters.c — the traversal statistics of `--stats` (issue 7, item 1;
- * DESIGN.md §6) are complete in every kernel: for every device structure,
+/* test_counters.c — the traversal statistics of `--stats` (docs/design.md
+ * §6) are complete in every kernel: for every device structure,
  * single-ray and packet, on random and camera rays, every counter that the
  * structure has is non-zero and the stack traffic is exactly one entry per
  * push and one per pop, with the entry size of that kernel (single: node +

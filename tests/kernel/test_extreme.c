@@ -1,5 +1,5 @@
-/* test_extreme.c — the numerical extreme cases of DESIGN.md §7 (issue 8,
- * item 1) on every structure this build implements.
+/* test_extreme.c — the numerical extreme cases of docs/design.md §7 on
+ * every structure this build implements.
  *
  * Each case is a named generated scene plus a ray set with the expected
  * result of every ray, run against every accel that

@@ -1,4 +1,5 @@
-/* test_specialize.c — "leave out what the scene does not need" (issue 9):
+/* test_specialize.c — "leave out what the scene does not need"
+ * (docs/design.md §4):
  * for scene and mode combinations the build options and the uploaded
  * buffers are exactly the expected ones, and a specialised build gives the
  * same result as a generic one (every shading feature compiled in). */

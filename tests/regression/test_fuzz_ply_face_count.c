@@ -1,5 +1,5 @@
 /* test_fuzz_ply_face_count.c — regression for the first finding of
- * tests/fuzz/fuzz_ply (issue 8): a PLY face whose list count is huge
+ * tests/fuzz/fuzz_ply: a PLY face whose list count is huge
  * (0xFF000000 with a uint count type, or a big number in ASCII) made
  * host/scene/ply.c allocate count x 4 bytes for the polygon (16 GiB: an
  * out-of-memory abort under the fuzzer) before noticing that the file ends.

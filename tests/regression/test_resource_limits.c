@@ -1,4 +1,5 @@
-/* test_resource_limits.c — issue 8, item 3, for what the runtime has:
+/* test_resource_limits.c — resource limits (docs/design.md §7), for
+ * what the runtime has:
  *   - a structure buffer (nodes, indices, planes) over the device's maximum
  *     allocation is refused before any allocation, naming the buffer, the
  *     limit and by how much (a faked small CL_DEVICE_MAX_MEM_ALLOC_SIZE, as
