@@ -235,7 +235,7 @@ extern inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *t
     return sgrt_bvh_trace(ray, tris, bvh_nodes, SGRT_BVH_INDICES, hit, 1 SGRT_CTR_ARG);
 }
 
-/* ---- packets: 16 rays per work-item (DESIGN.md §4) ---------------------- *
+/* ---- packets: 16 rays per work-item (docs/design.md §4) ----------------- *
  * One shared stack of (node words, lane mask, the lanes' entry distances);
  * a child is entered by the lanes whose slab test hit it, so a lane never
  * tests triangles of a box it misses, and a popped child by those of them

@@ -5,7 +5,7 @@
  * tfar) entries, one ray per work-item, in the while-while form of Aila and
  * Laine 2009 (inner nodes in an inner loop, then a leaf, then pops).
  *
- * Robustness (DESIGN.md §7):
+ * Robustness (docs/design.md §7):
  *  - No NaN is ever formed (comparisons with NaN are not relied on; GPU
  *    compilers differ there): a plane through the origin gives t = -inf
  *    / +inf (root slabs: entry / exit) or 0 (split) instead of 0 * inf.

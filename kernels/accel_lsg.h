@@ -1,5 +1,5 @@
 /* accel_lsg.h — Loose Splitted Grid traversal (docs/lsg.md; seed "Loose
- * Splitted Grid I/II", "Traversal algorithm I/II"; DESIGN.md §3, §4).
+ * Splitted Grid I/II", "Traversal algorithm I/II"; docs/design.md §3, §4).
  * Fulfils the contract of accel_brute.h, single-ray and packet kernels.
  *
  * Buffers ("LSG layout" in sgrt/layout.h): nodes (uint2, SG words) and

@@ -1,5 +1,5 @@
 /* accel_sg.h — Splitted Grid traversal (seed slides "Traversal
- * algorithm I/II"; DESIGN.md §3, §4). Fulfils the contract of accel_brute.h.
+ * algorithm I/II"; docs/design.md §3, §4). Fulfils the contract of accel_brute.h.
  *
  * Buffers ("SG layout" in sgrt/layout.h): nodes (uint2), primitive indices,
  * planes (root box header, then two floats per inner node).
@@ -176,7 +176,7 @@ SGRT_FORCE_INLINE uint sgrt_sg_inner_step(const sgrt_kray *ray, __global const u
     return child0 + sgrt_sg_by_branches((uint)first);
 }
 
-/* ---- packet inner step (DESIGN.md §4): the union of the lanes' cell
+/* ---- packet inner step (docs/design.md §4): the union of the lanes' cell
  * ranges, per lane the same arithmetic as the single-ray functions above,
  * so the hits are the same. */
 

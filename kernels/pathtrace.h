@@ -1,5 +1,5 @@
 /* pathtrace.h — kernel sgrt_pathtrace: unidirectional path tracing with
- * next-event estimation (docs/pathtrace.md; DESIGN.md §6 and §8).
+ * next-event estimation (docs/pathtrace.md; docs/design.md §6 and §8).
  *
  * One work-item per pixel runs frame.spp samples (samples
  * frame.sample_offset .. + spp - 1) and adds their sum to the float

@@ -1,4 +1,4 @@
-/* raycast.h — kernel sgrt_raycast: Whitted-style raycasting (DESIGN.md §6).
+/* raycast.h — kernel sgrt_raycast: Whitted-style raycasting (docs/design.md §6).
  * One primary ray per pixel (closest hit), one any-hit shadow ray per point
  * light, Lambert shading from Kd, emission Ke, an ambient term, and mirror
  * reflection (MTL illum 3) to SGRT_MIRROR_DEPTH bounces when the scene has a

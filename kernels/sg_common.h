@@ -2,7 +2,7 @@
  * (accel_sg.h) and the Loose Splitted Grid (accel_lsg.h) share (the LSG's
  * specification: "one traversal framework, with the loose variant as the
  * difference";
- * seed "Traversal algorithm I/II"; DESIGN.md §3, §4).
+ * seed "Traversal algorithm I/II"; docs/design.md §3, §4).
  *
  * Shared: the kernel buffers (nodes as SG words, decoded by the accessors
  * of sgrt/layout.h; primitive indices; planes with the root box header),

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # scripts/error_curves.sh — error against run time for one scene and several
-# accels (DESIGN.md §8, docs/pathtrace.md): makes the reference if needed
+# accels (docs/design.md §8, docs/pathtrace.md): makes the reference if needed
 # (scripts/reference.sh), renders with each accel at seed 1, one pass per
 # sample, logging RMSE and relative MSE per pass, then plots relative MSE
 # against wall time (scripts/error_plot.py) and prints each curve's slope and

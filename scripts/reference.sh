@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# scripts/reference.sh — reference images for the error curves (DESIGN.md §8,
+# scripts/reference.sh — reference images for the error curves (docs/design.md §8,
 # docs/pathtrace.md). Reproducible: BVH, fixed seed, 4 bounces, a fixed
 # sample count; the path tracer's random numbers are keyed by pixel, sample
 # and vertex, so the same command gives the same image bit for bit on the

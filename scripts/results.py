@@ -198,7 +198,7 @@ def main():
     dates.sort()
     if dates:
         md.append(f"**Measured**: {dates[0]} to {dates[-1]} (record dates, UTC).\n")
-    md.append("**Protocol** (DESIGN.md §6): the scene files of `scenes/`; trav1 = device time of the raycast "
+    md.append("**Protocol** (docs/design.md §6): the scene files of `scenes/`; trav1 = device time of the raycast "
               "kernel (1 primary ray per pixel + 1 any-hit shadow ray per light, Lambert); trav2 = path tracing "
               "(4 spp, 4 bounces) where measured; constr = median host build time; mem = bytes of nodes + "
               "indices + planes (triangles excluded; LSG, LSG-SAH and BVH have no index buffer, their "

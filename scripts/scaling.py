@@ -96,7 +96,7 @@ def main():
         "(a structure that fails gets no figure)." % (" --quick" if quick else "", scene),
         "",
         "**Device**: %s. **Rays**: %ux%u, primary = the scene camera's rays, diffuse = cosine-weighted "
-        "rays from the primary hits (DESIGN.md §6). Per-ray time = median device time of the kernel over "
+        "rays from the primary hits (docs/design.md §6). Per-ray time = median device time of the kernel over "
         "the runs after a warm-up, divided by the rays (Embree: host wall time with the same threads). "
         "Construction = median of the builds (3 builds below 7.8M triangles, 1 at 7.8M), host threads: all "
         "cores. **Run**: %s, %d s in all. The machine is a shared 2-core VM: absolute times are noisy; "

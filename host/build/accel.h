@@ -1,7 +1,7 @@
 /* accel.h — the builder framework every structure plugs into.
  *
  * A builder turns the scene's triangles into up to SGRT_ACCEL_MAX_BUFFERS
- * flat arrays (DESIGN.md §3: nodes, primitive indices, planes). The order of
+ * flat arrays (docs/design.md §3: nodes, primitive indices, planes). The order of
  * accel->buffers is the order of the structure's kernel parameters
  * (SGRT_ACCEL_KERNEL_PARAMS in kernels/accel_<name>.h); a buffer the
  * configuration does not read is simply not listed, so it is neither created

@@ -5,7 +5,7 @@
  * (SGRT_HAVE_EMBREE == 0) every function answers SGRT_ERR_UNSUPPORTED with
  * a message saying so. Embree traces on the host, with the same triangle
  * ids (one triangle geometry over the scene's vertices and indices in
- * order) and the DESIGN.md hit format. */
+ * order) and the hit format of docs/design.md §5. */
 #ifndef SGRT_HOST_EMBREE_H
 #define SGRT_HOST_EMBREE_H
 

@@ -1,4 +1,4 @@
-/* bench.h — measurement primitives behind `sgrt bench` (DESIGN.md §6):
+/* bench.h — measurement primitives behind `sgrt bench` (docs/design.md §6):
  * kernel timing (median of runs after warm-up), oracle checks on a sample
  * of the rays, and counter totals. */
 #ifndef SGRT_HOST_BENCH_H

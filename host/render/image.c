@@ -1,5 +1,5 @@
 /* image.c — RGBA float images: OpenEXR (OpenEXRCore C API) in and out, PNG
- * preview out (libpng), and the error measures of DESIGN.md §8.
+ * preview out (libpng), and the error measures of docs/design.md §8.
  *
  * Both writers go through a temporary file next to the target
  * ("<path>.tmp-<pid>") that is renamed over the target only when everything,

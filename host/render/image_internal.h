@@ -1,5 +1,5 @@
 /* image_internal.h — image comparison and the writers' knobs, for the renderer,
- * the benchmark's error curves (DESIGN.md §8) and the tests. Not public API.
+ * the benchmark's error curves (docs/design.md §8) and the tests. Not public API.
  *
  * Comparison functions work on the RGB channels only (alpha is ignored: the
  * renderer writes 1) and accumulate in double. They need two images of the

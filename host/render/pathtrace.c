@@ -215,7 +215,7 @@ sgrt_status sgrt_render_pathtrace(sgrt_context *ctx, const sgrt_scene *scene, co
     int have_acc = 0; /* host_acc holds the current device sums */
     /* An empty launch first (0 samples: every work-item adds 0): PoCL
      * compiles the work-group function at the first launch of a local size
-     * (0.1 to 0.3 s, DESIGN.md §4), which would otherwise land in the first
+     * (0.1 to 0.3 s, docs/design.md §4), which would otherwise land in the first
      * pass's time and bend the error curve's start. */
     if (!(opt->cancel && *opt->cancel)) {
         size_t global[2] = {scene->width, scene->height}, local[2] = {SGRT_PT_LOCAL_X, SGRT_PT_LOCAL_Y};

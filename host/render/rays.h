@@ -1,4 +1,4 @@
-/* rays.h — the benchmark ray sets (DESIGN.md §6): primary, shadow and
+/* rays.h — the benchmark ray sets (docs/design.md §6): primary, shadow and
  * diffuse rays generated on the host so that every structure traces the
  * very same rays. Order matters for packet kernels: primary rays come in
  * 4x4 pixel tiles (one packet each), the tiles in Morton order, and

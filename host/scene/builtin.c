@@ -1,5 +1,5 @@
 /* builtin.c — built-in scenes, for demos and for the robustness cases of
- * DESIGN.md §7. Every built-in scene is deterministic.
+ * docs/design.md §7. Every built-in scene is deterministic.
  *
  *   cornell            The Cornell box with the measured dimensions of the
  *                      Cornell data set (0..556 units, open side towards

@@ -1,4 +1,4 @@
-/* rayfile.c — reading and writing .rays and .hits (DESIGN.md §5). The host
+/* rayfile.c — reading and writing .rays and .hits (docs/design.md §5). The host
  * is little-endian x86/ARM here; records are copied field by field through
  * explicit little-endian decoding so that the format does not depend on it. */
 #define _POSIX_C_SOURCE 200809L

@@ -1,4 +1,4 @@
-/* rayfile.h — the .rays and .hits files of DESIGN.md §5 (little-endian).
+/* rayfile.h — the .rays and .hits files of docs/design.md §5 (little-endian).
  *   .rays: "SGRAYS1\0", uint32 count, uint32 flags (0), count x 8 float32
  *          (ox, oy, oz, tmin, dx, dy, dz, tmax)
  *   .hits: "SGHITS1\0", uint32 count, uint32 flags (0), count x

@@ -6,7 +6,7 @@
  * through the runtime's include resolver, and tests/kernel/test_layout.c asks
  * the device for its view of every size and offset.
  *
- * Rules (DESIGN.md §4, STYLE.md): only 4-byte scalars and 16-byte vectors,
+ * Rules (docs/design.md §4, docs/style.md): only 4-byte scalars and 16-byte vectors,
  * no float3, bool, size_t, pointers or bit-fields; padding is a named member.
  */
 #ifndef SGRT_LAYOUT_H
@@ -62,7 +62,7 @@ typedef struct sgrt_uint4 { _Alignas(16) uint32_t x; uint32_t y, z, w; } sgrt_ui
                                                  order: leaves are triangle ranges, no index
                                                  buffer (host/build/accel.h) */
 
-/* ---- rays and hits: records of the .rays and .hits files (DESIGN.md §5) - */
+/* ---- rays and hits: records of the .rays and .hits files (docs/design.md §5) */
 /** One ray: origin, tmin, direction, tmax; 32 bytes, the .rays record. */
 typedef struct sgrt_ray {
     sgrt_f32 ox, oy, oz, tmin;
@@ -128,7 +128,7 @@ typedef struct sgrt_frame {
     sgrt_float4 kd0;         /**< Kd of the only material when there is no material buffer */
 } sgrt_frame;
 
-/** Traversal counters per ray (DESIGN.md §6), kernels with SGRT_FEATURE_STATS. */
+/** Traversal counters per ray (docs/design.md §6), kernels with SGRT_FEATURE_STATS. */
 typedef struct sgrt_counters {
     sgrt_u32 pit;        /**< primitive intersection tests */
     sgrt_u32 tin;        /**< traversed inner nodes */

@@ -1,7 +1,7 @@
 /*
  * sgrt.h — public API of libsgrt: Splitted Grid ray tracing over OpenCL.
  *
- * Conventions (STYLE.md): opaque handles, sgrt_<object>_<verb> names,
+ * Conventions (docs/style.md): opaque handles, sgrt_<object>_<verb> names,
  * create/destroy pairs where destroy(NULL) is a no-op, option structs where
  * NULL means defaults. No call exits or aborts: every fallible call returns
  * an sgrt_status, and sgrt_last_error() gives the message of the last failure
@@ -160,7 +160,7 @@ sgrt_status sgrt_accel_build(const sgrt_scene *scene, sgrt_accel_type type,
 /** Free a structure; NULL is a no-op. */
 void sgrt_accel_destroy(sgrt_accel *accel);
 
-/** Figures of a built structure (sgrt info, DESIGN.md §6). */
+/** Figures of a built structure (sgrt info, docs/design.md §6). */
 typedef struct sgrt_accel_info {
     sgrt_accel_type type;
     sgrt_accel_params params;   /**< parameters actually used */

@@ -1,6 +1,6 @@
 /* test_bvh.c — the BVH kernels (single ray and packets, closest and any
  * hit) against the double-precision oracle on built-in scenes and the
- * DESIGN.md §7 robustness cases. */
+ * docs/design.md §7 robustness cases. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -146,7 +146,7 @@ static void test_spatial_splits(void **state)
     }
 }
 
-/* DESIGN.md §7: axis-parallel rays with +0.0 and -0.0 components through
+/* docs/design.md §7: axis-parallel rays with +0.0 and -0.0 components through
  * grid vertices, edges and cells of a flat grid whose box has zero height
  * (every slab test there meets (plane - o) * inf with plane == o), and
  * rays lying in the grid's plane. */

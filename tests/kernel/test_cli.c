@@ -1,6 +1,6 @@
 /* test_cli.c — the sgrt command end to end: help texts, render writes a
  * valid EXR and PNG, trace agrees with the host oracle through the files of
- * DESIGN.md §5, info, and bad input gets a non-zero exit, a message naming
+ * docs/design.md §5, info, and bad input gets a non-zero exit, a message naming
  * the problem, and no output file. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>

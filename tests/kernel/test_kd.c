@@ -1,6 +1,6 @@
 /* test_kd.c — the kD-tree kernels against the double-precision host oracle:
  * built-in scenes with camera and random rays, closest and any hit,
- * single-ray and packet kernels, and the DESIGN.md §7 cases: axis-parallel
+ * single-ray and packet kernels, and the docs/design.md §7 cases: axis-parallel
  * rays lying in split planes and in the plane of planar triangles, +0.0 and
  * -0.0 direction components, rays starting on surfaces, the deepest tree
  * the builder makes, huge and tiny extents, one-triangle and empty scenes. */

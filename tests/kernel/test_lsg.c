@@ -195,7 +195,7 @@ static void test_axis_parallel_on_planes(void **state)
     }
 }
 
-/* Teapot in a stadium (DESIGN.md §7): camera and random rays, both
+/* Teapot in a stadium (docs/design.md §7): camera and random rays, both
  * variants, both loose modes, and rays from inside the teapot's region. */
 static void test_teapot_in_stadium(void **state)
 {

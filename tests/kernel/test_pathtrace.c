@@ -289,7 +289,7 @@ static void test_energy_and_bounces(void **state)
 /* No NaN or Inf reaches the image, and none is dropped: zero-area and needle
  * triangles, emissive ones too (an emitter list with needle areas of 1e-7,
  * and one whose triangles all have zero area, so the list is empty), and
- * the extreme scales of DESIGN.md §7. */
+ * the extreme scales of docs/design.md §7. */
 static void test_no_nonfinite(void **state)
 {
     (void)state;

@@ -1,4 +1,4 @@
-/* test_rayfile.c — the .rays and .hits formats of DESIGN.md §5, byte for
+/* test_rayfile.c — the .rays and .hits formats of docs/design.md §5, byte for
  * byte, and every malformed-file class with its message; the order of the
  * generated camera rays (render/rays.h). */
 #include <math.h>
