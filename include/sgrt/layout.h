@@ -327,7 +327,7 @@ SGRT_KD_INLINE sgrt_u32 sgrt_kd_leaf_word(sgrt_u32 count)
 /* ---- end of kD layout ---- */
 
 /* ---- SG layout ----------------------------------------------------------
- * Splitted Grid (docs/design.md "Structures", seed "Memory Layout"). Three flat
+ * Splitted Grid (docs/design.md §3, seed "Memory Layout"). Three flat
  * arrays, the kernel parameters of kernels/accel_sg.h in this order:
  *   nodes    2 x u32 per node (8 bytes), root at index 0; the r children of an
  *            inner node are r consecutive nodes starting at its first child;
