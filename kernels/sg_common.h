@@ -1,7 +1,8 @@
 /* sg_common.h — the traversal framework that the Splitted Grid
- * (accel_sg.h) and the Loose Splitted Grid (accel_lsg.h) share (issue 4:
- * "one traversal framework, with the loose variant as the difference";
- * seed "Traversal algorithm I/II"; DESIGN.md §3, §4).
+ * (accel_sg.h) and the Loose Splitted Grid (accel_lsg.h) share (the LSG's
+ * specification: "one traversal framework, with the loose variant as the
+ * difference";
+ * seed "Traversal algorithm I/II"; docs/design.md §3, §4).
  *
  * Shared: the kernel buffers (nodes as SG words, decoded by the accessors
  * of sgrt/layout.h; primitive indices; planes with the root box header),
@@ -218,7 +219,7 @@ extern inline int sgrt_sg_pop(const sgrt_sg_entry *stack, int *sp, float tmax, u
                               float *tf SGRT_CTR_PARAM)
 {
     /* tmax widened as the intervals are: the triangle test's t can lie a
-     * few ulp below its hit's true distance (docs/notes.md "Oracle
+     * few ulp below its hit's true distance (docs/decisions.md "Oracle
      * tolerance"); a hit still needs t < tmax */
     float tc = sgrt_sg_up(tmax);
     for (;;) {

@@ -1,10 +1,11 @@
-/* embree.h — Embree 3 as an optional comparison and second oracle (issue 5).
+/* embree.h — Embree 3 as an optional comparison and second oracle
+ * (docs/design.md §3).
  *
  * Compiled always; when the library was configured without Embree
  * (SGRT_HAVE_EMBREE == 0) every function answers SGRT_ERR_UNSUPPORTED with
  * a message saying so. Embree traces on the host, with the same triangle
  * ids (one triangle geometry over the scene's vertices and indices in
- * order) and the DESIGN.md hit format. */
+ * order) and the hit format of docs/design.md §5. */
 #ifndef SGRT_HOST_EMBREE_H
 #define SGRT_HOST_EMBREE_H
 

@@ -1,4 +1,4 @@
-/* rays.h — the benchmark ray sets (DESIGN.md §6): primary, shadow and
+/* rays.h — the benchmark ray sets (docs/design.md §6): primary, shadow and
  * diffuse rays generated on the host so that every structure traces the
  * very same rays. Order matters for packet kernels: primary rays come in
  * 4x4 pixel tiles (one packet each), the tiles in Morton order, and
@@ -16,7 +16,7 @@
  *  at the right and bottom border are cut when w or h is not a multiple
  *  of 4), the tiles in Morton (Z) order over the tile grid, so that every
  *  aligned run of 4^k whole tiles of a power-of-two grid is a square and
- *  consecutive packets and work-groups stay close on screen (docs/notes.md,
+ *  consecutive packets and work-groups stay close on screen (docs/experiments.md,
  *  "Primary rays in Morton order"). */
 void sgrt_rays_primary_pixels(uint32_t w, uint32_t h, uint32_t *pixel);
 
