@@ -10,24 +10,30 @@
  * file per key in the cache directory (sgrt_context.cache_dir), holding the
  * full key text and the device binary. The key is the source hash (two
  * independent 64-bit FNV-1a), the build options, and the device, platform
- * and driver strings, so a driver update or a kernel change misses. Files
- * are written to a temporary name and renamed; a damaged or mismatching file
- * is ignored and rebuilt. Clear the cache with `rm -rf` of the directory
+ * and driver strings, so a driver update or a kernel change misses. Each
+ * entry carries the crc32 of its payload, checked before the binary reaches
+ * the driver (a corrupt binary can crash it). Files are written to a
+ * temporary name, flushed (fsync), renamed, and the directory synced; a
+ * damaged or mismatching entry is removed and rebuilt (said under --verbose). Clear the cache with `rm -rf` of the directory
  * (`sgrt info --devices --verbose` prints it). */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
+#include <fcntl.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include "cl/context.h"
 #include "cl/kernel_sources.h"
+#include "util/fault.h"
 
 #define SGRT_INCLUDE_DEPTH_MAX 16
-#define SGRT_CACHE_MAGIC "SGRTKB1"
+#define SGRT_CACHE_MAGIC "SGRTKB2"
 
 uint64_t sgrt_hash64(const void *data, size_t bytes, uint64_t seed)
 {
@@ -172,6 +178,10 @@ sgrt_status sgrt_program_source(const char *entry, char **out)
 }
 
 /* ---- disk cache -------------------------------------------------------- */
+/* Entry format (version 2): magic "SGRTKB2\0", uint32 key length (with the
+ * NUL), the key, uint64 payload length, uint32 crc32 of the payload, the
+ * payload; nothing after it. Version 1 entries (no checksum) fail the magic
+ * and are rebuilt. */
 static void make_dirs(const char *path)
 {
     char tmp[1024];
@@ -185,52 +195,116 @@ static void make_dirs(const char *path)
     mkdir(tmp, 0755);
 }
 
-static unsigned char *cache_read(const char *path, const char *key, size_t *bytes)
+typedef enum cache_result { CACHE_MISS, CACHE_HIT, CACHE_BAD } cache_result;
+
+/* On CACHE_BAD, *why says what was wrong (the entry is then removed). */
+static cache_result cache_read(const char *path, const char *key, unsigned char **out, size_t *bytes,
+                               const char **why)
 {
+    *out = NULL;
+    if (sgrt_fault_hit(SGRT_FAULT_CACHE))
+        return CACHE_MISS; /* as an unreadable entry */
     FILE *f = fopen(path, "rb");
     if (!f)
-        return NULL;
+        return CACHE_MISS;
     char magic[8];
-    uint32_t klen = 0;
+    uint32_t klen = 0, crc = 0;
     uint64_t blen = 0;
     unsigned char *bin = NULL;
     char *k = NULL;
-    if (fread(magic, 1, 8, f) != 8 || memcmp(magic, SGRT_CACHE_MAGIC, 8) != 0 ||
-        fread(&klen, 4, 1, f) != 1 || klen != strlen(key) + 1)
+    cache_result r = CACHE_BAD;
+    *why = "not a version 2 entry";
+    if (fread(magic, 1, 8, f) != 8 || memcmp(magic, SGRT_CACHE_MAGIC, 8) != 0)
+        goto done;
+    *why = "key differs (another program, device or driver)";
+    if (fread(&klen, 4, 1, f) != 1 || klen != strlen(key) + 1)
         goto done;
     k = malloc(klen);
-    if (!k || fread(k, 1, klen, f) != klen || memcmp(k, key, klen) != 0 || fread(&blen, 8, 1, f) != 1 ||
-        blen == 0 || blen > (1u << 30))
+    if (!k) {
+        r = CACHE_MISS;
+        goto done;
+    }
+    if (fread(k, 1, klen, f) != klen || memcmp(k, key, klen) != 0)
+        goto done;
+    *why = "truncated";
+    if (fread(&blen, 8, 1, f) != 1 || fread(&crc, 4, 1, f) != 1)
+        goto done;
+    *why = "bad payload length";
+    if (blen == 0 || blen > (1u << 30))
         goto done;
     bin = malloc((size_t)blen);
-    if (bin && fread(bin, 1, (size_t)blen, f) != (size_t)blen) {
-        free(bin);
-        bin = NULL;
+    if (!bin) {
+        r = CACHE_MISS;
+        goto done;
     }
+    *why = "truncated";
+    if (fread(bin, 1, (size_t)blen, f) != (size_t)blen)
+        goto done;
+    *why = "data after the payload";
+    if (fgetc(f) != EOF)
+        goto done;
+    *why = "payload checksum mismatch";
+    if ((uint32_t)crc32(crc32(0L, Z_NULL, 0), bin, (uInt)blen) != crc)
+        goto done;
     *bytes = (size_t)blen;
+    *out = bin;
+    bin = NULL;
+    r = CACHE_HIT;
 done:
+    free(bin);
     free(k);
     fclose(f);
-    return bin;
+    return r;
 }
 
-static void cache_write(const char *dir, const char *path, const char *key, const unsigned char *bin,
+static void sync_dir(const char *dir)
+{
+    int fd = open(dir, O_RDONLY | O_DIRECTORY);
+    if (fd >= 0) {
+        fsync(fd);
+        close(fd);
+    }
+}
+
+/* Written to a temporary name unique to the process and call, flushed to
+ * disk, renamed over the entry, and the directory synced: concurrent
+ * writers of one entry each rename a complete file, the last one stays. */
+static void cache_write(sgrt_context *ctx, const char *path, const char *key, const unsigned char *bin,
                         size_t bytes)
 {
-    char tmp[1200];
-    make_dirs(dir);
-    snprintf(tmp, sizeof tmp, "%s.tmp-%ld", path, (long)getpid());
+    static atomic_uint serial;
+    char tmp[1300];
+    make_dirs(ctx->cache_dir);
+    snprintf(tmp, sizeof tmp, "%s.tmp-%ld-%u", path, (long)getpid(), atomic_fetch_add(&serial, 1));
+    if (sgrt_fault_hit(SGRT_FAULT_CACHE)) {
+        if (ctx->verbose)
+            fprintf(stderr, "sgrt: kernel cache entry %s not written (injected failure)\n", path);
+        return;
+    }
     FILE *f = fopen(tmp, "wb");
-    if (!f)
-        return; /* the cache is an optimisation: a read-only location just means no caching */
+    if (!f) {
+        /* the cache is an optimisation: a read-only location just means no caching */
+        if (ctx->verbose)
+            fprintf(stderr, "sgrt: kernel cache entry %s not written: %s: %s\n", path, tmp, strerror(errno));
+        return;
+    }
     uint32_t klen = (uint32_t)strlen(key) + 1;
     uint64_t blen = bytes;
+    uint32_t crc = (uint32_t)crc32(crc32(0L, Z_NULL, 0), bin, (uInt)bytes);
     int ok = fwrite(SGRT_CACHE_MAGIC, 1, 8, f) == 8 && fwrite(&klen, 4, 1, f) == 1 &&
-             fwrite(key, 1, klen, f) == klen && fwrite(&blen, 8, 1, f) == 1 &&
+             fwrite(key, 1, klen, f) == klen && fwrite(&blen, 8, 1, f) == 1 && fwrite(&crc, 4, 1, f) == 1 &&
              fwrite(bin, 1, bytes, f) == bytes;
+    ok = ok && fflush(f) == 0 && fsync(fileno(f)) == 0;
+    int e = errno;
     ok = (fclose(f) == 0) && ok;
-    if (!ok || rename(tmp, path) != 0)
-        remove(tmp);
+    if (ok && rename(tmp, path) == 0) {
+        sync_dir(ctx->cache_dir);
+        return;
+    }
+    e = errno ? errno : e;
+    remove(tmp);
+    if (ctx->verbose)
+        fprintf(stderr, "sgrt: kernel cache entry %s not written: %s\n", path, strerror(e));
 }
 
 /* ---- build ------------------------------------------------------------- */
@@ -290,7 +364,13 @@ sgrt_status sgrt_program_get(sgrt_context *ctx, const char *options, cl_program 
     if (ctx->cache_dir[0]) {
         uint64_t hk = sgrt_hash64(key, strlen(key), 0);
         snprintf(path, sizeof path, "%s/%016llx.bin", ctx->cache_dir, (unsigned long long)hk);
-        bin = cache_read(path, key, &bytes);
+        const char *why = "";
+        if (cache_read(path, key, &bin, &bytes, &why) == CACHE_BAD) {
+            remove(path);
+            if (ctx->verbose)
+                fprintf(stderr, "sgrt: kernel cache entry %s rejected (%s): removed, rebuilding from source\n", path,
+                        why);
+        }
     }
     if (bin) {
         const unsigned char *bins[1] = {bin};
@@ -306,6 +386,10 @@ sgrt_status sgrt_program_get(sgrt_context *ctx, const char *options, cl_program 
         program = NULL;
         free(bin);
         bin = NULL;
+        remove(path);
+        if (ctx->verbose)
+            fprintf(stderr, "sgrt: kernel cache entry %s refused by the driver: removed, rebuilding from source\n",
+                    path);
     }
     {
         const char *srcs[1] = {source};
@@ -323,7 +407,7 @@ sgrt_status sgrt_program_get(sgrt_context *ctx, const char *options, cl_program 
                 size > 0 && (bin = malloc(size)) != NULL) {
                 unsigned char *ptrs[1] = {bin};
                 if (clGetProgramInfo(program, CL_PROGRAM_BINARIES, sizeof ptrs, ptrs, NULL) == CL_SUCCESS)
-                    cache_write(ctx->cache_dir, path, key, bin, size);
+                    cache_write(ctx, path, key, bin, size);
             }
         }
     }
