@@ -10,6 +10,11 @@
 #include <CL/cl.h>
 
 #include "util/error.h"
+#include "util/fault.h"
+
+/** `call`, or CL_OUT_OF_RESOURCES without calling it when fault injection
+ *  (util/fault.h) picks this call of `kind`. */
+#define SGRT_CL_FAULT(kind, call) (sgrt_fault_hit(kind) ? CL_OUT_OF_RESOURCES : (call))
 
 /** "CL_OUT_OF_RESOURCES" for -5; "CL_UNKNOWN_ERROR(-1234)" style for others (static buffer per thread). */
 const char *sgrt_cl_error_name(cl_int code);
@@ -17,10 +22,11 @@ const char *sgrt_cl_error_name(cl_int code);
 /** Record a CL failure; returns SGRT_ERR_OPENCL. */
 sgrt_status sgrt_cl_fail(cl_int code, const char *call, const char *file, int line);
 
-/** Evaluate a call returning cl_int; on failure record it and `goto label`. */
+/** Evaluate a call returning cl_int; on failure record it and `goto label`.
+ *  (A fault point of kind SGRT_FAULT_CL_KERNEL.) */
 #define SGRT_CL_TRY(call, st, label)                                       \
     do {                                                                   \
-        cl_int rc_ = (call);                                               \
+        cl_int rc_ = SGRT_CL_FAULT(SGRT_FAULT_CL_KERNEL, call);            \
         if (rc_ != CL_SUCCESS) {                                           \
             (st) = sgrt_cl_fail(rc_, #call, __FILE__, __LINE__);            \
             goto label;                                                    \
@@ -28,10 +34,11 @@ sgrt_status sgrt_cl_fail(cl_int code, const char *call, const char *file, int li
     } while (0)
 
 /** SGRT_CL_TRY that also names the step in user terms (printf-style, e.g.
- *  "reading %u hits back"): the message reads "step: call failed with ...". */
+ *  "reading %u hits back"): the message reads "step: call failed with ...".
+ *  Used for the read-backs: a fault point of kind SGRT_FAULT_CL_READ. */
 #define SGRT_CL_TRY_STEP(call, st, label, ...)                             \
     do {                                                                   \
-        cl_int rc_ = (call);                                               \
+        cl_int rc_ = SGRT_CL_FAULT(SGRT_FAULT_CL_READ, call);              \
         if (rc_ != CL_SUCCESS) {                                           \
             (st) = sgrt_cl_fail(rc_, #call, __FILE__, __LINE__);            \
             sgrt_error_prefix(__VA_ARGS__);                                \

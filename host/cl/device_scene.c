@@ -78,7 +78,8 @@ sgrt_status sgrt_create_buffer(sgrt_context *ctx, const char *name, cl_mem_flags
     if (st != SGRT_OK)
         return st;
     cl_int err = CL_SUCCESS;
-    *out = clCreateBuffer(ctx->context, flags, bytes, host, &err);
+    *out = sgrt_fault_hit(SGRT_FAULT_CL_BUFFER) ? (err = CL_MEM_OBJECT_ALLOCATION_FAILURE, NULL)
+                                                : clCreateBuffer(ctx->context, flags, bytes, host, &err);
     if (err != CL_SUCCESS) {
         *out = NULL;
         st = sgrt_cl_fail(err, "clCreateBuffer", __FILE__, __LINE__);
@@ -281,8 +282,13 @@ sgrt_status sgrt_run_kernel(sgrt_context *ctx, cl_kernel kernel, cl_uint dims, c
     for (cl_uint d = 0; d < dims; ++d)
         if (rounded[d] == 0)
             return SGRT_OK; /* nothing to do (empty ray set) */
-    SGRT_CL_TRY(clEnqueueNDRangeKernel(ctx->queue, kernel, dims, offset, rounded, local, 0, NULL, &ev), st, fail);
-    cl_int rc = clWaitForEvents(1, &ev);
+    cl_int rc = SGRT_CL_FAULT(SGRT_FAULT_CL_LAUNCH,
+                              clEnqueueNDRangeKernel(ctx->queue, kernel, dims, offset, rounded, local, 0, NULL, &ev));
+    if (rc != CL_SUCCESS) {
+        st = sgrt_cl_fail(rc, "clEnqueueNDRangeKernel", __FILE__, __LINE__);
+        goto fail;
+    }
+    rc = clWaitForEvents(1, &ev);
     if (rc != CL_SUCCESS) {
         /* The command's own status says why it did not complete
          * (CL_OUT_OF_RESOURCES, ...) where the wait only says that it did not. */

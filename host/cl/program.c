@@ -377,7 +377,8 @@ sgrt_status sgrt_program_get(sgrt_context *ctx, const char *options, cl_program 
         cl_int bin_status = CL_SUCCESS;
         program = clCreateProgramWithBinary(ctx->context, 1, &ctx->device, &bytes, bins, &bin_status, &err);
         if (err == CL_SUCCESS && bin_status == CL_SUCCESS &&
-            clBuildProgram(program, 1, &ctx->device, options, NULL, NULL) == CL_SUCCESS) {
+            SGRT_CL_FAULT(SGRT_FAULT_CL_BUILD, clBuildProgram(program, 1, &ctx->device, options, NULL, NULL)) ==
+                CL_SUCCESS) {
             ctx->last_build_cached = 1;
             goto have_program;
         }
@@ -393,9 +394,11 @@ sgrt_status sgrt_program_get(sgrt_context *ctx, const char *options, cl_program 
     }
     {
         const char *srcs[1] = {source};
-        program = clCreateProgramWithSource(ctx->context, 1, srcs, &srclen, &err);
+        program = sgrt_fault_hit(SGRT_FAULT_CL_BUILD)
+                      ? (err = CL_OUT_OF_HOST_MEMORY, NULL)
+                      : clCreateProgramWithSource(ctx->context, 1, srcs, &srclen, &err);
         SGRT_CL_TRY_ERR(err, "clCreateProgramWithSource", st, fail);
-        rc = clBuildProgram(program, 1, &ctx->device, options, NULL, NULL);
+        rc = SGRT_CL_FAULT(SGRT_FAULT_CL_BUILD, clBuildProgram(program, 1, &ctx->device, options, NULL, NULL));
         if (rc != CL_SUCCESS) {
             st = build_failure(ctx, program, rc, options);
             goto fail;

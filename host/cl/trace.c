@@ -34,7 +34,7 @@ sgrt_status sgrt_trace_device(sgrt_device_scene *ds, const sgrt_ray *rays, uint3
         return st;
     }
     const char *name = packet ? "sgrt_trace_packet" : "sgrt_trace";
-    k = clCreateKernel(ds->program, name, &err);
+    k = sgrt_fault_hit(SGRT_FAULT_CL_KERNEL) ? (err = CL_OUT_OF_RESOURCES, NULL) : clCreateKernel(ds->program, name, &err);
     if (err == CL_INVALID_KERNEL_NAME && packet)
         return sgrt_fail(SGRT_ERR_UNSUPPORTED, "accel '%s' has no packet kernel", accel);
     SGRT_CL_TRY_ERR(err, name, st, done);

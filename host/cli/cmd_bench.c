@@ -17,6 +17,7 @@
 #include "cl/trace_internal.h"
 #include "cli/cli.h"
 #include "render/rays.h"
+#include "util/atomic_file.h"
 #include "util/rayfile.h"
 
 static const char *usage =
@@ -175,6 +176,7 @@ int sgrt_cmd_bench(int argc, char **argv)
     ray_set sets[4];
     unsigned nsets = 0;
     memset(sets, 0, sizeof sets);
+    sgrt_atomic_file jsonf = {0};
     FILE *json = NULL;
     int first_record = 1;
     if (!ctx)
@@ -184,10 +186,13 @@ int sgrt_cmd_bench(int argc, char **argv)
     char date[64];
     time_t now = time(NULL);
     strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", gmtime(&now));
-    if (o.json && !(json = fopen(o.json, "w"))) {
-        fprintf(stderr, "sgrt: cannot write %s\n", o.json);
-        status = 1;
-        goto done;
+    if (o.json) {
+        if (sgrt_atomic_open(&jsonf, o.json, "the JSON records") != SGRT_OK) {
+            fprintf(stderr, "sgrt: %s\n", sgrt_last_error());
+            status = 1;
+            goto done;
+        }
+        json = jsonf.f;
     }
     if (json)
         fputs("[\n", json);
@@ -412,8 +417,12 @@ int sgrt_cmd_bench(int argc, char **argv)
     }
 done:
     if (json) {
+        /* Only a complete run's records take the name (the old file stays otherwise). */
         fputs("\n]\n", json);
-        fclose(json);
+        if (sgrt_atomic_close(&jsonf, status == 0 || status == 3, "the JSON records") != SGRT_OK) {
+            fprintf(stderr, "sgrt: %s\n", sgrt_last_error());
+            status = 1;
+        }
     }
     for (unsigned r = 0; r < nsets; ++r) {
         free(sets[r].rays);

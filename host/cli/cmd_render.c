@@ -4,8 +4,50 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "cli/cli.h"
+
+/* The EXR and the PNG are each written atomically to a staging name beside
+ * the target, and both renamed into place only when both are complete: a
+ * failure leaves neither new file (and any previous pair as it was). */
+static int write_images(const sgrt_image *image, const char *out, const char *png, int half)
+{
+    size_t ne = strlen(out) + 40, np = strlen(png) + 40;
+    char *se = malloc(ne), *sp = malloc(np);
+    int ok = 0;
+    if (!se || !sp) {
+        fprintf(stderr, "sgrt: writing the image: out of memory for the file names\n");
+        goto done;
+    }
+    snprintf(se, ne, "%s.stage-%ld", out, (long)getpid());
+    snprintf(sp, np, "%s.stage-%ld", png, (long)getpid());
+    if (sgrt_image_write_exr(image, se, half) != SGRT_OK) {
+        sgrt_cli_error("writing the image");
+        goto done;
+    }
+    if (sgrt_image_write_png(image, sp) != SGRT_OK) {
+        sgrt_cli_error("writing the image");
+        unlink(se);
+        goto done;
+    }
+    if (rename(se, out) != 0) {
+        perror("sgrt: writing the image: renaming the EXR into place");
+        unlink(se);
+        unlink(sp);
+        goto done;
+    }
+    if (rename(sp, png) != 0) {
+        perror("sgrt: writing the image: renaming the PNG into place");
+        unlink(sp);
+        goto done;
+    }
+    ok = 1;
+done:
+    free(se);
+    free(sp);
+    return ok;
+}
 
 static const char *usage =
     "usage: sgrt render (SCENE.json | MESH | --builtin NAME) [options]\n"
@@ -114,10 +156,8 @@ int sgrt_cmd_render(int argc, char **argv)
     if (render_interrupted)
         fprintf(stderr, "sgrt: interrupted: writing the %u of %u samples per pixel accumulated so far\n",
                 samples_done, ro.spp);
-    if (sgrt_image_write_exr(image, out, o.half) != SGRT_OK || sgrt_image_write_png(image, png) != SGRT_OK) {
-        sgrt_cli_error("writing the image");
+    if (!write_images(image, out, png, o.half))
         goto done;
-    }
     fprintf(stderr, "sgrt: wrote %s and %s (%ux%u)\n", out, png, image->width, image->height);
     /* An interrupted render wrote a valid image of what accumulated, but it
      * is not the render that was asked for: exit 130 as a shell would. */

@@ -11,6 +11,7 @@
 #include "render/image_internal.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -22,6 +23,7 @@
 #include <png.h>
 
 #include "util/error.h"
+#include "util/fault.h"
 
 /* ---- create / destroy --------------------------------------------------- */
 
@@ -84,14 +86,41 @@ static char *temp_name(const char *path)
 }
 
 /** Move the finished temporary over the target; removes it on failure. */
+/** fsync of the directory holding path (after a rename into it). */
+static void sgrt_sync_parent_dir(const char *path)
+{
+    char dir[4096];
+    const char *slash = strrchr(path, '/');
+    if (!slash)
+        snprintf(dir, sizeof dir, ".");
+    else
+        snprintf(dir, sizeof dir, "%.*s", slash == path ? 1 : (int)(slash - path), path);
+    int fd = open(dir, O_RDONLY | O_DIRECTORY);
+    if (fd >= 0) {
+        fsync(fd);
+        close(fd);
+    }
+}
+
 static sgrt_status commit_temp(const char *tmp, const char *path, const char *kind)
 {
+    /* Flushed to disk before it takes the name, and the directory after. */
+    int fd = open(tmp, O_RDONLY);
+    int synced = fd >= 0 && fsync(fd) == 0;
+    int e0 = errno;
+    if (fd >= 0)
+        close(fd);
+    if (!synced) {
+        unlink(tmp);
+        return sgrt_fail(SGRT_ERR_IO, "cannot write %s file %s: flushing %s: %s", kind, path, tmp, strerror(e0));
+    }
     if (rename(tmp, path) != 0) {
         int e = errno;
         unlink(tmp);
         return sgrt_fail(SGRT_ERR_IO, "cannot write %s file %s: renaming %s: %s", kind, path,
                          tmp, strerror(e));
     }
+    sgrt_sync_parent_dir(path);
     return SGRT_OK;
 }
 
@@ -211,7 +240,8 @@ sgrt_status sgrt_image_write_exr_ex(const sgrt_image *image, const char *path,
     exr_result_t rv;
     exr_reset_message();
 
-    rv = exr_start_write(&ctx, tmp, EXR_WRITE_FILE_DIRECTLY, &init);
+    rv = sgrt_fault_hit(SGRT_FAULT_OPEN) ? EXR_ERR_FILE_ACCESS
+                                         : exr_start_write(&ctx, tmp, EXR_WRITE_FILE_DIRECTLY, &init);
     if (rv != EXR_ERR_SUCCESS)
         goto fail;
 
@@ -289,6 +319,8 @@ sgrt_status sgrt_image_write_exr_ex(const sgrt_image *image, const char *path,
     step = "finishing the file";
     rv = exr_finish(&ctx); /* writes the chunk offsets and closes the file */
     ctx = NULL;
+    if (rv == EXR_ERR_SUCCESS && sgrt_fault_hit(SGRT_FAULT_WRITE))
+        rv = EXR_ERR_WRITE_IO;
     if (rv != EXR_ERR_SUCCESS)
         goto fail;
     st = commit_temp(tmp, path, "EXR");
@@ -333,7 +365,7 @@ sgrt_status sgrt_image_read_exr(const char *path, sgrt_image **out)
     exr_result_t rv;
     exr_reset_message();
 
-    rv = exr_start_read(&ctx, path, &init);
+    rv = sgrt_fault_hit(SGRT_FAULT_OPEN) ? EXR_ERR_FILE_ACCESS : exr_start_read(&ctx, path, &init);
     if (rv != EXR_ERR_SUCCESS) {
         st = sgrt_fail(rv == EXR_ERR_FILE_ACCESS ? SGRT_ERR_IO : SGRT_ERR_PARSE,
                        "cannot read EXR file %s: %s", path, exr_reason(rv));
@@ -564,7 +596,7 @@ sgrt_status sgrt_image_write_png_ex(const sgrt_image *image, const char *path,
         free(tmp);
         return SGRT_ERR_OUT_OF_MEMORY;
     }
-    FILE *file = fopen(tmp, "wb");
+    FILE *file = sgrt_fopen(tmp, "wb");
     if (!file) {
         st = sgrt_fail(SGRT_ERR_IO, "cannot write PNG file %s: cannot create temporary %s: %s",
                        path, tmp, strerror(errno));
@@ -597,7 +629,7 @@ sgrt_status sgrt_image_write_png_ex(const sgrt_image *image, const char *path,
     /* A full disk often shows only at the final flush. */
     int flush_failed = fflush(file) != 0 || ferror(file);
     int flush_errno = errno;
-    if (fclose(file) != 0 && !flush_failed) {
+    if (sgrt_fclose_written(file) != 0 && !flush_failed) {
         flush_failed = 1;
         flush_errno = errno;
     }

@@ -24,6 +24,7 @@
 #include "render/image_internal.h"
 #include "render/render_internal.h"
 #include "scene/scene.h"
+#include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/progress.h"
 
@@ -124,6 +125,7 @@ sgrt_status sgrt_render_pathtrace(sgrt_context *ctx, const sgrt_scene *scene, co
     sgrt_image *image = NULL;
     sgrt_progress *progress = NULL;
     float *host_acc = NULL;
+    sgrt_atomic_file logf = {0};
     FILE *log = NULL;
     pt_emitters em = {0};
     *out = NULL;
@@ -149,10 +151,9 @@ sgrt_status sgrt_render_pathtrace(sgrt_context *ctx, const sgrt_scene *scene, co
         goto done;
     }
     if (opt->error_log) {
-        if (!(log = fopen(opt->error_log, "w"))) {
-            st = sgrt_fail(SGRT_ERR_IO, "%s: cannot open the error log for writing", opt->error_log);
+        if ((st = sgrt_atomic_open(&logf, opt->error_log, "the error log")) != SGRT_OK)
             goto done;
-        }
+        log = logf.f;
         fprintf(log, "pass,spp,elapsed_s,kernel_s,rmse,rel_mse\n");
     }
     uint32_t features = sgrt_scene_shading_features(scene);
@@ -163,7 +164,7 @@ sgrt_status sgrt_render_pathtrace(sgrt_context *ctx, const sgrt_scene *scene, co
         sgrt_error_prefix("path tracing render (%ux%u)", scene->width, scene->height);
         goto done;
     }
-    k = clCreateKernel(ds->program, "sgrt_pathtrace", &err);
+    k = sgrt_fault_hit(SGRT_FAULT_CL_KERNEL) ? (err = CL_OUT_OF_RESOURCES, NULL) : clCreateKernel(ds->program, "sgrt_pathtrace", &err);
     SGRT_CL_TRY_ERR(err, "clCreateKernel(sgrt_pathtrace)", st, done);
     sgrt_camera cam = sgrt_scene_kernel_camera(scene);
     sgrt_frame frame;
@@ -280,13 +281,15 @@ sgrt_status sgrt_render_pathtrace(sgrt_context *ctx, const sgrt_scene *scene, co
         *opt->samples_done = done_spp;
     if (opt->nonfinite_samples)
         *opt->nonfinite_samples = dropped;
+    /* The log takes its name only when the render succeeded. */
+    if ((st = sgrt_atomic_close(&logf, 1, "the error log")) != SGRT_OK)
+        goto done;
     *out = image;
     image = NULL;
 done:
     if (progress)
         sgrt_progress_finish(progress);
-    if (log && fclose(log) != 0 && st == SGRT_OK)
-        st = sgrt_fail(SGRT_ERR_IO, "%s: error writing the error log", opt->error_log);
+    sgrt_atomic_close(&logf, 0, "the error log");
     if (k)
         clReleaseKernel(k);
     if (acc_mem)

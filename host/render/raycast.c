@@ -40,7 +40,7 @@ sgrt_status sgrt_render_raycast(sgrt_context *ctx, const sgrt_scene *scene, cons
         sgrt_error_prefix("raycast render (%ux%u)", scene->width, scene->height);
         goto done;
     }
-    k = clCreateKernel(ds->program, "sgrt_raycast", &err);
+    k = sgrt_fault_hit(SGRT_FAULT_CL_KERNEL) ? (err = CL_OUT_OF_RESOURCES, NULL) : clCreateKernel(ds->program, "sgrt_raycast", &err);
     SGRT_CL_TRY_ERR(err, "clCreateKernel(sgrt_raycast)", st, done);
     sgrt_camera cam = sgrt_scene_kernel_camera(scene);
     sgrt_frame frame;

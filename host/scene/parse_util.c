@@ -16,6 +16,7 @@
 #include <zlib.h>
 
 #include "util/error.h"
+#include "util/fault.h"
 
 double sgrt_now_seconds(void)
 {
@@ -29,8 +30,8 @@ static sgrt_status read_plain(FILE *f, const char *path, size_t size, char **dat
     char *buf = sgrt_malloc(size + 1, path);
     if (!buf)
         return SGRT_ERR_OUT_OF_MEMORY;
-    size_t got = fread(buf, 1, size, f);
-    if (got != size && ferror(f)) {
+    size_t got = sgrt_fread(buf, 1, size, f);
+    if (got != size && sgrt_ferror(f)) {
         free(buf);
         return sgrt_fail(SGRT_ERR_IO, "%s: read error: %s", path, strerror(errno));
     }
@@ -42,7 +43,7 @@ static sgrt_status read_plain(FILE *f, const char *path, size_t size, char **dat
 
 static sgrt_status read_gzip(const char *path, size_t hint, char **data, size_t *len)
 {
-    gzFile gz = gzopen(path, "rb");
+    gzFile gz = sgrt_fault_hit(SGRT_FAULT_OPEN) ? (errno = EIO, NULL) : gzopen(path, "rb");
     if (!gz)
         return sgrt_fail(SGRT_ERR_IO, "%s: cannot open: %s", path, errno ? strerror(errno) : "zlib error");
     gzbuffer(gz, 1u << 18);
@@ -68,10 +69,10 @@ static sgrt_status read_gzip(const char *path, size_t hint, char **data, size_t 
         size_t want = cap - n - 1;
         if (want > (size_t)INT_MAX / 2)
             want = (size_t)INT_MAX / 2;
-        int r = gzread(gz, buf + n, (unsigned)want);
+        int r = sgrt_fault_hit(SGRT_FAULT_READ) ? (errno = EIO, -1) : gzread(gz, buf + n, (unsigned)want);
         if (r < 0) {
-            int err = 0;
-            const char *msg = gzerror(gz, &err);
+            int err = Z_ERRNO;
+            const char *msg = errno == EIO ? "" : gzerror(gz, &err);
             sgrt_status st = sgrt_fail(SGRT_ERR_IO, "%s: gzip stream error after %zu decompressed bytes: %s",
                                        path, n, err == Z_ERRNO ? strerror(errno) : msg);
             free(buf);
@@ -107,7 +108,7 @@ sgrt_status sgrt_read_file(const char *path, char **data, size_t *len)
 {
     *data = NULL;
     *len = 0;
-    FILE *f = fopen(path, "rb");
+    FILE *f = sgrt_fopen(path, "rb");
     if (!f)
         return sgrt_fail(SGRT_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
     struct stat sb;

@@ -6,6 +6,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "util/fault.h"
+
 #define SGRT_ERROR_CAPACITY 2048
 
 static _Thread_local char last_message[SGRT_ERROR_CAPACITY];
@@ -73,7 +75,7 @@ void sgrt_error_prefix(const char *fmt, ...)
 
 void *sgrt_malloc(size_t bytes, const char *what)
 {
-    void *p = malloc(bytes ? bytes : 1);
+    void *p = sgrt_fault_hit(SGRT_FAULT_ALLOC) ? NULL : malloc(bytes ? bytes : 1);
     if (!p)
         sgrt_fail(SGRT_ERR_OUT_OF_MEMORY, "cannot allocate %zu bytes for %s", bytes, what);
     return p;
@@ -81,7 +83,7 @@ void *sgrt_malloc(size_t bytes, const char *what)
 
 void *sgrt_calloc(size_t count, size_t size, const char *what)
 {
-    void *p = calloc(count ? count : 1, size ? size : 1);
+    void *p = sgrt_fault_hit(SGRT_FAULT_ALLOC) ? NULL : calloc(count ? count : 1, size ? size : 1);
     if (!p)
         sgrt_fail(SGRT_ERR_OUT_OF_MEMORY, "cannot allocate %zu x %zu bytes for %s", count, size, what);
     return p;
@@ -89,7 +91,7 @@ void *sgrt_calloc(size_t count, size_t size, const char *what)
 
 void *sgrt_realloc(void *ptr, size_t bytes, const char *what)
 {
-    void *p = realloc(ptr, bytes ? bytes : 1);
+    void *p = sgrt_fault_hit(SGRT_FAULT_ALLOC) ? NULL : realloc(ptr, bytes ? bytes : 1);
     if (!p)
         sgrt_fail(SGRT_ERR_OUT_OF_MEMORY, "cannot grow %s to %zu bytes", what, bytes);
     return p;

@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "util/error.h"
+#include "util/fault.h"
 
 #define RAYS_MAGIC "SGRAYS1"
 #define HITS_MAGIC "SGHITS1"
@@ -40,7 +41,7 @@ static void put32(unsigned char *p, uint32_t u)
 
 static sgrt_status read_all(const char *path, unsigned char **data, size_t *bytes)
 {
-    FILE *f = fopen(path, "rb");
+    FILE *f = sgrt_fopen(path, "rb");
     if (!f)
         return sgrt_fail(SGRT_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
     size_t cap = 1 << 16, len = 0;
@@ -60,12 +61,12 @@ static sgrt_status read_all(const char *path, unsigned char **data, size_t *byte
             buf = nb;
             cap *= 2;
         }
-        size_t n = fread(buf + len, 1, cap - len, f);
+        size_t n = sgrt_fread(buf + len, 1, cap - len, f);
         len += n;
         if (n == 0)
             break;
     }
-    int bad = ferror(f);
+    int bad = sgrt_ferror(f);
     fclose(f);
     if (bad) {
         free(buf);
@@ -168,11 +169,17 @@ static sgrt_status write_atomic(const char *path, const unsigned char *data, siz
 {
     char tmp[4096];
     snprintf(tmp, sizeof tmp, "%s.tmp-%ld", path, (long)getpid());
-    FILE *f = fopen(tmp, "wb");
+    FILE *f = sgrt_fopen(tmp, "wb");
     if (!f)
         return sgrt_fail(SGRT_ERR_IO, "%s: cannot create: %s", tmp, strerror(errno));
-    int ok = fwrite(data, 1, bytes, f) == bytes;
-    ok = (fclose(f) == 0) && ok;
+    int ok = sgrt_fwrite(data, 1, bytes, f) == bytes;
+    if (!ok) {
+        int e = errno;
+        fclose(f);
+        errno = e;
+    } else {
+        ok = sgrt_fclose_written(f) == 0;
+    }
     if (!ok) {
         remove(tmp);
         return sgrt_fail(SGRT_ERR_IO, "%s: write failed: %s", path, strerror(errno));
