@@ -321,11 +321,17 @@ int sgrt_cmd_bench(int argc, char **argv)
                                                        &sets[r].oracle);
                         sets[r].have_oracle = st == SGRT_OK;
                     }
-                    uint32_t bad = st == SGRT_OK ? sgrt_bench_check(scene, sets[r].rays, hits, &sets[r].oracle, why,
-                                                                    sizeof why)
-                                                 : 1;
-                    if (st != SGRT_OK)
-                        snprintf(why, sizeof why, "%s", sgrt_last_error());
+                    if (st != SGRT_OK) {
+                        /* A failure to trace or to make the reference is an error, not a disagreement. */
+                        fprintf(stderr, "sgrt: %s %s%s: checking against the oracle: %s\n",
+                                sgrt_accel_type_name(types[a]), sets[r].mode, packet ? " packet" : "",
+                                sgrt_last_error());
+                        sgrt_device_scene_destroy(ds);
+                        free(hits);
+                        status = 1;
+                        goto done;
+                    }
+                    uint32_t bad = sgrt_bench_check(scene, sets[r].rays, hits, &sets[r].oracle, why, sizeof why);
                     if (bad) {
                         verdict = "WRONG";
                         status = 3;

@@ -9,9 +9,11 @@
 #include "cli/cli.h"
 
 /* The EXR and the PNG are each written atomically to a staging name beside
- * the target, and both renamed into place only when both are complete: a
- * failure leaves neither new file (and any previous pair as it was). */
-static int write_images(const sgrt_image *image, const char *out, const char *png, int half)
+ * the target, and both renamed into place only when both are complete (the
+ * error log, written by the render to its own staging name, last): a
+ * failure leaves none of the new files (and the previous ones as they were). */
+static int write_images(const sgrt_image *image, const char *out, const char *png, int half, const char *log_stage,
+                        const char *log)
 {
     size_t ne = strlen(out) + 40, np = strlen(png) + 40;
     char *se = malloc(ne), *sp = malloc(np);
@@ -40,6 +42,10 @@ static int write_images(const sgrt_image *image, const char *out, const char *pn
     if (rename(sp, png) != 0) {
         perror("sgrt: writing the image: renaming the PNG into place");
         unlink(sp);
+        goto done;
+    }
+    if (log_stage && rename(log_stage, log) != 0) {
+        perror("sgrt: writing the error log: renaming it into place");
         goto done;
     }
     ok = 1;
@@ -96,7 +102,11 @@ int sgrt_cmd_render(int argc, char **argv)
         return 2;
     }
     ro.pass_spp = o.pass_spp;
-    ro.error_log = o.error_log;
+    char log_stage[4200] = "";
+    if (o.error_log) {
+        snprintf(log_stage, sizeof log_stage, "%s.stage-%ld", o.error_log, (long)getpid());
+        ro.error_log = log_stage;
+    }
     ro.cancel = &render_interrupted;
     uint32_t samples_done = 0;
     ro.samples_done = &samples_done;
@@ -156,13 +166,15 @@ int sgrt_cmd_render(int argc, char **argv)
     if (render_interrupted)
         fprintf(stderr, "sgrt: interrupted: writing the %u of %u samples per pixel accumulated so far\n",
                 samples_done, ro.spp);
-    if (!write_images(image, out, png, o.half))
+    if (!write_images(image, out, png, o.half, log_stage[0] ? log_stage : NULL, o.error_log))
         goto done;
     fprintf(stderr, "sgrt: wrote %s and %s (%ux%u)\n", out, png, image->width, image->height);
     /* An interrupted render wrote a valid image of what accumulated, but it
      * is not the render that was asked for: exit 130 as a shell would. */
     status = render_interrupted ? 130 : 0;
 done:
+    if (status != 0 && status != 130 && log_stage[0])
+        unlink(log_stage);
     if (handler_set)
         sigaction(SIGINT, &old_sa, NULL);
     sgrt_image_destroy(reference);
