@@ -140,6 +140,15 @@ if(SGRT_BUILD_TESTS)
       COMMAND ${CMAKE_SOURCE_DIR}/tests/kernel/gpu-compile.sh ${SGRT_CLANG} ${CMAKE_SOURCE_DIR})
     set_tests_properties(kernel_gpu_compile PROPERTIES LABELS kernel TIMEOUT 600 SKIP_RETURN_CODE 77)
   endif()
+  # Issue 32: every fault point of the representative runs failed in turn,
+  # and hostile state on disk (docs/faults.md). Both run the sgrt command;
+  # in sanitizer builds they run it under ASan/UBSan (a report fails them).
+  foreach(script fault-injection hostile-disk)
+    add_test(NAME ${script}
+      COMMAND ${CMAKE_SOURCE_DIR}/tests/regression/${script}.sh $<TARGET_FILE:sgrt_cli>
+              ${CMAKE_BINARY_DIR}/test-work/${script})
+    set_tests_properties(${script} PROPERTIES LABELS regression TIMEOUT 1200)
+  endforeach()
   # The install target: a consumer links libsgrt through the CMake package
   # config and through pkg-config; the installed sgrt finds its kernels.
   # (Not in sanitizer builds: the consumer is built without the runtime.)
