@@ -143,11 +143,20 @@ if(SGRT_BUILD_TESTS)
   # Issue 32: every fault point of the representative runs failed in turn,
   # and hostile state on disk (docs/faults.md). Both run the sgrt command;
   # in sanitizer builds they run it under ASan/UBSan (a report fails them).
+  # fault-injection fails at most SGRT_FAULT_MAX points of each kind per run
+  # (evenly spaced; 0: every one): 40 here, 10 under the sanitizers, where a
+  # run costs about three times as much.
+  if(SGRT_SANITIZE)
+    set(SGRT_FAULT_MAX 10 CACHE STRING "fault-injection: failure points per kind and run (0: all)")
+  else()
+    set(SGRT_FAULT_MAX 40 CACHE STRING "fault-injection: failure points per kind and run (0: all)")
+  endif()
   foreach(script fault-injection hostile-disk)
     add_test(NAME ${script}
       COMMAND ${CMAKE_SOURCE_DIR}/tests/regression/${script}.sh $<TARGET_FILE:sgrt_cli>
               ${CMAKE_BINARY_DIR}/test-work/${script})
-    set_tests_properties(${script} PROPERTIES LABELS regression TIMEOUT 1200)
+    set_tests_properties(${script} PROPERTIES LABELS regression TIMEOUT 1200
+      ENVIRONMENT "SGRT_FAULT_MAX=${SGRT_FAULT_MAX}")
   endforeach()
   # The install target: a consumer links libsgrt through the CMake package
   # config and through pkg-config; the installed sgrt finds its kernels.

@@ -40,6 +40,7 @@
 #include "build/bvh_internal.h"
 #include "build/bounds.h"
 #include "util/error.h"
+#include "util/fault.h"
 
 static float box_area(const float lo[3], const float hi[3])
 {
@@ -190,9 +191,9 @@ static int sweep_cmp(const void *a, const void *b)
 static split find_sweep(bvh_build_ctx *ctx, bvh_prim *p, uint32_t n, float area)
 {
     split best = {-1, 0, INFINITY};
-    sweep_key *keys = malloc((size_t)n * sizeof *keys);
-    float *rarea = malloc((size_t)n * sizeof *rarea);
-    bvh_prim *tmp = malloc((size_t)n * sizeof *tmp);
+    sweep_key *keys = sgrt_fault_malloc((size_t)n * sizeof *keys);
+    float *rarea = sgrt_fault_malloc((size_t)n * sizeof *rarea);
+    bvh_prim *tmp = sgrt_fault_malloc((size_t)n * sizeof *tmp);
     if (!keys || !rarea || !tmp) {
 #pragma omp atomic write
         ctx->failed = 1;
@@ -608,7 +609,7 @@ static void build_node(bvh_build_ctx *ctx, uint32_t slot, uint32_t base, uint32_
     }
     uint32_t nl = m, nr = n - m;
     if (ss.axis >= 0 && ss.cost < sp.cost) {
-        bvh_prim *tmp = malloc(2 * (size_t)n * sizeof *tmp);
+        bvh_prim *tmp = sgrt_fault_malloc(2 * (size_t)n * sizeof *tmp);
         if (!tmp) {
 #pragma omp atomic write
             ctx->failed = 1;

@@ -47,6 +47,7 @@
 #include "build/accel.h"
 #include "build/bounds.h"
 #include "util/error.h"
+#include "util/fault.h"
 
 _Static_assert(sizeof(sgrt_kd_node) == SGRT_KD_NODE_BYTES, "kD node is two words");
 
@@ -448,7 +449,7 @@ static void free_bnode(kd_bnode *b)
 static kd_bnode *build_node(kd_ctx *c, kd_ref *refs, uint32_t n, const float lo[3], const float hi[3],
                             uint32_t depth)
 {
-    kd_bnode *b = calloc(1, sizeof *b);
+    kd_bnode *b = sgrt_fault_calloc(1, sizeof *b);
     if (!b || kd_failed(c)) {
         kd_fail(c);
         free(b);
@@ -459,7 +460,7 @@ static kd_bnode *build_node(kd_ctx *c, kd_ref *refs, uint32_t n, const float lo[
     memcpy(b->hi, hi, sizeof b->hi);
     kd_split sp = {-1, 0.0f, 0, INFINITY};
     if (n > c->leaf_size && depth < c->max_depth) {
-        kd_event *ev = malloc(4 * (size_t)n * sizeof *ev);
+        kd_event *ev = sgrt_fault_malloc(4 * (size_t)n * sizeof *ev);
         if (!ev) {
             kd_fail(c);
             free(refs);
@@ -473,7 +474,7 @@ static kd_bnode *build_node(kd_ctx *c, kd_ref *refs, uint32_t n, const float lo[
         b->axis = SGRT_KD_LEAF;
         b->count = n;
         if (n) {
-            b->prims = malloc((size_t)n * sizeof *b->prims);
+            b->prims = sgrt_fault_malloc((size_t)n * sizeof *b->prims);
             if (!b->prims) {
                 kd_fail(c);
                 free(refs);
@@ -496,7 +497,7 @@ static kd_bnode *build_node(kd_ctx *c, kd_ref *refs, uint32_t n, const float lo[
     memcpy(chi[1], hi, sizeof chi[1]);
     chi[0][k] = p;
     clo[1][k] = p;
-    kd_ref *side[2] = {malloc((size_t)n * sizeof(kd_ref)), malloc((size_t)n * sizeof(kd_ref))};
+    kd_ref *side[2] = {sgrt_fault_malloc((size_t)n * sizeof(kd_ref)), sgrt_fault_malloc((size_t)n * sizeof(kd_ref))};
     uint32_t cnt[2] = {0, 0};
     if (!side[0] || !side[1]) {
         kd_fail(c);

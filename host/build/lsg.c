@@ -17,6 +17,7 @@
 
 #include "build/lsg_internal.h"
 #include "util/error.h"
+#include "util/fault.h"
 
 static int lsg_failed(lsg_ctx *c)
 {
@@ -35,7 +36,7 @@ static void build_node(lsg_ctx *c, lsg_tnode *nd, uint32_t depth)
     if (lsg_failed(c) || nd->count <= c->sg.params.leaf_size || depth >= c->sg.params.max_depth ||
         !lsg_choose_split(c, nd, depth, &s))
         return;
-    lsg_tnode *ch = calloc(s.res + 1u, sizeof *ch); /* + the big primitives' child */
+    lsg_tnode *ch = sgrt_fault_calloc(s.res + 1u, sizeof *ch); /* + the big primitives' child */
     if (!ch) {
         sg_ctx_fail(&c->sg, SGRT_ERR_OUT_OF_MEMORY, "lsg: out of memory for %u nodes", s.res);
         return;
@@ -198,10 +199,10 @@ sgrt_status sgrt_build_lsg(const sgrt_scene *scene, const sgrt_accel_params *par
     c.sg.params = *params;
     c.sg.sah = sah;
     c.mode = loose_mode_from_env();
-    sg_box *pb = malloc((size_t)(nt ? nt : 1) * sizeof *pb);
-    lsg_data *d = calloc(1, sizeof *d);
+    sg_box *pb = sgrt_fault_malloc((size_t)(nt ? nt : 1) * sizeof *pb);
+    lsg_data *d = sgrt_fault_calloc(1, sizeof *d);
     if (d)
-        d->a.indices = malloc((size_t)(nt ? nt : 1) * sizeof(uint32_t));
+        d->a.indices = sgrt_fault_malloc((size_t)(nt ? nt : 1) * sizeof(uint32_t));
     if (!pb || !d || !d->a.indices) {
         free(pb);
         lsg_data_free(d);
@@ -241,8 +242,8 @@ sgrt_status sgrt_build_lsg(const sgrt_scene *scene, const sgrt_accel_params *par
                        name, UINT32_MAX);
         goto fail_tree;
     }
-    d->a.nodes = malloc((size_t)total * 2 * sizeof(uint32_t));
-    d->a.planes = malloc(((size_t)SGRT_SG_PLANE_HEADER + (size_t)total * SGRT_LSG_NODE_PLANES) * sizeof(float));
+    d->a.nodes = sgrt_fault_malloc((size_t)total * 2 * sizeof(uint32_t));
+    d->a.planes = sgrt_fault_malloc(((size_t)SGRT_SG_PLANE_HEADER + (size_t)total * SGRT_LSG_NODE_PLANES) * sizeof(float));
     if (!d->a.nodes || !d->a.planes) {
         st = sgrt_fail(SGRT_ERR_OUT_OF_MEMORY, "%s: out of memory for %llu nodes", name, (unsigned long long)total);
         goto fail_tree;

@@ -10,6 +10,7 @@
 #include "build/bounds.h"
 #include "build/lsg_internal.h"
 #include "util/error.h"
+#include "util/fault.h"
 
 static double mid(const sg_box *b, uint32_t k) { return 0.5 * ((double)b->lo[k] + (double)b->hi[k]); }
 
@@ -161,8 +162,8 @@ int lsg_partition(lsg_ctx *c, lsg_tnode *nd, const lsg_split *s, lsg_tnode *chil
 {
     uint32_t n = nd->count, r = s->res, k = s->axis;
     uint32_t *ids = &c->ids[nd->begin];
-    uint32_t *tmp = malloc((size_t)(n ? n : 1) * sizeof *tmp);
-    uint8_t *cell = malloc((size_t)(n ? n : 1));
+    uint32_t *tmp = sgrt_fault_malloc((size_t)(n ? n : 1) * sizeof *tmp);
+    uint8_t *cell = sgrt_fault_malloc((size_t)(n ? n : 1));
     if (!tmp || !cell) {
         free(tmp);
         free(cell);

@@ -17,6 +17,7 @@
 
 #include "build/sg_internal.h"
 #include "util/error.h"
+#include "util/fault.h"
 
 #define SG_ROOT_SLOT UINT64_MAX
 
@@ -60,7 +61,7 @@ static int grow(void **p, uint64_t *cap, uint64_t need, size_t elem)
     uint64_t nc = *cap ? *cap : 64;
     while (nc < need)
         nc *= 2;
-    void *q = realloc(*p, (size_t)nc * elem);
+    void *q = sgrt_fault_realloc(*p, (size_t)nc * elem);
     if (!q)
         return 0;
     *p = q;
@@ -200,7 +201,7 @@ static void build_node(sg_ctx *c, sg_chunk *ch, sg_ref *refs, uint32_t n, const 
         cb.lo[s.axis] = sg_boundary(s.p0, s.p1, r, i) - s.pad;
         cb.hi[s.axis] = sg_boundary(s.p0, s.p1, r, i + 1) + s.pad;
         if (count[i] > SG_TASK_CUTOFF) {
-            sg_chunk *sub = calloc(1, sizeof *sub);
+            sg_chunk *sub = sgrt_fault_calloc(1, sizeof *sub);
             if (!sub || !grow((void **)&ch->ext, &ch->cap_ext, ch->num_ext + 1, sizeof(sg_ext))) {
                 free(sub);
                 sg_ctx_fail(c, SGRT_ERR_OUT_OF_MEMORY, "sg: out of memory for a subtree");
@@ -366,9 +367,9 @@ sgrt_status sg_build_common(const sgrt_scene *scene, const sgrt_accel_params *pa
     c.sah = sah;
     c.variant = variant;
     c.node_total = 1;
-    sg_ref *refs = malloc((size_t)(nt ? nt : 1) * sizeof *refs);
-    sg_chunk *top = calloc(1, sizeof *top);
-    sg_arrays *d = calloc(1, sizeof *d);
+    sg_ref *refs = sgrt_fault_malloc((size_t)(nt ? nt : 1) * sizeof *refs);
+    sg_chunk *top = sgrt_fault_calloc(1, sizeof *top);
+    sg_arrays *d = sgrt_fault_calloc(1, sizeof *d);
     if (!refs || !top || !d) {
         free(refs);
         free(top);
@@ -403,9 +404,9 @@ sgrt_status sg_build_common(const sgrt_scene *scene, const sgrt_accel_params *pa
     sg_totals t = {1, 0, 0, {0}};
     assign_bases(top, &t);
     uint32_t stride = variant->plane_stride;
-    d->nodes = malloc((size_t)t.nodes * 2 * sizeof(uint32_t));
-    d->indices = malloc((size_t)(t.indices ? t.indices : 1) * sizeof(uint32_t));
-    d->planes = calloc(SGRT_SG_PLANE_HEADER + (size_t)t.inner * stride, sizeof(float));
+    d->nodes = sgrt_fault_malloc((size_t)t.nodes * 2 * sizeof(uint32_t));
+    d->indices = sgrt_fault_malloc((size_t)(t.indices ? t.indices : 1) * sizeof(uint32_t));
+    d->planes = sgrt_fault_calloc(SGRT_SG_PLANE_HEADER + (size_t)t.inner * stride, sizeof(float));
     if (!d->nodes || !d->indices || !d->planes) {
         st = sgrt_fail(SGRT_ERR_OUT_OF_MEMORY, "%s: out of memory for %llu nodes", name, (unsigned long long)t.nodes);
         goto fail;

@@ -7,6 +7,7 @@
 
 #include "build/sg_internal.h"
 #include "util/error.h"
+#include "util/fault.h"
 
 /* Planes along axis k: the references' extent grown by the pad. Returns 0
  * when the axis has no extent (all references in one plane). */
@@ -95,7 +96,7 @@ int sg_distribute_split(sg_ctx *c, const sg_ref *refs, uint32_t n, const sg_box 
 {
     (void)planes_extra;
     uint32_t r = s->res, k = s->axis;
-    uint8_t *cells = malloc(2 * (size_t)(n ? n : 1));
+    uint8_t *cells = sgrt_fault_malloc(2 * (size_t)(n ? n : 1));
     if (!cells) {
         sg_ctx_fail(c, SGRT_ERR_OUT_OF_MEMORY, "sg: out of memory for %u cell ranges", n);
         return 0;
@@ -119,7 +120,7 @@ int sg_distribute_split(sg_ctx *c, const sg_ref *refs, uint32_t n, const sg_box 
     }
     for (uint32_t j = 0; j < r; ++j)
         if (out_counts[j]) {
-            out_refs[j] = malloc((size_t)out_counts[j] * sizeof(sg_ref));
+            out_refs[j] = sgrt_fault_malloc((size_t)out_counts[j] * sizeof(sg_ref));
             if (!out_refs[j]) {
                 for (uint32_t q = 0; q < j; ++q)
                     free(out_refs[q]);

@@ -19,6 +19,7 @@
 #include "render/rays.h"
 #include "util/atomic_file.h"
 #include "util/rayfile.h"
+#include "util/fault.h"
 
 static const char *usage =
     "usage: sgrt bench (SCENE.json | MESH | --builtin NAME) [options]\n"
@@ -179,8 +180,10 @@ int sgrt_cmd_bench(int argc, char **argv)
     sgrt_atomic_file jsonf = {0};
     FILE *json = NULL;
     int first_record = 1;
-    if (!ctx)
+    if (!ctx) {
+        sgrt_scene_destroy(scene);
         return 1;
+    }
     const char *name = o.builtin ? o.builtin : o.scene_path;
     uint64_t checksum = scene_checksum(scene);
     char date[64];
@@ -294,7 +297,7 @@ int sgrt_cmd_bench(int argc, char **argv)
                     }
                     tm.median = sgrt_median(times, nr);
                 } else {
-                    sgrt_hit *hits = malloc((size_t)(count ? count : 1) * sizeof *hits);
+                    sgrt_hit *hits = sgrt_fault_malloc((size_t)(count ? count : 1) * sizeof *hits);
                     uint32_t feat = sets[r].occluded ? SGRT_FEATURE_ANY_HIT : 0u;
                     if (!hits || (!host && sgrt_device_scene_create(ctx, scene, accel[a], feat, &ds) != SGRT_OK)) {
                         sgrt_cli_error(sgrt_accel_type_name(types[a]));

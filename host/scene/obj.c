@@ -18,6 +18,7 @@
 #include "scene/scene.h"
 #include "scene/scene_internal.h"
 #include "util/error.h"
+#include "util/fault.h"
 
 static inline int is_blank(char c) { return c == ' ' || c == '\t' || c == '\v' || c == '\f'; }
 
@@ -456,15 +457,15 @@ sgrt_status sgrt_load_obj(sgrt_scene *s, const char *path)
         return st;
     /* Trim to size. */
     if (s->num_vertices) {
-        float *v = realloc(s->vertices, (size_t)s->num_vertices * 3 * sizeof(float));
+        float *v = sgrt_fault_realloc(s->vertices, (size_t)s->num_vertices * 3 * sizeof(float));
         if (v)
             s->vertices = v;
     }
     if (s->num_triangles) {
-        uint32_t *i = realloc(s->indices, (size_t)s->num_triangles * 3 * sizeof(uint32_t));
+        uint32_t *i = sgrt_fault_realloc(s->indices, (size_t)s->num_triangles * 3 * sizeof(uint32_t));
         if (i)
             s->indices = i;
-        uint32_t *m = realloc(s->tri_material, (size_t)s->num_triangles * sizeof(uint32_t));
+        uint32_t *m = sgrt_fault_realloc(s->tri_material, (size_t)s->num_triangles * sizeof(uint32_t));
         if (m)
             s->tri_material = m;
     }

@@ -73,10 +73,20 @@ FILE *sgrt_fopen(const char *path, const char *mode)
     return fopen(path, mode);
 }
 
+static _Thread_local int read_failed;
+
+int sgrt_ferror(FILE *f)
+{
+    int failed = read_failed;
+    read_failed = 0;
+    return ferror(f) || failed;
+}
+
 size_t sgrt_fread(void *ptr, size_t size, size_t count, FILE *f)
 {
     if (sgrt_fault_hit(SGRT_FAULT_READ)) {
         errno = EIO;
+        read_failed = 1;
         return 0;
     }
     return fread(ptr, size, count, f);

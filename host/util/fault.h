@@ -10,6 +10,7 @@
 #define SGRT_HOST_FAULT_H
 
 #include <stdio.h>
+#include <stdlib.h>
 
 #define SGRT_FAULT_KINDS(X)                                                        \
     X(ALLOC, "alloc")         /* sgrt_malloc, sgrt_calloc, sgrt_realloc */          \
@@ -38,10 +39,24 @@ int sgrt_fault_hit_(sgrt_fault_kind kind);
 
 #define sgrt_fault_hit(kind) (sgrt_fault_active_ && sgrt_fault_hit_(kind))
 
+/** malloc, calloc, realloc with the ALLOC fault point, for the allocations
+ *  that report their own failure (builders, in parallel regions too). */
+static inline void *sgrt_fault_malloc(size_t n) { return sgrt_fault_hit(SGRT_FAULT_ALLOC) ? NULL : malloc(n); }
+static inline void *sgrt_fault_calloc(size_t n, size_t size)
+{
+    return sgrt_fault_hit(SGRT_FAULT_ALLOC) ? NULL : calloc(n, size);
+}
+static inline void *sgrt_fault_realloc(void *p, size_t n)
+{
+    return sgrt_fault_hit(SGRT_FAULT_ALLOC) ? NULL : realloc(p, n);
+}
+
 /** stdio with fault points (OPEN, READ, WRITE); errno is EIO on an injected failure. */
 FILE *sgrt_fopen(const char *path, const char *mode);
 size_t sgrt_fread(void *ptr, size_t size, size_t count, FILE *f);
 size_t sgrt_fwrite(const void *ptr, size_t size, size_t count, FILE *f);
+/** ferror(f), or an injected read failure on this thread since the last call. */
+int sgrt_ferror(FILE *f);
 /** fclose of a file being written: flushes, fsyncs, closes; 0 or EOF. */
 int sgrt_fclose_written(FILE *f);
 

@@ -1,6 +1,7 @@
 /* progress.c — the progress line of progress.h. */
 #define _POSIX_C_SOURCE 200809L
 #include "util/progress.h"
+#include "util/fault.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -33,7 +34,7 @@ static double now_seconds(void)
 sgrt_progress *sgrt_progress_start_on(FILE *stream, const char *label, uint64_t total,
                                       double delay_seconds)
 {
-    sgrt_progress *p = calloc(1, sizeof *p);
+    sgrt_progress *p = sgrt_fault_calloc(1, sizeof *p);
     if (!p)
         return NULL;
     p->out = stream ? stream : stderr;

@@ -6,9 +6,11 @@
 # 32x24): raycast render (EXR + PNG), path tracing with a reference and an
 # error log, trace of a ray file to a hits file, bench with JSON.
 # For each run: SGRT_FAULT=count gives the calls of each kind; then for
-# every kind and every N from 1 to that count (every SGRT_FAULT_STRIDE-th N
-# for allocations, default 1), the run is repeated with SGRT_FAULT=KIND:N
-# under a timeout (SGRT_FAULT_TIMEOUT, 120 s) and must end cleanly:
+# every kind and every N from 1 to that count (or, where the count is over
+# SGRT_FAULT_MAX, that many N evenly spaced from the first call to the
+# last; 0, the default, means every call), the run is repeated with
+# SGRT_FAULT=KIND:N under a timeout (SGRT_FAULT_TIMEOUT, 120 s) and must end
+# cleanly:
 #   - the failure was injected (the "sgrt-fault: injected" line);
 #   - no timeout, no signal, no sanitizer report;
 #   - either it failed (non-zero exit) with an "sgrt: ..." message and every
@@ -22,11 +24,11 @@
 set -uo pipefail
 SGRT=${1:?usage: fault-injection.sh SGRT [WORKDIR]}
 WORK=${2:-$(mktemp -d "${TMPDIR:-/tmp}/sgrt-fault.XXXXXX")}
-STRIDE=${SGRT_FAULT_STRIDE:-1}
+MAX=${SGRT_FAULT_MAX:-0}
 TIMEOUT=${SGRT_FAULT_TIMEOUT:-120}
 ACCELS=${SGRT_FAULT_ACCELS:-sg lsg bvh}
 RUNS=${SGRT_FAULT_RUNS:-raycast pathtrace trace bench}
-KINDS="alloc cl-buffer cl-build cl-kernel cl-launch cl-read open read write cache"
+KINDS=${SGRT_FAULT_KINDS:-alloc cl-buffer cl-build cl-kernel cl-launch cl-read open read write cache}
 mkdir -p "$WORK"
 export SGRT_CACHE_DIR="$WORK/cache"
 unset SGRT_NO_CACHE SGRT_FAULT
@@ -76,10 +78,12 @@ for accel in $ACCELS; do
             c=$counts
             case $kind in cache | cl-build) c=$cold ;; esac
             n_calls=$(sed -n "s/.* $kind=\([0-9]*\).*/\1/p" <<< "$c")
-            step=1
-            [ "$kind" = alloc ] && step=$STRIDE
+            # every call, or MAX of them evenly spaced from the first to the last
+            points=$(awk -v c="$n_calls" -v m="$MAX" 'BEGIN {
+                if (m <= 1 || c <= m) { for (i = 1; i <= c; i++) print i; exit }
+                for (i = 0; i < m; i++) { n = 1 + int(i * (c - 1) / (m - 1) + 0.5); if (n != last) print n; last = n } }')
             k_total=0 k_fail=0 k_rec=0 k_bad=0
-            for ((n = 1; n <= n_calls; n += step)); do
+            for n in $points; do
                 for f in $outs; do cp "$SENTINEL" "$f"; done
                 cache=$SGRT_CACHE_DIR
                 if [ "$kind" = cache ] || [ "$kind" = cl-build ]; then
