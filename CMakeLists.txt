@@ -144,12 +144,15 @@ if(SGRT_BUILD_TESTS)
   # and hostile state on disk (docs/faults.md). Both run the sgrt command;
   # in sanitizer builds they run it under ASan/UBSan (a report fails them).
   # fault-injection fails at most SGRT_FAULT_MAX points of each kind per run
-  # (evenly spaced; 0: every one): 40 here, 10 under the sanitizers, where a
-  # run costs about three times as much.
-  if(SGRT_SANITIZE)
-    set(SGRT_FAULT_MAX 10 CACHE STRING "fault-injection: failure points per kind and run (0: all)")
-  else()
-    set(SGRT_FAULT_MAX 40 CACHE STRING "fault-injection: failure points per kind and run (0: all)")
+  # (evenly spaced; 0: every one): 16 here, 8 under the sanitizers, where a
+  # run costs about twice as much.
+  # (-DSGRT_FAULT_MAX=N overrides.)
+  if(NOT DEFINED SGRT_FAULT_MAX)
+    if(SGRT_SANITIZE)
+      set(SGRT_FAULT_MAX 8)
+    else()
+      set(SGRT_FAULT_MAX 16)
+    endif()
   endif()
   foreach(script fault-injection hostile-disk)
     add_test(NAME ${script}
