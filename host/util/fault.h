@@ -37,7 +37,11 @@ extern int sgrt_fault_active_;
 /** Count a call of `kind`; nonzero when this call is the one to fail. */
 int sgrt_fault_hit_(sgrt_fault_kind kind);
 
+#ifdef SGRT_NO_FAULT_POINTS /* compiled out (only to measure what they cost: docs/faults.md) */
+#define sgrt_fault_hit(kind) ((void)(kind), 0)
+#else
 #define sgrt_fault_hit(kind) (sgrt_fault_active_ && sgrt_fault_hit_(kind))
+#endif
 
 /** malloc, calloc, realloc with the ALLOC fault point, for the allocations
  *  that report their own failure (builders, in parallel regions too). */
