@@ -9,12 +9,14 @@
  * Caches: (1) in-process, by exact options + source hash; (2) on disk, one
  * file per key in the cache directory (sgrt_context.cache_dir), holding the
  * full key text and the device binary. The key is the source hash (two
- * independent 64-bit FNV-1a), the build options, and the device, platform
- * and driver strings, so a driver update or a kernel change misses. Each
- * entry carries the crc32 of its payload, checked before the binary reaches
- * the driver (a corrupt binary can crash it). Files are written to a
+ * independent 64-bit FNV-1a), the build options, and the device, platform,
+ * platform version and driver strings, so a driver update or rebuild or a
+ * kernel change misses. Each entry carries the crc32 of its payload,
+ * checked before the binary reaches the driver (a corrupt binary can crash
+ * it). Files are written to a
  * temporary name, flushed (fsync), renamed, and the directory synced; a
- * damaged or mismatching entry is removed and rebuilt (said under --verbose). Clear the cache with `rm -rf` of the directory
+ * damaged or mismatching entry is removed and rebuilt (said under
+ * --verbose). Clear the cache with `rm -rf` of the directory
  * (`sgrt info --devices --verbose` prints it). */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
@@ -338,14 +340,22 @@ sgrt_status sgrt_program_get(sgrt_context *ctx, const char *options, cl_program 
         return st;
     size_t srclen = strlen(source);
     uint64_t h1 = sgrt_hash64(source, srclen, 0), h2 = sgrt_hash64(source, srclen, 0x5bd1e995u);
-    size_t klen = strlen(options) + strlen(ctx->description) + 128;
+    /* The platform version string names the driver's build (PoCL: its
+     * version, LLVM version and build flags), which the driver version alone
+     * may not: a binary from another build of the driver is another key. */
+    char platform_version[512] = "";
+    if (clGetPlatformInfo(ctx->platform, CL_PLATFORM_VERSION, sizeof platform_version, platform_version, NULL) !=
+        CL_SUCCESS)
+        platform_version[0] = '\0';
+    platform_version[sizeof platform_version - 1] = '\0';
+    size_t klen = strlen(options) + strlen(ctx->description) + strlen(platform_version) + 128;
     key = sgrt_malloc(klen, "kernel cache key");
     if (!key) {
         free(source);
         return SGRT_ERR_OUT_OF_MEMORY;
     }
-    snprintf(key, klen, "src=%016llx%016llx;dev=%s;opt=%s", (unsigned long long)h1, (unsigned long long)h2,
-             ctx->description, options);
+    snprintf(key, klen, "src=%016llx%016llx;dev=%s;plat=%s;opt=%s", (unsigned long long)h1, (unsigned long long)h2,
+             ctx->description, platform_version, options);
     for (unsigned i = 0; i < SGRT_PROGRAM_CACHE_SLOTS; ++i)
         if (ctx->programs[i].key && strcmp(ctx->programs[i].key, key) == 0) {
             *out = ctx->programs[i].program;
