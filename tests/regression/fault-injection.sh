@@ -11,7 +11,9 @@
 # last; 0, the default, means every call), the run is repeated with
 # SGRT_FAULT=KIND:N under a timeout (SGRT_FAULT_TIMEOUT, 120 s) and must end
 # cleanly:
-#   - the failure was injected (the "sgrt-fault: injected" line);
+#   - the failure was injected (the "sgrt-fault: injected" line; a point
+#     past the calls a run made this time, with exit 0, is counted as not
+#     reached, not as a failure);
 #   - no timeout, no signal, no sanitizer report;
 #   - either it failed (non-zero exit) with an "sgrt: ..." message and every
 #     output is the previous file (a sentinel placed before the run), or it
@@ -62,7 +64,7 @@ command_of() { # run accel -> arguments
 
 SENTINEL="$WORK/sentinel"
 echo "previous output, must survive a failed run" > "$SENTINEL"
-total=0 clean=0 failed_clean=0 recovered=0 bad=0
+total=0 failed_clean=0 recovered=0 bad=0 skipped=0
 report="$WORK/report.txt"
 : > "$report"
 for accel in $ACCELS; do
@@ -82,7 +84,7 @@ for accel in $ACCELS; do
             points=$(awk -v c="$n_calls" -v m="$MAX" 'BEGIN {
                 if (m <= 1 || c <= m) { for (i = 1; i <= c; i++) print i; exit }
                 for (i = 0; i < m; i++) { n = 1 + int(i * (c - 1) / (m - 1) + 0.5); if (n != last) print n; last = n } }')
-            k_total=0 k_fail=0 k_rec=0 k_bad=0
+            k_total=0 k_fail=0 k_rec=0 k_bad=0 k_skip=0
             for n in $points; do
                 for f in $outs; do cp "$SENTINEL" "$f"; done
                 cache=$SGRT_CACHE_DIR
@@ -94,7 +96,16 @@ for accel in $ACCELS; do
                 SGRT_CACHE_DIR=$cache SGRT_FAULT=$kind:$n timeout "$TIMEOUT" "$SGRT" $args >/dev/null 2>"$log"
                 rc=$?
                 why=""
-                grep -q "^sgrt-fault: injected $kind #$n" "$log" || why="not injected"
+                if ! grep -q "^sgrt-fault: injected $kind #$n" "$log"; then
+                    # fewer calls than the count run made (an order that depends
+                    # on threads): not a failure point this time; reported
+                    if [ $rc -eq 0 ]; then
+                        k_skip=$((k_skip + 1))
+                        echo "$accel $run $kind:$n rc=0 not reached" >> "$report"
+                        continue
+                    fi
+                    why="not injected, yet exit $rc"
+                fi
                 grep -qE 'AddressSanitizer|LeakSanitizer|UndefinedBehaviorSanitizer|runtime error:' "$log" &&
                     why="sanitizer report"
                 [ $rc -ge 124 ] && why="exit $rc (timeout or signal)"
@@ -124,12 +135,14 @@ for accel in $ACCELS; do
                 echo "$accel $run $kind:$n rc=$rc $msg" >> "$report"
             done
             [ "$n_calls" -gt 0 ] &&
-                printf '%-4s %-9s %-9s calls %4d  injected %4d  failed cleanly %4d  recovered %4d  unclean %d\n' \
-                    "$accel" "$run" "$kind" "$n_calls" "$k_total" "$k_fail" "$k_rec" "$k_bad"
+                printf '%-4s %-9s %-9s calls %4d  injected %4d  failed cleanly %4d  recovered %4d  unclean %d%s\n' \
+                    "$accel" "$run" "$kind" "$n_calls" "$k_total" "$k_fail" "$k_rec" "$k_bad" \
+                    "$([ $k_skip -gt 0 ] && echo "  (not reached: $k_skip)")"
             total=$((total + k_total)); failed_clean=$((failed_clean + k_fail))
-            recovered=$((recovered + k_rec)); bad=$((bad + k_bad))
+            recovered=$((recovered + k_rec)); bad=$((bad + k_bad)); skipped=$((skipped + k_skip))
         done
     done
 done
-echo "total: $total failure points injected, $failed_clean failed cleanly, $recovered recovered, $bad unclean (report: $report)"
+echo "total: $total failure points injected, $failed_clean failed cleanly, $recovered recovered, $bad unclean," \
+    "$skipped not reached (report: $report)"
 [ "$bad" -eq 0 ]
