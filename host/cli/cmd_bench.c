@@ -17,7 +17,9 @@
 #include "cl/trace_internal.h"
 #include "cli/cli.h"
 #include "render/rays.h"
+#include "util/atomic_file.h"
 #include "util/rayfile.h"
+#include "util/fault.h"
 
 static const char *usage =
     "usage: sgrt bench (SCENE.json | MESH | --builtin NAME) [options]\n"
@@ -175,19 +177,25 @@ int sgrt_cmd_bench(int argc, char **argv)
     ray_set sets[4];
     unsigned nsets = 0;
     memset(sets, 0, sizeof sets);
+    sgrt_atomic_file jsonf = {0};
     FILE *json = NULL;
     int first_record = 1;
-    if (!ctx)
+    if (!ctx) {
+        sgrt_scene_destroy(scene);
         return 1;
+    }
     const char *name = o.builtin ? o.builtin : o.scene_path;
     uint64_t checksum = scene_checksum(scene);
     char date[64];
     time_t now = time(NULL);
     strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", gmtime(&now));
-    if (o.json && !(json = fopen(o.json, "w"))) {
-        fprintf(stderr, "sgrt: cannot write %s\n", o.json);
-        status = 1;
-        goto done;
+    if (o.json) {
+        if (sgrt_atomic_open(&jsonf, o.json, "the JSON records") != SGRT_OK) {
+            fprintf(stderr, "sgrt: %s\n", sgrt_last_error());
+            status = 1;
+            goto done;
+        }
+        json = jsonf.f;
     }
     if (json)
         fputs("[\n", json);
@@ -289,7 +297,7 @@ int sgrt_cmd_bench(int argc, char **argv)
                     }
                     tm.median = sgrt_median(times, nr);
                 } else {
-                    sgrt_hit *hits = malloc((size_t)(count ? count : 1) * sizeof *hits);
+                    sgrt_hit *hits = sgrt_fault_malloc((size_t)(count ? count : 1) * sizeof *hits);
                     uint32_t feat = sets[r].occluded ? SGRT_FEATURE_ANY_HIT : 0u;
                     if (!hits || (!host && sgrt_device_scene_create(ctx, scene, accel[a], feat, &ds) != SGRT_OK)) {
                         sgrt_cli_error(sgrt_accel_type_name(types[a]));
@@ -316,11 +324,17 @@ int sgrt_cmd_bench(int argc, char **argv)
                                                        &sets[r].oracle);
                         sets[r].have_oracle = st == SGRT_OK;
                     }
-                    uint32_t bad = st == SGRT_OK ? sgrt_bench_check(scene, sets[r].rays, hits, &sets[r].oracle, why,
-                                                                    sizeof why)
-                                                 : 1;
-                    if (st != SGRT_OK)
-                        snprintf(why, sizeof why, "%s", sgrt_last_error());
+                    if (st != SGRT_OK) {
+                        /* A failure to trace or to make the reference is an error, not a disagreement. */
+                        fprintf(stderr, "sgrt: %s %s%s: checking against the oracle: %s\n",
+                                sgrt_accel_type_name(types[a]), sets[r].mode, packet ? " packet" : "",
+                                sgrt_last_error());
+                        sgrt_device_scene_destroy(ds);
+                        free(hits);
+                        status = 1;
+                        goto done;
+                    }
+                    uint32_t bad = sgrt_bench_check(scene, sets[r].rays, hits, &sets[r].oracle, why, sizeof why);
                     if (bad) {
                         verdict = "WRONG";
                         status = 3;
@@ -415,8 +429,12 @@ int sgrt_cmd_bench(int argc, char **argv)
     }
 done:
     if (json) {
+        /* Only a complete run's records take the name (the old file stays otherwise). */
         fputs("\n]\n", json);
-        fclose(json);
+        if (sgrt_atomic_close(&jsonf, status == 0 || status == 3, "the JSON records") != SGRT_OK) {
+            fprintf(stderr, "sgrt: %s\n", sgrt_last_error());
+            status = 1;
+        }
     }
     for (unsigned r = 0; r < nsets; ++r) {
         free(sets[r].rays);
