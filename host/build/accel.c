@@ -80,6 +80,11 @@ int sgrt_accel_type_available(sgrt_accel_type type)
     return st != SGRT_ERR_UNSUPPORTED;
 }
 
+sgrt_accel_type sgrt_accel_type_default(void)
+{
+    return sgrt_accel_type_available(SGRT_ACCEL_BVH) ? SGRT_ACCEL_BVH : SGRT_ACCEL_BRUTE;
+}
+
 void sgrt_accel_add_buffer(struct sgrt_accel *accel, const char *name, const void *data, size_t bytes)
 {
     if (accel->num_buffers < SGRT_ACCEL_MAX_BUFFERS)

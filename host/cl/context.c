@@ -81,6 +81,19 @@ static const char *type_name(cl_device_type t)
     return "other";
 }
 
+static void describe(const device_entry *e, char *out, size_t cap)
+{
+    char version[128] = "", driver[128] = "";
+    cl_uint units = 0;
+    cl_ulong mem = 0;
+    clGetDeviceInfo(e->device, CL_DEVICE_VERSION, sizeof version, version, NULL);
+    clGetDeviceInfo(e->device, CL_DRIVER_VERSION, sizeof driver, driver, NULL);
+    clGetDeviceInfo(e->device, CL_DEVICE_MAX_COMPUTE_UNITS, sizeof units, &units, NULL);
+    clGetDeviceInfo(e->device, CL_DEVICE_GLOBAL_MEM_SIZE, sizeof mem, &mem, NULL);
+    snprintf(out, cap, "%s [%s] %s, driver %s, %u compute units, %.1f GiB", e->label, type_name(e->type), version,
+             driver, units, (double)mem / (1024.0 * 1024.0 * 1024.0));
+}
+
 sgrt_status sgrt_devices_print(void *file)
 {
     FILE *f = file ? (FILE *)file : stdout;
@@ -90,16 +103,37 @@ sgrt_status sgrt_devices_print(void *file)
     if (st != SGRT_OK)
         return st;
     for (unsigned i = 0; i < n; ++i) {
-        char version[128] = "", driver[128] = "";
-        cl_uint units = 0;
-        cl_ulong mem = 0;
-        clGetDeviceInfo(devs[i].device, CL_DEVICE_VERSION, sizeof version, version, NULL);
-        clGetDeviceInfo(devs[i].device, CL_DRIVER_VERSION, sizeof driver, driver, NULL);
-        clGetDeviceInfo(devs[i].device, CL_DEVICE_MAX_COMPUTE_UNITS, sizeof units, &units, NULL);
-        clGetDeviceInfo(devs[i].device, CL_DEVICE_GLOBAL_MEM_SIZE, sizeof mem, &mem, NULL);
-        fprintf(f, "%u: %s [%s] %s, driver %s, %u compute units, %.1f GiB\n", i, devs[i].label,
-                type_name(devs[i].type), version, driver, units, (double)mem / (1024.0 * 1024.0 * 1024.0));
+        char line[1024];
+        describe(&devs[i], line, sizeof line);
+        fprintf(f, "%u: %s\n", i, line);
     }
+    return SGRT_OK;
+}
+
+sgrt_status sgrt_device_count(uint32_t *count)
+{
+    if (!count)
+        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "sgrt_device_count: count is NULL");
+    device_entry devs[SGRT_MAX_DEVICES];
+    unsigned n = 0;
+    sgrt_status st = list_devices(devs, &n);
+    *count = st == SGRT_OK ? n : 0;
+    return st;
+}
+
+sgrt_status sgrt_device_describe(uint32_t index, char *out, size_t cap)
+{
+    if (!out || !cap)
+        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "sgrt_device_describe: no output buffer");
+    out[0] = '\0';
+    device_entry devs[SGRT_MAX_DEVICES];
+    unsigned n = 0;
+    sgrt_status st = list_devices(devs, &n);
+    if (st != SGRT_OK)
+        return st;
+    if (index >= n)
+        return sgrt_fail(SGRT_ERR_NO_DEVICE, "device %u: only %u device(s), indices 0..%u", index, n, n - 1);
+    describe(&devs[index], out, cap);
     return SGRT_OK;
 }
 

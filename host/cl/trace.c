@@ -93,3 +93,63 @@ sgrt_status sgrt_trace(sgrt_context *ctx, const sgrt_accel *accel, const sgrt_ra
     sgrt_device_scene_destroy(ds);
     return st;
 }
+
+struct sgrt_tracer {
+    const sgrt_accel *accel;
+    sgrt_device_scene *ds; /**< NULL for the host-side Embree accel */
+    int occluded, counters;
+};
+
+sgrt_status sgrt_tracer_create(sgrt_context *ctx, const sgrt_accel *accel, const sgrt_tracer_options *options,
+                               sgrt_tracer **out)
+{
+    if (!out)
+        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "sgrt_tracer_create: out is NULL");
+    *out = NULL;
+    if (!ctx || !accel)
+        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "sgrt_tracer_create: NULL context or accel");
+    sgrt_tracer_options opt = {0};
+    if (options)
+        opt = *options;
+    if (accel->type == SGRT_ACCEL_EMBREE && opt.counters)
+        return sgrt_fail(SGRT_ERR_UNSUPPORTED, "accel 'embree' traces on the host and has no traversal counters");
+    sgrt_tracer *t = sgrt_calloc(1, sizeof *t, "tracer");
+    if (!t)
+        return SGRT_ERR_OUT_OF_MEMORY;
+    t->accel = accel;
+    t->occluded = opt.occluded != 0;
+    t->counters = opt.counters != 0;
+    if (accel->type != SGRT_ACCEL_EMBREE) {
+        uint32_t features = (t->occluded ? SGRT_FEATURE_ANY_HIT : 0u) | (t->counters ? SGRT_FEATURE_STATS : 0u);
+        sgrt_status st = sgrt_device_scene_create(ctx, accel->scene, accel, features, &t->ds);
+        if (st != SGRT_OK) {
+            free(t);
+            return st;
+        }
+    }
+    *out = t;
+    return SGRT_OK;
+}
+
+sgrt_status sgrt_tracer_trace(sgrt_tracer *t, const sgrt_ray *rays, uint32_t count, sgrt_hit *hits,
+                              sgrt_counters *counters, double *kernel_seconds)
+{
+    if (kernel_seconds)
+        *kernel_seconds = 0.0;
+    if (!t || (count && (!rays || !hits)))
+        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "sgrt_tracer_trace: NULL tracer, rays or hits");
+    if (counters && !t->counters)
+        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT,
+                         "sgrt_tracer_trace: counters asked of a tracer created without them");
+    if (!t->ds)
+        return sgrt_embree_trace(t->accel->data, rays, count, t->occluded, 0, hits, NULL);
+    return sgrt_trace_device(t->ds, rays, count, 0, hits, counters, kernel_seconds);
+}
+
+void sgrt_tracer_destroy(sgrt_tracer *t)
+{
+    if (!t)
+        return;
+    sgrt_device_scene_destroy(t->ds);
+    free(t);
+}

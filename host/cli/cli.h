@@ -21,6 +21,9 @@ typedef struct sgrt_cli_options {
     const char *png;          /**< --png OUT.png */
     int half;                 /**< --half */
     uint32_t width, height;   /**< --width --height */
+    float eye[3], look[3], up[3]; /**< --eye --look --up X,Y,Z (camera override) */
+    float fov;                /**< --fov DEG (0: keep the scene's) */
+    int eye_set, look_set, up_set; /**< the camera option was given */
     const char *mode;         /**< --mode raycast|pathtrace */
     uint32_t spp, bounces, seed;
     const char *reference;    /**< --reference REF.exr (error against it after each pass) */
@@ -31,7 +34,6 @@ typedef struct sgrt_cli_options {
     int occluded;             /**< --occluded */
     int devices;              /**< info --devices */
     int accels;               /**< info --accels */
-    const char *modes;        /**< bench --mode list: primary,shadow,diffuse,raycast */
     uint32_t warmup, runs;    /**< bench --warmup --runs */
     uint32_t builds;          /**< bench --builds: construction time = median of this many builds */
     uint32_t check;           /**< bench --check: rays compared with the oracle before timing */
@@ -58,13 +60,13 @@ enum {
 int sgrt_cli_parse(int argc, char **argv, int first, unsigned accepted, const char *usage, sgrt_cli_options *o);
 
 /** Load the scene named by --builtin or the positional path, apply
- *  --subdivide, --width, --height; prints the error and returns NULL on failure. */
+ *  --subdivide, --width, --height, --eye, --look, --up, --fov; prints the error and returns NULL on failure. */
 sgrt_scene *sgrt_cli_load_scene(const sgrt_cli_options *o);
 
 /** Open the device of --device; prints the error and returns NULL on failure. */
 sgrt_context *sgrt_cli_context(const sgrt_cli_options *o);
 
-/** Build --accel over the scene (default brute); prints and returns NULL on failure. */
+/** Build --accel over the scene (default sgrt_accel_type_default(): bvh); prints and returns NULL on failure. */
 sgrt_accel *sgrt_cli_build_accel(const sgrt_cli_options *o, const sgrt_scene *scene);
 
 /** Print "sgrt: <message>" for the last error. */

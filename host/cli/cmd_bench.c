@@ -38,6 +38,7 @@ static const char *usage =
     "  --stats            also count pit, tin, tln, push, pop, stack and node bytes (untimed build)\n"
     "  --json OUT.json    write one record per scene, accel, mode and kernel\n"
     "  --width N --height N   ray set resolution (default: the scene's)\n"
+    "  --eye X,Y,Z --look X,Y,Z --up X,Y,Z --fov DEG   override the scene's camera\n"
     "  --res N --depth N --leaf N --cost-t X --cost-i X --big X --split X --threads N\n"
     "                   structure parameters (--split: BVH spatial split budget, 0 = off)\n"
     "  --subdivide N      split every triangle into N*N at load time\n"
@@ -147,7 +148,7 @@ int sgrt_cmd_bench(int argc, char **argv)
     }
     char accels[512];
     snprintf(accels, sizeof accels, "%s",
-             o.accel_name ? o.accel_name : (sgrt_accel_type_available(SGRT_ACCEL_BVH) ? "bvh" : "brute"));
+             o.accel_name ? o.accel_name : sgrt_accel_type_name(sgrt_accel_type_default()));
     sgrt_accel_type types[SGRT_ACCEL_COUNT];
     unsigned ntypes = 0;
     for (char *save = NULL, *t = strtok_r(accels, ",", &save); t; t = strtok_r(NULL, ",", &save)) {

@@ -14,8 +14,10 @@ static const char *usage =
     "  --res N --depth N --leaf N --cost-t X --cost-i X --big X --split X --threads N\n"
     "                   structure parameters (--split: BVH spatial split budget, 0 = off)\n"
     "  --subdivide N    split every triangle into N*N at load time\n"
+    "  --eye X,Y,Z --look X,Y,Z --up X,Y,Z --fov DEG   override the scene's camera\n"
     "  --devices        list OpenCL platforms and devices with their indices for --device\n"
-    "  --accels         list the structures this build implements, one per line\n"
+    "  --accels         list the structures this build implements, one per line;\n"
+    "                   the default of render, trace and bench is marked (default)\n"
     "  --device D       with --devices --verbose: also open D and print the kernel cache location\n";
 
 static void print_accel(const sgrt_accel_info *a)
@@ -57,7 +59,7 @@ int sgrt_cmd_info(int argc, char **argv)
     if (o.accels) {
         for (sgrt_accel_type t = 0; t <= SGRT_ACCEL_EMBREE; ++t)
             if (sgrt_accel_type_available(t))
-                printf("%s\n", sgrt_accel_type_name(t));
+                printf("%s%s\n", sgrt_accel_type_name(t), t == sgrt_accel_type_default() ? " (default)" : "");
         if (!o.devices && !o.scene_path && !o.builtin)
             return 0;
     }
@@ -89,6 +91,9 @@ int sgrt_cmd_info(int argc, char **argv)
     printf("point lights     %u\n", si.num_lights);
     printf("bounding box     (%g, %g, %g) - (%g, %g, %g)\n", (double)si.bounds_min[0], (double)si.bounds_min[1],
            (double)si.bounds_min[2], (double)si.bounds_max[0], (double)si.bounds_max[1], (double)si.bounds_max[2]);
+    printf("camera           eye (%g, %g, %g), look (%g, %g, %g), up (%g, %g, %g), fov %g\n", (double)si.eye[0],
+           (double)si.eye[1], (double)si.eye[2], (double)si.look_at[0], (double)si.look_at[1],
+           (double)si.look_at[2], (double)si.up[0], (double)si.up[1], (double)si.up[2], (double)si.fov_deg);
     printf("image            %ux%u\n", si.width, si.height);
     printf("load time        %.3f s\n", si.load_seconds);
     int status = 0;

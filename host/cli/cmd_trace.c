@@ -8,11 +8,12 @@
 static const char *usage =
     "usage: sgrt trace (SCENE.json | MESH | --builtin NAME) --rays IN.rays --hits OUT.hits [options]\n"
     "\n"
-    "  --accel NAME     brute (default), sg, sg-sah, lsg, lsg-sah, bvh, kd\n"
+    "  --accel NAME     bvh (default), brute (the oracle), sg, sg-sah, lsg, lsg-sah, kd\n"
     "  --occluded       any hit: a record holds some hit before tmax, or a miss\n"
     "  --res N --depth N --leaf N --cost-t X --cost-i X --big X --split X --threads N\n"
     "                   structure parameters (--split: BVH spatial split budget, 0 = off)\n"
     "  --subdivide N    split every triangle into N*N at load time\n"
+    "  --eye X,Y,Z --look X,Y,Z --up X,Y,Z --fov DEG   override the scene's camera\n"
     "  --device D       OpenCL device index or name substring\n"
     "  --no-cache       do not use the kernel binary cache\n"
     "  --generic       build every shading feature and upload its buffers (no specialisation)\n"
@@ -63,9 +64,12 @@ int sgrt_cmd_trace(int argc, char **argv)
     }
     if (o.verbose) {
         uint32_t nhit = 0;
+        sgrt_accel_info ai;
+        sgrt_accel_get_info(accel, &ai);
         for (uint32_t i = 0; i < count; ++i)
             nhit += hits[i].prim != SGRT_NO_HIT;
-        fprintf(stderr, "sgrt: %u rays, %u hits, written to %s\n", count, nhit, o.hits);
+        fprintf(stderr, "sgrt: %u rays, %u hits (accel %s), written to %s\n", count, nhit,
+                sgrt_accel_type_name(ai.type), o.hits);
     }
     status = 0;
 done:

@@ -7,6 +7,7 @@
 
 #include "cli/cli.h"
 #include "scene/scene.h"
+#include "util/error.h"
 
 void sgrt_cli_error(const char *what)
 {
@@ -42,6 +43,25 @@ static int parse_number(const char *opt, const char *s, int zero_ok, float *out)
 
 static int parse_float(const char *opt, const char *s, float *out) { return parse_number(opt, s, 0, out); }
 
+/** Three finite numbers separated by commas: "X,Y,Z". */
+static int parse_vec3(const char *opt, const char *s, float out[3])
+{
+    const char *p = s;
+    for (int k = 0; k < 3; ++k) {
+        char *end = NULL;
+        errno = 0;
+        float v = strtof(p, &end);
+        int sep_ok = k < 2 ? *end == ',' : *end == '\0';
+        if (end == p || errno || !sep_ok || v != v || v > 3e38f || v < -3e38f || *p == ' ') {
+            fprintf(stderr, "sgrt: %s: '%s' is not X,Y,Z (three finite numbers separated by commas)\n", opt, s);
+            return 0;
+        }
+        out[k] = v;
+        p = end + 1;
+    }
+    return 1;
+}
+
 /** One accepted option: name, the group that enables it, and whether it takes a value. */
 typedef struct opt_spec {
     const char *name;
@@ -51,7 +71,8 @@ typedef struct opt_spec {
 
 static const opt_spec specs[] = {
     {"--builtin", SGRT_CLI_SCENE, 1},  {"--subdivide", SGRT_CLI_SCENE, 1}, {"--width", SGRT_CLI_SCENE, 1},
-    {"--height", SGRT_CLI_SCENE, 1},   {"--accel", SGRT_CLI_ACCEL, 1},     {"--res", SGRT_CLI_ACCEL, 1},
+    {"--height", SGRT_CLI_SCENE, 1},   {"--eye", SGRT_CLI_SCENE, 1},       {"--look", SGRT_CLI_SCENE, 1},
+    {"--up", SGRT_CLI_SCENE, 1},       {"--fov", SGRT_CLI_SCENE, 1},       {"--accel", SGRT_CLI_ACCEL, 1},     {"--res", SGRT_CLI_ACCEL, 1},
     {"--depth", SGRT_CLI_ACCEL, 1},    {"--leaf", SGRT_CLI_ACCEL, 1},      {"--cost-t", SGRT_CLI_ACCEL, 1},
     {"--cost-i", SGRT_CLI_ACCEL, 1},   {"--big", SGRT_CLI_ACCEL, 1},       {"--threads", SGRT_CLI_ACCEL, 1},
     {"--split", SGRT_CLI_ACCEL, 1},
@@ -112,7 +133,19 @@ int sgrt_cli_parse(int argc, char **argv, int first, unsigned accepted, const ch
             ok = parse_u32(a, v, 1, &o->width);
         else if (!strcmp(a, "--height"))
             ok = parse_u32(a, v, 1, &o->height);
-        else if (!strcmp(a, "--accel"))
+        else if (!strcmp(a, "--eye"))
+            ok = parse_vec3(a, v, o->eye), o->eye_set = 1;
+        else if (!strcmp(a, "--look"))
+            ok = parse_vec3(a, v, o->look), o->look_set = 1;
+        else if (!strcmp(a, "--up"))
+            ok = parse_vec3(a, v, o->up), o->up_set = 1;
+        else if (!strcmp(a, "--fov")) {
+            ok = parse_float(a, v, &o->fov);
+            if (ok && !(o->fov < 180.0f)) {
+                fprintf(stderr, "sgrt: --fov: '%s' is not a field of view in (0, 180) degrees\n", v);
+                ok = 0;
+            }
+        } else if (!strcmp(a, "--accel"))
             o->accel_name = v;
         else if (!strcmp(a, "--res"))
             ok = parse_u32(a, v, 1, &o->params.resolution); /* the builder checks its range (bvh: 1 = full sweep) */
@@ -211,6 +244,12 @@ sgrt_scene *sgrt_cli_load_scene(const sgrt_cli_options *o)
     }
     if (st == SGRT_OK && (o->width || o->height))
         st = sgrt_scene_set_size(scene, o->width, o->height);
+    if (st == SGRT_OK && (o->eye_set || o->look_set || o->up_set || o->fov > 0.0f)) {
+        st = sgrt_scene_set_camera(scene, o->eye_set ? o->eye : NULL, o->look_set ? o->look : NULL,
+                                   o->up_set ? o->up : NULL, o->fov);
+        if (st != SGRT_OK)
+            sgrt_error_prefix("--eye/--look/--up/--fov");
+    }
     if (st != SGRT_OK) {
         sgrt_cli_error(NULL);
         sgrt_scene_destroy(scene);
@@ -236,7 +275,7 @@ sgrt_context *sgrt_cli_context(const sgrt_cli_options *o)
 
 sgrt_accel *sgrt_cli_build_accel(const sgrt_cli_options *o, const sgrt_scene *scene)
 {
-    sgrt_accel_type type = SGRT_ACCEL_BRUTE;
+    sgrt_accel_type type = sgrt_accel_type_default();
     sgrt_accel *accel = NULL;
     if (o->accel_name && sgrt_accel_type_parse(o->accel_name, &type) != SGRT_OK) {
         sgrt_cli_error(NULL);

@@ -362,6 +362,10 @@ void sgrt_scene_get_info(const sgrt_scene *s, sgrt_scene_info *info)
     info->width = s->width;
     info->height = s->height;
     info->load_seconds = s->load_seconds;
+    memcpy(info->eye, s->camera.eye, sizeof info->eye);
+    memcpy(info->look_at, s->camera.look_at, sizeof info->look_at);
+    memcpy(info->up, s->camera.up, sizeof info->up);
+    info->fov_deg = s->camera.fov_deg;
     sgrt_scene_bounds(s, info->bounds_min, info->bounds_max);
     for (uint32_t t = 0; t < s->num_triangles; t++) {
         const uint32_t *ix = &s->indices[3 * (size_t)t];
@@ -499,5 +503,64 @@ sgrt_status sgrt_scene_subdivide(sgrt_scene *s, uint32_t n)
     s->tri_material = M;
     s->num_vertices = (uint32_t)nv;
     s->num_triangles = (uint32_t)nt;
+    return SGRT_OK;
+}
+
+sgrt_status sgrt_scene_set_camera(sgrt_scene *s, const float eye[3], const float look_at[3], const float up[3],
+                                  float fov_deg)
+{
+    if (!s)
+        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "sgrt_scene_set_camera: scene is NULL");
+    sgrt_camera_desc saved = s->camera;
+    for (int a = 0; a < 3; a++) {
+        if (eye)
+            s->camera.eye[a] = eye[a];
+        if (look_at)
+            s->camera.look_at[a] = look_at[a];
+        if (up)
+            s->camera.up[a] = up[a];
+    }
+    if (fov_deg != 0.0f)
+        s->camera.fov_deg = fov_deg;
+    /* The same checks as a scene file's camera; a refused camera changes nothing. */
+    sgrt_status st = sgrt_scene_validate(s, "new camera");
+    if (st != SGRT_OK)
+        s->camera = saved;
+    return st;
+}
+
+sgrt_status sgrt_scene_create(const float *vertices, uint32_t num_vertices, const uint32_t *triangles,
+                              uint32_t num_triangles, sgrt_scene **out)
+{
+    if (!out)
+        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "sgrt_scene_create: out is NULL");
+    *out = NULL;
+    if ((num_vertices && !vertices) || (num_triangles && !triangles))
+        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "sgrt_scene_create: NULL vertices or triangles");
+    double t0 = sgrt_now_seconds();
+    sgrt_scene *s = sgrt_scene_alloc("arrays");
+    if (!s)
+        return SGRT_ERR_OUT_OF_MEMORY;
+    s->vertices = sgrt_malloc((size_t)num_vertices * 3 * sizeof(float) + 1, "vertices");
+    s->indices = sgrt_malloc((size_t)num_triangles * 3 * sizeof(uint32_t) + 1, "triangles");
+    s->tri_material = sgrt_calloc((size_t)num_triangles + 1, sizeof(uint32_t), "triangle materials");
+    if (!s->vertices || !s->indices || !s->tri_material) {
+        sgrt_scene_destroy(s);
+        return SGRT_ERR_OUT_OF_MEMORY;
+    }
+    if (num_vertices)
+        memcpy(s->vertices, vertices, (size_t)num_vertices * 3 * sizeof(float));
+    if (num_triangles)
+        memcpy(s->indices, triangles, (size_t)num_triangles * 3 * sizeof(uint32_t));
+    s->num_vertices = num_vertices;
+    s->num_triangles = num_triangles;
+    sgrt_scene_frame_camera(s);
+    sgrt_status st = sgrt_scene_validate(s, "arrays");
+    if (st != SGRT_OK) {
+        sgrt_scene_destroy(s);
+        return st;
+    }
+    s->load_seconds = sgrt_now_seconds() - t0;
+    *out = s;
     return SGRT_OK;
 }

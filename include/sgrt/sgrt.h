@@ -95,12 +95,28 @@ typedef struct sgrt_scene_info {
     float bounds_min[3];       /**< bounding box of all vertices used */
     float bounds_max[3];
     double load_seconds;       /**< wall time of parsing and validation */
+    float eye[3], look_at[3], up[3]; /**< camera (scene file, framing camera or override) */
+    float fov_deg;             /**< vertical field of view in degrees */
 } sgrt_scene_info;
 
 /** Fill *info for a scene. */
 void sgrt_scene_get_info(const sgrt_scene *scene, sgrt_scene_info *info);
 /** Override the image size (0 keeps the scene's value). */
 sgrt_status sgrt_scene_set_size(sgrt_scene *scene, uint32_t width, uint32_t height);
+/** Override the camera: eye, look_at and up (NULL keeps the scene's value)
+ *  and the vertical field of view in degrees (0 keeps it). The result gets
+ *  the checks of a scene file's camera (finite, eye != look_at, up not
+ *  parallel to the view direction, 0 < fov < 180); a refused camera leaves
+ *  the scene unchanged. */
+sgrt_status sgrt_scene_set_camera(sgrt_scene *scene, const float eye[3], const float look_at[3],
+                                  const float up[3], float fov_deg);
+/** Make a scene from arrays: num_vertices x 3 floats and num_triangles x 3
+ *  vertex indices (copied). It gets the default material, a camera that
+ *  frames it, one point light near the eye and the default image size, as a
+ *  bare mesh does; indices out of range or non-finite coordinates are
+ *  refused with a message naming the triangle or vertex. */
+sgrt_status sgrt_scene_create(const float *vertices, uint32_t num_vertices, const uint32_t *triangles,
+                              uint32_t num_triangles, sgrt_scene **out);
 
 /* ---- OpenCL context ---------------------------------------------------- */
 /** An OpenCL platform, device, context and queue, and the kernel cache. */
@@ -124,6 +140,11 @@ void sgrt_context_destroy(sgrt_context *ctx);
 const char *sgrt_context_device_description(const sgrt_context *ctx);
 /** Print every platform and device with its index to the given FILE*. */
 sgrt_status sgrt_devices_print(void *file);
+/** Number of OpenCL devices over all platforms (the indices of --device). */
+sgrt_status sgrt_device_count(uint32_t *count);
+/** The line sgrt_devices_print prints for device `index`, without the index
+ *  and newline, into out (cap bytes, truncated, always terminated). */
+sgrt_status sgrt_device_describe(uint32_t index, char *out, size_t cap);
 
 /* ---- acceleration structures ------------------------------------------ */
 /** Which structure: SGRT_ACCEL_* of layout.h. */
@@ -135,6 +156,9 @@ sgrt_status sgrt_accel_type_parse(const char *name, sgrt_accel_type *out);
 const char *sgrt_accel_type_name(sgrt_accel_type type);
 /** Non-zero when this build of the library implements the accel. */
 int sgrt_accel_type_available(sgrt_accel_type type);
+/** The structure used when none is named (sgrt render, trace, bench): the
+ *  fastest one, SGRT_ACCEL_BVH. SGRT_ACCEL_BRUTE stays the oracle. */
+sgrt_accel_type sgrt_accel_type_default(void);
 
 /** Build parameters; 0 fields take the structure's defaults (seed values). */
 typedef struct sgrt_accel_params {
@@ -186,6 +210,30 @@ void sgrt_accel_get_info(const sgrt_accel *accel, sgrt_accel_info *info);
  *  (then a hit record holds some hit before tmax, a miss record otherwise). */
 sgrt_status sgrt_trace(sgrt_context *ctx, const sgrt_accel *accel, const sgrt_ray *rays,
                        uint32_t count, int occluded, sgrt_hit *hits);
+
+/** A structure uploaded to a device with its kernel built, for repeated
+ *  tracing without uploading or building again (sgrt_trace does both on
+ *  every call). The context and the accel must outlive it. */
+typedef struct sgrt_tracer sgrt_tracer;
+
+/** Options for sgrt_tracer_create; NULL means defaults (closest hit). */
+typedef struct sgrt_tracer_options {
+    int occluded; /**< non-zero: any hit (as sgrt_trace's occluded) */
+    int counters; /**< non-zero: the statistics build (SGRT_FEATURE_STATS), which
+                       fills sgrt_counters per ray; slower, for figures only */
+} sgrt_tracer_options;
+
+/** Upload the accel and its scene's triangles and build the kernel. */
+sgrt_status sgrt_tracer_create(sgrt_context *ctx, const sgrt_accel *accel, const sgrt_tracer_options *options,
+                               sgrt_tracer **out);
+/** Trace count rays into hits (scene triangle ids, as sgrt_trace). counters:
+ *  count records when the tracer was created with counters, else must be
+ *  NULL. kernel_seconds (may be NULL): device time of the traversal kernel
+ *  from profiling events (0 for the host-side Embree accel). */
+sgrt_status sgrt_tracer_trace(sgrt_tracer *tracer, const sgrt_ray *rays, uint32_t count, sgrt_hit *hits,
+                              sgrt_counters *counters, double *kernel_seconds);
+/** Free a tracer and its device buffers; NULL is a no-op. */
+void sgrt_tracer_destroy(sgrt_tracer *tracer);
 
 /* ---- rendering --------------------------------------------------------- */
 /** Render modes. */

@@ -153,6 +153,86 @@ static void test_info(void **state)
     expect("info --devices", 0, "0: ");
 }
 
+/* Issue 30: without --accel, render, trace and bench use the fastest
+ * structure (bvh); brute stays available; info --accels marks the default. */
+static void test_default_accel(void **state)
+{
+    (void)state;
+    expect("info --accels", 0, "bvh (default)");
+    assert_null(strstr(out, "brute (default)"));
+    if (!sgrt_test_context())
+        skip();
+    char args[3000], exr[1024], rpath[1024], hpath[1024];
+    snprintf(exr, sizeof exr, "%s/d.exr", sgrt_test_tmpdir());
+    snprintf(args, sizeof args, "render --builtin cornell --width 16 --height 12 --verbose -o '%s'", exr);
+    expect(args, 0, "accel bvh built");
+    snprintf(args, sizeof args, "render --builtin cornell --width 16 --height 12 --verbose --accel brute -o '%s'",
+             exr);
+    expect(args, 0, "accel brute built");
+    sgrt_scene *s = NULL;
+    SGRT_ASSERT_OK(sgrt_scene_builtin("cornell", &s));
+    sgrt_ray *rays = sgrt_test_camera_rays(s, 8, 6);
+    snprintf(rpath, sizeof rpath, "%s/d.rays", sgrt_test_tmpdir());
+    snprintf(hpath, sizeof hpath, "%s/d.hits", sgrt_test_tmpdir());
+    SGRT_ASSERT_OK(sgrt_rays_write(rpath, rays, 48));
+    snprintf(args, sizeof args, "trace --builtin cornell --verbose --rays '%s' --hits '%s'", rpath, hpath);
+    expect(args, 0, "(accel bvh)");
+    expect("bench --builtin cornell --width 16 --height 16 --runs 1 --warmup 0 --builds 1 --kernel single", 0,
+           "\nbvh ");
+    free(rays);
+    sgrt_scene_destroy(s);
+}
+
+/* Issue 30: --eye --look --up --fov override the camera of a built-in scene,
+ * a scene file or a bare mesh; a malformed value names the option and value. */
+static void test_camera_options(void **state)
+{
+    (void)state;
+    expect("info --builtin cornell --eye 1,2,3 --look 0,1.5,-2 --up 0,0,1 --fov 30", 0,
+           "camera           eye (1, 2, 3), look (0, 1.5, -2), up (0, 0, 1), fov 30");
+    /* one flag keeps the rest of the scene's camera */
+    expect("info --builtin cornell", 0, "camera           eye (");
+    char keep[256];
+    const char *line = strstr(out, "camera ");
+    snprintf(keep, sizeof keep, "%.*s", (int)strcspn(line, "\n"), line);
+    char *fov = strstr(keep, ", fov ");
+    assert_non_null(fov);
+    strcpy(fov, ", fov 20");
+    expect("info --builtin cornell --fov 20", 0, keep);
+    /* a bare mesh gets its framing camera overridden too */
+    const char *mesh = sgrt_test_write_text("cam.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    char args[2048];
+    snprintf(args, sizeof args, "info '%s' --eye 0.25,0.25,5 --look 0.25,0.25,0", mesh);
+    expect(args, 0, "eye (0.25, 0.25, 5), look (0.25, 0.25, 0), up (0, 1, 0), fov 45");
+    expect("render --builtin cornell --eye 1,2", 2, "--eye: '1,2' is not X,Y,Z");
+    expect("render --builtin cornell --look 1,2,3,4", 2, "--look: '1,2,3,4' is not X,Y,Z");
+    expect("render --builtin cornell --up a,b,c", 2, "--up: 'a,b,c' is not X,Y,Z");
+    expect("render --builtin cornell --eye 1,nan,3", 2, "--eye: '1,nan,3'");
+    expect("render --builtin cornell --fov 180", 2, "--fov: '180'");
+    expect("render --builtin cornell --fov -3", 2, "--fov: '-3'");
+    expect("render --builtin cornell --eye", 2, "--eye needs a value");
+    expect("info --builtin cornell --eye 1,1,1 --look 1,1,1", 1, "eye equals look_at");
+    expect("info --builtin cornell --eye 0,0,0 --look 0,1,0", 1, "up vector is zero or parallel");
+    if (!sgrt_test_context())
+        skip();
+    /* the view changes the image: looking away from the box sees only the back of its walls */
+    char exr[1024];
+    snprintf(exr, sizeof exr, "%s/cam.exr", sgrt_test_tmpdir());
+    sgrt_image *a = NULL, *b = NULL;
+    snprintf(args, sizeof args, "render --builtin cornell --width 32 --height 24 -o '%s'", exr);
+    expect(args, 0, "wrote");
+    SGRT_ASSERT_OK(sgrt_image_read_exr(exr, &a));
+    snprintf(args, sizeof args, "render --builtin cornell --width 32 --height 24 --fov 10 -o '%s'", exr);
+    expect(args, 0, "wrote");
+    SGRT_ASSERT_OK(sgrt_image_read_exr(exr, &b));
+    double diff = 0.0;
+    for (size_t i = 0; i < (size_t)32 * 24 * 4; ++i)
+        diff += fabs((double)a->rgba[i] - b->rgba[i]);
+    assert_true(diff > 1.0);
+    sgrt_image_destroy(a);
+    sgrt_image_destroy(b);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -161,6 +241,8 @@ int main(void)
         cmocka_unit_test(test_bad_input_leaves_no_output),
         cmocka_unit_test(test_trace_matches_oracle),
         cmocka_unit_test(test_info),
+        cmocka_unit_test(test_default_accel),
+        cmocka_unit_test(test_camera_options),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
     sgrt_context_destroy(sgrt_test_context());
