@@ -59,23 +59,44 @@ file(GLOB_RECURSE SGRT_LIB_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/host/cl/*.c ${CMAKE_SOURCE_DIR}/host/scene/*.c
   ${CMAKE_SOURCE_DIR}/host/build/*.c ${CMAKE_SOURCE_DIR}/host/render/*.c
   ${CMAKE_SOURCE_DIR}/host/util/*.c)
-add_library(sgrt ${SGRT_LIB_SOURCES} ${SGRT_EMBED_C})
-target_include_directories(sgrt
-  PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  PRIVATE ${CMAKE_SOURCE_DIR}/host)
-target_compile_options(sgrt PRIVATE ${SGRT_WARNINGS})
-target_compile_definitions(sgrt PRIVATE
-  CL_TARGET_OPENCL_VERSION=120
-  SGRT_SHARED_SCENES="${CMAKE_SOURCE_DIR}/../shared/scenes"
-  SGRT_SOURCE_SCENES="${CMAKE_SOURCE_DIR}/scenes"
-  SGRT_HAVE_EMBREE=${SGRT_HAVE_EMBREE})
-target_link_libraries(sgrt
-  PUBLIC OpenCL::OpenCL
-  PRIVATE ZLIB::ZLIB PNG::PNG OpenEXR::OpenEXRCore cjson OpenMP::OpenMP_C Threads::Threads m)
-if(SGRT_HAVE_EMBREE)
-  target_link_libraries(sgrt PRIVATE embree)
+# sgrt_library(NAME TYPE): libsgrt as a static (the default, for the command
+# and the tests) or shared library (SGRT_BUILD_SHARED, the Python package).
+function(sgrt_library name type)
+  add_library(${name} ${type} ${SGRT_LIB_SOURCES} ${SGRT_EMBED_C})
+  target_include_directories(${name}
+    PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+    PRIVATE ${CMAKE_SOURCE_DIR}/host)
+  target_compile_options(${name} PRIVATE ${SGRT_WARNINGS})
+  target_compile_definitions(${name} PRIVATE
+    CL_TARGET_OPENCL_VERSION=120
+    SGRT_SHARED_SCENES="${CMAKE_SOURCE_DIR}/../shared/scenes"
+    SGRT_SOURCE_SCENES="${CMAKE_SOURCE_DIR}/scenes"
+    SGRT_HAVE_EMBREE=${SGRT_HAVE_EMBREE})
+  target_link_libraries(${name}
+    PUBLIC OpenCL::OpenCL
+    PRIVATE ZLIB::ZLIB PNG::PNG OpenEXR::OpenEXRCore cjson OpenMP::OpenMP_C Threads::Threads m)
+  if(SGRT_HAVE_EMBREE)
+    target_link_libraries(${name} PRIVATE embree)
+  endif()
+endfunction()
+option(SGRT_PYTHON "Build for the Python package (python/): only the shared library, installed into the package" OFF)
+if(SGRT_PYTHON)
+  # scikit-build-core (python/pyproject.toml): the wheel holds the Python
+  # package and libsgrt.so with its kernels embedded; nothing else is built.
+  # One file, no version links: the package loads libsgrt.so beside itself.
+  sgrt_library(sgrt_shared SHARED)
+  set_target_properties(sgrt_shared PROPERTIES OUTPUT_NAME sgrt)
+  install(TARGETS sgrt_shared LIBRARY DESTINATION sgrt)
+  return()
 endif()
+sgrt_library(sgrt STATIC)
 set_target_properties(sgrt PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+option(SGRT_BUILD_SHARED "Also build libsgrt as a shared library (target sgrt_shared, file libsgrt.so)" OFF)
+if(SGRT_BUILD_SHARED)
+  sgrt_library(sgrt_shared SHARED)
+  set_target_properties(sgrt_shared PROPERTIES OUTPUT_NAME sgrt
+    VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+endif()
 
 # ---- the sgrt command
 file(GLOB SGRT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/cli/*.c)

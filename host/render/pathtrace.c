@@ -127,6 +127,8 @@ sgrt_status sgrt_render_pathtrace(sgrt_context *ctx, const sgrt_scene *scene, co
     FILE *log = NULL;
     pt_emitters em = {0};
     *out = NULL;
+    if (opt->error_rows_done)
+        *opt->error_rows_done = 0;
     if (opt->spp == 0)
         return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "path tracing needs at least 1 sample per pixel");
     if (opt->error_log && !opt->reference)
@@ -255,10 +257,13 @@ sgrt_status sgrt_render_pathtrace(sgrt_context *ctx, const sgrt_scene *scene, co
             resolve(host_acc, done_spp, image, NULL);
             double rmse = sgrt_image_rmse(image, opt->reference);
             double rel = sgrt_image_rel_mse(image, opt->reference);
+            if (opt->error_rows && opt->error_rows_done && *opt->error_rows_done < opt->error_rows_cap)
+                opt->error_rows[(*opt->error_rows_done)++] =
+                    (sgrt_error_row){pass, done_spp, wall, kernel_total, rmse, rel};
             if (log) {
                 fprintf(log, "%u,%u,%.6f,%.6f,%.9g,%.9g\n", pass, done_spp, wall, kernel_total, rmse, rel);
                 fflush(log);
-            } else if (done_spp >= opt->spp) {
+            } else if (done_spp >= opt->spp && opt->progress) {
                 fprintf(stderr, "sgrt: %u spp: RMSE %.6g, relative MSE %.6g against the reference\n", done_spp,
                         rmse, rel);
             }

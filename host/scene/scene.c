@@ -386,6 +386,16 @@ void sgrt_scene_get_info(const sgrt_scene *s, sgrt_scene_info *info)
     }
 }
 
+void sgrt_scene_get_mesh(const sgrt_scene *s, float *vertices, uint32_t *triangles)
+{
+    if (!s)
+        return;
+    if (vertices && s->num_vertices)
+        memcpy(vertices, s->vertices, (size_t)s->num_vertices * 3 * sizeof(float));
+    if (triangles && s->num_triangles)
+        memcpy(triangles, s->indices, (size_t)s->num_triangles * 3 * sizeof(uint32_t));
+}
+
 sgrt_status sgrt_scene_set_size(sgrt_scene *s, uint32_t width, uint32_t height)
 {
     if (!s)

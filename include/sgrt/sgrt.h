@@ -101,6 +101,10 @@ typedef struct sgrt_scene_info {
 
 /** Fill *info for a scene. */
 void sgrt_scene_get_info(const sgrt_scene *scene, sgrt_scene_info *info);
+/** Copy the mesh out: num_vertices x 3 floats into vertices and
+ *  num_triangles x 3 vertex indices into triangles (sgrt_scene_info's
+ *  counts; either pointer may be NULL). Triangle i is the id hits report. */
+void sgrt_scene_get_mesh(const sgrt_scene *scene, float *vertices, uint32_t *triangles);
 /** Override the image size (0 keeps the scene's value). */
 sgrt_status sgrt_scene_set_size(sgrt_scene *scene, uint32_t width, uint32_t height);
 /** Override the camera: eye, look_at and up (NULL keeps the scene's value)
@@ -242,6 +246,17 @@ typedef enum sgrt_render_mode {
     SGRT_MODE_PATHTRACE = 1 /**< path tracing (later issue) */
 } sgrt_render_mode;
 
+/** One row of the error against time of a path traced render with a
+ *  reference (the columns of the CSV error log). */
+typedef struct sgrt_error_row {
+    uint32_t pass;    /**< passes done (1, 2, ...) */
+    uint32_t spp;     /**< samples per pixel accumulated */
+    double elapsed_s; /**< wall time of the passes so far */
+    double kernel_s;  /**< device time of the passes so far */
+    double rmse;      /**< RMSE against the reference */
+    double rel_mse;   /**< relative MSE against the reference */
+} sgrt_error_row;
+
 /** Options for sgrt_render; NULL means defaults. */
 typedef struct sgrt_render_options {
     sgrt_render_mode mode;
@@ -257,6 +272,9 @@ typedef struct sgrt_render_options {
     uint32_t pass_spp;            /**< samples per pixel per kernel launch (0: 1) */
     uint32_t *samples_done;       /**< out, when not NULL: samples per pixel accumulated (< spp after cancel) */
     uint64_t *nonfinite_samples;  /**< out, when not NULL: samples dropped for NaN or Inf (0 expected) */
+    sgrt_error_row *error_rows;   /**< when not NULL (needs reference): one row per pass, at most error_rows_cap */
+    uint32_t error_rows_cap;      /**< rows error_rows has room for (a pass beyond it gets no row) */
+    uint32_t *error_rows_done;    /**< out (with error_rows): rows written */
 } sgrt_render_options;
 
 /** An RGBA float image, rows top to bottom. */
