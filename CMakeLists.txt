@@ -161,6 +161,16 @@ if(SGRT_BUILD_TESTS)
       COMMAND ${CMAKE_SOURCE_DIR}/tests/kernel/gpu-compile.sh ${SGRT_CLANG} ${CMAKE_SOURCE_DIR})
     set_tests_properties(kernel_gpu_compile PROPERTIES LABELS kernel TIMEOUT 600 SKIP_RETURN_CODE 77)
   endif()
+  # The Python package (python/): a virtual environment, pip install, pytest
+  # (tests/python/pytest.sh; skipped, exit 77, without python3-venv). Not in
+  # sanitizer builds: the package builds its own libsgrt.so.
+  if(NOT SGRT_SANITIZE)
+    add_test(NAME python_pytest
+      COMMAND ${CMAKE_SOURCE_DIR}/tests/python/pytest.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR}
+              $<TARGET_FILE:sgrt_cli>)
+    set_tests_properties(python_pytest PROPERTIES LABELS python TIMEOUT ${SGRT_TEST_TIMEOUT} SKIP_RETURN_CODE 77
+      ENVIRONMENT "SGRT_CACHE_DIR=${CMAKE_BINARY_DIR}/kernel-cache")
+  endif()
   # The install target: a consumer links libsgrt through the CMake package
   # config and through pkg-config; the installed sgrt finds its kernels.
   # (Not in sanitizer builds: the consumer is built without the runtime.)

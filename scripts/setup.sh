@@ -86,5 +86,22 @@ sgrt_need_libclc() {
     fi
 }
 
+# The Python package's test (tests/python/pytest.sh) needs a virtual
+# environment of the system python3: Debian's python3-venv (pip comes with
+# it); scripts/test.sh asks for it.
+sgrt_need_python() {
+    [ -x /usr/bin/python3 ] && dpkg-query -W -f='${Status}' python3-venv 2>/dev/null | grep -q "install ok installed" &&
+        return 0
+    if [ "$(id -u)" -eq 0 ]; then
+        echo "setup: installing python3-venv (Python package test)" >&2
+        if ! { apt-get update -qq &&
+            DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends python3 python3-venv >/dev/null; }; then
+            echo "setup: python3-venv not installed; the Python package test is skipped" >&2
+        fi
+    else
+        echo "setup: the Python package test needs python3-venv: sudo apt-get install -y python3-venv" >&2
+    fi
+}
+
 sgrt_install
 sgrt_configure

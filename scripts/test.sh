@@ -6,6 +6,7 @@ set -euo pipefail
 SGRT_CMAKE_ARGS="-DSGRT_WERROR=ON ${SGRT_CMAKE_ARGS:-}"
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 sgrt_need_libclc
+sgrt_need_python
 sgrt_build
 # Kernel binaries of this build go to a cache inside the build directory.
 export SGRT_CACHE_DIR="$SGRT_BUILD_DIR/kernel-cache"
