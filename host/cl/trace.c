@@ -1,5 +1,6 @@
 /* trace.c — sgrt_trace: rays in, hits out, on the device. */
 #define _POSIX_C_SOURCE 200809L
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -10,8 +11,12 @@
 #define SGRT_TRACE_LOCAL 64
 #define SGRT_PACKET_RAYS 16 /* SGRT_PACKET_SIZE of kernels/packet.h */
 
-sgrt_status sgrt_trace_device(sgrt_device_scene *ds, const sgrt_ray *rays, uint32_t count, int packet,
-                              sgrt_hit *hits, sgrt_counters *counters, double *kernel_seconds)
+/* host_ptr: the ray and hit buffers wrap the caller's arrays
+ * (CL_MEM_USE_HOST_PTR) and the hits are mapped back instead of read, so a
+ * CPU device such as PoCL may skip both copies (sgrt_tracer_trace); else
+ * the rays are copied in and the hits read back. */
+static sgrt_status trace_launch(sgrt_device_scene *ds, const sgrt_ray *rays, uint32_t count, int packet,
+                                sgrt_hit *hits, sgrt_counters *counters, double *kernel_seconds, int host_ptr)
 {
     sgrt_context *ctx = ds->ctx;
     sgrt_status st = SGRT_OK;
@@ -38,10 +43,10 @@ sgrt_status sgrt_trace_device(sgrt_device_scene *ds, const sgrt_ray *rays, uint3
     if (err == CL_INVALID_KERNEL_NAME && packet)
         return sgrt_fail(SGRT_ERR_UNSUPPORTED, "accel '%s' has no packet kernel", accel);
     SGRT_CL_TRY_ERR(err, name, st, done);
-    if ((st = sgrt_create_buffer(ctx, "rays", CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, count * sizeof(sgrt_ray),
-                                 (void *)rays, &rmem)) != SGRT_OK ||
-        (st = sgrt_create_buffer(ctx, "hits", CL_MEM_WRITE_ONLY, count * sizeof(sgrt_hit), NULL, &hmem)) !=
-            SGRT_OK ||
+    if ((st = sgrt_create_buffer(ctx, "rays", CL_MEM_READ_ONLY | (host_ptr ? CL_MEM_USE_HOST_PTR : CL_MEM_COPY_HOST_PTR),
+                                 count * sizeof(sgrt_ray), (void *)rays, &rmem)) != SGRT_OK ||
+        (st = sgrt_create_buffer(ctx, "hits", CL_MEM_WRITE_ONLY | (host_ptr ? CL_MEM_USE_HOST_PTR : 0),
+                                 count * sizeof(sgrt_hit), host_ptr ? (void *)hits : NULL, &hmem)) != SGRT_OK ||
         (stats && (st = sgrt_create_buffer(ctx, "counters", CL_MEM_WRITE_ONLY, items * sizeof(sgrt_counters), NULL,
                                            &cmem)) != SGRT_OK)) {
         sgrt_error_prefix("tracing %u rays (%s)", count, accel);
@@ -60,8 +65,20 @@ sgrt_status sgrt_trace_device(sgrt_device_scene *ds, const sgrt_ray *rays, uint3
         sgrt_error_prefix("%s kernel launch (%s, %u rays)", packet ? "packet trace" : "trace", accel, count);
         goto done;
     }
-    SGRT_CL_TRY_STEP(clEnqueueReadBuffer(ctx->queue, hmem, CL_TRUE, 0, count * sizeof(sgrt_hit), hits, 0, NULL, NULL),
-                     st, done, "reading %u hits back (%s)", count, accel);
+    if (host_ptr) {
+        void *mapped = clEnqueueMapBuffer(ctx->queue, hmem, CL_TRUE, CL_MAP_READ, 0, count * sizeof(sgrt_hit), 0,
+                                          NULL, NULL, &err);
+        SGRT_CL_TRY_STEP(err, st, done, "mapping %u hits back (%s)", count, accel);
+        if (mapped != (void *)hits) /* the spec says it is the host pointer; copy if a driver differs */
+            memcpy(hits, mapped, count * sizeof(sgrt_hit));
+        SGRT_CL_TRY_STEP(clEnqueueUnmapMemObject(ctx->queue, hmem, mapped, 0, NULL, NULL), st, done,
+                         "unmapping %u hits (%s)", count, accel);
+        SGRT_CL_TRY_STEP(clFinish(ctx->queue), st, done, "finishing the trace of %u rays (%s)", count, accel);
+    } else {
+        SGRT_CL_TRY_STEP(clEnqueueReadBuffer(ctx->queue, hmem, CL_TRUE, 0, count * sizeof(sgrt_hit), hits, 0, NULL,
+                                             NULL),
+                         st, done, "reading %u hits back (%s)", count, accel);
+    }
     sgrt_device_scene_hits_to_scene(ds, hits, count);
     if (stats && counters)
         SGRT_CL_TRY_STEP(clEnqueueReadBuffer(ctx->queue, cmem, CL_TRUE, 0, items * sizeof(sgrt_counters), counters,
@@ -77,6 +94,12 @@ done:
     if (k)
         clReleaseKernel(k);
     return st;
+}
+
+sgrt_status sgrt_trace_device(sgrt_device_scene *ds, const sgrt_ray *rays, uint32_t count, int packet,
+                              sgrt_hit *hits, sgrt_counters *counters, double *kernel_seconds)
+{
+    return trace_launch(ds, rays, count, packet, hits, counters, kernel_seconds, 0);
 }
 
 sgrt_status sgrt_trace(sgrt_context *ctx, const sgrt_accel *accel, const sgrt_ray *rays, uint32_t count,
@@ -143,7 +166,14 @@ sgrt_status sgrt_tracer_trace(sgrt_tracer *t, const sgrt_ray *rays, uint32_t cou
                          "sgrt_tracer_trace: counters asked of a tracer created without them");
     if (!t->ds)
         return sgrt_embree_trace(t->accel->data, rays, count, t->occluded, 0, hits, NULL);
-    return sgrt_trace_device(t->ds, rays, count, 0, hits, counters, kernel_seconds);
+    /* Wrapped only when both arrays have the device's base alignment: PoCL
+     * copies a misaligned host pointer inside the kernel command, which
+     * would count in the kernel time. */
+    cl_uint align_bits = 0;
+    clGetDeviceInfo(t->ds->ctx->device, CL_DEVICE_MEM_BASE_ADDR_ALIGN, sizeof align_bits, &align_bits, NULL);
+    uintptr_t align = align_bits >= 8 ? align_bits / 8 : 128;
+    int host_ptr = ((uintptr_t)rays % align) == 0 && ((uintptr_t)hits % align) == 0;
+    return trace_launch(t->ds, rays, count, 0, hits, counters, kernel_seconds, host_ptr);
 }
 
 void sgrt_tracer_destroy(sgrt_tracer *t)
@@ -152,4 +182,20 @@ void sgrt_tracer_destroy(sgrt_tracer *t)
         return;
     sgrt_device_scene_destroy(t->ds);
     free(t);
+}
+
+void sgrt_rays_pack(uint32_t count, const float *origins, size_t origin_stride, const float *directions,
+                    size_t direction_stride, const float *tmin, size_t tmin_stride, const float *tmax,
+                    size_t tmax_stride, sgrt_ray *out)
+{
+    if (!count || !origins || !directions || !out)
+        return;
+    /* Threads only where the copy is worth their start (numpy callers: ~1M rays). */
+#pragma omp parallel for schedule(static) if (count >= 65536u)
+    for (int64_t i = 0; i < (int64_t)count; ++i) {
+        const float *o = origins + (size_t)i * origin_stride;
+        const float *d = directions + (size_t)i * direction_stride;
+        out[i] = (sgrt_ray){o[0], o[1], o[2], tmin ? tmin[(size_t)i * tmin_stride] : 0.0f,
+                            d[0], d[1], d[2], tmax ? tmax[(size_t)i * tmax_stride] : INFINITY};
+    }
 }

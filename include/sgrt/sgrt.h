@@ -227,7 +227,11 @@ typedef struct sgrt_tracer_options {
                        fills sgrt_counters per ray; slower, for figures only */
 } sgrt_tracer_options;
 
-/** Upload the accel and its scene's triangles and build the kernel. */
+/** Upload the accel and its scene's triangles and build the kernel. Each
+ *  sgrt_tracer_trace then wraps the caller's ray and hit arrays as device
+ *  buffers (CL_MEM_USE_HOST_PTR, so that a CPU device need not copy them)
+ *  when both are aligned to the device's CL_DEVICE_MEM_BASE_ADDR_ALIGN
+ *  (4096 bytes always is), else copies them. */
 sgrt_status sgrt_tracer_create(sgrt_context *ctx, const sgrt_accel *accel, const sgrt_tracer_options *options,
                                sgrt_tracer **out);
 /** Trace count rays into hits (scene triangle ids, as sgrt_trace). counters:
@@ -236,6 +240,13 @@ sgrt_status sgrt_tracer_create(sgrt_context *ctx, const sgrt_accel *accel, const
  *  from profiling events (0 for the host-side Embree accel). */
 sgrt_status sgrt_tracer_trace(sgrt_tracer *tracer, const sgrt_ray *rays, uint32_t count, sgrt_hit *hits,
                               sgrt_counters *counters, double *kernel_seconds);
+/** Fill count ray records from separate arrays (numpy callers): origins and
+ *  directions with a stride in floats from one ray to the next (3 for
+ *  packed x, y, z; 0: the same for every ray), tmin and tmax likewise
+ *  (1 or 0; NULL: 0 and +inf). Large counts are packed by several threads. */
+void sgrt_rays_pack(uint32_t count, const float *origins, size_t origin_stride, const float *directions,
+                    size_t direction_stride, const float *tmin, size_t tmin_stride, const float *tmax,
+                    size_t tmax_stride, sgrt_ray *out);
 /** Free a tracer and its device buffers; NULL is a no-op. */
 void sgrt_tracer_destroy(sgrt_tracer *tracer);
 

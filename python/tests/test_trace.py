@@ -137,6 +137,13 @@ def test_default_is_bvh_and_counters(device_ok):
     np.testing.assert_array_equal(h.prim, plain.prim)
     t, prim, u, v = h  # unpacks as four arrays
     assert t is h.t and prim is h.prim
+    # page-aligned rays (pack_rays) are used in place, others copied: same hits
+    rays = sgrt.pack_rays(o, d)
+    assert rays.ctypes.data % 4096 == 0
+    unaligned = np.empty((len(rays) * 8 + 1,), np.float32)[1:].reshape(-1, 8)
+    unaligned[:] = rays
+    np.testing.assert_array_equal(accel.trace(rays=unaligned).prim, plain.prim)
+    np.testing.assert_array_equal(accel.trace(rays=rays).t, plain.t)
 
 
 def test_single_origin_and_scalar_tmax(device_ok):

@@ -20,7 +20,7 @@ from . import _lib
 from ._lib import lib
 
 __all__ = ["Error", "Scene", "Accel", "Context", "Hits", "render", "devices", "accels", "default_accel",
-           "builtin_scenes", "read_exr", "write_exr", "write_png", "NO_HIT", "COUNTER_DTYPE",
+           "builtin_scenes", "pack_rays", "read_exr", "write_exr", "write_png", "NO_HIT", "COUNTER_DTYPE",
            "ERROR_ROW_DTYPE"]
 __version__ = "0.1.0"
 
@@ -317,12 +317,21 @@ class Hits(tuple):
         return self[1] != NO_HIT
 
 
+def _aligned_empty(shape, dtype, align=4096):
+    """An empty array whose data starts on a page: the library then lets the
+    device use it in place instead of copying it (sgrt_tracer_create)."""
+    nbytes = int(np.prod(shape)) * np.dtype(dtype).itemsize
+    buf = np.empty(nbytes + align, dtype=np.uint8)
+    off = (-buf.ctypes.data) % align
+    return buf[off:off + nbytes].view(dtype).reshape(shape)
+
+
 def pack_rays(origins, directions, tmin=0.0, tmax=math.inf):
     """The (N, 8) float32 sgrt_ray records (ox oy oz tmin dx dy dz tmax) of
     origins and directions ((N, 3) or (3,) each) and tmin, tmax (scalars or
     (N,)); Accel.trace takes these directly as rays= to skip the packing."""
-    o = np.asarray(origins, dtype=np.float32)
-    d = np.asarray(directions, dtype=np.float32)
+    o = np.ascontiguousarray(origins, dtype=np.float32)
+    d = np.ascontiguousarray(directions, dtype=np.float32)
     if d.ndim != 2 or d.shape[1] != 3:
         raise ValueError("directions: expected shape (N, 3), got %s" % (d.shape,))
     n = d.shape[0]
@@ -330,14 +339,20 @@ def pack_rays(origins, directions, tmin=0.0, tmax=math.inf):
         raise ValueError("origins: expected shape (%d, 3) or (3,), got %s" % (n, o.shape))
     if n > 0xFFFFFFFF:
         raise ValueError("at most 2^32 - 1 rays in one trace")
-    rays = np.empty((n, 8), dtype=np.float32)
-    rays[:, 0:3] = o
-    rays[:, 4:7] = d
-    for col, name, val in ((3, "tmin", tmin), (7, "tmax", tmax)):
+    lim = []
+    for name, val in (("tmin", tmin), ("tmax", tmax)):
         a = np.asarray(val, dtype=np.float32)
+        if a.ndim:
+            a = np.ascontiguousarray(a)
         if a.shape not in ((), (n,)):
             raise ValueError("%s: expected a number or shape (%d,), got %s" % (name, n, a.shape))
-        rays[:, col] = a
+        lim.append(a)
+    rays = _aligned_empty((n, 8), np.float32)
+    # packed by the library (several threads for large counts): numpy's
+    # strided column writes cost about 30 ms per million rays
+    lib.sgrt_rays_pack(n, o.ctypes.data, 3 if o.ndim == 2 else 0, d.ctypes.data, 3,
+                       lim[0].ctypes.data, 1 if lim[0].ndim else 0, lim[1].ctypes.data, 1 if lim[1].ndim else 0,
+                       rays.ctypes.data)
     return rays
 
 
@@ -422,11 +437,12 @@ class Accel:
             if origins is None or directions is None:
                 raise TypeError("trace needs origins and directions (or rays=)")
             rays = pack_rays(origins, directions, tmin, tmax)
-        elif rays.dtype != np.float32 or rays.ndim != 2 or rays.shape[1] != 8 or not rays.flags.c_contiguous:
+        elif not isinstance(rays, np.ndarray) or rays.dtype != np.float32 or rays.ndim != 2 or \
+                rays.shape[1] != 8 or not rays.flags.c_contiguous:
             raise ValueError("rays: expected a C-contiguous (N, 8) float32 array (pack_rays)")
         n = rays.shape[0]
         tr = self._tracer(occluded, counters)
-        hits = np.empty((n, 4), dtype=np.float32)
+        hits = _aligned_empty((n, 4), np.float32)
         cnt = np.zeros(n, dtype=COUNTER_DTYPE) if counters else None
         ks = _lib.f64()
         _check(lib.sgrt_tracer_trace(tr, rays.ctypes.data, n, hits.ctypes.data,

@@ -105,6 +105,7 @@ _FUNCS = {
     "sgrt_tracer_create": (STATUS, [P, P, C.POINTER(TracerOptions), C.POINTER(P)]),
     "sgrt_tracer_trace": (STATUS, [P, P, u32, P, P, C.POINTER(f64)]),
     "sgrt_tracer_destroy": (None, [P]),
+    "sgrt_rays_pack": (None, [u32, P, C.c_size_t, P, C.c_size_t, P, C.c_size_t, P, C.c_size_t, P]),
     "sgrt_image_create": (STATUS, [u32, u32, C.POINTER(C.POINTER(Image))]),
     "sgrt_image_destroy": (None, [C.POINTER(Image)]),
     "sgrt_image_read_exr": (STATUS, [C.c_char_p, C.POINTER(C.POINTER(Image))]),
