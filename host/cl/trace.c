@@ -190,12 +190,12 @@ void sgrt_rays_pack(uint32_t count, const float *origins, size_t origin_stride, 
 {
     if (!count || !origins || !directions || !out)
         return;
-    /* Threads only where the copy is worth their start (numpy callers: ~1M rays). */
-#pragma omp parallel for schedule(static) if (count >= 65536u)
-    for (int64_t i = 0; i < (int64_t)count; ++i) {
-        const float *o = origins + (size_t)i * origin_stride;
-        const float *d = directions + (size_t)i * direction_stride;
-        out[i] = (sgrt_ray){o[0], o[1], o[2], tmin ? tmin[(size_t)i * tmin_stride] : 0.0f,
-                            d[0], d[1], d[2], tmax ? tmax[(size_t)i * tmax_stride] : INFINITY};
+    /* One thread: memory bound; two OpenMP threads were slower on 2 cores
+     * (1M rays: median 13 ms against 7 ms, docs/python.md). */
+    for (size_t i = 0; i < count; ++i) {
+        const float *o = origins + i * origin_stride;
+        const float *d = directions + i * direction_stride;
+        out[i] = (sgrt_ray){o[0], o[1], o[2], tmin ? tmin[i * tmin_stride] : 0.0f,
+                            d[0], d[1], d[2], tmax ? tmax[i * tmax_stride] : INFINITY};
     }
 }

@@ -243,7 +243,7 @@ sgrt_status sgrt_tracer_trace(sgrt_tracer *tracer, const sgrt_ray *rays, uint32_
 /** Fill count ray records from separate arrays (numpy callers): origins and
  *  directions with a stride in floats from one ray to the next (3 for
  *  packed x, y, z; 0: the same for every ray), tmin and tmax likewise
- *  (1 or 0; NULL: 0 and +inf). Large counts are packed by several threads. */
+ *  (1 or 0; NULL: 0 and +inf). */
 void sgrt_rays_pack(uint32_t count, const float *origins, size_t origin_stride, const float *directions,
                     size_t direction_stride, const float *tmin, size_t tmin_stride, const float *tmax,
                     size_t tmax_stride, sgrt_ray *out);

@@ -348,8 +348,8 @@ def pack_rays(origins, directions, tmin=0.0, tmax=math.inf):
             raise ValueError("%s: expected a number or shape (%d,), got %s" % (name, n, a.shape))
         lim.append(a)
     rays = _aligned_empty((n, 8), np.float32)
-    # packed by the library (several threads for large counts): numpy's
-    # strided column writes cost about 30 ms per million rays
+    # packed by the library: numpy's strided column writes cost about 30 ms
+    # per million rays, the library's loop about 7
     lib.sgrt_rays_pack(n, o.ctypes.data, 3 if o.ndim == 2 else 0, d.ctypes.data, 3,
                        lim[0].ctypes.data, 1 if lim[0].ndim else 0, lim[1].ctypes.data, 1 if lim[1].ndim else 0,
                        rays.ctypes.data)
