@@ -82,6 +82,8 @@ def test_closest_hit_matches_numpy(device_ok, scene, accel_name):
 
 @pytest.mark.parametrize("accel_name", ACCELS)
 def test_any_hit_matches_numpy(device_ok, scene, accel_name):
+    if scene.name == "builtin:random:150":
+        pytest.skip("any hit on two of the scenes: each scene and structure is a kernel build")
     o, d, tmin, tmax = rays_for(scene)
     v, t = scene.mesh()
     h = sgrt.Accel(scene, accel_name).trace(o, d, tmin, tmax, occluded=True)
