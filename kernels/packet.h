@@ -1,4 +1,4 @@
-/* packet.h — 16 coherent rays per work-item in float16 lanes (DESIGN.md §4:
+/* packet.h — 16 coherent rays per work-item in float16 lanes (docs/design.md §4:
  * PoCL compiles explicit vector types to full-width SIMD, a data-dependent
  * per-ray loop stays scalar). The lane arithmetic is exactly that of
  * intersect.h, lane by lane, so a packet kernel returns bit-identical hits
@@ -83,7 +83,7 @@ SGRT_FORCE_INLINE int sgrt_hsum16(int16 v)
  *  instruction (vpmovd2m) and are tested there: the compiler cannot know
  *  that a mask loaded from the stack or carried around the loop is 0 or
  *  -1 per lane, and reduces such a mask by a chain of shuffles whenever
- *  the test's result is used in more than one block (docs/notes.md,
+ *  the test's result is used in more than one block (docs/experiments.md,
  *  "Packet kernels on AVX-512"). Elsewhere (GPUs, other CPUs) an OR
  *  tree: a few shuffles and one test, which by testing != 0 instead of
  *  the sign lets the compiler test the comparison's bits directly where

@@ -259,7 +259,7 @@ int sgrt_cmd_bench(int argc, char **argv)
                 uint32_t spp = o.spp ? o.spp : 4, bounces = o.bounces_given ? o.bounces : 4;
                 uint32_t count = is_raycast ? scene->width * scene->height * (rmode == SGRT_MODE_PATHTRACE ? spp : 1u)
                                             : sets[r].count;
-                /* The program and uploads of this configuration (issue 9 figures):
+                /* The program and uploads of this configuration (the specialisation figures, docs/specialisation.md):
                  * kernel build time, whether it came from a cache, bytes uploaded. */
                 double kbuild = 0.0;
                 int kcached = 0;

@@ -10,7 +10,7 @@ static const char *usage =
     "       sgrt info --devices\n"
     "       sgrt info --accels\n"
     "\n"
-    "  --accel NAME     also build the structure and print its figures (DESIGN.md section 6)\n"
+    "  --accel NAME     also build the structure and print its figures (docs/design.md §6)\n"
     "  --res N --depth N --leaf N --cost-t X --cost-i X --big X --split X --threads N\n"
     "                   structure parameters (--split: BVH spatial split budget, 0 = off)\n"
     "  --subdivide N    split every triangle into N*N at load time\n"

@@ -9,7 +9,7 @@ static const char *usage =
     "\n"
     "commands:\n"
     "  render   render a scene to OpenEXR (and a PNG preview)\n"
-    "  trace    trace a ray file, write a hit file (DESIGN.md section 5 formats)\n"
+    "  trace    trace a ray file, write a hit file (docs/design.md §5 formats)\n"
     "  info     scene and structure figures; --devices lists OpenCL devices\n"
     "  bench    kernel micro-benchmarks: build time, memory, Mrays/s, counters\n"
     "\n"
