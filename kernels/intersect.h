@@ -271,8 +271,9 @@ extern inline int sgrt_intersect(const sgrt_kray *r, float3 v0, float3 v1, float
     float by = sgrt_comp(b, r->ky) - pby;
     float cx = sgrt_comp(c, r->kx) - pcx;
     float cy = sgrt_comp(c, r->ky) - pcy;
-    float pu1 = cx * by, pu2 = cy * bx, pv1 = ax * cy, pv2 = ay * cx, pw1 = bx * ay, pw2 = by * ax;
-    float eu = pu1 - pu2, ev = pv1 - pv2, ew = pw1 - pw2;
+    float eu = cx * by - cy * bx;
+    float ev = ax * cy - ay * cx;
+    float ew = bx * ay - by * ax;
     /* Early out (header comment): m > 0 when the signs differ. fmin and
      * fmax skip a NaN as the comparisons of the paper do. */
     float m = fmin(-fmin(fmin(eu, ev), ew), fmax(fmax(eu, ev), ew));
@@ -322,7 +323,8 @@ extern inline int sgrt_intersect(const sgrt_kray *r, float3 v0, float3 v1, float
     float gx = (az * (by - cy) + bz * (cy - ay)) + cz * (ay - by);
     float gy = (az * (cx - bx) + bz * (ax - cx)) + cz * (bx - ax);
     float mm = fmax(fmax(fmax(max_, may), fmax(mbx, mby)), fmax(mcx, mcy));
-    float rho = 0x1.1p-23f * (((fabs(pu1) + fabs(pu2)) + (fabs(pv1) + fabs(pv2))) + (fabs(pw1) + fabs(pw2)));
+    float rho = 0x1.1p-23f * (((fabs(cx * by) + fabs(cy * bx)) + (fabs(ax * cy) + fabs(ay * cx))) +
+                              (fabs(bx * ay) + fabs(by * ax)));
     float zs = fmax(fmax(az, bz), cz) - fmin(fmin(az, bz), cz);
     float zm = fmax(fmax(fabs(az), fabs(bz)), fabs(cz));
     float se = (tu + tv) + tw, adet = fabs(det);

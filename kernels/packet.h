@@ -249,8 +249,9 @@ SGRT_FORCE_INLINE int16 sgrt_intersect16_permuted(const sgrt_kpacket *p, float16
     float16 ax = a_x - pax, ay = a_y - pay;
     float16 bx = b_x - pbx, by = b_y - pby;
     float16 cx = c_x - pcx, cy = c_y - pcy;
-    float16 pu1 = cx * by, pu2 = cy * bx, pv1 = ax * cy, pv2 = ay * cx, pw1 = bx * ay, pw2 = by * ax;
-    float16 eu = pu1 - pu2, ev = pv1 - pv2, ew = pw1 - pw2;
+    float16 eu = cx * by - cy * bx;
+    float16 ev = ax * cy - ay * cx;
+    float16 ew = bx * ay - by * ax;
     *exact = (int16)0;
     /* Early out: most triangles of a leaf lie outside every lane by far
      * more than the ray's loose bound, and the rest of the test is the
@@ -283,7 +284,8 @@ SGRT_FORCE_INLINE int16 sgrt_intersect16_permuted(const sgrt_kpacket *p, float16
     float16 gy = (a_z * (cx - bx) + b_z * (ax - cx)) + c_z * (bx - ax);
     float16 mm = fmax(fmax(fmax(max_, may), fmax(mbx, mby)), fmax(mcx, mcy));
     float16 rho =
-        (float16)0x1.1p-23f * (((fabs(pu1) + fabs(pu2)) + (fabs(pv1) + fabs(pv2))) + (fabs(pw1) + fabs(pw2)));
+        (float16)0x1.1p-23f *
+        (((fabs(cx * by) + fabs(cy * bx)) + (fabs(ax * cy) + fabs(ay * cx))) + (fabs(bx * ay) + fabs(by * ax)));
     float16 zs = fmax(fmax(a_z, b_z), c_z) - fmin(fmin(a_z, b_z), c_z);
     float16 zm = fmax(fmax(fabs(a_z), fabs(b_z)), fabs(c_z));
     float16 se = (tu + tv) + tw, adet = fabs(det);
