@@ -22,6 +22,7 @@
 #include <openexr.h>
 #include <png.h>
 
+#include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/fault.h"
 
@@ -86,22 +87,6 @@ static char *temp_name(const char *path)
 }
 
 /** Move the finished temporary over the target; removes it on failure. */
-/** fsync of the directory holding path (after a rename into it). */
-static void sgrt_sync_parent_dir(const char *path)
-{
-    char dir[4096];
-    const char *slash = strrchr(path, '/');
-    if (!slash)
-        snprintf(dir, sizeof dir, ".");
-    else
-        snprintf(dir, sizeof dir, "%.*s", slash == path ? 1 : (int)(slash - path), path);
-    int fd = open(dir, O_RDONLY | O_DIRECTORY);
-    if (fd >= 0) {
-        fsync(fd);
-        close(fd);
-    }
-}
-
 static sgrt_status commit_temp(const char *tmp, const char *path, const char *kind)
 {
     /* Flushed to disk before it takes the name, and the directory after. */

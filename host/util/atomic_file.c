@@ -37,7 +37,7 @@ sgrt_status sgrt_atomic_open(sgrt_atomic_file *af, const char *path, const char 
     return SGRT_OK;
 }
 
-static void sync_parent(const char *path)
+void sgrt_sync_parent_dir(const char *path)
 {
     char dir[4096];
     const char *slash = strrchr(path, '/');
@@ -67,7 +67,7 @@ sgrt_status sgrt_atomic_close(sgrt_atomic_file *af, int keep, const char *what)
             st = sgrt_fail(SGRT_ERR_IO, "cannot write %s %s: renaming %s: %s", what, af->path, af->tmp,
                            strerror(errno));
         else
-            sync_parent(af->path);
+            sgrt_sync_parent_dir(af->path);
     } else {
         fclose(af->f);
     }

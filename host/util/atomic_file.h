@@ -22,4 +22,7 @@ sgrt_status sgrt_atomic_open(sgrt_atomic_file *af, const char *path, const char 
  *  temporary. Either way af is closed; a closed af is a no-op. */
 sgrt_status sgrt_atomic_close(sgrt_atomic_file *af, int keep, const char *what);
 
+/** fsync of the directory holding path (after a rename into it). */
+void sgrt_sync_parent_dir(const char *path);
+
 #endif
