@@ -57,7 +57,8 @@ add_custom_command(
 # ---- libsgrt
 file(GLOB_RECURSE SGRT_LIB_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/host/cl/*.c ${CMAKE_SOURCE_DIR}/host/scene/*.c
-  ${CMAKE_SOURCE_DIR}/host/build/*.c ${CMAKE_SOURCE_DIR}/host/render/*.c
+  ${CMAKE_SOURCE_DIR}/host/accel/*.c ${CMAKE_SOURCE_DIR}/host/reference/*.c
+  ${CMAKE_SOURCE_DIR}/host/render/*.c
   ${CMAKE_SOURCE_DIR}/host/util/*.c)
 # sgrt_library(NAME TYPE): libsgrt as a static (the default, for the command
 # and the tests) or shared library (SGRT_BUILD_SHARED, the Python package).

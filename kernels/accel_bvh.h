@@ -1,5 +1,5 @@
 /* accel_bvh.h — traversal of the binary SAH BVH (layout: sgrt/layout.h,
- * "BVH layout"; builder: host/build/bvh.c). The contract is that of
+ * "BVH layout"; builder: host/accel/bvh.c). The contract is that of
  * accel_brute.h: closest and any hit, single ray and 16-ray packet.
  *
  * Single ray: ordered descent in a while-while loop (Aila and Laine,
@@ -40,7 +40,7 @@
  * the deepest pending sibling, and everything below it is shallower). So
  * the stack never holds more entries than the depth of the deepest leaf,
  * which the builder writes as info.stack_size = max(1, max leaf depth)
- * from the tree it built (host/build/bvh.c); the build caps the depth at
+ * from the tree it built (host/accel/bvh.c); the build caps the depth at
  * params.max_depth <= 64. The packet traversal has its own bound
  * (SGRT_BVH_STACK16, proof below).
  */
@@ -54,7 +54,7 @@
 #include "box.h"
 
 /* With SGRT_FEATURE_TRI_ORDER the triangles are in leaf order and there is
- * no index buffer (host/build/accel.h; SGRT_LEAF_PRIM in features.h). */
+ * no index buffer (host/accel/accel.h; SGRT_LEAF_PRIM in features.h). */
 #if SGRT_HAS_TRI_ORDER
 #define SGRT_ACCEL_KERNEL_PARAMS , __global const sgrt_bvh_node *bvh_nodes
 #define SGRT_ACCEL_KERNEL_ARGS , bvh_nodes
@@ -160,7 +160,7 @@ extern inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *t
             if (!(cw.w & SGRT_BVH_LEAF_FLAG))
                 SGRT_PREFETCH(nodef + 8u * cw.y);
             if (h.x & h.y) {
-                /* child 1 (the higher centroids, bvh_build.c) first when
+                /* child 1 (the higher centroids, bvh_sah.c) first when
                  * the ray runs down the split axis */
                 int near1 = (q.back >> sgrt_bvh_inner_axis(w1)) & 1u;
                 stack_w0[sp] = near1 ? cw.x : cw.y;

@@ -1,4 +1,4 @@
-/* accel_kd.h — SAH kD-tree traversal (host/build/kd.c; node layout in
+/* accel_kd.h — SAH kD-tree traversal (host/accel/kd.c; node layout in
  * sgrt/layout.h, "kD layout"). The contract is that of accel_brute.h.
  *
  * Stack-based near/far traversal (Wald's thesis, 2004) with (node, tnear,

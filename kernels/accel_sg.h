@@ -11,7 +11,7 @@
  * front to back (the far ones pushed, the nearest descended into); a popped
  * cell whose tn lies beyond the closest hit so far is skipped (early out).
  *
- * Robustness (host/build/sg_internal.h has the builder's half):
+ * Robustness (host/accel/sg_internal.h has the builder's half):
  *  - an axis with a zero or -0.0 direction component (1/d = +-inf) is never
  *    multiplied: the ray is parallel to the node's planes, the interval stays
  *    as it is and the cell is that of the origin coordinate (no 0 * inf NaN);

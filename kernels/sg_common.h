@@ -23,7 +23,7 @@
 #ifndef SGRT_K_SG_COMMON_H
 #define SGRT_K_SG_COMMON_H
 
-/* With SGRT_FEATURE_TRI_ORDER (the LSG, host/build/accel.h) the triangles
+/* With SGRT_FEATURE_TRI_ORDER (the LSG, host/accel/accel.h) the triangles
  * are uploaded in leaf order: a leaf's primitives are the triangles
  * [offset, offset + count), there is no index buffer, and the leaf loops
  * read no index (SGRT_LEAF_PRIM, features.h). */

@@ -5,8 +5,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-#include "build/embree.h"
-#include "build/oracle.h"
+#include "reference/embree.h"
+#include "reference/oracle.h"
 #include "cl/trace_internal.h"
 
 static int cmp_double(const void *a, const void *b)

@@ -9,7 +9,7 @@
 #ifndef SGRT_HOST_DEVICE_SCENE_H
 #define SGRT_HOST_DEVICE_SCENE_H
 
-#include "build/accel.h"
+#include "accel/accel.h"
 #include "cl/context.h"
 
 #define SGRT_OPTIONS_MAX 1536

@@ -4,7 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "build/embree.h"
+#include "reference/embree.h"
 #include "cl/device_scene.h"
 #include "cl/trace_internal.h"
 

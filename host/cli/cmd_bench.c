@@ -11,8 +11,8 @@
 #include <string.h>
 #include <time.h>
 
-#include "build/accel.h"
-#include "build/embree.h"
+#include "accel/accel.h"
+#include "reference/embree.h"
 #include "cl/bench.h"
 #include "cl/trace_internal.h"
 #include "cli/cli.h"

@@ -2,7 +2,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-#include "build/lsg_internal.h"
+#include "accel/lsg_internal.h"
 #include "cli/cli.h"
 
 static const char *usage =

@@ -1,5 +1,5 @@
 /* render.c — sgrt_render: argument checks and dispatch by mode. */
-#include "build/accel.h"
+#include "accel/accel.h"
 #include "render/render_internal.h"
 #include "util/error.h"
 

@@ -60,7 +60,7 @@ typedef struct sgrt_uint4 { _Alignas(16) uint32_t x; uint32_t y, z, w; } sgrt_ui
 #define SGRT_FEATURE_INNER_PRIMS (1u << 6)  /**< LSG keeps primitives in inner nodes */
 #define SGRT_FEATURE_TRI_ORDER (1u << 7)    /**< triangles uploaded in the structure's leaf
                                                  order: leaves are triangle ranges, no index
-                                                 buffer (host/build/accel.h) */
+                                                 buffer (host/accel/accel.h) */
 
 /* ---- rays and hits: records of the .rays and .hits files (docs/design.md §5) */
 /** One ray: origin, tmin, direction, tmax; 32 bytes, the .rays record. */
@@ -155,11 +155,11 @@ typedef struct sgrt_counters {
 #define SGRT_LAYOUT_PROBE_WORDS 64u
 
 /* ---- BVH layout -------------------------------------------------------- *
- * Binary SAH BVH (host/build/bvh*.c, kernels/accel_bvh.h). Buffer: nodes,
+ * Binary SAH BVH (host/accel/bvh*.c, kernels/accel_bvh.h). Buffer: nodes,
  * an array of 32-byte slots. No index buffer and no planes: the triangles
  * are uploaded in leaf order (accel->tri_order, SGRT_FEATURE_TRI_ORDER) and
  * a leaf is a range of them; a triangle that spatial splits cut into several
- * references is uploaded once per reference (host/build/bvh_internal.h), so
+ * references is uploaded once per reference (host/accel/bvh_internal.h), so
  * every reference is still one entry of the triangle buffer.
  *
  * Slot 0 is the root, one box (sgrt_bvh_node):
@@ -187,7 +187,7 @@ typedef struct sgrt_counters {
  *        inner: bits 0..1   split axis (0 x, 1 y, 2 z; SGRT_BVH_AXIS_MASK),
  *               bits 2..30  zero
  * The root's near plane of axis a is float a (lo) or a + 4 (hi).
- * Order of the records (host/build/bvh.c): an inner node's children's
+ * Order of the records (host/accel/bvh.c): an inner node's children's
  * pair is followed by the pairs of its inner children's children, the
  * records one two-level packet step reads (kernels/accel_bvh.h); the
  * grandchildren repeat this depth first. */
@@ -271,7 +271,7 @@ static inline sgrt_bvh_pair sgrt_bvh_make_pair(const sgrt_bvh_node *a, const sgr
 /* ---- end of BVH layout ---- */
 
 /* ---- kD layout --------------------------------------------------------- *
- * SAH kD-tree (host/build/kd.c, kernels/accel_kd.h). Buffers, in kernel
+ * SAH kD-tree (host/accel/kd.c, kernels/accel_kd.h). Buffers, in kernel
  * parameter order: nodes (sgrt_kd_node[]), indices (uint triangle ids of
  * the leaves with two or more primitives), box (8 floats: root box lo_x,
  * lo_y, lo_z, 0, hi_x, hi_y, hi_z, 0; reported as the structure's planes).
@@ -397,7 +397,7 @@ SGRT_SG_INLINE sgrt_u32 sgrt_sg_leaf_word(sgrt_u32 count)
 
 /* ---- LSG layout ---------------------------------------------------------
  * Loose Splitted Grid (docs/lsg.md; seed "Loose Splitted Grid
- * I/II"; host/build/lsg*.c, kernels/accel_lsg.h). Node words are those of
+ * I/II"; host/accel/lsg*.c, kernels/accel_lsg.h). Node words are those of
  * the SG layout above (sgrt_sg_is_leaf, sgrt_sg_axis, sgrt_sg_res,
  * sgrt_sg_count, sgrt_sg_leaf_word) with two differences: the plane field
  * of an inner node is not used (the loose boxes are indexed by node, see

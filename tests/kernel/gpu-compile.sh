@@ -155,7 +155,7 @@ if [ "$have_clc" -eq 0 ]; then
 fi
 names=(brute sg sg-sah lsg lsg-sah bvh kd)
 # The feature mask a structure's programs get in the report: leaf-ordered
-# triangles for LSG, LSG-SAH and BVH (host/build/accel.c), none otherwise.
+# triangles for LSG, LSG-SAH and BVH (host/accel/accel.c), none otherwise.
 report_mask() {
     case $1 in 3 | 4 | 5) echo 0x80 ;; *) echo 0x0 ;; esac
 }

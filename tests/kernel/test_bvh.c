@@ -7,9 +7,9 @@
 
 #include "support.h"
 
-#include "build/accel.h"
-#include "build/bvh_internal.h"
-#include "build/oracle.h"
+#include "accel/accel.h"
+#include "accel/bvh_internal.h"
+#include "reference/oracle.h"
 #include "cl/trace_internal.h"
 #include "scene/scene.h"
 

@@ -9,7 +9,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "build/oracle.h"
+#include "reference/oracle.h"
 #include "scene/scene.h"
 #include "support.h"
 #include "util/rayfile.h"

@@ -19,7 +19,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "build/accel.h"
+#include "accel/accel.h"
 #include "cl/trace_internal.h"
 #include "exact_rays.h"
 #include "scene/scene.h"

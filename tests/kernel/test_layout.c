@@ -2,7 +2,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-#include "build/accel.h"
+#include "accel/accel.h"
 #include "cl/device_scene.h"
 #include "support.h"
 

@@ -13,9 +13,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "build/accel.h"
-#include "build/lsg_internal.h"
-#include "build/oracle.h"
+#include "accel/accel.h"
+#include "accel/lsg_internal.h"
+#include "reference/oracle.h"
 #include "cl/trace_internal.h"
 #include "scene/scene.h"
 #include "support.h"

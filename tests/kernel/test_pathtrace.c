@@ -9,7 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "build/accel.h"
+#include "accel/accel.h"
 #include "render/image_internal.h"
 #include "scene/scene.h"
 #include "scene/scene_internal.h"

@@ -8,7 +8,7 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "build/accel.h"
+#include "accel/accel.h"
 #include "cl/device_scene.h"
 #include "support.h"
 

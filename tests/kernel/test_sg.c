@@ -10,8 +10,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "build/accel.h"
-#include "build/oracle.h"
+#include "accel/accel.h"
+#include "reference/oracle.h"
 #include "cl/trace_internal.h"
 #include "scene/scene.h"
 #include "support.h"

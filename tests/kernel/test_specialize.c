@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "build/accel.h"
+#include "accel/accel.h"
 #include "cl/device_scene.h"
 #include "cl/trace_internal.h"
 #include "support.h"

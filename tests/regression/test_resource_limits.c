@@ -22,7 +22,7 @@
 #include <sys/resource.h>
 #include <sys/stat.h>
 
-#include "build/accel.h"
+#include "accel/accel.h"
 #include "cl/device_scene.h"
 #include "cl/trace_internal.h"
 #include "scene/scene.h"

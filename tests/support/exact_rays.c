@@ -6,7 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "build/oracle.h"
+#include "reference/oracle.h"
 #include "render/rays.h"
 
 static double xr_rand(uint64_t *state)

@@ -108,8 +108,8 @@ float sgrt_test_rand(uint64_t *state)
 /* ---- structure checks against the host oracle ------------------------- */
 #include <math.h>
 
-#include "build/accel.h"
-#include "build/oracle.h"
+#include "accel/accel.h"
+#include "reference/oracle.h"
 #include "cl/trace_internal.h"
 #include "render/rays.h"
 #include "scene/scene.h"

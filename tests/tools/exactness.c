@@ -25,8 +25,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "build/accel.h"
-#include "build/embree.h"
+#include "accel/accel.h"
+#include "reference/embree.h"
 #include "cl/context.h"
 #include "cl/trace_internal.h"
 #include "exact_rays.h"

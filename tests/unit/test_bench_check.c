@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "build/oracle.h"
+#include "reference/oracle.h"
 #include "cl/bench.h"
 #include "scene/scene.h"
 #include "support.h"

@@ -7,8 +7,8 @@
 
 #include "support.h"
 
-#include "build/accel.h"
-#include "build/bvh_internal.h"
+#include "accel/accel.h"
+#include "accel/bvh_internal.h"
 #include "scene/scene.h"
 
 /** A scene that takes over the malloc'd vertex (nv x 3 floats) and

@@ -12,9 +12,9 @@
 
 #include "support.h"
 
-#include "build/accel.h"
-#include "build/embree.h"
-#include "build/oracle.h"
+#include "accel/accel.h"
+#include "reference/embree.h"
+#include "reference/oracle.h"
 #include "cl/trace_internal.h"
 #include "scene/scene.h"
 

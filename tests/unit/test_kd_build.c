@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "build/accel.h"
+#include "accel/accel.h"
 #include "scene/scene.h"
 #include "support.h"
 

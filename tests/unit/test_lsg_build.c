@@ -12,8 +12,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "build/accel.h"
-#include "build/lsg_internal.h"
+#include "accel/accel.h"
+#include "accel/lsg_internal.h"
 #include "scene/scene.h"
 #include "support.h"
 

@@ -9,8 +9,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "build/accel.h"
-#include "build/sg_internal.h"
+#include "accel/accel.h"
+#include "accel/sg_internal.h"
 #include "scene/scene.h"
 #include "support.h"
 

@@ -15,7 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "build/sg_internal.h"
+#include "accel/sg_internal.h"
 #include "util/error.h"
 #include "util/fault.h"
 

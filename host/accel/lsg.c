@@ -1,6 +1,6 @@
 /* lsg.c — the Loose Splitted Grid builders, `lsg` (uniform) and `lsg-sah`
  * (docs/lsg.md; docs/design.md §3; seed "Loose Splitted Grid I/II"). Phase order and
- * what is shared with the Splitted Grid: host/build/lsg_internal.h.
+ * what is shared with the Splitted Grid: host/accel/lsg_internal.h.
  *
  * The recursion builds a temporary tree; subtrees with more than
  * SG_TASK_CUTOFF primitives run as OpenMP tasks (the cut-off depends on the
@@ -15,7 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "build/lsg_internal.h"
+#include "accel/lsg_internal.h"
 #include "util/error.h"
 #include "util/fault.h"
 

@@ -2,13 +2,13 @@
  * misses at edges, like the kernels' watertight test), default build
  * quality, host tracing over OpenMP threads. */
 #define _POSIX_C_SOURCE 200809L
-#include "build/embree.h"
+#include "reference/embree.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "build/accel.h"
+#include "accel/accel.h"
 #include "util/error.h"
 
 #if SGRT_HAVE_EMBREE
@@ -304,7 +304,7 @@ void sgrt_embree_destroy(sgrt_embree *e) { (void)e; }
 #endif
 
 /* ---- Embree as an accel (sgrt_accel_build(..., SGRT_ACCEL_EMBREE, ...)) -- */
-#include "build/accel.h"
+#include "accel/accel.h"
 
 static void destroy_embree_data(void *data) { sgrt_embree_destroy(data); }
 

@@ -59,13 +59,13 @@ struct sgrt_accel {
 typedef sgrt_status (*sgrt_builder_fn)(const sgrt_scene *scene, const sgrt_accel_params *params,
                                        struct sgrt_accel *accel);
 
-/** Builders, one per structure family; each lives in host/build/<name>.c. */
+/** Builders, one per structure family; each lives in host/accel/<name>.c. */
 sgrt_status sgrt_build_brute(const sgrt_scene *scene, const sgrt_accel_params *params, struct sgrt_accel *accel);
 sgrt_status sgrt_build_sg(const sgrt_scene *scene, const sgrt_accel_params *params, struct sgrt_accel *accel);
 sgrt_status sgrt_build_lsg(const sgrt_scene *scene, const sgrt_accel_params *params, struct sgrt_accel *accel);
 sgrt_status sgrt_build_bvh(const sgrt_scene *scene, const sgrt_accel_params *params, struct sgrt_accel *accel);
 sgrt_status sgrt_build_kd(const sgrt_scene *scene, const sgrt_accel_params *params, struct sgrt_accel *accel);
-/** Embree on the host (host/build/embree.c): accel->data is the sgrt_embree. */
+/** Embree on the host (host/reference/embree.c): accel->data is the sgrt_embree. */
 sgrt_status sgrt_build_embree(const sgrt_scene *scene, const sgrt_accel_params *params, struct sgrt_accel *accel);
 
 /** Number of rows of the registry: the device structures and Embree. */

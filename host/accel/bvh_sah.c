@@ -1,4 +1,4 @@
-/* bvh_build.c — top-down SAH construction of the BVH slot tree (phase 2 of
+/* bvh_sah.c — top-down SAH construction of the BVH slot tree (phase 2 of
  * bvh_internal.h).
  *
  * Binned SAH (Wald, "On fast Construction of SAH-based Bounding Volume
@@ -37,8 +37,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "build/bvh_internal.h"
-#include "build/bounds.h"
+#include "accel/bvh_internal.h"
+#include "accel/bounds.h"
 #include "util/error.h"
 #include "util/fault.h"
 

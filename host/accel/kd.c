@@ -44,8 +44,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "build/accel.h"
-#include "build/bounds.h"
+#include "accel/accel.h"
+#include "accel/bounds.h"
 #include "util/error.h"
 #include "util/fault.h"
 

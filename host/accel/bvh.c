@@ -21,7 +21,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "build/bvh_internal.h"
+#include "accel/bvh_internal.h"
 #include "util/error.h"
 
 _Static_assert(sizeof(sgrt_bvh_node) == SGRT_BVH_NODE_BYTES, "sgrt_bvh_node must be 32 bytes");

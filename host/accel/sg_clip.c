@@ -5,8 +5,8 @@
  * interval, so every cell between the clipped bounds is met). */
 #include <math.h>
 
-#include "build/sg_internal.h"
-#include "build/bounds.h"
+#include "accel/sg_internal.h"
+#include "accel/bounds.h"
 
 double sg_box_area(const sg_box *b)
 {

@@ -4,7 +4,7 @@
  * d[kz] instead of divided: for a hit well inside a triangle both agree to
  * float rounding; at shared edges both accept ties, so neither misses; a
  * ray exactly through a vertex hits it in both. */
-#include "build/oracle.h"
+#include "reference/oracle.h"
 
 #include <math.h>
 

@@ -36,7 +36,7 @@
  * split-cost helpers, but has its own build
  * driver: it needs r + 1 children (the big primitives' child) and a loose
  * box per child, which sg_build_common does not allow. See
- * host/build/lsg_internal.h for what is shared and what differs.
+ * host/accel/lsg_internal.h for what is shared and what differs.
  */
 #ifndef SGRT_HOST_SG_INTERNAL_H
 #define SGRT_HOST_SG_INTERNAL_H
@@ -44,7 +44,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "build/accel.h"
+#include "accel/accel.h"
 
 /** Deepest tree the builder makes (the depth parameter is refused above). */
 #define SG_MAX_DEPTH 64u

@@ -1,8 +1,8 @@
-/* bvh_internal.h — the BVH builder's phases (host/build/bvh*.c).
+/* bvh_internal.h — the BVH builder's phases (host/accel/bvh*.c).
  *
  * Phase order (sgrt_build_bvh in bvh.c):
  *   1. bvh.c        validate the scene, one bvh_prim (box + id) per triangle
- *   2. bvh_build.c  top-down SAH build into a slot array (binned, Wald 2007,
+ *   2. bvh_sah.c  top-down SAH build into a slot array (binned, Wald 2007,
  *                   or full sweep), OpenMP tasks over subtrees
  *   3. bvh.c        flatten: depth-first, siblings adjacent, holes removed;
  *                   figures (depth, areas, SAH cost, stack size)
@@ -26,7 +26,7 @@
 
 #include <stdint.h>
 
-#include "build/accel.h"
+#include "accel/accel.h"
 
 /** Default number of SAH bins (params->resolution == 0). */
 #define SGRT_BVH_DEFAULT_BINS 32u

@@ -1,6 +1,6 @@
 /* accel.c — the accel registry: names, defaults, build and destroy. */
 #define _POSIX_C_SOURCE 200809L
-#include "build/accel.h"
+#include "accel/accel.h"
 
 #include <stdlib.h>
 #include <string.h>

@@ -12,7 +12,7 @@
  *                the arrays of include/sgrt/layout.h ("LSG layout") and the
  *                figures of sgrt_accel_info plus the LSG extras (lsg_stats).
  *
- * Shared with the Splitted Grid (host/build/sg_internal.h): the node words
+ * Shared with the Splitted Grid (host/accel/sg_internal.h): the node words
  * (SG layout), sg_ctx and sg_ctx_fail for errors from any task, sg_pad (the
  * outward rounding of every stored plane), sg_box / sg_box_area, SG_MAX_DEPTH
  * and SG_TASK_CUTOFF. Not shared, and why: sg_build_common's recursion
@@ -44,8 +44,8 @@
 
 #include <stdint.h>
 
-#include "build/accel.h"
-#include "build/sg_internal.h"
+#include "accel/accel.h"
+#include "accel/sg_internal.h"
 
 /** How children's loose boxes are formed. */
 typedef enum lsg_loose_mode {

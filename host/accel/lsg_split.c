@@ -7,8 +7,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "build/bounds.h"
-#include "build/lsg_internal.h"
+#include "accel/bounds.h"
+#include "accel/lsg_internal.h"
 #include "util/error.h"
 #include "util/fault.h"
 

@@ -1,6 +1,6 @@
 /* brute.c — the brute-force "structure": no buffers, every ray tests every
  * triangle (kernels/accel_brute.h). The first --accel and the oracle. */
-#include "build/accel.h"
+#include "accel/accel.h"
 #include "util/error.h"
 
 sgrt_status sgrt_build_brute(const sgrt_scene *scene, const sgrt_accel_params *params, struct sgrt_accel *accel)
