@@ -1,10 +1,10 @@
 /* accel.c — the accel registry: names, defaults, build and destroy. */
 #define _POSIX_C_SOURCE 200809L
+#include "util/clock.h"
 #include "accel/accel.h"
 
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "util/error.h"
 
@@ -32,13 +32,6 @@ static const accel_entry accel_table[SGRT_ACCEL_TYPES] = {
     {SGRT_ACCEL_KD, "kd", sgrt_build_kd, "accel_kd.h", {0, 25, 2, 1.0f, 1.5f, 0.0f, 0, 0.0f}},
     {SGRT_ACCEL_EMBREE, "embree", sgrt_build_embree, NULL, {0, 0, 0, 0.0f, 0.0f, 0.0f, 0, 0.0f}},
 };
-
-double sgrt_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 sgrt_status sgrt_accel_type_parse(const char *name, sgrt_accel_type *out)
 {
@@ -126,7 +119,7 @@ sgrt_status sgrt_accel_build(const sgrt_scene *scene, sgrt_accel_type type, cons
     a->scene = scene;
     a->info.type = type;
     a->info.params = p;
-    double t0 = sgrt_now();
+    double t0 = sgrt_clock_seconds();
     sgrt_status st = e->build(scene, &p, a);
     if (st != SGRT_OK) {
         sgrt_accel_destroy(a);
@@ -134,7 +127,7 @@ sgrt_status sgrt_accel_build(const sgrt_scene *scene, sgrt_accel_type type, cons
     }
     a->info.type = type;
     a->info.params = p;
-    a->info.build_seconds = sgrt_now() - t0;
+    a->info.build_seconds = sgrt_clock_seconds() - t0;
     a->info.bytes_triangles = (uint64_t)scene->num_triangles * sizeof(sgrt_triangle);
     /* a triangle order (accel.h): the kernels read leaves as triangle ranges */
     if (a->tri_order) {

@@ -80,7 +80,4 @@ const char *sgrt_accel_kernel_header(sgrt_accel_type type);
 /** Add a buffer to accel->buffers (in kernel parameter order). */
 void sgrt_accel_add_buffer(struct sgrt_accel *accel, const char *name, const void *data, size_t bytes);
 
-/** Wall clock in seconds (monotonic). */
-double sgrt_now(void);
-
 #endif

@@ -30,6 +30,7 @@
 #include <unistd.h>
 #include <zlib.h>
 
+#include "util/clock.h"
 #include "cl/context.h"
 #include "cl/kernel_sources.h"
 #include "util/fault.h"
@@ -46,13 +47,6 @@ uint64_t sgrt_hash64(const void *data, size_t bytes, uint64_t seed)
         h *= 1099511628211ull;
     }
     return h;
-}
-
-static double now_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 /* ---- source ------------------------------------------------------------ */
@@ -331,7 +325,7 @@ static sgrt_status build_failure(sgrt_context *ctx, cl_program program, cl_int r
 
 sgrt_status sgrt_program_get(sgrt_context *ctx, const char *options, cl_program *out)
 {
-    double t0 = now_seconds();
+    double t0 = sgrt_clock_seconds();
     char *source = NULL, *key = NULL;
     unsigned char *bin = NULL;
     cl_program program = NULL;
@@ -359,7 +353,7 @@ sgrt_status sgrt_program_get(sgrt_context *ctx, const char *options, cl_program 
     for (unsigned i = 0; i < SGRT_PROGRAM_CACHE_SLOTS; ++i)
         if (ctx->programs[i].key && strcmp(ctx->programs[i].key, key) == 0) {
             *out = ctx->programs[i].program;
-            ctx->last_build_seconds = now_seconds() - t0;
+            ctx->last_build_seconds = sgrt_clock_seconds() - t0;
             ctx->last_build_cached = 2;
             free(source);
             free(key);
@@ -436,7 +430,7 @@ have_program : {
     program = NULL;
     st = SGRT_OK;
 }
-    ctx->last_build_seconds = now_seconds() - t0;
+    ctx->last_build_seconds = sgrt_clock_seconds() - t0;
     if (ctx->verbose)
         fprintf(stderr, "sgrt: kernel program %s in %.3f s\n",
                 ctx->last_build_cached ? "loaded from the binary cache" : "compiled", ctx->last_build_seconds);

@@ -2,6 +2,7 @@
  * misses at edges, like the kernels' watertight test), default build
  * quality, host tracing over OpenMP threads. */
 #define _POSIX_C_SOURCE 200809L
+#include "util/clock.h"
 #include "reference/embree.h"
 
 #include <math.h>
@@ -74,7 +75,7 @@ sgrt_status sgrt_embree_create(const sgrt_scene *scene, uint32_t threads, sgrt_e
     rtcSetDeviceErrorFunction(e->device, error_function, e);
     rtcSetDeviceMemoryMonitorFunction(e->device, memory_monitor, e);
     sgrt_status st = SGRT_OK;
-    double t0 = sgrt_now();
+    double t0 = sgrt_clock_seconds();
     e->scene = rtcNewScene(e->device);
     if (!e->scene) {
         st = embree_fail(e, "rtcNewScene");
@@ -112,7 +113,7 @@ sgrt_status sgrt_embree_create(const sgrt_scene *scene, uint32_t threads, sgrt_e
         st = embree_fail(e, "rtcCommitScene");
         goto fail;
     }
-    e->build_seconds = sgrt_now() - t0;
+    e->build_seconds = sgrt_clock_seconds() - t0;
     long long total = __atomic_load_n(&e->allocated, __ATOMIC_RELAXED) - geometry_bytes;
     e->bytes = total > 0 ? (uint64_t)total : 0u;
     *out = e;
@@ -222,7 +223,7 @@ sgrt_status sgrt_embree_trace(sgrt_embree *e, const sgrt_ray *rays, uint32_t cou
 {
     if (!e || (count && (!rays || !hits)))
         return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "sgrt_embree_trace: NULL handle, rays or hits");
-    double t0 = sgrt_now();
+    double t0 = sgrt_clock_seconds();
     e->error[0] = '\0';
     if (packet16) {
         int64_t groups = ((int64_t)count + 15) / 16;
@@ -238,7 +239,7 @@ sgrt_status sgrt_embree_trace(sgrt_embree *e, const sgrt_ray *rays, uint32_t cou
             trace_single(e, &rays[i], occluded, &hits[i]);
     }
     if (seconds)
-        *seconds = sgrt_now() - t0;
+        *seconds = sgrt_clock_seconds() - t0;
     if (e->error[0])
         return embree_fail(e, packet16 ? "rtcIntersect16/rtcOccluded16" : "rtcIntersect1/rtcOccluded1");
     return SGRT_OK;

@@ -20,6 +20,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "util/clock.h"
 #include "cl/device_scene.h"
 #include "render/image_internal.h"
 #include "render/render_internal.h"
@@ -239,14 +240,14 @@ sgrt_status sgrt_render_pathtrace(sgrt_context *ctx, const sgrt_scene *scene, co
         frame.spp = opt->spp - done_spp < pass_spp ? opt->spp - done_spp : pass_spp;
         SGRT_CL_TRY(clSetKernelArg(k, frame_arg, sizeof frame, &frame), st, done);
         size_t global[2] = {scene->width, scene->height}, local[2] = {SGRT_PT_LOCAL_X, SGRT_PT_LOCAL_Y};
-        double seconds = 0.0, t0 = sgrt_now();
+        double seconds = 0.0, t0 = sgrt_clock_seconds();
         if ((st = sgrt_run_kernel(ctx, k, 2, NULL, global, local, &seconds)) != SGRT_OK) {
             sgrt_error_prefix("path tracing kernel launch, pass %u (%s, %ux%u, samples %u to %u)", pass + 1,
                               sgrt_accel_type_name(accel->type), scene->width, scene->height, done_spp,
                               done_spp + frame.spp - 1);
             goto done;
         }
-        wall += sgrt_now() - t0;
+        wall += sgrt_clock_seconds() - t0;
         kernel_total += seconds;
         done_spp += frame.spp;
         ++pass;

@@ -35,6 +35,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "util/clock.h"
 #include "scene/parse_util.h"
 #include "scene/scene.h"
 #include "scene/scene_internal.h"
@@ -349,7 +350,7 @@ sgrt_status sgrt_scene_builtin(const char *name, sgrt_scene **out)
     *out = NULL;
     if (!name)
         return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "sgrt_scene_builtin: name is NULL");
-    double t0 = sgrt_now_seconds();
+    double t0 = sgrt_clock_seconds();
     char path[256];
     snprintf(path, sizeof path, "builtin:%.200s", name);
     sgrt_scene *s = sgrt_scene_alloc(path);
@@ -448,7 +449,7 @@ sgrt_status sgrt_scene_builtin(const char *name, sgrt_scene **out)
         sgrt_scene_destroy(s);
         return st;
     }
-    s->load_seconds = sgrt_now_seconds() - t0;
+    s->load_seconds = sgrt_clock_seconds() - t0;
     *out = s;
     return SGRT_OK;
 }

@@ -4,6 +4,7 @@
  * chunks and numbers are parsed by hand, falling back to strtof only for
  * inputs outside the exact fast path. */
 #define _POSIX_C_SOURCE 200809L
+#include "util/clock.h"
 #include "scene/parse_util.h"
 
 #include <errno.h>
@@ -12,18 +13,10 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <time.h>
 #include <zlib.h>
 
 #include "util/error.h"
 #include "util/fault.h"
-
-double sgrt_now_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 static sgrt_status read_plain(FILE *f, const char *path, size_t size, char **data, size_t *len)
 {

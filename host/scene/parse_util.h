@@ -39,7 +39,4 @@ int sgrt_path_has_suffix(const char *name, const char *suffix);
 /** 1-based line and column of offset off in text. */
 void sgrt_text_position(const char *text, size_t off, uint32_t *line, uint32_t *col);
 
-/** Wall clock, seconds (CLOCK_MONOTONIC). */
-double sgrt_now_seconds(void);
-
 #endif

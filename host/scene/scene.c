@@ -1,6 +1,7 @@
 /* scene.c — the scene object: allocation, loading by file type, validation,
  * framing camera, kernel camera, triangle gathering, subdivision, figures. */
 #define _POSIX_C_SOURCE 200809L
+#include "util/clock.h"
 #include "scene/scene.h"
 
 #include <float.h>
@@ -116,7 +117,7 @@ sgrt_status sgrt_scene_load(const char *path, const sgrt_load_options *options, 
     *out = NULL;
     if (!path || !path[0])
         return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "sgrt_scene_load: no path given");
-    double t0 = sgrt_now_seconds();
+    double t0 = sgrt_clock_seconds();
     sgrt_scene *s = sgrt_scene_alloc(path);
     if (!s)
         return SGRT_ERR_OUT_OF_MEMORY;
@@ -140,7 +141,7 @@ sgrt_status sgrt_scene_load(const char *path, const sgrt_load_options *options, 
         sgrt_scene_destroy(s);
         return st;
     }
-    s->load_seconds = sgrt_now_seconds() - t0;
+    s->load_seconds = sgrt_clock_seconds() - t0;
     *out = s;
     return SGRT_OK;
 }
@@ -547,7 +548,7 @@ sgrt_status sgrt_scene_create(const float *vertices, uint32_t num_vertices, cons
     *out = NULL;
     if ((num_vertices && !vertices) || (num_triangles && !triangles))
         return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "sgrt_scene_create: NULL vertices or triangles");
-    double t0 = sgrt_now_seconds();
+    double t0 = sgrt_clock_seconds();
     sgrt_scene *s = sgrt_scene_alloc("arrays");
     if (!s)
         return SGRT_ERR_OUT_OF_MEMORY;
@@ -570,7 +571,7 @@ sgrt_status sgrt_scene_create(const float *vertices, uint32_t num_vertices, cons
         sgrt_scene_destroy(s);
         return st;
     }
-    s->load_seconds = sgrt_now_seconds() - t0;
+    s->load_seconds = sgrt_clock_seconds() - t0;
     *out = s;
     return SGRT_OK;
 }

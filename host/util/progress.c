@@ -1,11 +1,11 @@
 /* progress.c — the progress line of progress.h. */
 #define _POSIX_C_SOURCE 200809L
+#include "util/clock.h"
 #include "util/progress.h"
 #include "util/fault.h"
 
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 #include <unistd.h>
 
 #define PROGRESS_BAR_WIDTH 20
@@ -24,13 +24,6 @@ struct sgrt_progress {
     int last_len;   /* length of the last in-place line, to blank leftovers */
 };
 
-static double now_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 sgrt_progress *sgrt_progress_start_on(FILE *stream, const char *label, uint64_t total,
                                       double delay_seconds)
 {
@@ -42,7 +35,7 @@ sgrt_progress *sgrt_progress_start_on(FILE *stream, const char *label, uint64_t 
     p->total = total;
     p->delay = delay_seconds > 0.0 ? delay_seconds : 0.0;
     p->tty = isatty(fileno(p->out));
-    p->start = now_seconds();
+    p->start = sgrt_clock_seconds();
     return p;
 }
 
@@ -97,7 +90,7 @@ void sgrt_progress_update(sgrt_progress *p, uint64_t done)
     if (!p)
         return;
     p->done = done < p->total ? done : p->total;
-    double now = now_seconds();
+    double now = sgrt_clock_seconds();
     if (now - p->start < p->delay)
         return;
     double interval = p->tty ? PROGRESS_TTY_INTERVAL_S : PROGRESS_LOG_INTERVAL_S;
@@ -111,6 +104,6 @@ void sgrt_progress_finish(sgrt_progress *p)
     if (!p)
         return;
     if (p->shown)
-        draw(p, now_seconds(), 1);
+        draw(p, sgrt_clock_seconds(), 1);
     free(p);
 }

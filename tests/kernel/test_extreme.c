@@ -36,6 +36,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "util/clock.h"
 #include "accel/accel.h"
 #include "reference/oracle.h"
 #include "cl/trace_internal.h"
@@ -273,11 +274,11 @@ static void run_case_with(const xcase *c, const sgrt_accel_params *params, sgrt_
     sgrt_hit *hits = calloc(c->n ? c->n : 1, sizeof *hits);
     assert_non_null(hits);
     uint32_t bad = 0;
-    double t0 = sgrt_now();
+    double t0 = sgrt_clock_seconds();
     for (sgrt_accel_type type = 0; type < SGRT_ACCEL_COUNT; ++type) {
         if (!sgrt_accel_type_available(type))
             continue;
-        double ta = sgrt_now();
+        double ta = sgrt_clock_seconds();
         sgrt_accel *a = prebuilt ? prebuilt[type] : NULL;
         sgrt_status st = SGRT_OK;
         if (!a)
@@ -316,10 +317,10 @@ static void run_case_with(const xcase *c, const sgrt_accel_params *params, sgrt_
         sgrt_accel_destroy(a);
         if (getenv("SGRT_TEST_VERBOSE"))
             print_message("  %s %s: %.2f s (build %.2f s, depth %u, stack %u)\n", c->name, sgrt_accel_type_name(type),
-                          sgrt_now() - ta, a_info.build_seconds, a_info.max_depth, a_info.stack_size);
+                          sgrt_clock_seconds() - ta, a_info.build_seconds, a_info.max_depth, a_info.stack_size);
     }
     print_message("%s [%s]: %u triangles, %u rays, %.2f s\n", c->name, c->source, c->scene->num_triangles, c->n,
-                  sgrt_now() - t0);
+                  sgrt_clock_seconds() - t0);
     free(hits);
     if (bad)
         fail_msg("%s: %u wrong results (first ones above)", c->name, bad);
