@@ -193,6 +193,80 @@ sgrt_status sgrt_image_write_exr(const sgrt_image *image, const char *path, int 
     return sgrt_image_write_exr_ex(image, path, &options);
 }
 
+/** The header of a scanline EXR with R, G, B (and A unless no_alpha) in
+ *  half or float; *part and *lines (scanlines per chunk) for the writer;
+ *  *step names what failed. */
+static exr_result_t exr_write_define_header(exr_context_t ctx, const sgrt_exr_write_options *opt, int32_t w,
+                                            int32_t h, int *part, int32_t *lines, const char **step)
+{
+    *step = "defining the header";
+    exr_result_t rv = exr_add_part(ctx, NULL, EXR_STORAGE_SCANLINE, part);
+    if (rv == EXR_ERR_SUCCESS)
+        rv = exr_initialize_required_attr_simple(
+            ctx, *part, w, h, opt->compression == SGRT_EXR_PIZ ? EXR_COMPRESSION_PIZ : EXR_COMPRESSION_ZIP);
+    /* Channel lists are sorted by name in the file (A, B, G, R); the pipeline
+     * below matches channels by name, so the order here does not matter. */
+    static const char *const channel_names[4] = {"R", "G", "B", "A"};
+    const int channels = opt->no_alpha ? 3 : 4;
+    for (int c = 0; c < channels && rv == EXR_ERR_SUCCESS; c++)
+        rv = exr_add_channel(ctx, *part, channel_names[c], opt->half ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT,
+                             EXR_PERCEPTUALLY_LOGARITHMIC, 1, 1);
+    if (rv == EXR_ERR_SUCCESS) {
+        *step = "writing the header";
+        rv = exr_write_header(ctx);
+    }
+    if (rv == EXR_ERR_SUCCESS)
+        rv = exr_get_scanlines_per_chunk(ctx, *part, lines);
+    return rv;
+}
+
+/** Every chunk of `image`, `lines` scanlines each, through the encoding
+ *  pipeline *enc (*have_enc: it is initialised and must be destroyed);
+ *  with `halves` (room for one chunk) the pixels are converted to half
+ *  there first. */
+static exr_result_t exr_write_chunks(exr_context_t ctx, int part, const sgrt_image *image, int32_t lines,
+                                     uint16_t *halves, exr_encode_pipeline_t *enc, int *have_enc)
+{
+    const int32_t w = (int32_t)image->width, h = (int32_t)image->height;
+    exr_result_t rv = EXR_ERR_SUCCESS;
+    for (int32_t y = 0; y < h; y += lines) {
+        exr_chunk_info_t cinfo;
+        rv = exr_write_scanline_chunk_info(ctx, part, y, &cinfo);
+        if (rv != EXR_ERR_SUCCESS)
+            return rv;
+        rv = *have_enc ? exr_encoding_update(ctx, part, &cinfo, enc)
+                       : exr_encoding_initialize(ctx, part, &cinfo, enc);
+        if (rv != EXR_ERR_SUCCESS)
+            return rv;
+        *have_enc = 1;
+        const float *src = image->rgba + (size_t)cinfo.start_y * (size_t)w * 4;
+        const size_t count = (size_t)cinfo.height * (size_t)w * 4;
+        if (halves)
+            for (size_t i = 0; i < count; i++)
+                halves[i] = float_to_half(src[i]);
+        const int32_t elem = halves ? (int32_t)sizeof(uint16_t) : (int32_t)sizeof(float);
+        const uint8_t *row = halves ? (const uint8_t *)halves : (const uint8_t *)src;
+        for (int c = 0; c < enc->channel_count; c++) {
+            exr_coding_channel_info_t *ch = &enc->channels[c];
+            int off = rgba_offset(ch->channel_name);
+            ch->encode_from_ptr = off >= 0 ? row + off / (int)sizeof(float) * elem : NULL;
+            ch->user_pixel_stride = 4 * elem;
+            ch->user_line_stride = w * 4 * elem;
+            ch->user_data_type = (uint16_t)(halves ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT);
+            ch->user_bytes_per_element = (int16_t)elem;
+        }
+        if (y == 0) {
+            rv = exr_encoding_choose_default_routines(ctx, part, enc);
+            if (rv != EXR_ERR_SUCCESS)
+                return rv;
+        }
+        rv = exr_encoding_run(ctx, part, enc);
+        if (rv != EXR_ERR_SUCCESS)
+            return rv;
+    }
+    return rv;
+}
+
 sgrt_status sgrt_image_write_exr_ex(const sgrt_image *image, const char *path,
                                     const sgrt_exr_write_options *options)
 {
@@ -231,26 +305,8 @@ sgrt_status sgrt_image_write_exr_ex(const sgrt_image *image, const char *path,
         goto fail;
 
     int part = 0;
-    step = "defining the header";
-    rv = exr_add_part(ctx, NULL, EXR_STORAGE_SCANLINE, &part);
-    if (rv == EXR_ERR_SUCCESS)
-        rv = exr_initialize_required_attr_simple(
-            ctx, part, w, h, compression == SGRT_EXR_PIZ ? EXR_COMPRESSION_PIZ : EXR_COMPRESSION_ZIP);
-    /* Channel lists are sorted by name in the file (A, B, G, R); the pipeline
-     * below matches channels by name, so the order here does not matter. */
-    static const char *const channel_names[4] = {"R", "G", "B", "A"};
-    const int channels = opt->no_alpha ? 3 : 4;
-    for (int c = 0; c < channels && rv == EXR_ERR_SUCCESS; c++)
-        rv = exr_add_channel(ctx, part, channel_names[c],
-                             opt->half ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT,
-                             EXR_PERCEPTUALLY_LOGARITHMIC, 1, 1);
-    if (rv == EXR_ERR_SUCCESS) {
-        step = "writing the header";
-        rv = exr_write_header(ctx);
-    }
     int32_t lines = 1;
-    if (rv == EXR_ERR_SUCCESS)
-        rv = exr_get_scanlines_per_chunk(ctx, part, &lines);
+    rv = exr_write_define_header(ctx, opt, w, h, &part, &lines, &step);
     if (rv != EXR_ERR_SUCCESS)
         goto fail;
     if (opt->half) {
@@ -264,41 +320,9 @@ sgrt_status sgrt_image_write_exr_ex(const sgrt_image *image, const char *path,
     }
 
     step = "writing pixels";
-    for (int32_t y = 0; y < h; y += lines) {
-        exr_chunk_info_t cinfo;
-        rv = exr_write_scanline_chunk_info(ctx, part, y, &cinfo);
-        if (rv != EXR_ERR_SUCCESS)
-            goto fail;
-        rv = have_enc ? exr_encoding_update(ctx, part, &cinfo, &enc)
-                      : exr_encoding_initialize(ctx, part, &cinfo, &enc);
-        if (rv != EXR_ERR_SUCCESS)
-            goto fail;
-        have_enc = 1;
-        const float *src = image->rgba + (size_t)cinfo.start_y * (size_t)w * 4;
-        const size_t count = (size_t)cinfo.height * (size_t)w * 4;
-        if (halves)
-            for (size_t i = 0; i < count; i++)
-                halves[i] = float_to_half(src[i]);
-        const int32_t elem = halves ? (int32_t)sizeof(uint16_t) : (int32_t)sizeof(float);
-        const uint8_t *row = halves ? (const uint8_t *)halves : (const uint8_t *)src;
-        for (int c = 0; c < enc.channel_count; c++) {
-            exr_coding_channel_info_t *ch = &enc.channels[c];
-            int off = rgba_offset(ch->channel_name);
-            ch->encode_from_ptr = off >= 0 ? row + off / (int)sizeof(float) * elem : NULL;
-            ch->user_pixel_stride = 4 * elem;
-            ch->user_line_stride = w * 4 * elem;
-            ch->user_data_type = (uint16_t)(halves ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT);
-            ch->user_bytes_per_element = (int16_t)elem;
-        }
-        if (y == 0) {
-            rv = exr_encoding_choose_default_routines(ctx, part, &enc);
-            if (rv != EXR_ERR_SUCCESS)
-                goto fail;
-        }
-        rv = exr_encoding_run(ctx, part, &enc);
-        if (rv != EXR_ERR_SUCCESS)
-            goto fail;
-    }
+    rv = exr_write_chunks(ctx, part, image, lines, halves, &enc, &have_enc);
+    if (rv != EXR_ERR_SUCCESS)
+        goto fail;
     exr_encoding_destroy(ctx, &enc);
     have_enc = 0;
     step = "finishing the file";
@@ -326,6 +350,104 @@ fail_quiet:
     free(halves);
     free(tmp);
     return st;
+}
+
+/** The layout of an EXR being read: scanline storage, *dw its data
+ *  window, *present the bits (1 << channel) of R, G, B, A found, each a
+ *  full-resolution half or float channel; R, G and B are required. */
+static sgrt_status exr_read_layout(exr_context_t ctx, const char *path, exr_attr_box2i_t *dw, int *present)
+{
+    exr_result_t rv;
+    *present = 0;
+    exr_storage_t storage = EXR_STORAGE_LAST_TYPE;
+    const exr_attr_chlist_t *chlist = NULL;
+    rv = exr_get_storage(ctx, 0, &storage);
+    if (rv == EXR_ERR_SUCCESS)
+        rv = exr_get_data_window(ctx, 0, dw);
+    if (rv == EXR_ERR_SUCCESS)
+        rv = exr_get_channels(ctx, 0, &chlist);
+    if (rv != EXR_ERR_SUCCESS)
+        return sgrt_fail(SGRT_ERR_PARSE, "cannot read EXR file %s: header: %s", path,
+                         exr_reason(rv));
+    if (storage != EXR_STORAGE_SCANLINE)
+        return sgrt_fail(SGRT_ERR_UNSUPPORTED,
+                         "cannot read EXR file %s: only scanline images are supported "
+                         "(this one is tiled or deep)",
+                         path);
+
+    /* Which of R, G, B, A are present, and are they plain full-resolution
+     * half/float channels? */
+    for (int i = 0; chlist && i < chlist->num_channels; i++) {
+        const exr_attr_chlist_entry_t *e = &chlist->entries[i];
+        int off = rgba_offset(e->name.str);
+        if (off < 0)
+            continue; /* other channels (Z, ...) are skipped */
+        if (e->x_sampling != 1 || e->y_sampling != 1 ||
+            (e->pixel_type != EXR_PIXEL_HALF && e->pixel_type != EXR_PIXEL_FLOAT))
+            return sgrt_fail(SGRT_ERR_UNSUPPORTED,
+                             "cannot read EXR file %s: channel %s must be half or float "
+                             "without subsampling",
+                             path, e->name.str);
+        *present |= 1 << (off / (int)sizeof(float));
+    }
+    if ((*present & 7) != 7)
+        return sgrt_fail(SGRT_ERR_UNSUPPORTED,
+                         "cannot read EXR file %s: it needs channels R, G and B (A optional)",
+                         path);
+    return SGRT_OK;
+}
+
+/** Every chunk of the data window `dw` (`lines` scanlines each) decoded
+ *  through *dec (*have_dec: initialised, to destroy) into `planes` (room
+ *  for one chunk, one plane per channel) and interleaved into `image`. */
+static exr_result_t exr_read_chunks(exr_context_t ctx, exr_attr_box2i_t dw, int present, int32_t lines, float *planes,
+                                    sgrt_image *image, exr_decode_pipeline_t *dec, int *have_dec)
+{
+    const int32_t w = (int32_t)image->width;
+    const int64_t h64 = (int64_t)image->height;
+    exr_result_t rv = EXR_ERR_SUCCESS;
+    for (int64_t y = dw.min.y; rv == EXR_ERR_SUCCESS && y <= dw.max.y; y += lines) {
+        exr_chunk_info_t cinfo;
+        rv = exr_read_scanline_chunk_info(ctx, 0, (int)y, &cinfo);
+        if (rv != EXR_ERR_SUCCESS)
+            break;
+        rv = *have_dec ? exr_decoding_update(ctx, 0, &cinfo, dec)
+                       : exr_decoding_initialize(ctx, 0, &cinfo, dec);
+        if (rv != EXR_ERR_SUCCESS)
+            break;
+        *have_dec = 1;
+        int64_t row = (int64_t)cinfo.start_y - dw.min.y;
+        if (row < 0 || cinfo.height < 1 || cinfo.height > lines || row + cinfo.height > h64 ||
+            cinfo.width != w) {
+            rv = EXR_ERR_BAD_CHUNK_LEADER;
+            break;
+        }
+        /* Decode to one plane per channel, then interleave: OpenEXR 3.1's
+         * fast path for four interleaved half channels stores them in file
+         * order (A, B, G, R) whatever the pointers say. */
+        const size_t plane = (size_t)cinfo.height * (size_t)w;
+        for (int c = 0; c < dec->channel_count; c++) {
+            exr_coding_channel_info_t *ch = &dec->channels[c];
+            int off = rgba_offset(ch->channel_name);
+            ch->decode_to_ptr = off >= 0 ? (uint8_t *)(planes + (size_t)(off / 4) * plane)
+                                         : NULL; /* NULL: skip */
+            ch->user_pixel_stride = (int32_t)sizeof(float);
+            ch->user_line_stride = w * (int32_t)sizeof(float);
+            ch->user_data_type = EXR_PIXEL_FLOAT; /* the decoder converts half */
+            ch->user_bytes_per_element = (int16_t)sizeof(float);
+        }
+        rv = exr_decoding_choose_default_routines(ctx, 0, dec);
+        if (rv == EXR_ERR_SUCCESS)
+            rv = exr_decoding_run(ctx, 0, dec);
+        if (rv != EXR_ERR_SUCCESS)
+            break;
+        float *dst = image->rgba + (size_t)row * (size_t)w * 4;
+        const int nc = (present & 8) ? 4 : 3;
+        for (size_t i = 0; i < plane; i++)
+            for (int c = 0; c < nc; c++)
+                dst[4 * i + (size_t)c] = planes[(size_t)c * plane + i];
+    }
+    return rv;
 }
 
 sgrt_status sgrt_image_read_exr(const char *path, sgrt_image **out)
@@ -357,51 +479,10 @@ sgrt_status sgrt_image_read_exr(const char *path, sgrt_image **out)
         goto done;
     }
 
-    exr_storage_t storage = EXR_STORAGE_LAST_TYPE;
     exr_attr_box2i_t dw;
-    const exr_attr_chlist_t *chlist = NULL;
-    rv = exr_get_storage(ctx, 0, &storage);
-    if (rv == EXR_ERR_SUCCESS)
-        rv = exr_get_data_window(ctx, 0, &dw);
-    if (rv == EXR_ERR_SUCCESS)
-        rv = exr_get_channels(ctx, 0, &chlist);
-    if (rv != EXR_ERR_SUCCESS) {
-        st = sgrt_fail(SGRT_ERR_PARSE, "cannot read EXR file %s: header: %s", path,
-                       exr_reason(rv));
-        goto done;
-    }
-    if (storage != EXR_STORAGE_SCANLINE) {
-        st = sgrt_fail(SGRT_ERR_UNSUPPORTED,
-                       "cannot read EXR file %s: only scanline images are supported "
-                       "(this one is tiled or deep)",
-                       path);
-        goto done;
-    }
-
-    /* Which of R, G, B, A are present, and are they plain full-resolution
-     * half/float channels? */
     int present = 0;
-    for (int i = 0; chlist && i < chlist->num_channels; i++) {
-        const exr_attr_chlist_entry_t *e = &chlist->entries[i];
-        int off = rgba_offset(e->name.str);
-        if (off < 0)
-            continue; /* other channels (Z, ...) are skipped */
-        if (e->x_sampling != 1 || e->y_sampling != 1 ||
-            (e->pixel_type != EXR_PIXEL_HALF && e->pixel_type != EXR_PIXEL_FLOAT)) {
-            st = sgrt_fail(SGRT_ERR_UNSUPPORTED,
-                           "cannot read EXR file %s: channel %s must be half or float "
-                           "without subsampling",
-                           path, e->name.str);
-            goto done;
-        }
-        present |= 1 << (off / (int)sizeof(float));
-    }
-    if ((present & 7) != 7) {
-        st = sgrt_fail(SGRT_ERR_UNSUPPORTED,
-                       "cannot read EXR file %s: it needs channels R, G and B (A optional)",
-                       path);
+    if ((st = exr_read_layout(ctx, path, &dw, &present)) != SGRT_OK)
         goto done;
-    }
 
     int64_t w64 = (int64_t)dw.max.x - dw.min.x + 1, h64 = (int64_t)dw.max.y - dw.min.y + 1;
     if (w64 < 1 || h64 < 1 || w64 > INT32_MAX / 16 || h64 > INT32_MAX) {
@@ -429,47 +510,8 @@ sgrt_status sgrt_image_read_exr(const char *path, sgrt_image **out)
             goto done;
         }
     }
-    for (int64_t y = dw.min.y; rv == EXR_ERR_SUCCESS && y <= dw.max.y; y += lines) {
-        exr_chunk_info_t cinfo;
-        rv = exr_read_scanline_chunk_info(ctx, 0, (int)y, &cinfo);
-        if (rv != EXR_ERR_SUCCESS)
-            break;
-        rv = have_dec ? exr_decoding_update(ctx, 0, &cinfo, &dec)
-                      : exr_decoding_initialize(ctx, 0, &cinfo, &dec);
-        if (rv != EXR_ERR_SUCCESS)
-            break;
-        have_dec = 1;
-        int64_t row = (int64_t)cinfo.start_y - dw.min.y;
-        if (row < 0 || cinfo.height < 1 || cinfo.height > lines || row + cinfo.height > h64 ||
-            cinfo.width != w) {
-            rv = EXR_ERR_BAD_CHUNK_LEADER;
-            break;
-        }
-        /* Decode to one plane per channel, then interleave: OpenEXR 3.1's
-         * fast path for four interleaved half channels stores them in file
-         * order (A, B, G, R) whatever the pointers say. */
-        const size_t plane = (size_t)cinfo.height * (size_t)w;
-        for (int c = 0; c < dec.channel_count; c++) {
-            exr_coding_channel_info_t *ch = &dec.channels[c];
-            int off = rgba_offset(ch->channel_name);
-            ch->decode_to_ptr = off >= 0 ? (uint8_t *)(planes + (size_t)(off / 4) * plane)
-                                         : NULL; /* NULL: skip */
-            ch->user_pixel_stride = (int32_t)sizeof(float);
-            ch->user_line_stride = w * (int32_t)sizeof(float);
-            ch->user_data_type = EXR_PIXEL_FLOAT; /* the decoder converts half */
-            ch->user_bytes_per_element = (int16_t)sizeof(float);
-        }
-        rv = exr_decoding_choose_default_routines(ctx, 0, &dec);
-        if (rv == EXR_ERR_SUCCESS)
-            rv = exr_decoding_run(ctx, 0, &dec);
-        if (rv != EXR_ERR_SUCCESS)
-            break;
-        float *dst = image->rgba + (size_t)row * (size_t)w * 4;
-        const int nc = (present & 8) ? 4 : 3;
-        for (size_t i = 0; i < plane; i++)
-            for (int c = 0; c < nc; c++)
-                dst[4 * i + (size_t)c] = planes[(size_t)c * plane + i];
-    }
+    if (rv == EXR_ERR_SUCCESS)
+        rv = exr_read_chunks(ctx, dw, present, lines, planes, image, &dec, &have_dec);
     if (rv != EXR_ERR_SUCCESS)
         st = sgrt_fail(rv == EXR_ERR_READ_IO ? SGRT_ERR_IO : SGRT_ERR_PARSE,
                        "cannot read EXR file %s: pixels: %s", path, exr_reason(rv));

@@ -115,23 +115,32 @@ static void resolve(const float *acc, uint32_t samples, sgrt_image *image, uint6
         *dropped = bad;
 }
 
-sgrt_status sgrt_render_pathtrace(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
-                                  const sgrt_render_options *opt, sgrt_image **out)
+/** One path-traced render in progress: its inputs, device objects and the
+ *  running totals of the pass loop. pt_release frees what it holds. */
+typedef struct pt_render {
+    sgrt_context *ctx;
+    const sgrt_scene *scene;
+    const sgrt_accel *accel;
+    const sgrt_render_options *opt;
+    sgrt_device_scene *ds;
+    cl_kernel kernel;
+    cl_mem acc_mem, em_ids, em_cdf;
+    pt_emitters em;
+    sgrt_frame frame;
+    cl_uint frame_arg; /**< the frame's kernel argument index (set per pass) */
+    size_t acc_bytes;
+    float *host_acc;
+    sgrt_image *image;
+    sgrt_atomic_file logf;
+    FILE *log;          /**< logf.f when an error log is written, else NULL */
+    uint32_t done_spp, pass;
+    double wall, kernel_total;
+    int have_acc; /**< host_acc holds the current device sums */
+} pt_render;
+
+/** The options' own consistency, before anything is allocated. */
+static sgrt_status pt_check_options(const sgrt_scene *scene, const sgrt_render_options *opt)
 {
-    sgrt_status st = SGRT_OK;
-    cl_int err = CL_SUCCESS;
-    cl_kernel k = NULL;
-    cl_mem acc_mem = NULL, em_ids = NULL, em_cdf = NULL;
-    sgrt_device_scene *ds = NULL;
-    sgrt_image *image = NULL;
-    sgrt_progress *progress = NULL;
-    float *host_acc = NULL;
-    sgrt_atomic_file logf = {0};
-    FILE *log = NULL;
-    pt_emitters em = {0};
-    *out = NULL;
-    if (opt->error_rows_done)
-        *opt->error_rows_done = 0;
     if (opt->spp == 0)
         return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "path tracing needs at least 1 sample per pixel");
     if (opt->error_log && !opt->reference)
@@ -139,179 +148,249 @@ sgrt_status sgrt_render_pathtrace(sgrt_context *ctx, const sgrt_scene *scene, co
     if (opt->reference && (opt->reference->width != scene->width || opt->reference->height != scene->height))
         return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "reference image is %ux%u, the render is %ux%u",
                          opt->reference->width, opt->reference->height, scene->width, scene->height);
-    size_t pixels = (size_t)scene->width * scene->height;
-    size_t acc_bytes = pixels * 4 * sizeof(float);
-    /* The accumulation buffer is refused before anything is allocated. */
-    sgrt_buffer_request req = {"accumulation", (uint64_t)acc_bytes};
-    if ((st = sgrt_check_buffers(ctx, &req, 1)) != SGRT_OK) {
+    return SGRT_OK;
+}
+
+/** The emitter list (SGRT_FEATURE_EMITTERS): built, uploaded, and set as the
+ *  four kernel arguments from *arg on. */
+static sgrt_status pt_emitter_args(pt_render *r, cl_uint *arg)
+{
+    sgrt_status st;
+    const sgrt_scene *scene = r->scene;
+    pt_emitters *em = &r->em;
+    if ((st = build_emitters(scene, em)) != SGRT_OK ||
+        (st = sgrt_device_scene_ids_to_device(r->ds, em->ids, em->count)) != SGRT_OK)
+        return st;
+    /* OpenCL has no empty buffers: a list without entries gets one dummy. */
+    static const uint32_t dummy_id = 0;
+    static const float dummy_cdf = 1.0f;
+    if ((st = sgrt_create_buffer(r->ctx, "emitters", CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                                 (em->count ? em->count : 1) * sizeof(uint32_t),
+                                 em->count ? (void *)em->ids : (void *)&dummy_id, &r->em_ids)) != SGRT_OK ||
+        (st = sgrt_create_buffer(r->ctx, "emitter_cdf", CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                                 (em->count ? em->count : 1) * sizeof(float),
+                                 em->count ? (void *)em->cdf : (void *)&dummy_cdf, &r->em_cdf)) != SGRT_OK) {
         sgrt_error_prefix("path tracing render (%ux%u)", scene->width, scene->height);
         return st;
     }
-    if ((st = sgrt_image_create(scene->width, scene->height, &image)) != SGRT_OK)
-        return st;
-    if (!(host_acc = sgrt_calloc(pixels * 4, sizeof(float), "accumulation buffer"))) {
-        st = SGRT_ERR_OUT_OF_MEMORY;
-        goto done;
-    }
-    if (opt->error_log) {
-        if ((st = sgrt_atomic_open(&logf, opt->error_log, "the error log")) != SGRT_OK)
-            goto done;
-        log = logf.f;
-        fprintf(log, "pass,spp,elapsed_s,kernel_s,rmse,rel_mse\n");
-    }
+    if (r->ctx->verbose)
+        fprintf(stderr, "sgrt: %u emitters, power %g (area * luminance)\n", em->count, em->power);
+    cl_uint count = em->count;
+    cl_float inv_power = em->count ? (cl_float)(1.0 / em->power) : 0.0f;
+    SGRT_CL_TRY(clSetKernelArg(r->kernel, (*arg)++, sizeof(cl_mem), &r->em_ids), st, done);
+    SGRT_CL_TRY(clSetKernelArg(r->kernel, (*arg)++, sizeof(cl_mem), &r->em_cdf), st, done);
+    SGRT_CL_TRY(clSetKernelArg(r->kernel, (*arg)++, sizeof count, &count), st, done);
+    SGRT_CL_TRY(clSetKernelArg(r->kernel, (*arg)++, sizeof inv_power, &inv_power), st, done);
+done:
+    return st;
+}
+
+/** Device scene, accumulation buffer, kernel and every argument but the
+ *  frame (set per pass at r->frame_arg). */
+static sgrt_status pt_setup(pt_render *r)
+{
+    sgrt_status st = SGRT_OK;
+    cl_int err = CL_SUCCESS;
+    const sgrt_scene *scene = r->scene;
+    const sgrt_render_options *opt = r->opt;
     uint32_t features = sgrt_scene_shading_features(scene);
-    if ((st = sgrt_device_scene_create(ctx, scene, accel, features, &ds)) != SGRT_OK)
-        goto done;
-    if ((st = sgrt_create_buffer(ctx, "accumulation", CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, acc_bytes, host_acc,
-                                 &acc_mem)) != SGRT_OK) {
+    if ((st = sgrt_device_scene_create(r->ctx, scene, r->accel, features, &r->ds)) != SGRT_OK)
+        return st;
+    if ((st = sgrt_create_buffer(r->ctx, "accumulation", CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, r->acc_bytes,
+                                 r->host_acc, &r->acc_mem)) != SGRT_OK) {
         sgrt_error_prefix("path tracing render (%ux%u)", scene->width, scene->height);
-        goto done;
+        return st;
     }
-    k = sgrt_fault_hit(SGRT_FAULT_CL_KERNEL) ? (err = CL_OUT_OF_RESOURCES, NULL) : clCreateKernel(ds->program, "sgrt_pathtrace", &err);
+    r->kernel = sgrt_fault_hit(SGRT_FAULT_CL_KERNEL) ? (err = CL_OUT_OF_RESOURCES, NULL)
+                                                     : clCreateKernel(r->ds->program, "sgrt_pathtrace", &err);
     SGRT_CL_TRY_ERR(err, "clCreateKernel(sgrt_pathtrace)", st, done);
     sgrt_camera cam = sgrt_scene_kernel_camera(scene);
-    sgrt_frame frame;
-    memset(&frame, 0, sizeof frame);
-    frame.width = scene->width;
-    frame.height = scene->height;
-    frame.num_lights = scene->num_lights;
-    frame.num_triangles = scene->num_triangles;
-    frame.seed = opt->seed;
-    frame.max_bounces = opt->bounces;
+    sgrt_frame *frame = &r->frame;
+    memset(frame, 0, sizeof *frame);
+    frame->width = scene->width;
+    frame->height = scene->height;
+    frame->num_lights = scene->num_lights;
+    frame->num_triangles = scene->num_triangles;
+    frame->seed = opt->seed;
+    frame->max_bounces = opt->bounces;
     if (scene->num_triangles)
-        frame.kd0 = scene->materials[scene->tri_material[0]].kd;
+        frame->kd0 = scene->materials[scene->tri_material[0]].kd;
     cl_uint arg = 0;
-    SGRT_CL_TRY(clSetKernelArg(k, arg++, sizeof cam, &cam), st, done);
-    cl_uint frame_arg = arg++;
-    if ((st = sgrt_device_scene_geometry_args(ds, k, &arg)) != SGRT_OK ||
-        (st = sgrt_device_scene_shading_args(ds, k, &arg)) != SGRT_OK)
-        goto done;
-    if (ds->features & SGRT_FEATURE_EMITTERS) {
-        if ((st = build_emitters(scene, &em)) != SGRT_OK ||
-            (st = sgrt_device_scene_ids_to_device(ds, em.ids, em.count)) != SGRT_OK)
-            goto done;
-        /* OpenCL has no empty buffers: a list without entries gets one dummy. */
-        static const uint32_t dummy_id = 0;
-        static const float dummy_cdf = 1.0f;
-        if ((st = sgrt_create_buffer(ctx, "emitters", CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
-                                     (em.count ? em.count : 1) * sizeof(uint32_t),
-                                     em.count ? (void *)em.ids : (void *)&dummy_id, &em_ids)) != SGRT_OK ||
-            (st = sgrt_create_buffer(ctx, "emitter_cdf", CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
-                                     (em.count ? em.count : 1) * sizeof(float),
-                                     em.count ? (void *)em.cdf : (void *)&dummy_cdf, &em_cdf)) != SGRT_OK) {
-            sgrt_error_prefix("path tracing render (%ux%u)", scene->width, scene->height);
-            goto done;
-        }
-        if (ctx->verbose)
-            fprintf(stderr, "sgrt: %u emitters, power %g (area * luminance)\n", em.count, em.power);
-        cl_uint count = em.count;
-        cl_float inv_power = em.count ? (cl_float)(1.0 / em.power) : 0.0f;
-        SGRT_CL_TRY(clSetKernelArg(k, arg++, sizeof(cl_mem), &em_ids), st, done);
-        SGRT_CL_TRY(clSetKernelArg(k, arg++, sizeof(cl_mem), &em_cdf), st, done);
-        SGRT_CL_TRY(clSetKernelArg(k, arg++, sizeof count, &count), st, done);
-        SGRT_CL_TRY(clSetKernelArg(k, arg++, sizeof inv_power, &inv_power), st, done);
-    }
-    SGRT_CL_TRY(clSetKernelArg(k, arg++, sizeof(cl_mem), &acc_mem), st, done);
+    SGRT_CL_TRY(clSetKernelArg(r->kernel, arg++, sizeof cam, &cam), st, done);
+    r->frame_arg = arg++;
+    if ((st = sgrt_device_scene_geometry_args(r->ds, r->kernel, &arg)) != SGRT_OK ||
+        (st = sgrt_device_scene_shading_args(r->ds, r->kernel, &arg)) != SGRT_OK)
+        return st;
+    if ((r->ds->features & SGRT_FEATURE_EMITTERS) && (st = pt_emitter_args(r, &arg)) != SGRT_OK)
+        return st;
+    SGRT_CL_TRY(clSetKernelArg(r->kernel, arg++, sizeof(cl_mem), &r->acc_mem), st, done);
+done:
+    return st;
+}
 
-    uint32_t pass_spp = opt->pass_spp ? opt->pass_spp : 1;
-    uint32_t done_spp = 0, pass = 0;
-    double wall = 0.0, kernel_total = 0.0;
-    int have_acc = 0; /* host_acc holds the current device sums */
+/** One launch of frame->spp samples from frame->sample_offset; *seconds
+ *  (may be NULL) gets the kernel's time. */
+static sgrt_status pt_launch(pt_render *r, double *seconds)
+{
+    sgrt_status st = SGRT_OK;
+    size_t global[2] = {r->scene->width, r->scene->height}, local[2] = {SGRT_PT_LOCAL_X, SGRT_PT_LOCAL_Y};
+    SGRT_CL_TRY(clSetKernelArg(r->kernel, r->frame_arg, sizeof r->frame, &r->frame), st, done);
+    st = sgrt_run_kernel(r->ctx, r->kernel, 2, NULL, global, local, seconds);
+done:
+    return st;
+}
+
+/** After a pass with a reference: the image so far, its error row (kept
+ *  and logged), or the final line on stderr. */
+static sgrt_status pt_error_row(pt_render *r)
+{
+    sgrt_status st = SGRT_OK;
+    const sgrt_render_options *opt = r->opt;
+    SGRT_CL_TRY_STEP(clEnqueueReadBuffer(r->ctx->queue, r->acc_mem, CL_TRUE, 0, r->acc_bytes, r->host_acc, 0, NULL,
+                                         NULL),
+                     st, done, "reading the accumulation buffer back after pass %u", r->pass);
+    r->have_acc = 1;
+    resolve(r->host_acc, r->done_spp, r->image, NULL);
+    double rmse = sgrt_image_rmse(r->image, opt->reference);
+    double rel = sgrt_image_rel_mse(r->image, opt->reference);
+    if (opt->error_rows && opt->error_rows_done && *opt->error_rows_done < opt->error_rows_cap)
+        opt->error_rows[(*opt->error_rows_done)++] =
+            (sgrt_error_row){r->pass, r->done_spp, r->wall, r->kernel_total, rmse, rel};
+    if (r->log) {
+        fprintf(r->log, "%u,%u,%.6f,%.6f,%.9g,%.9g\n", r->pass, r->done_spp, r->wall, r->kernel_total, rmse, rel);
+        fflush(r->log);
+    } else if (r->done_spp >= opt->spp && opt->progress) {
+        fprintf(stderr, "sgrt: %u spp: RMSE %.6g, relative MSE %.6g against the reference\n", r->done_spp, rmse,
+                rel);
+    }
+done:
+    return st;
+}
+
+/** The passes until opt->spp samples are done or the cancel flag is set. */
+static sgrt_status pt_passes(pt_render *r)
+{
+    sgrt_status st = SGRT_OK;
+    const sgrt_render_options *opt = r->opt;
     /* An empty launch first (0 samples: every work-item adds 0): PoCL
      * compiles the work-group function at the first launch of a local size
      * (0.1 to 0.3 s, docs/design.md §4), which would otherwise land in the first
      * pass's time and bend the error curve's start. */
     if (!(opt->cancel && *opt->cancel)) {
-        size_t global[2] = {scene->width, scene->height}, local[2] = {SGRT_PT_LOCAL_X, SGRT_PT_LOCAL_Y};
-        frame.spp = 0;
-        SGRT_CL_TRY(clSetKernelArg(k, frame_arg, sizeof frame, &frame), st, done);
-        if ((st = sgrt_run_kernel(ctx, k, 2, NULL, global, local, NULL)) != SGRT_OK) {
-            sgrt_error_prefix("path tracing warm-up launch (%s, %ux%u)", sgrt_accel_type_name(accel->type),
-                              scene->width, scene->height);
-            goto done;
+        r->frame.spp = 0;
+        if ((st = pt_launch(r, NULL)) != SGRT_OK) {
+            sgrt_error_prefix("path tracing warm-up launch (%s, %ux%u)", sgrt_accel_type_name(r->accel->type),
+                              r->scene->width, r->scene->height);
+            return st;
         }
     }
-    if (opt->progress)
-        progress = sgrt_progress_start("pathtrace", opt->spp);
-    while (done_spp < opt->spp) {
+    uint32_t pass_spp = opt->pass_spp ? opt->pass_spp : 1;
+    sgrt_progress *progress = opt->progress ? sgrt_progress_start("pathtrace", opt->spp) : NULL;
+    while (r->done_spp < opt->spp) {
         if (opt->cancel && *opt->cancel)
             break;
-        frame.sample_offset = done_spp;
-        frame.spp = opt->spp - done_spp < pass_spp ? opt->spp - done_spp : pass_spp;
-        SGRT_CL_TRY(clSetKernelArg(k, frame_arg, sizeof frame, &frame), st, done);
-        size_t global[2] = {scene->width, scene->height}, local[2] = {SGRT_PT_LOCAL_X, SGRT_PT_LOCAL_Y};
+        r->frame.sample_offset = r->done_spp;
+        r->frame.spp = opt->spp - r->done_spp < pass_spp ? opt->spp - r->done_spp : pass_spp;
         double seconds = 0.0, t0 = sgrt_clock_seconds();
-        if ((st = sgrt_run_kernel(ctx, k, 2, NULL, global, local, &seconds)) != SGRT_OK) {
-            sgrt_error_prefix("path tracing kernel launch, pass %u (%s, %ux%u, samples %u to %u)", pass + 1,
-                              sgrt_accel_type_name(accel->type), scene->width, scene->height, done_spp,
-                              done_spp + frame.spp - 1);
-            goto done;
+        if ((st = pt_launch(r, &seconds)) != SGRT_OK) {
+            sgrt_error_prefix("path tracing kernel launch, pass %u (%s, %ux%u, samples %u to %u)", r->pass + 1,
+                              sgrt_accel_type_name(r->accel->type), r->scene->width, r->scene->height, r->done_spp,
+                              r->done_spp + r->frame.spp - 1);
+            break;
         }
-        wall += sgrt_clock_seconds() - t0;
-        kernel_total += seconds;
-        done_spp += frame.spp;
-        ++pass;
-        have_acc = 0;
-        if (opt->reference) {
-            SGRT_CL_TRY_STEP(clEnqueueReadBuffer(ctx->queue, acc_mem, CL_TRUE, 0, acc_bytes, host_acc, 0, NULL, NULL),
-                             st, done, "reading the accumulation buffer back after pass %u", pass);
-            have_acc = 1;
-            resolve(host_acc, done_spp, image, NULL);
-            double rmse = sgrt_image_rmse(image, opt->reference);
-            double rel = sgrt_image_rel_mse(image, opt->reference);
-            if (opt->error_rows && opt->error_rows_done && *opt->error_rows_done < opt->error_rows_cap)
-                opt->error_rows[(*opt->error_rows_done)++] =
-                    (sgrt_error_row){pass, done_spp, wall, kernel_total, rmse, rel};
-            if (log) {
-                fprintf(log, "%u,%u,%.6f,%.6f,%.9g,%.9g\n", pass, done_spp, wall, kernel_total, rmse, rel);
-                fflush(log);
-            } else if (done_spp >= opt->spp && opt->progress) {
-                fprintf(stderr, "sgrt: %u spp: RMSE %.6g, relative MSE %.6g against the reference\n", done_spp,
-                        rmse, rel);
-            }
-        }
+        r->wall += sgrt_clock_seconds() - t0;
+        r->kernel_total += seconds;
+        r->done_spp += r->frame.spp;
+        ++r->pass;
+        r->have_acc = 0;
+        if (opt->reference && (st = pt_error_row(r)) != SGRT_OK)
+            break;
         if (progress)
-            sgrt_progress_update(progress, done_spp);
+            sgrt_progress_update(progress, r->done_spp);
     }
-    if (!have_acc)
-        SGRT_CL_TRY_STEP(clEnqueueReadBuffer(ctx->queue, acc_mem, CL_TRUE, 0, acc_bytes, host_acc, 0, NULL, NULL), st,
-                         done, "reading the accumulation buffer back (%u spp)", done_spp);
+    if (progress)
+        sgrt_progress_finish(progress);
+    return st;
+}
+
+/** The final image from the device sums, and the figures of opt. */
+static sgrt_status pt_finish(pt_render *r)
+{
+    sgrt_status st = SGRT_OK;
+    const sgrt_render_options *opt = r->opt;
+    if (!r->have_acc)
+        SGRT_CL_TRY_STEP(clEnqueueReadBuffer(r->ctx->queue, r->acc_mem, CL_TRUE, 0, r->acc_bytes, r->host_acc, 0,
+                                             NULL, NULL),
+                         st, done, "reading the accumulation buffer back (%u spp)", r->done_spp);
     uint64_t dropped = 0;
-    resolve(host_acc, done_spp, image, &dropped);
+    resolve(r->host_acc, r->done_spp, r->image, &dropped);
     if (dropped)
         fprintf(stderr, "sgrt: warning: %llu path samples were NaN or Inf and were dropped\n",
                 (unsigned long long)dropped);
     if (opt->kernel_seconds)
-        *opt->kernel_seconds = kernel_total;
+        *opt->kernel_seconds = r->kernel_total;
     if (opt->samples_done)
-        *opt->samples_done = done_spp;
+        *opt->samples_done = r->done_spp;
     if (opt->nonfinite_samples)
         *opt->nonfinite_samples = dropped;
     /* The log takes its name only when the render succeeded. */
-    if ((st = sgrt_atomic_close(&logf, 1, "the error log")) != SGRT_OK)
-        goto done;
-    *out = image;
-    image = NULL;
+    st = sgrt_atomic_close(&r->logf, 1, "the error log");
 done:
-    if (progress)
-        sgrt_progress_finish(progress);
-    sgrt_atomic_close(&logf, 0, "the error log");
-    if (k)
-        clReleaseKernel(k);
-    if (acc_mem)
-        clReleaseMemObject(acc_mem);
-    if (em_ids)
-        clReleaseMemObject(em_ids);
-    if (em_cdf)
-        clReleaseMemObject(em_cdf);
-    free(em.ids);
-    free(em.cdf);
-    free(host_acc);
-    sgrt_device_scene_destroy(ds);
-    sgrt_image_destroy(image);
-    if (st != SGRT_OK && *out) {
-        sgrt_image_destroy(*out);
-        *out = NULL;
+    return st;
+}
+
+static void pt_release(pt_render *r)
+{
+    sgrt_atomic_close(&r->logf, 0, "the error log");
+    if (r->kernel)
+        clReleaseKernel(r->kernel);
+    if (r->acc_mem)
+        clReleaseMemObject(r->acc_mem);
+    if (r->em_ids)
+        clReleaseMemObject(r->em_ids);
+    if (r->em_cdf)
+        clReleaseMemObject(r->em_cdf);
+    free(r->em.ids);
+    free(r->em.cdf);
+    free(r->host_acc);
+    sgrt_device_scene_destroy(r->ds);
+    sgrt_image_destroy(r->image);
+}
+
+sgrt_status sgrt_render_pathtrace(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
+                                  const sgrt_render_options *opt, sgrt_image **out)
+{
+    sgrt_status st = SGRT_OK;
+    *out = NULL;
+    if (opt->error_rows_done)
+        *opt->error_rows_done = 0;
+    if ((st = pt_check_options(scene, opt)) != SGRT_OK)
+        return st;
+    pt_render r = {.ctx = ctx, .scene = scene, .accel = accel, .opt = opt};
+    size_t pixels = (size_t)scene->width * scene->height;
+    r.acc_bytes = pixels * 4 * sizeof(float);
+    /* The accumulation buffer is refused before anything is allocated. */
+    sgrt_buffer_request req = {"accumulation", (uint64_t)r.acc_bytes};
+    if ((st = sgrt_check_buffers(ctx, &req, 1)) != SGRT_OK) {
+        sgrt_error_prefix("path tracing render (%ux%u)", scene->width, scene->height);
+        return st;
     }
+    if ((st = sgrt_image_create(scene->width, scene->height, &r.image)) != SGRT_OK)
+        return st;
+    if (!(r.host_acc = sgrt_calloc(pixels * 4, sizeof(float), "accumulation buffer"))) {
+        st = SGRT_ERR_OUT_OF_MEMORY;
+    } else if (opt->error_log && (st = sgrt_atomic_open(&r.logf, opt->error_log, "the error log")) != SGRT_OK) {
+        /* nothing more to do */
+    } else {
+        if (opt->error_log) {
+            r.log = r.logf.f;
+            fprintf(r.log, "pass,spp,elapsed_s,kernel_s,rmse,rel_mse\n");
+        }
+        if ((st = pt_setup(&r)) == SGRT_OK && (st = pt_passes(&r)) == SGRT_OK && (st = pt_finish(&r)) == SGRT_OK) {
+            *out = r.image;
+            r.image = NULL;
+        }
+    }
+    pt_release(&r);
     return st;
 }
