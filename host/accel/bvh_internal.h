@@ -1,11 +1,13 @@
 /* bvh_internal.h — the BVH builder's phases (host/accel/bvh*.c).
  *
  * Phase order (sgrt_build_bvh in bvh.c):
- *   1. bvh.c        validate the scene, one bvh_prim (box + id) per triangle
- *   2. bvh_sah.c  top-down SAH build into a slot array (binned, Wald 2007,
- *                   or full sweep), OpenMP tasks over subtrees
- *   3. bvh.c        flatten: depth-first, siblings adjacent, holes removed;
- *                   figures (depth, areas, SAH cost, stack size)
+ *   1. bvh.c          check the parameters, validate the scene, one bvh_prim
+ *                     (box + id) per triangle
+ *   2. bvh_sah.c      top-down SAH build into a slot array (binned, Wald
+ *                     2007, or full sweep), OpenMP tasks over subtrees
+ *   3. bvh_flatten.c  flatten: grouped depth first into pair records,
+ *                     holes removed, the triangle order; figures (depth,
+ *                     areas, SAH cost, stack size)
  *
  * Spatial splits (SBVH, Stich, Friedrich and Dietrich, "Spatial Splits in
  * Bounding Volume Hierarchies", HPG 2009): a node may also be split by a
@@ -89,5 +91,14 @@ typedef struct bvh_build_ctx {
  *  different leaves are disjoint, with unused entries between them. Returns SGRT_ERR_OUT_OF_MEMORY (message set) when scratch
  *  memory of the sweep build could not be allocated. */
 sgrt_status sgrt_bvh_build_slots(bvh_build_ctx *ctx);
+
+/** Flatten the slot tree (slot 0 the root; nothing when n == 0, an empty
+ *  leaf then) over `prims` into one block owned by accel: the nodes
+ *  (accel's one buffer) and the leaf order (accel->tri_order), and fill
+ *  accel->info; params gives the SAH costs of the figures. Returns
+ *  SGRT_ERR_OUT_OF_MEMORY (message set) when the block could not be
+ *  allocated, accel untouched. */
+sgrt_status sgrt_bvh_flatten(const bvh_slot *slots, const bvh_prim *prims, uint32_t n,
+                             const sgrt_accel_params *params, struct sgrt_accel *accel);
 
 #endif
