@@ -47,62 +47,6 @@ static sgrt_status check_params(const sgrt_accel_params *params, uint32_t *out_b
     return SGRT_OK;
 }
 
-/** Phase 1: prims[t] = the box of triangle t and its id, for the n >= 1
- *  triangles; an out-of-range vertex index or a non-finite coordinate is
- *  refused naming the triangle, the vertex and the value (the first in
- *  triangle order, found by a sequential pass once the parallel one has
- *  seen a bad one). */
-static sgrt_status triangle_prims(const sgrt_scene *scene, int threads, bvh_prim *prims)
-{
-    uint32_t n = scene->num_triangles;
-    int bad = 0;
-    const float *vtx = scene->vertices;
-    const uint32_t *idx = scene->indices;
-    uint32_t nv = scene->num_vertices;
-#pragma omp parallel for num_threads(threads) schedule(static) reduction(| : bad)
-    for (int64_t t = 0; t < (int64_t)n; ++t) {
-        bvh_prim *p = &prims[t];
-        p->id = (uint32_t)t;
-        for (int k = 0; k < 3; ++k) {
-            p->lo[k] = INFINITY;
-            p->hi[k] = -INFINITY;
-        }
-        for (int c = 0; c < 3; ++c) {
-            uint32_t vi = idx[3 * t + c];
-            if (vi >= nv) {
-                bad = 1;
-                continue;
-            }
-            for (int k = 0; k < 3; ++k) {
-                float x = vtx[3 * (size_t)vi + k];
-                if (!isfinite(x))
-                    bad = 1;
-                p->lo[k] = x < p->lo[k] ? x : p->lo[k];
-                p->hi[k] = x > p->hi[k] ? x : p->hi[k];
-            }
-        }
-    }
-    if (bad) {
-        for (uint32_t t = 0; t < n; ++t)
-            for (int c = 0; c < 3; ++c) {
-                uint32_t vi = idx[3 * t + c];
-                if (vi >= nv) {
-                    sgrt_status st = sgrt_fail(SGRT_ERR_INVALID_ARGUMENT,
-                                   "bvh: triangle %u uses vertex %u of %u (out of range)", t, vi, nv);
-                    return st;
-                }
-                for (int k = 0; k < 3; ++k)
-                    if (!isfinite(vtx[3 * (size_t)vi + k])) {
-                        sgrt_status st = sgrt_fail(SGRT_ERR_INVALID_ARGUMENT,
-                                       "bvh: triangle %u has a non-finite coordinate (vertex %u: %g)", t, vi,
-                                       (double)vtx[3 * (size_t)vi + k]);
-                        return st;
-                    }
-            }
-    }
-    return SGRT_OK;
-}
-
 sgrt_status sgrt_build_bvh(const sgrt_scene *scene, const sgrt_accel_params *params, struct sgrt_accel *accel)
 {
     if (!scene || !params || !accel)
@@ -134,8 +78,10 @@ sgrt_status sgrt_build_bvh(const sgrt_scene *scene, const sgrt_accel_params *par
             goto done;
         }
         /* Phase 1: triangle boxes (invalid triangles are refused). */
-        if ((st = triangle_prims(scene, threads, prims)) != SGRT_OK)
+        if ((st = geom_triangle_boxes(scene, "bvh", threads, &prims[0].box, sizeof *prims)) != SGRT_OK)
             goto done;
+        for (uint32_t t = 0; t < n; ++t)
+            prims[t].id = t;
         /* Phase 2: the SAH build. */
         bvh_build_ctx ctx = {0};
         ctx.prims = prims;

@@ -43,14 +43,6 @@ typedef struct flattener {
     flat_stats st;
 } flattener;
 
-static double area_d(const float lo[3], const float hi[3])
-{
-    double dx = (double)hi[0] - lo[0], dy = (double)hi[1] - lo[1], dz = (double)hi[2] - lo[2];
-    if (!(dx >= 0.0 && dy >= 0.0 && dz >= 0.0))
-        return 0.0;
-    return 2.0 * (dx * dy + dy * dz + dz * dx);
-}
-
 /** Count the nodes and leaf references reachable from a slot (host
  *  recursion, depth <= 64). */
 static uint64_t count_nodes(const bvh_slot *slots, uint32_t s, uint64_t *refs)
@@ -69,14 +61,14 @@ static void place_node(flattener *f, uint32_t s, uint32_t i, uint32_t depth)
 {
     const bvh_slot *sl = &f->slots[s];
     sgrt_bvh_node *n = &f->out[i];
-    n->lo_x = sl->lo[0];
-    n->lo_y = sl->lo[1];
-    n->lo_z = sl->lo[2];
-    n->hi_x = sl->hi[0];
-    n->hi_y = sl->hi[1];
-    n->hi_z = sl->hi[2];
+    n->lo_x = sl->box.lo[0];
+    n->lo_y = sl->box.lo[1];
+    n->lo_z = sl->box.lo[2];
+    n->hi_x = sl->box.hi[0];
+    n->hi_y = sl->box.hi[1];
+    n->hi_z = sl->box.hi[2];
     n->word0 = 0u; /* set by place_group or place_leaf */
-    double a = area_d(sl->lo, sl->hi);
+    double a = geom_box_area(&sl->box);
     f->st.area_sum += a;
     if (sl->leaf) {
         n->word1 = sgrt_bvh_leaf_word(sl->count);
@@ -193,7 +185,7 @@ sgrt_status sgrt_bvh_flatten(const bvh_slot *slots, const bvh_prim *prims, uint3
             nodes[SGRT_BVH_PAD_SLOT] = (sgrt_bvh_node){0};
         place(&f);
         pack_pairs(nodes, num_slots);
-        root_area = area_d(slots[0].lo, slots[0].hi);
+        root_area = geom_box_area(&slots[0].box);
     } else {
         /* Empty scene: one empty leaf whose box no ray enters. */
         nodes[0] = (sgrt_bvh_node){INFINITY, INFINITY, INFINITY, 0u, -INFINITY, -INFINITY, -INFINITY,

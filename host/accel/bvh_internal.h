@@ -29,6 +29,8 @@
 #include <stdint.h>
 
 #include "accel/accel.h"
+#include "accel/geometry.h"
+#include "accel/task_error.h"
 
 /** Default number of SAH bins (params->resolution == 0). */
 #define SGRT_BVH_DEFAULT_BINS 32u
@@ -56,13 +58,13 @@
 /** A primitive reference during the build: its box (the triangle's, or the
  *  part of it a spatial split kept) and triangle id. 28 bytes. */
 typedef struct bvh_prim {
-    float lo[3], hi[3];
+    geom_box box;
     uint32_t id;
 } bvh_prim;
 
 /** A node of the slot tree (before flattening). */
 typedef struct bvh_slot {
-    float lo[3], hi[3];
+    geom_box box;
     uint32_t leaf;   /**< 1 leaf, 0 inner */
     uint32_t first;  /**< inner: slot of the first child (second = first + 1); leaf: first reference */
     uint32_t count;  /**< leaf: primitives; inner: split axis */
@@ -83,7 +85,7 @@ typedef struct bvh_build_ctx {
     uint32_t leaf_size;   /**< leaf at or below this many primitives */
     float cost_t, cost_i; /**< SAH traversal and intersection cost */
     uint32_t threads;     /**< OpenMP threads (>= 1) */
-    int failed;           /**< set (atomically) when a task ran out of memory */
+    task_error err;       /**< set when a task ran out of memory */
 } bvh_build_ctx;
 
 /** Build the slot tree over ctx->prims (ctx->num_prims >= 1); slot 0 is

@@ -38,42 +38,26 @@
 #include <string.h>
 
 #include "accel/bvh_internal.h"
-#include "accel/bounds.h"
+#include "accel/geometry.h"
 #include "util/error.h"
 #include "util/fault.h"
 
-static float box_area(const float lo[3], const float hi[3])
+/* Record running out of memory (any task); the node becomes a leaf, the
+ * build fails. */
+static void bvh_fail(bvh_build_ctx *ctx)
 {
-    float dx = hi[0] - lo[0], dy = hi[1] - lo[1], dz = hi[2] - lo[2];
-    if (!(dx >= 0.0f && dy >= 0.0f && dz >= 0.0f))
-        return 0.0f;
-    return 2.0f * (dx * dy + dy * dz + dz * dx);
-}
-
-static void box_empty(float lo[3], float hi[3])
-{
-    for (int k = 0; k < 3; ++k) {
-        lo[k] = INFINITY;
-        hi[k] = -INFINITY;
-    }
-}
-
-static void box_grow(float lo[3], float hi[3], const float plo[3], const float phi[3])
-{
-    for (int k = 0; k < 3; ++k) {
-        lo[k] = plo[k] < lo[k] ? plo[k] : lo[k];
-        hi[k] = phi[k] > hi[k] ? phi[k] : hi[k];
-    }
+    task_error_set(&ctx->err, SGRT_ERR_OUT_OF_MEMORY, "bvh: out of memory for the SAH sweep over %u primitives",
+                   ctx->num_prims);
 }
 
 /** Doubled centroid along axis k (lo + hi: no rounding of a halving). */
-static float centroid2(const bvh_prim *p, int k) { return p->lo[k] + p->hi[k]; }
+static float centroid2(const bvh_prim *p, int k) { return p->box.lo[k] + p->box.hi[k]; }
 
 /** A bin of a SAH sweep: the box of what falls in it, and the references
  *  that begin (enter) and end (leave) in it; an object bin's references lie
  *  in it whole, so both counts are the same. */
 typedef struct bin {
-    float lo[3], hi[3];
+    geom_box box;
     uint32_t enter, leave;
 } bin;
 
@@ -82,7 +66,7 @@ _Static_assert(SGRT_BVH_SPATIAL_BINS <= SGRT_BVH_MAX_BINS, "sweep_bins sizes its
 static void bins_clear(bin *bins, uint32_t k)
 {
     for (uint32_t b = 0; b < k; ++b) {
-        box_empty(bins[b].lo, bins[b].hi);
+        geom_box_empty(&bins[b].box);
         bins[b].enter = bins[b].leave = 0;
     }
 }
@@ -97,25 +81,26 @@ static float sweep_bins(const bvh_build_ctx *ctx, const bin *bins, uint32_t k, u
 {
     float rarea[SGRT_BVH_MAX_BINS];
     uint32_t rcount[SGRT_BVH_MAX_BINS];
-    float lo[3], hi[3];
-    box_empty(lo, hi);
+    geom_box nb;
+    geom_box_empty(&nb);
     uint32_t cnt = 0;
     for (uint32_t b = k; b-- > 1;) {
-        box_grow(lo, hi, bins[b].lo, bins[b].hi);
+        geom_box_grow(&nb, &bins[b].box);
         cnt += bins[b].leave;
-        rarea[b] = box_area(lo, hi);
+        rarea[b] = geom_box_area_f(&nb);
         rcount[b] = cnt;
     }
     float best = INFINITY;
     *border = 0;
-    box_empty(lo, hi);
+    geom_box_empty(&nb);
     cnt = 0;
     for (uint32_t b = 1; b < k; ++b) {
-        box_grow(lo, hi, bins[b - 1].lo, bins[b - 1].hi);
+        geom_box_grow(&nb, &bins[b - 1].box);
         cnt += bins[b - 1].enter;
         if (cnt == 0 || rcount[b] == 0 || cnt + rcount[b] - n > budget)
             continue;
-        float cost = ctx->cost_t + ctx->cost_i * (box_area(lo, hi) * (float)cnt + rarea[b] * (float)rcount[b]) / area;
+        float cost = geom_sah_cost_f(ctx->cost_t, ctx->cost_i, geom_box_area_f(&nb), (float)cnt, rarea[b],
+                                     (float)rcount[b], area);
         if (cost < best) {
             best = cost;
             *border = b;
@@ -158,7 +143,7 @@ static split find_binned(const bvh_build_ctx *ctx, const bvh_prim *p, uint32_t n
             uint32_t b = bin_of(centroid2(&p[i], a), clo[a], scale[a], K);
             bins[b].enter++;
             bins[b].leave++;
-            box_grow(bins[b].lo, bins[b].hi, p[i].lo, p[i].hi);
+            geom_box_grow(&bins[b].box, &p[i].box);
         }
         uint32_t border;
         float cost = sweep_bins(ctx, bins, K, n, 0, area, &border);
@@ -187,7 +172,7 @@ static int sweep_cmp(const void *a, const void *b)
 }
 
 /** Full sweep: best border over all three sorted orders; reorders p along
- *  the best axis. Returns axis -1 with ctx->failed set on allocation failure. */
+ *  the best axis. Returns axis -1 with the failure recorded (bvh_fail) on allocation failure. */
 static split find_sweep(bvh_build_ctx *ctx, bvh_prim *p, uint32_t n, float area)
 {
     split best = {-1, 0, INFINITY};
@@ -195,8 +180,7 @@ static split find_sweep(bvh_build_ctx *ctx, bvh_prim *p, uint32_t n, float area)
     float *rarea = sgrt_fault_malloc((size_t)n * sizeof *rarea);
     bvh_prim *tmp = sgrt_fault_malloc((size_t)n * sizeof *tmp);
     if (!keys || !rarea || !tmp) {
-#pragma omp atomic write
-        ctx->failed = 1;
+        bvh_fail(ctx);
         free(keys);
         free(rarea);
         free(tmp);
@@ -206,18 +190,18 @@ static split find_sweep(bvh_build_ctx *ctx, bvh_prim *p, uint32_t n, float area)
         for (uint32_t i = 0; i < n; ++i)
             keys[i] = (sweep_key){centroid2(&p[i], a), p[i].id, i};
         qsort(keys, n, sizeof *keys, sweep_cmp);
-        float lo[3], hi[3];
-        box_empty(lo, hi);
+        geom_box nb;
+        geom_box_empty(&nb);
         for (uint32_t i = n; i-- > 1;) {
-            box_grow(lo, hi, p[keys[i].pos].lo, p[keys[i].pos].hi);
-            rarea[i] = box_area(lo, hi);
+            geom_box_grow(&nb, &p[keys[i].pos].box);
+            rarea[i] = geom_box_area_f(&nb);
         }
-        box_empty(lo, hi);
+        geom_box_empty(&nb);
         int improved = 0;
         for (uint32_t i = 1; i < n; ++i) {
-            box_grow(lo, hi, p[keys[i - 1].pos].lo, p[keys[i - 1].pos].hi);
-            float cost = ctx->cost_t +
-                         ctx->cost_i * (box_area(lo, hi) * (float)i + rarea[i] * (float)(n - i)) / area;
+            geom_box_grow(&nb, &p[keys[i - 1].pos].box);
+            float cost = geom_sah_cost_f(ctx->cost_t, ctx->cost_i, geom_box_area_f(&nb), (float)i, rarea[i],
+                                         (float)(n - i), area);
             if (cost < best.cost) {
                 best.axis = a;
                 best.border = i;
@@ -241,16 +225,17 @@ static split find_sweep(bvh_build_ctx *ctx, bvh_prim *p, uint32_t n, float area)
 /** SAH cost of splitting p at position m in its current order. */
 static float cost_at(const bvh_build_ctx *ctx, const bvh_prim *p, uint32_t n, uint32_t m, float area)
 {
-    float llo[3], lhi[3], rlo[3], rhi[3];
-    box_empty(llo, lhi);
-    box_empty(rlo, rhi);
+    geom_box lb, rb;
+    geom_box_empty(&lb);
+    geom_box_empty(&rb);
     for (uint32_t i = 0; i < m; ++i)
-        box_grow(llo, lhi, p[i].lo, p[i].hi);
+        geom_box_grow(&lb, &p[i].box);
     for (uint32_t i = m; i < n; ++i)
-        box_grow(rlo, rhi, p[i].lo, p[i].hi);
+        geom_box_grow(&rb, &p[i].box);
     if (!(area > 0.0f))
         return ctx->cost_t + ctx->cost_i * (float)n;
-    return ctx->cost_t + ctx->cost_i * (box_area(llo, lhi) * (float)m + box_area(rlo, rhi) * (float)(n - m)) / area;
+    return geom_sah_cost_f(ctx->cost_t, ctx->cost_i, geom_box_area_f(&lb), (float)m, geom_box_area_f(&rb),
+                           (float)(n - m), area);
 }
 
 static void make_leaf(bvh_slot *s, uint32_t begin, uint32_t n)
@@ -261,11 +246,6 @@ static void make_leaf(bvh_slot *s, uint32_t begin, uint32_t n)
 }
 
 /* ---- spatial splits ------------------------------------------------------ */
-
-static int box_is_empty(const float lo[3], const float hi[3])
-{
-    return !(lo[0] <= hi[0] && lo[1] <= hi[1] && lo[2] <= hi[2]);
-}
 
 /* min and max without libm's NaN handling (no NaN reaches the build) */
 static inline double dmin(double a, double b) { return a < b ? a : b; }
@@ -279,7 +259,11 @@ static inline float fmax2(float a, float b) { return a > b ? a : b; }
  *  Vertices are exact; an edge crossing the plane adds its intersection
  *  point, computed in double and rounded outwards, with coordinate a set to
  *  pos exactly, so both boxes contain every point of the triangle inside r
- *  on their side. */
+ *  on their side.
+ *  Not geom_clip_triangle: this cuts the whole triangle by one plane into
+ *  both sides in one pass and bounds the parts by r's box afterwards (the
+ *  clipper clips to a box first), with its own edge parameter; its rounding
+ *  is part of every SBVH tree, so it stays as it was. */
 static void split_ref(const bvh_build_ctx *ctx, const bvh_prim *r, int a, float pos, bvh_prim *l, bvh_prim *h)
 {
     double v[3][3];
@@ -318,13 +302,13 @@ static void split_ref(const bvh_build_ctx *ctx, const bvh_prim *r, int a, float 
     }
     l->id = h->id = r->id;
     for (int k = 0; k < 3; ++k) {
-        l->lo[k] = fmax2(r->lo[k], sgrt_round_down(llo[k]));
-        l->hi[k] = fmin2(r->hi[k], sgrt_round_up(lhi[k]));
-        h->lo[k] = fmax2(r->lo[k], sgrt_round_down(hlo[k]));
-        h->hi[k] = fmin2(r->hi[k], sgrt_round_up(hhi[k]));
+        l->box.lo[k] = fmax2(r->box.lo[k], geom_round_down(llo[k]));
+        l->box.hi[k] = fmin2(r->box.hi[k], geom_round_up(lhi[k]));
+        h->box.lo[k] = fmax2(r->box.lo[k], geom_round_down(hlo[k]));
+        h->box.hi[k] = fmin2(r->box.hi[k], geom_round_up(hhi[k]));
     }
-    l->hi[a] = fmin2(l->hi[a], pos);
-    h->lo[a] = fmax2(h->lo[a], pos);
+    l->box.hi[a] = fmin2(l->box.hi[a], pos);
+    h->box.lo[a] = fmax2(h->box.lo[a], pos);
 }
 
 /** The spatial bins of one axis: K + 1 planes over the node's box. */
@@ -378,8 +362,8 @@ static uint32_t spatial_last(const spatial_axis *ax, float x)
 /** The bins [first, last] a reference spans along the axis (first <= last). */
 static void spatial_span(const spatial_axis *ax, const bvh_prim *r, int a, uint32_t *first, uint32_t *last)
 {
-    *first = spatial_first(ax, r->lo[a]);
-    uint32_t l = spatial_last(ax, r->hi[a]);
+    *first = spatial_first(ax, r->box.lo[a]);
+    uint32_t l = spatial_last(ax, r->box.hi[a]);
     *last = l > *first ? l : *first;
 }
 
@@ -389,7 +373,7 @@ typedef struct spatial_split {
     uint32_t border;
     float cost;
     float plane;
-    float llo[3], lhi[3], hlo[3], hhi[3]; /**< the two sides' boxes */
+    geom_box lbox, hbox;                  /**< the two sides' boxes */
     uint32_t nl, nh;                      /**< references on each side */
 } spatial_split;
 
@@ -413,15 +397,15 @@ static spatial_split find_spatial(const bvh_build_ctx *ctx, const bvh_prim *p, u
             bins[b0].enter++;
             bins[b1].leave++;
             bvh_prim rest = p[i];
-            for (uint32_t b = b0; b < b1 && !box_is_empty(rest.lo, rest.hi); ++b) {
+            for (uint32_t b = b0; b < b1 && !geom_box_is_empty(&rest.box); ++b) {
                 bvh_prim l, h;
                 split_ref(ctx, &rest, a, ax.pos[b + 1], &l, &h);
-                if (!box_is_empty(l.lo, l.hi))
-                    box_grow(bins[b].lo, bins[b].hi, l.lo, l.hi);
+                if (!geom_box_is_empty(&l.box))
+                    geom_box_grow(&bins[b].box, &l.box);
                 rest = h;
             }
-            if (!box_is_empty(rest.lo, rest.hi))
-                box_grow(bins[b1].lo, bins[b1].hi, rest.lo, rest.hi);
+            if (!geom_box_is_empty(&rest.box))
+                geom_box_grow(&bins[b1].box, &rest.box);
         }
         uint32_t border;
         float cost = sweep_bins(ctx, bins, K, n, budget, area, &border);
@@ -431,15 +415,15 @@ static spatial_split find_spatial(const bvh_build_ctx *ctx, const bvh_prim *p, u
         best.border = border;
         best.cost = cost;
         best.plane = ax.pos[border];
-        box_empty(best.llo, best.lhi);
-        box_empty(best.hlo, best.hhi);
+        geom_box_empty(&best.lbox);
+        geom_box_empty(&best.hbox);
         best.nl = best.nh = 0;
         for (uint32_t b = 0; b < K; ++b) {
             if (b < border) {
-                box_grow(best.llo, best.lhi, bins[b].lo, bins[b].hi);
+                geom_box_grow(&best.lbox, &bins[b].box);
                 best.nl += bins[b].enter;
             } else {
-                box_grow(best.hlo, best.hhi, bins[b].lo, bins[b].hi);
+                geom_box_grow(&best.hbox, &bins[b].box);
                 best.nh += bins[b].leave;
             }
         }
@@ -460,7 +444,7 @@ static void partition_spatial(const bvh_build_ctx *ctx, const bvh_prim *p, uint3
     int a = sp->axis;
     spatial_axis ax;
     spatial_axis_init(&ax, nlo[a], nhi[a]);
-    float area_l = box_area(sp->llo, sp->lhi), area_h = box_area(sp->hlo, sp->hhi);
+    float area_l = geom_box_area_f(&sp->lbox), area_h = geom_box_area_f(&sp->hbox);
     float cl = (float)sp->nl, ch = (float)sp->nh;
     uint32_t nl = 0, nh = 0;
     for (uint32_t i = 0; i < n; ++i) {
@@ -473,7 +457,7 @@ static void partition_spatial(const bvh_build_ctx *ctx, const bvh_prim *p, uint3
         } else {
             bvh_prim l, h;
             split_ref(ctx, &p[i], a, sp->plane, &l, &h);
-            int el = box_is_empty(l.lo, l.hi), eh = box_is_empty(h.lo, h.hi);
+            int el = geom_box_is_empty(&l.box), eh = geom_box_is_empty(&h.box);
             if (el && eh) {
                 lo[nl++] = p[i];
                 continue;
@@ -487,16 +471,13 @@ static void partition_spatial(const bvh_build_ctx *ctx, const bvh_prim *p, uint3
                 continue;
             }
             /* unsplitting: the whole reference on one side, if cheaper */
-            float ulo[3], uhi[3];
-            memcpy(ulo, sp->llo, sizeof ulo);
-            memcpy(uhi, sp->lhi, sizeof uhi);
-            box_grow(ulo, uhi, p[i].lo, p[i].hi);
+            geom_box ub = sp->lbox;
+            geom_box_grow(&ub, &p[i].box);
             float c_split = area_l * cl + area_h * ch;
-            float c_lo = box_area(ulo, uhi) * cl + area_h * (ch - 1.0f);
-            memcpy(ulo, sp->hlo, sizeof ulo);
-            memcpy(uhi, sp->hhi, sizeof uhi);
-            box_grow(ulo, uhi, p[i].lo, p[i].hi);
-            float c_hi = area_l * (cl - 1.0f) + box_area(ulo, uhi) * ch;
+            float c_lo = geom_box_area_f(&ub) * cl + area_h * (ch - 1.0f);
+            ub = sp->hbox;
+            geom_box_grow(&ub, &p[i].box);
+            float c_hi = area_l * (cl - 1.0f) + geom_box_area_f(&ub) * ch;
             if (c_lo < c_split && c_lo <= c_hi) {
                 lo[nl++] = p[i];
                 ch -= 1.0f;
@@ -513,15 +494,16 @@ static void partition_spatial(const bvh_build_ctx *ctx, const bvh_prim *p, uint3
     *nhi_out = nh;
 }
 
-/** Area of the overlap of two boxes (0 when they are disjoint). */
-static float overlap_area(const float alo[3], const float ahi[3], const float blo[3], const float bhi[3])
+/** Area of the overlap of two boxes (0 when they are disjoint on any
+ *  axis, where geom_box_area_f would see a flat box). */
+static float overlap_area(const geom_box *a, const geom_box *b)
 {
-    float lo[3], hi[3];
+    geom_box o;
     for (int k = 0; k < 3; ++k) {
-        lo[k] = fmaxf(alo[k], blo[k]);
-        hi[k] = fminf(ahi[k], bhi[k]);
+        o.lo[k] = fmaxf(a->lo[k], b->lo[k]);
+        o.hi[k] = fminf(a->hi[k], b->hi[k]);
     }
-    return box_area(lo, hi);
+    return geom_box_is_empty(&o) ? 0.0f : geom_box_area_f(&o);
 }
 
 /** Build the subtree over references prims[begin, begin + n), which may
@@ -532,22 +514,22 @@ static void build_node(bvh_build_ctx *ctx, uint32_t slot, uint32_t base, uint32_
 {
     bvh_prim *p = ctx->prims + begin;
     bvh_slot *s = &ctx->slots[slot];
-    float lo[3], hi[3], clo[3], chi[3];
-    box_empty(lo, hi);
-    box_empty(clo, chi);
+    geom_box nb, cb; /* the node's box and its centroids' */
+    geom_box_empty(&nb);
+    geom_box_empty(&cb);
     for (uint32_t i = 0; i < n; ++i) {
-        box_grow(lo, hi, p[i].lo, p[i].hi);
+        geom_box_grow(&nb, &p[i].box);
         float c[3] = {centroid2(&p[i], 0), centroid2(&p[i], 1), centroid2(&p[i], 2)};
-        box_grow(clo, chi, c, c);
+        geom_box cp = {{c[0], c[1], c[2]}, {c[0], c[1], c[2]}};
+        geom_box_grow(&cb, &cp);
     }
-    memcpy(s->lo, lo, sizeof lo);
-    memcpy(s->hi, hi, sizeof hi);
+    s->box = nb;
     s->pad = 0;
     if (n <= ctx->leaf_size || n < 2 || depth >= ctx->max_depth) {
         make_leaf(s, begin, n);
         return;
     }
-    float area = box_area(lo, hi);
+    float area = geom_box_area_f(&nb);
     split sp = {-1, 0, INFINITY};
     uint32_t m = 0;
     if (area > 0.0f) {
@@ -556,12 +538,12 @@ static void build_node(bvh_build_ctx *ctx, uint32_t slot, uint32_t base, uint32_
             m = sp.border;
         } else {
             double scale[3];
-            sp = find_binned(ctx, p, n, clo, chi, area, scale);
+            sp = find_binned(ctx, p, n, cb.lo, cb.hi, area, scale);
             if (sp.axis >= 0) { /* partition in place: left = bins below the border */
                 uint32_t i = 0, j = n;
                 int a = sp.axis;
                 while (i < j) {
-                    if (bin_of(centroid2(&p[i], a), clo[a], scale[a], ctx->bins) < sp.border) {
+                    if (bin_of(centroid2(&p[i], a), cb.lo[a], scale[a], ctx->bins) < sp.border) {
                         ++i;
                     } else {
                         --j;
@@ -577,13 +559,13 @@ static void build_node(bvh_build_ctx *ctx, uint32_t slot, uint32_t base, uint32_
     if (sp.axis < 0) {
         /* Coincident centroids (or a flat, zero-area box, or allocation
          * failure): object median in the current order. */
-        if (ctx->failed) {
+        if (task_error_failed(&ctx->err)) {
             make_leaf(s, begin, n);
             return;
         }
         int a = 0;
         for (int k = 1; k < 3; ++k)
-            if (hi[k] - lo[k] > hi[a] - lo[a])
+            if (nb.hi[k] - nb.lo[k] > nb.hi[a] - nb.lo[a])
                 a = k;
         m = n / 2;
         sp.axis = a;
@@ -592,15 +574,15 @@ static void build_node(bvh_build_ctx *ctx, uint32_t slot, uint32_t base, uint32_
     /* Spatial split, where the object split's children overlap. */
     spatial_split ss = {.axis = -1, .cost = INFINITY};
     if (budget > 0 && area > 0.0f) {
-        float llo[3], lhi[3], hlo[3], hhi[3];
-        box_empty(llo, lhi);
-        box_empty(hlo, hhi);
+        geom_box lb, hb;
+        geom_box_empty(&lb);
+        geom_box_empty(&hb);
         for (uint32_t i = 0; i < m; ++i)
-            box_grow(llo, lhi, p[i].lo, p[i].hi);
+            geom_box_grow(&lb, &p[i].box);
         for (uint32_t i = m; i < n; ++i)
-            box_grow(hlo, hhi, p[i].lo, p[i].hi);
-        if ((double)overlap_area(llo, lhi, hlo, hhi) > ctx->spatial_area)
-            ss = find_spatial(ctx, p, n, lo, hi, area, budget);
+            geom_box_grow(&hb, &p[i].box);
+        if ((double)overlap_area(&lb, &hb) > ctx->spatial_area)
+            ss = find_spatial(ctx, p, n, nb.lo, nb.hi, area, budget);
     }
     float cost = ss.cost < sp.cost ? ss.cost : sp.cost;
     if (cost >= ctx->cost_i * (float)n && n <= SGRT_BVH_SAH_LEAF_MAX) {
@@ -611,11 +593,10 @@ static void build_node(bvh_build_ctx *ctx, uint32_t slot, uint32_t base, uint32_
     if (ss.axis >= 0 && ss.cost < sp.cost) {
         bvh_prim *tmp = sgrt_fault_malloc(2 * (size_t)n * sizeof *tmp);
         if (!tmp) {
-#pragma omp atomic write
-            ctx->failed = 1;
+            bvh_fail(ctx);
         } else {
             uint32_t a = 0, b = 0;
-            partition_spatial(ctx, p, n, lo, hi, &ss, tmp, &a, tmp + n, &b);
+            partition_spatial(ctx, p, n, nb.lo, nb.hi, &ss, tmp, &a, tmp + n, &b);
             if (a > 0 && b > 0 && a + b <= n + budget) {
                 memcpy(p, tmp, (size_t)a * sizeof *p);
                 memcpy(p + a, tmp + n, (size_t)b * sizeof *p);
@@ -649,13 +630,12 @@ static void build_node(bvh_build_ctx *ctx, uint32_t slot, uint32_t base, uint32_
 
 sgrt_status sgrt_bvh_build_slots(bvh_build_ctx *ctx)
 {
-    ctx->failed = 0;
-    float lo[3], hi[3];
-    box_empty(lo, hi);
+    ctx->err = (task_error){0};
+    geom_box nb;
+    geom_box_empty(&nb);
     for (uint32_t i = 0; i < ctx->num_prims; ++i)
-        box_grow(lo, hi, ctx->prims[i].lo, ctx->prims[i].hi);
-    double dx = (double)hi[0] - lo[0], dy = (double)hi[1] - lo[1], dz = (double)hi[2] - lo[2];
-    ctx->spatial_area = SGRT_BVH_SPATIAL_ALPHA * (2.0 * (dx * dy + dy * dz + dz * dx));
+        geom_box_grow(&nb, &ctx->prims[i].box);
+    ctx->spatial_area = SGRT_BVH_SPATIAL_ALPHA * geom_box_area(&nb);
     if (ctx->num_prims <= SGRT_BVH_TASK_CUTOFF || ctx->threads <= 1) {
         build_node(ctx, 0, 1, 0, ctx->num_prims, ctx->budget, 0);
     } else {
@@ -663,8 +643,7 @@ sgrt_status sgrt_bvh_build_slots(bvh_build_ctx *ctx)
 #pragma omp single
         build_node(ctx, 0, 1, 0, ctx->num_prims, ctx->budget, 0);
     }
-    if (ctx->failed)
-        return sgrt_fail(SGRT_ERR_OUT_OF_MEMORY, "bvh: out of memory for the SAH sweep over %u primitives",
-                         ctx->num_prims);
+    if (task_error_failed(&ctx->err))
+        return task_error_raise(&ctx->err);
     return SGRT_OK;
 }

@@ -38,7 +38,7 @@ static void count_tree(const kd_bnode *b, uint64_t *nodes, uint64_t *indices)
 /* Write node b at index `at`; its children go to the next free pair. */
 static void flatten(kd_flat *f, const kd_bnode *b, uint32_t at, uint32_t depth)
 {
-    double area = kd_box_area(b->lo, b->hi);
+    double area = geom_box_area(&b->box);
     f->info->surface_area += area;
     if (b->axis == SGRT_KD_LEAF) {
         f->info->num_leaves++;
@@ -100,7 +100,9 @@ sgrt_status sgrt_build_kd(const sgrt_scene *scene, const sgrt_accel_params *para
     if (n > SGRT_KD_PAYLOAD_MASK)
         return sgrt_fail(SGRT_ERR_LIMIT, "kd: %u triangles are over the %u a leaf count can hold", n,
                          SGRT_KD_PAYLOAD_MASK);
-    kd_ctx c = {scene, params->max_depth, params->leaf_size, params->cost_traversal, params->cost_intersect, 0};
+    kd_ctx c = {.scene = scene, .max_depth = params->max_depth, .leaf_size = params->leaf_size,
+                .cost_t = params->cost_traversal, .cost_i = params->cost_intersect};
+    int threads = params->threads ? (int)params->threads : omp_get_num_procs();
     kd_data *d = sgrt_calloc(1, sizeof *d, "kd: data");
     if (!d)
         return SGRT_ERR_OUT_OF_MEMORY;
@@ -109,49 +111,35 @@ sgrt_status sgrt_build_kd(const sgrt_scene *scene, const sgrt_accel_params *para
         free(d);
         return SGRT_ERR_OUT_OF_MEMORY;
     }
-    float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    /* Phase 1: one reference per triangle, its box. */
+    sgrt_status st = geom_triangle_boxes(scene, "kd", threads, &refs[0].box, sizeof *refs);
+    if (st != SGRT_OK) {
+        free(refs);
+        free(d);
+        return st;
+    }
+    geom_box root;
+    geom_box_empty(&root);
     for (uint32_t i = 0; i < n; ++i) {
-        kd_ref *r = &refs[i];
-        r->prim = i;
-        for (int k = 0; k < 3; ++k) {
-            r->lo[k] = INFINITY;
-            r->hi[k] = -INFINITY;
-        }
-        for (int v = 0; v < 3; ++v) {
-            const float *p = kd_tri_vertex(scene, i, v);
-            for (int k = 0; k < 3; ++k) {
-                if (!isfinite(p[k])) {
-                    free(refs);
-                    free(d);
-                    return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "kd: triangle %u has a non-finite vertex (%g)", i,
-                                     (double)p[k]);
-                }
-                r->lo[k] = p[k] < r->lo[k] ? p[k] : r->lo[k];
-                r->hi[k] = p[k] > r->hi[k] ? p[k] : r->hi[k];
-            }
-        }
-        for (int k = 0; k < 3; ++k) {
-            lo[k] = r->lo[k] < lo[k] ? r->lo[k] : lo[k];
-            hi[k] = r->hi[k] > hi[k] ? r->hi[k] : hi[k];
-        }
+        refs[i].prim = i;
+        geom_box_grow(&root, &refs[i].box);
     }
     if (n == 0)
         for (int k = 0; k < 3; ++k)
-            lo[k] = hi[k] = 0.0f; /* an empty leaf; the kernel's box test still misses nothing to miss */
-    kd_bnode *root = NULL;
-    int threads = params->threads ? (int)params->threads : omp_get_num_procs();
+            root.lo[k] = root.hi[k] = 0.0f; /* an empty leaf; the kernel's box test still misses nothing to miss */
+    kd_bnode *tree = NULL;
 #pragma omp parallel num_threads(threads)
 #pragma omp single
-    root = kd_build_node(&c, refs, n, lo, hi, 0);
-    if (!root || c.failed) {
-        kd_free_bnode(root);
+    tree = kd_build_node(&c, refs, n, &root, 0);
+    if (!tree || task_error_failed(&c.err)) {
+        kd_free_bnode(tree);
         free(d);
-        return sgrt_fail(SGRT_ERR_OUT_OF_MEMORY, "kd: out of memory while building the tree over %u triangles", n);
+        return task_error_raise(&c.err);
     }
     uint64_t num_nodes = 0, num_indices = 0;
-    count_tree(root, &num_nodes, &num_indices);
+    count_tree(tree, &num_nodes, &num_indices);
     if (num_nodes > SGRT_KD_PAYLOAD_MASK || num_indices > UINT32_MAX) {
-        kd_free_bnode(root);
+        kd_free_bnode(tree);
         free(d);
         return sgrt_fail(SGRT_ERR_LIMIT, "kd: %llu nodes / %llu indices exceed the 30/32-bit offsets",
                          (unsigned long long)num_nodes, (unsigned long long)num_indices);
@@ -159,7 +147,7 @@ sgrt_status sgrt_build_kd(const sgrt_scene *scene, const sgrt_accel_params *para
     d->nodes = sgrt_malloc(num_nodes * sizeof *d->nodes, "kd: nodes");
     d->indices = sgrt_malloc((num_indices ? num_indices : 1) * sizeof *d->indices, "kd: indices");
     if (!d->nodes || !d->indices) {
-        kd_free_bnode(root);
+        kd_free_bnode(tree);
         kd_data_destroy(d);
         return SGRT_ERR_OUT_OF_MEMORY;
     }
@@ -169,8 +157,8 @@ sgrt_status sgrt_build_kd(const sgrt_scene *scene, const sgrt_accel_params *para
     kd_flat f = {d->nodes, d->indices, 1, 0, info, 0.0, c.cost_t, c.cost_i};
     info->surface_area = 0.0;
     info->sah_cost = 0.0;
-    flatten(&f, root, 0, 0);
-    double root_area = kd_box_area(lo, hi);
+    flatten(&f, tree, 0, 0);
+    double root_area = geom_box_area(&root);
     info->sah_cost = root_area > 0.0 ? info->sah_cost / root_area : c.cost_i * n;
     info->num_nodes = num_nodes;
     info->mean_leaf_depth = info->num_leaves ? f.leaf_depth_sum / (double)info->num_leaves : 0.0;
@@ -182,10 +170,10 @@ sgrt_status sgrt_build_kd(const sgrt_scene *scene, const sgrt_accel_params *para
      * pops it before leaving that node's subtree, so at most max_depth
      * entries are live (kernels/accel_kd.h). */
     info->stack_size = info->max_depth > 0 ? info->max_depth : 1;
-    kd_free_bnode(root);
+    kd_free_bnode(tree);
     for (int k = 0; k < 3; ++k) {
-        d->box[k] = lo[k];
-        d->box[4 + k] = hi[k];
+        d->box[k] = root.lo[k];
+        d->box[4 + k] = root.hi[k];
     }
     if (n == 0) { /* an inverted box: every ray misses */
         for (int k = 0; k < 3; ++k) {

@@ -34,9 +34,10 @@
  *  3. Leaf when N <= leaf_size, at the depth limit, or when no split beats
  *     the leaf cost.
  *  4. Perfect splits: a triangle straddling the plane is clipped to each
- *     child box (Sutherland-Hodgman in double against the box grown by a
- *     relative 1e-6, bounds rounded outwards to float and clamped to the
- *     child box); a triangle whose clipped polygon is empty leaves that child.
+ *     child box (geom_clip_triangle, host/accel/geometry.h: Sutherland-
+ *     Hodgman in double by all six planes of the box grown by a relative
+ *     1e-6, bounds rounded outwards to float and clamped to the child box);
+ *     a triangle whose clipped polygon is empty leaves that child.
  *  5. Subtrees above KD_TASK_CUTOFF references are built as OpenMP tasks;
  *     each subtree is built independently from the same input, so the tree is
  *     the same for any thread count. Flattening is sequential, depth first.
@@ -55,6 +56,8 @@
 #include <stdint.h>
 
 #include "accel/accel.h"
+#include "accel/geometry.h"
+#include "accel/task_error.h"
 
 #define KD_TASK_CUTOFF 4096u   /* references: smaller subtrees stay in the current task */
 #define KD_MAX_DEPTH_LIMIT 64u /* hard limit of params->max_depth (stack entries) */
@@ -62,7 +65,7 @@
 /** A triangle reference during the build: id and box of its part in the node. */
 typedef struct kd_ref {
     uint32_t prim;
-    float lo[3], hi[3];
+    geom_box box;
 } kd_ref;
 
 /** A build node (pointer tree, flattened at the end). */
@@ -72,7 +75,7 @@ typedef struct kd_bnode {
     uint32_t count;   /**< leaf: number of ids */
     uint32_t axis;    /**< 0..2 inner, SGRT_KD_LEAF leaf */
     float split;
-    float lo[3], hi[3]; /**< node box */
+    geom_box box;     /**< node box */
 } kd_bnode;
 
 /** Build settings and shared state of one build (every task reads it). */
@@ -80,27 +83,14 @@ typedef struct kd_ctx {
     const sgrt_scene *scene;
     uint32_t max_depth, leaf_size; /**< leaf at this depth / at or below this many references */
     double cost_t, cost_i;         /**< SAH traversal and intersection cost */
-    int failed;                    /**< out of memory somewhere (set atomically by a task) */
+    task_error err;                /**< out of memory somewhere (kd_fail in any task) */
 } kd_ctx;
 
-/** Surface area of the box [lo, hi] (double; lo <= hi). */
-static inline double kd_box_area(const float lo[3], const float hi[3])
-{
-    double a = (double)hi[0] - lo[0], b = (double)hi[1] - lo[1], cc = (double)hi[2] - lo[2];
-    return 2.0 * (a * b + b * cc + cc * a);
-}
-
-/** Vertex k (0..2) of triangle `prim` (its index already checked). */
-static inline const float *kd_tri_vertex(const sgrt_scene *s, uint32_t prim, int k)
-{
-    return &s->vertices[3 * (size_t)s->indices[3 * (size_t)prim + (size_t)k]];
-}
-
 /** Build the subtree over refs (n references, owned: freed here) in the
- *  node box [lo, hi] at `depth`, in OpenMP tasks above KD_TASK_CUTOFF
+ *  node box `box` at `depth`, in OpenMP tasks above KD_TASK_CUTOFF
  *  references (call from inside a parallel region's single). Returns NULL
- *  and sets c->failed when memory ran out. */
-kd_bnode *kd_build_node(kd_ctx *c, kd_ref *refs, uint32_t n, const float lo[3], const float hi[3], uint32_t depth);
+ *  with the failure recorded in c->err when memory ran out. */
+kd_bnode *kd_build_node(kd_ctx *c, kd_ref *refs, uint32_t n, const geom_box *box, uint32_t depth);
 
 /** Free a build tree (NULL: nothing). */
 void kd_free_bnode(kd_bnode *b);

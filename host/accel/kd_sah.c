@@ -9,7 +9,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "accel/bounds.h"
 #include "accel/kd_internal.h"
 #include "util/fault.h"
 
@@ -27,72 +26,27 @@ typedef uint64_t kd_event;
 
 enum { KD_END = 0, KD_PLANAR = 1, KD_START = 2 };
 
+/* Record running out of memory (any task); the build then unwinds. */
 static void kd_fail(kd_ctx *c)
 {
-#pragma omp atomic write
-    c->failed = 1;
+    task_error_set(&c->err, SGRT_ERR_OUT_OF_MEMORY, "kd: out of memory while building the tree over %u triangles",
+                   c->scene->num_triangles);
 }
 
-static int kd_failed(kd_ctx *c)
+/* Bounds of the part of reference r's triangle inside `box` (the child box
+ * cut to r's box): clipped to the box grown by a relative KD_CLIP_REL_EPS,
+ * by all six planes, rounded outward and clamped to `box`. Returns 0 when
+ * nothing is left (the reference leaves that child). */
+static int clip_ref(const kd_ctx *c, const kd_ref *r, const geom_box *box, geom_box *out)
 {
-    int f;
-#pragma omp atomic read
-    f = c->failed;
-    return f;
-}
-
-/* Clip triangle `prim` to the box [lo, hi] (grown by a relative epsilon);
- * returns 0 when nothing is left, else 1 and the clipped bounds in out_lo,
- * out_hi, clamped to the box. */
-static int clip_triangle(const sgrt_scene *s, uint32_t prim, const float lo[3], const float hi[3], float out_lo[3],
-                         float out_hi[3])
-{
-    double poly[2][12][3];
-    int n = 3, cur = 0;
-    for (int v = 0; v < 3; ++v)
-        for (int k = 0; k < 3; ++k)
-            poly[0][v][k] = kd_tri_vertex(s, prim, v)[k];
-    for (int k = 0; k < 3 && n > 0; ++k) {
-        double eps = KD_CLIP_REL_EPS * (fabs((double)lo[k]) + fabs((double)hi[k]) + ((double)hi[k] - lo[k])) + 1e-30;
-        for (int side = 0; side < 2 && n > 0; ++side) {
-            /* Keep the half-space sign * (x_k - plane) >= 0. */
-            double plane = side == 0 ? (double)lo[k] - eps : (double)hi[k] + eps;
-            double sign = side == 0 ? 1.0 : -1.0;
-            int m = 0, nxt = cur ^ 1;
-            for (int i = 0; i < n; ++i) {
-                const double *a = poly[cur][i], *b = poly[cur][(i + 1) % n];
-                double da = sign * (a[k] - plane), db = sign * (b[k] - plane);
-                if (da >= 0.0)
-                    memcpy(poly[nxt][m++], a, sizeof poly[nxt][0]);
-                if ((da >= 0.0) != (db >= 0.0)) {
-                    double t = da / (da - db);
-                    for (int j = 0; j < 3; ++j)
-                        poly[nxt][m][j] = a[j] + t * (b[j] - a[j]);
-                    poly[nxt][m][k] = plane; /* exactly on the plane */
-                    ++m;
-                }
-            }
-            n = m;
-            cur = nxt;
-        }
-    }
-    if (n == 0)
-        return 0;
+    double plo[3], phi[3];
     for (int k = 0; k < 3; ++k) {
-        double mn = INFINITY, mx = -INFINITY;
-        for (int i = 0; i < n; ++i) {
-            mn = poly[cur][i][k] < mn ? poly[cur][i][k] : mn;
-            mx = poly[cur][i][k] > mx ? poly[cur][i][k] : mx;
-        }
-        float a = sgrt_round_down(mn), b = sgrt_round_up(mx);
-        a = a < lo[k] ? lo[k] : (a > hi[k] ? hi[k] : a);
-        b = b > hi[k] ? hi[k] : (b < lo[k] ? lo[k] : b);
-        if (a > b) /* only within the growth outside: keep it on the nearest face */
-            a = b;
-        out_lo[k] = a;
-        out_hi[k] = b;
+        const float lo = box->lo[k], hi = box->hi[k];
+        double eps = KD_CLIP_REL_EPS * (fabs((double)lo) + fabs((double)hi) + ((double)hi - lo)) + 1e-30;
+        plo[k] = (double)lo - eps;
+        phi[k] = (double)hi + eps;
     }
-    return 1;
+    return geom_clip_triangle(c->scene, r->prim, plo, phi, GEOM_CLIP_ALL, box, out);
 }
 
 /* Unsigned key with the order of the float (finite values; -0 is taken as +0,
@@ -184,7 +138,7 @@ static kd_axis_cost axis_cost(const kd_ctx *c, const float lo[3], const float hi
 static double split_cost(const kd_axis_cost *ac, float p, uint32_t nl, uint32_t nr)
 {
     double wl = (double)p - ac->lo, wr = (double)ac->hi - p;
-    double cost = ac->cost_t + ac->scale * ((ac->cap + ac->ring * wl) * nl + (ac->cap + ac->ring * wr) * nr);
+    double cost = geom_sah_cost(ac->cost_t, ac->scale, ac->cap + ac->ring * wl, nl, ac->cap + ac->ring * wr, nr);
     if (nl == 0 || nr == 0)
         cost *= KD_EMPTY_BONUS;
     return cost;
@@ -233,11 +187,11 @@ static void find_exact(const kd_ctx *c, const kd_ref *refs, uint32_t n, const fl
             continue;
         size_t m = 0;
         for (uint32_t i = 0; i < n; ++i) {
-            if (refs[i].lo[k] == refs[i].hi[k]) {
-                ev[m++] = kd_event_make(refs[i].lo[k], KD_PLANAR);
+            if (refs[i].box.lo[k] == refs[i].box.hi[k]) {
+                ev[m++] = kd_event_make(refs[i].box.lo[k], KD_PLANAR);
             } else {
-                ev[m++] = kd_event_make(refs[i].lo[k], KD_START);
-                ev[m++] = kd_event_make(refs[i].hi[k], KD_END);
+                ev[m++] = kd_event_make(refs[i].box.lo[k], KD_START);
+                ev[m++] = kd_event_make(refs[i].box.hi[k], KD_END);
             }
         }
         sort_events(ev, m, tmp);
@@ -295,7 +249,7 @@ static void find_binned(const kd_ctx *c, const kd_ref *refs, uint32_t n, const f
         memset(bn.end, 0, sizeof bn.end);
         memset(bn.planar, 0, sizeof bn.planar);
         for (uint32_t i = 0; i < n; ++i) {
-            float a = refs[i].lo[k], z = refs[i].hi[k];
+            float a = refs[i].box.lo[k], z = refs[i].box.hi[k];
             uint32_t s = bins_le(&bn, a, ((double)a - (double)lo[k]) * scale);
             uint32_t e = a == z ? bins_lt(&bn, z, s) : bins_lt(&bn, z, bins_le(&bn, z, ((double)z - lo[k]) * scale));
             bn.start[s]++;
@@ -326,7 +280,7 @@ static void find_binned(const kd_ctx *c, const kd_ref *refs, uint32_t n, const f
         size_t m = 0;
         uint32_t nl0 = 0, nr0 = 0;
         for (uint32_t i = 0; i < n; ++i) {
-            float a = refs[i].lo[k], z = refs[i].hi[k];
+            float a = refs[i].box.lo[k], z = refs[i].box.hi[k];
             nl0 += a <= A;
             nr0 += z > A;
             if (a == z) {
@@ -347,11 +301,12 @@ static void find_binned(const kd_ctx *c, const kd_ref *refs, uint32_t n, const f
 }
 
 /* Best split of a node: binned above KD_BIN_MIN references, exact below. */
-static kd_split find_split(const kd_ctx *c, const kd_ref *refs, uint32_t n, const float lo[3], const float hi[3],
-                           kd_event *ev, kd_event *tmp)
+static kd_split find_split(const kd_ctx *c, const kd_ref *refs, uint32_t n, const geom_box *box, kd_event *ev,
+                           kd_event *tmp)
 {
     kd_split best = {-1, 0.0f, 0, INFINITY};
-    double area = kd_box_area(lo, hi);
+    const float *lo = box->lo, *hi = box->hi;
+    double area = geom_box_area(box);
     if (!(area > 0.0))
         return best;
     if (n > KD_BIN_MIN)
@@ -371,18 +326,16 @@ void kd_free_bnode(kd_bnode *b)
     free(b);
 }
 
-kd_bnode *kd_build_node(kd_ctx *c, kd_ref *refs, uint32_t n, const float lo[3], const float hi[3],
-                            uint32_t depth)
+kd_bnode *kd_build_node(kd_ctx *c, kd_ref *refs, uint32_t n, const geom_box *box, uint32_t depth)
 {
     kd_bnode *b = sgrt_fault_calloc(1, sizeof *b);
-    if (!b || kd_failed(c)) {
+    if (!b || task_error_failed(&c->err)) {
         kd_fail(c);
         free(b);
         free(refs);
         return NULL;
     }
-    memcpy(b->lo, lo, sizeof b->lo);
-    memcpy(b->hi, hi, sizeof b->hi);
+    b->box = *box;
     kd_split sp = {-1, 0.0f, 0, INFINITY};
     if (n > c->leaf_size && depth < c->max_depth) {
         kd_event *ev = sgrt_fault_malloc(4 * (size_t)n * sizeof *ev);
@@ -392,7 +345,7 @@ kd_bnode *kd_build_node(kd_ctx *c, kd_ref *refs, uint32_t n, const float lo[3], 
             free(b);
             return NULL;
         }
-        sp = find_split(c, refs, n, lo, hi, ev, ev + 2 * (size_t)n);
+        sp = find_split(c, refs, n, box, ev, ev + 2 * (size_t)n);
         free(ev);
     }
     if (sp.axis < 0 || !(sp.cost < c->cost_i * n)) {
@@ -415,13 +368,9 @@ kd_bnode *kd_build_node(kd_ctx *c, kd_ref *refs, uint32_t n, const float lo[3], 
     /* Classify; straddling references are clipped to each child box. */
     int k = sp.axis;
     float p = sp.pos;
-    float clo[2][3], chi[2][3];
-    memcpy(clo[0], lo, sizeof clo[0]);
-    memcpy(chi[0], hi, sizeof chi[0]);
-    memcpy(clo[1], lo, sizeof clo[1]);
-    memcpy(chi[1], hi, sizeof chi[1]);
-    chi[0][k] = p;
-    clo[1][k] = p;
+    geom_box cbox[2] = {*box, *box};
+    cbox[0].hi[k] = p;
+    cbox[1].lo[k] = p;
     kd_ref *side[2] = {sgrt_fault_malloc((size_t)n * sizeof(kd_ref)), sgrt_fault_malloc((size_t)n * sizeof(kd_ref))};
     uint32_t cnt[2] = {0, 0};
     if (!side[0] || !side[1]) {
@@ -434,22 +383,22 @@ kd_bnode *kd_build_node(kd_ctx *c, kd_ref *refs, uint32_t n, const float lo[3], 
     }
     for (uint32_t i = 0; i < n; ++i) {
         const kd_ref *r = &refs[i];
-        if (r->lo[k] == p && r->hi[k] == p) {
+        if (r->box.lo[k] == p && r->box.hi[k] == p) {
             side[sp.planar_left ? 0 : 1][cnt[sp.planar_left ? 0 : 1]++] = *r;
-        } else if (r->hi[k] <= p) {
+        } else if (r->box.hi[k] <= p) {
             side[0][cnt[0]++] = *r;
-        } else if (r->lo[k] >= p) {
+        } else if (r->box.lo[k] >= p) {
             side[1][cnt[1]++] = *r;
         } else {
             for (int s = 0; s < 2; ++s) {
                 /* Clip against the child box intersected with the reference's box. */
-                float blo[3], bhi[3];
+                geom_box bb;
                 for (int j = 0; j < 3; ++j) {
-                    blo[j] = r->lo[j] > clo[s][j] ? r->lo[j] : clo[s][j];
-                    bhi[j] = r->hi[j] < chi[s][j] ? r->hi[j] : chi[s][j];
+                    bb.lo[j] = r->box.lo[j] > cbox[s].lo[j] ? r->box.lo[j] : cbox[s].lo[j];
+                    bb.hi[j] = r->box.hi[j] < cbox[s].hi[j] ? r->box.hi[j] : cbox[s].hi[j];
                 }
-                kd_ref q = {r->prim, {0, 0, 0}, {0, 0, 0}};
-                if (clip_triangle(c->scene, r->prim, blo, bhi, q.lo, q.hi))
+                kd_ref q = {r->prim, {{0, 0, 0}, {0, 0, 0}}};
+                if (clip_ref(c, r, &bb, &q.box))
                     side[s][cnt[s]++] = q;
             }
         }
@@ -458,8 +407,8 @@ kd_bnode *kd_build_node(kd_ctx *c, kd_ref *refs, uint32_t n, const float lo[3], 
     b->axis = (uint32_t)k;
     b->split = p;
 #pragma omp task shared(b) if (cnt[0] > KD_TASK_CUTOFF)
-    b->child[0] = kd_build_node(c, side[0], cnt[0], clo[0], chi[0], depth + 1);
-    b->child[1] = kd_build_node(c, side[1], cnt[1], clo[1], chi[1], depth + 1);
+    b->child[0] = kd_build_node(c, side[0], cnt[0], &cbox[0], depth + 1);
+    b->child[1] = kd_build_node(c, side[1], cnt[1], &cbox[1], depth + 1);
 #pragma omp taskwait
     if (!b->child[0] || !b->child[1]) {
         kd_free_bnode(b);

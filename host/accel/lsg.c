@@ -19,26 +19,18 @@
 #include "util/error.h"
 #include "util/fault.h"
 
-static int lsg_failed(lsg_ctx *c)
-{
-    int f;
-#pragma omp atomic read
-    f = c->sg.failed;
-    return f;
-}
-
 /* ---- recursion --------------------------------------------------------- */
 static void build_node(lsg_ctx *c, lsg_tnode *nd, uint32_t depth)
 {
     nd->res = 0;
     nd->child = NULL;
     lsg_split s;
-    if (lsg_failed(c) || nd->count <= c->sg.params.leaf_size || depth >= c->sg.params.max_depth ||
+    if (task_error_failed(&c->sg.err) || nd->count <= c->sg.params.leaf_size || depth >= c->sg.params.max_depth ||
         !lsg_choose_split(c, nd, depth, &s))
         return;
     lsg_tnode *ch = sgrt_fault_calloc(s.res + 1u, sizeof *ch); /* + the big primitives' child */
     if (!ch) {
-        sg_ctx_fail(&c->sg, SGRT_ERR_OUT_OF_MEMORY, "lsg: out of memory for %u nodes", s.res);
+        task_error_set(&c->sg.err, SGRT_ERR_OUT_OF_MEMORY, "lsg: out of memory for %u nodes", s.res);
         return;
     }
     if (!lsg_partition(c, nd, &s, ch)) {
@@ -113,7 +105,7 @@ static void put_leaf(lsg_flat *f, uint64_t slot, const lsg_tnode *nd)
 
 static void flatten(lsg_flat *f, const lsg_tnode *nd, uint64_t slot, uint32_t depth, uint32_t path)
 {
-    double a = sg_box_area(&nd->box);
+    double a = geom_box_area(&nd->box);
     if (!nd->res) {
         put_leaf(f, slot, nd);
         f->leaves++;
@@ -199,7 +191,7 @@ sgrt_status sgrt_build_lsg(const sgrt_scene *scene, const sgrt_accel_params *par
     c.sg.params = *params;
     c.sg.sah = sah;
     c.mode = loose_mode_from_env();
-    sg_box *pb = sgrt_fault_malloc((size_t)(nt ? nt : 1) * sizeof *pb);
+    geom_box *pb = sgrt_fault_malloc((size_t)(nt ? nt : 1) * sizeof *pb);
     lsg_data *d = sgrt_fault_calloc(1, sizeof *d);
     if (d)
         d->a.indices = sgrt_fault_malloc((size_t)(nt ? nt : 1) * sizeof(uint32_t));
@@ -211,12 +203,14 @@ sgrt_status sgrt_build_lsg(const sgrt_scene *scene, const sgrt_accel_params *par
     sgrt_status st = SGRT_OK;
     lsg_tnode top;
     memset(&top, 0, sizeof top);
-    sg_box root = {{INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY}};
+    int threads = params->threads ? (int)params->threads : omp_get_num_procs();
+    if ((st = geom_triangle_boxes(scene, name, threads, pb, sizeof *pb)) != SGRT_OK)
+        goto fail;
+    geom_box root;
+    geom_box_empty(&root);
     for (uint32_t i = 0; i < nt; ++i) {
         d->a.indices[i] = i;
-        if ((st = sg_triangle_box(scene, i, name, &pb[i])) != SGRT_OK)
-            goto fail;
-        sg_box_grow(&root, &pb[i]);
+        geom_box_grow(&root, &pb[i]);
     }
     sg_root_finish(&root, nt);
     c.prim_box = pb;
@@ -225,13 +219,12 @@ sgrt_status sgrt_build_lsg(const sgrt_scene *scene, const sgrt_accel_params *par
     top.begin = 0;
     top.count = nt;
     top.box = root;
-    int threads = params->threads ? (int)params->threads : omp_get_num_procs();
 #pragma omp parallel num_threads(threads)
 #pragma omp single
     build_node(&c, &top, 0);
 
-    if (c.sg.failed) {
-        st = sgrt_fail(c.sg.status, "%s", c.sg.message);
+    if (task_error_failed(&c.sg.err)) {
+        st = task_error_raise(&c.sg.err);
         goto fail_tree;
     }
     uint64_t total = 1 + count_below(&top);
@@ -278,7 +271,7 @@ sgrt_status sgrt_build_lsg(const sgrt_scene *scene, const sgrt_accel_params *par
     info->bytes_indices = 0;
     info->bytes_planes = (SGRT_SG_PLANE_HEADER + total * SGRT_LSG_NODE_PLANES) * sizeof(float);
     info->surface_area = f.area;
-    double ra = sg_box_area(&root);
+    double ra = geom_box_area(&root);
     info->sah_cost = ra > 0.0 ? f.sah / ra : f.sah;
     /* Stack bound (kernels/accel_lsg.h): at most sum (r - 1) over the inner
      * nodes of one root path; at least 1 so the array is never empty. */

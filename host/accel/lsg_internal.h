@@ -13,8 +13,8 @@
  *                figures of sgrt_accel_info plus the LSG extras (lsg_stats).
  *
  * Shared with the Splitted Grid (host/accel/sg_internal.h): the node words
- * (SG layout), sg_ctx and sg_ctx_fail for errors from any task, sg_pad (the
- * outward rounding of every stored plane), sg_box / sg_box_area, SG_MAX_DEPTH
+ * (SG layout), sg_ctx and its task_error for errors from any task, sg_pad (the
+ * outward rounding of every stored plane), SG_MAX_DEPTH
  * and SG_TASK_CUTOFF. Not shared, and why: sg_build_common's recursion
  * allocates exactly r children and two extra plane floats per node, so it
  * can hold neither the big-primitive leaf nor per-child loose boxes;
@@ -60,7 +60,7 @@ typedef struct lsg_tnode {
     uint32_t nbig;         /**< inner: big primitives at [begin, begin + nbig) */
     uint32_t axis, res;    /**< inner: split axis and resolution; res == 0: leaf */
     float reach;           /**< loose widening of the child relative to its slab width */
-    sg_box box;            /**< its loose box: what the traversal tests and can reach in it
+    geom_box box;            /**< its loose box: what the traversal tests and can reach in it
                                 (per child: its primitives' extent; unused when count == 0) */
     struct lsg_tnode *child; /**< inner: res children */
 } lsg_tnode;
@@ -76,7 +76,7 @@ typedef struct lsg_split {
  *  primitive data every task reads. */
 typedef struct lsg_ctx {
     sg_ctx sg;
-    const sg_box *prim_box; /**< bounds of every triangle (float, exact vertex bounds) */
+    const geom_box *prim_box; /**< bounds of every triangle (float, exact vertex bounds) */
     uint32_t *ids;          /**< triangle ids, partitioned in place */
     lsg_loose_mode mode;
 } lsg_ctx;

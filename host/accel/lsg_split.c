@@ -7,12 +7,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "accel/bounds.h"
 #include "accel/lsg_internal.h"
 #include "util/error.h"
 #include "util/fault.h"
 
-static double mid(const sg_box *b, uint32_t k) { return 0.5 * ((double)b->lo[k] + (double)b->hi[k]); }
+static double mid(const geom_box *b, uint32_t k) { return 0.5 * ((double)b->lo[k] + (double)b->hi[k]); }
 
 /* Cell of midpoint m in the grid [c0, c1] of r cells, clamped. */
 static uint32_t mid_cell(double c0, double c1, uint32_t r, double m)
@@ -25,7 +24,7 @@ static uint32_t mid_cell(double c0, double c1, uint32_t r, double m)
     return (uint32_t)u;
 }
 
-static int is_big(const lsg_split *s, const sg_box *b)
+static int is_big(const lsg_split *s, const geom_box *b)
 {
     return (double)b->hi[s->axis] - (double)b->lo[s->axis] > s->big_extent;
 }
@@ -53,12 +52,12 @@ static void make_split(lsg_split *s, uint32_t k, uint32_t r, double c0, double c
 }
 
 /* Area of box b with axis k cut to [lo, hi] (and to the box). */
-static double cut_area(const sg_box *b, uint32_t k, float lo, float hi)
+static double cut_area(const geom_box *b, uint32_t k, float lo, float hi)
 {
-    sg_box x = *b;
+    geom_box x = *b;
     x.lo[k] = lo > x.lo[k] ? lo : x.lo[k];
     x.hi[k] = hi < x.hi[k] ? hi : x.hi[k];
-    return sg_box_area(&x);
+    return geom_box_area(&x);
 }
 
 int lsg_choose_split(lsg_ctx *c, const lsg_tnode *nd, uint32_t depth, lsg_split *out)
@@ -87,7 +86,7 @@ int lsg_choose_split(lsg_ctx *c, const lsg_tnode *nd, uint32_t depth, lsg_split 
     }
     /* SAH over the child regions the traversal will really enter: the node
      * box cut along the axis to each child's loose interval. */
-    double A = sg_box_area(&nd->box);
+    double A = geom_box_area(&nd->box);
     double T = c->sg.params.cost_traversal, I = c->sg.params.cost_intersect;
     double best = I * (double)nd->count;
     int found = 0;
@@ -102,7 +101,7 @@ int lsg_choose_split(lsg_ctx *c, const lsg_tnode *nd, uint32_t depth, lsg_split 
             for (uint32_t i = 0; i < r; ++i)
                 lo[i] = INFINITY, hi[i] = -INFINITY, cnt[i] = 0;
             for (uint32_t i = 0; i < nd->count; ++i) {
-                const sg_box *b = &c->prim_box[c->ids[nd->begin + i]];
+                const geom_box *b = &c->prim_box[c->ids[nd->begin + i]];
                 if (is_big(&s, b)) {
                     ++nbig;
                     continue;
@@ -131,7 +130,7 @@ int lsg_choose_split(lsg_ctx *c, const lsg_tnode *nd, uint32_t depth, lsg_split 
                 /* the big primitives' child: its interval is their extent */
                 float bl = INFINITY, bh = -INFINITY;
                 for (uint32_t i = 0; i < nd->count; ++i) {
-                    const sg_box *b = &c->prim_box[c->ids[nd->begin + i]];
+                    const geom_box *b = &c->prim_box[c->ids[nd->begin + i]];
                     if (is_big(&s, b)) {
                         bl = b->lo[k] < bl ? b->lo[k] : bl;
                         bh = b->hi[k] > bh ? b->hi[k] : bh;
@@ -167,21 +166,21 @@ int lsg_partition(lsg_ctx *c, lsg_tnode *nd, const lsg_split *s, lsg_tnode *chil
     if (!tmp || !cell) {
         free(tmp);
         free(cell);
-        sg_ctx_fail(&c->sg, SGRT_ERR_OUT_OF_MEMORY, "lsg: out of memory for %u primitives", n);
+        task_error_set(&c->sg.err, SGRT_ERR_OUT_OF_MEMORY, "lsg: out of memory for %u primitives", n);
         return 0;
     }
     uint32_t cnt[SGRT_SG_MAX_RES + 1] = {0};
-    sg_box ext[SGRT_SG_MAX_RES + 1]; /* 3-D extent of each slot's primitives */
+    geom_box ext[SGRT_SG_MAX_RES + 1]; /* 3-D extent of each slot's primitives */
     for (uint32_t i = 0; i <= r; ++i)
         for (int j = 0; j < 3; ++j)
             ext[i].lo[j] = INFINITY, ext[i].hi[j] = -INFINITY;
     for (uint32_t i = 0; i < n; ++i) {
-        const sg_box *b = &c->prim_box[ids[i]];
+        const geom_box *b = &c->prim_box[ids[i]];
         /* slot 0: big primitives; 1 + q: cell q */
         uint32_t q = is_big(s, b) ? 0u : 1u + mid_cell(s->c0, s->c1, r, mid(b, k));
         cell[i] = (uint8_t)q;
         cnt[q]++;
-        sg_box_grow(&ext[q], b);
+        geom_box_grow(&ext[q], b);
     }
     uint32_t start[SGRT_SG_MAX_RES + 1], pos[SGRT_SG_MAX_RES + 1];
     uint32_t acc = 0;
@@ -236,8 +235,8 @@ int lsg_partition(lsg_ctx *c, lsg_tnode *nd, const lsg_split *s, lsg_tnode *chil
                 continue;
             float l = ch->box.lo[k], h = ch->box.hi[k];
             if (q < r) {
-                float sl = sgrt_round_down(s->c0 + (double)q * w - reach_lo);
-                float sh = sgrt_round_up(s->c0 + (double)(q + 1) * w + reach_hi);
+                float sl = geom_round_down(s->c0 + (double)q * w - reach_lo);
+                float sh = geom_round_up(s->c0 + (double)(q + 1) * w + reach_hi);
                 l = sl < l ? sl : l;
                 h = sh > h ? sh : h;
             }

@@ -10,8 +10,6 @@
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <omp.h>
-#include <stdarg.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -26,31 +24,6 @@ static uint64_t sg_inner_limit = SGRT_SG_MAX_INNER;
 void sg_set_inner_limit_for_tests(uint64_t limit)
 {
     sg_inner_limit = limit ? limit : SGRT_SG_MAX_INNER;
-}
-
-void sg_ctx_fail(sg_ctx *c, sgrt_status status, const char *fmt, ...)
-{
-    char msg[sizeof c->message];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(msg, sizeof msg, fmt, ap);
-    va_end(ap);
-#pragma omp critical(sg_fail)
-    {
-        if (!c->failed) {
-            c->status = status;
-            memcpy(c->message, msg, sizeof msg);
-            c->failed = 1;
-        }
-    }
-}
-
-static int sg_failed(sg_ctx *c)
-{
-    int f;
-#pragma omp atomic read
-    f = c->failed;
-    return f;
 }
 
 /* ---- chunk arrays ------------------------------------------------------ */
@@ -90,23 +63,23 @@ static void set_node(sg_chunk *ch, uint64_t slot, uint32_t w0, uint32_t w1)
 }
 
 /* ---- recursion --------------------------------------------------------- */
-static void build_node(sg_ctx *c, sg_chunk *ch, sg_ref *refs, uint32_t n, const sg_box *box, uint32_t depth,
+static void build_node(sg_ctx *c, sg_chunk *ch, sg_ref *refs, uint32_t n, const geom_box *box, uint32_t depth,
                        uint32_t path, uint64_t slot);
 
-static void build_chunk(sg_ctx *c, sg_chunk *ch, sg_ref *refs, uint32_t n, sg_box box, uint32_t depth,
+static void build_chunk(sg_ctx *c, sg_chunk *ch, sg_ref *refs, uint32_t n, geom_box box, uint32_t depth,
                         uint32_t path)
 {
     build_node(c, ch, refs, n, &box, depth, path, SG_ROOT_SLOT);
 }
 
-static void make_leaf(sg_ctx *c, sg_chunk *ch, sg_ref *refs, uint32_t n, const sg_box *box, uint32_t depth,
+static void make_leaf(sg_ctx *c, sg_chunk *ch, sg_ref *refs, uint32_t n, const geom_box *box, uint32_t depth,
                       uint64_t slot)
 {
     uint64_t total;
 #pragma omp atomic capture
     total = c->ref_total += n;
     if (n > SGRT_SG_COUNT_MASK || total > UINT32_MAX) {
-        sg_ctx_fail(c, SGRT_ERR_LIMIT,
+        task_error_set(&c->err, SGRT_ERR_LIMIT,
                     "sg: more than %u primitive references (the 32-bit index offset of a leaf, "
                     "SG layout word 1); lower --depth or raise --leaf",
                     UINT32_MAX);
@@ -115,7 +88,7 @@ static void make_leaf(sg_ctx *c, sg_chunk *ch, sg_ref *refs, uint32_t n, const s
         return;
     }
     if (!grow((void **)&ch->indices, &ch->cap_indices, ch->num_indices + n, sizeof(uint32_t))) {
-        sg_ctx_fail(c, SGRT_ERR_OUT_OF_MEMORY, "sg: out of memory for %llu primitive indices",
+        task_error_set(&c->err, SGRT_ERR_OUT_OF_MEMORY, "sg: out of memory for %llu primitive indices",
                     (unsigned long long)(ch->num_indices + n));
         free(refs);
         set_node(ch, slot, sgrt_sg_leaf_word(0), 0);
@@ -126,7 +99,7 @@ static void make_leaf(sg_ctx *c, sg_chunk *ch, sg_ref *refs, uint32_t n, const s
         ch->indices[ch->num_indices++] = refs[i].prim;
     free(refs);
     set_node(ch, slot, sgrt_sg_leaf_word(n), n ? off : 0);
-    double a = sg_box_area(box);
+    double a = geom_box_area(box);
     ch->stats.leaves++;
     ch->stats.refs += n;
     ch->stats.leaf_depth_sum += depth;
@@ -135,11 +108,11 @@ static void make_leaf(sg_ctx *c, sg_chunk *ch, sg_ref *refs, uint32_t n, const s
     ch->stats.sah += a * (double)c->params.cost_intersect * (double)n;
 }
 
-static void build_node(sg_ctx *c, sg_chunk *ch, sg_ref *refs, uint32_t n, const sg_box *box, uint32_t depth,
+static void build_node(sg_ctx *c, sg_chunk *ch, sg_ref *refs, uint32_t n, const geom_box *box, uint32_t depth,
                        uint32_t path, uint64_t slot)
 {
     sg_split s;
-    if (sg_failed(c) || n <= c->params.leaf_size || depth >= c->params.max_depth ||
+    if (task_error_failed(&c->err) || n <= c->params.leaf_size || depth >= c->params.max_depth ||
         !sg_choose_split(c, refs, n, box, depth, &s)) {
         make_leaf(c, ch, refs, n, box, depth, slot);
         return;
@@ -152,7 +125,7 @@ static void build_node(sg_ctx *c, sg_chunk *ch, sg_ref *refs, uint32_t n, const 
 #pragma omp atomic capture
     nodes = c->node_total += r;
     if (inner > sg_inner_limit || nodes >= UINT32_MAX) {
-        sg_ctx_fail(c, SGRT_ERR_LIMIT,
+        task_error_set(&c->err, SGRT_ERR_LIMIT,
                     inner > sg_inner_limit
                         ? "sg: more than %u inner nodes (the 24-bit plane index of SG layout word 0); "
                           "lower --depth or --res, or raise --leaf"
@@ -164,7 +137,7 @@ static void build_node(sg_ctx *c, sg_chunk *ch, sg_ref *refs, uint32_t n, const 
     }
     if (!grow((void **)&ch->planes, &ch->cap_inner, ch->num_inner + 1, stride * sizeof(float)) ||
         !grow((void **)&ch->nodes, &ch->cap_nodes, ch->num_nodes + r, 2 * sizeof(uint32_t))) {
-        sg_ctx_fail(c, SGRT_ERR_OUT_OF_MEMORY, "sg: out of memory for %llu nodes",
+        task_error_set(&c->err, SGRT_ERR_OUT_OF_MEMORY, "sg: out of memory for %llu nodes",
                     (unsigned long long)(ch->num_nodes + r));
         make_leaf(c, ch, refs, 0, box, depth, slot);
         return;
@@ -180,7 +153,7 @@ static void build_node(sg_ctx *c, sg_chunk *ch, sg_ref *refs, uint32_t n, const 
     for (uint64_t i = first; i < first + r; ++i)
         set_node(ch, i, sgrt_sg_leaf_word(0), 0);
     set_node(ch, slot, sgrt_sg_inner_word(s.axis, r, (uint32_t)plane), (uint32_t)first);
-    double a = sg_box_area(box);
+    double a = geom_box_area(box);
     ch->stats.inner++;
     ch->stats.area += a;
     ch->stats.sah += a * (double)c->params.cost_traversal * (double)r;
@@ -197,14 +170,14 @@ static void build_node(sg_ctx *c, sg_chunk *ch, sg_ref *refs, uint32_t n, const 
     for (uint32_t i = 2; i < stride && i < 4; ++i)
         ch->planes[plane * stride + i] = extra[i];
     for (uint32_t i = 0; i < r; ++i) {
-        sg_box cb = *box;
+        geom_box cb = *box;
         cb.lo[s.axis] = sg_boundary(s.p0, s.p1, r, i) - s.pad;
         cb.hi[s.axis] = sg_boundary(s.p0, s.p1, r, i + 1) + s.pad;
         if (count[i] > SG_TASK_CUTOFF) {
             sg_chunk *sub = sgrt_fault_calloc(1, sizeof *sub);
             if (!sub || !grow((void **)&ch->ext, &ch->cap_ext, ch->num_ext + 1, sizeof(sg_ext))) {
                 free(sub);
-                sg_ctx_fail(c, SGRT_ERR_OUT_OF_MEMORY, "sg: out of memory for a subtree");
+                task_error_set(&c->err, SGRT_ERR_OUT_OF_MEMORY, "sg: out of memory for a subtree");
                 for (uint32_t j = i; j < r; ++j)
                     free(child[j]);
                 return;
@@ -286,7 +259,7 @@ void sg_arrays_release(sg_arrays *a)
     a->planes = NULL;
 }
 
-void sg_write_root_header(float *planes, const sg_box *root)
+void sg_write_root_header(float *planes, const geom_box *root)
 {
     for (int k = 0; k < 3; ++k) {
         planes[k] = root->lo[k];
@@ -318,28 +291,7 @@ sgrt_status sg_check_params(const sgrt_accel_params *params, int sah, const char
     return SGRT_OK;
 }
 
-sgrt_status sg_triangle_box(const sgrt_scene *scene, uint32_t i, const char *name, sg_box *out)
-{
-    for (int v = 0; v < 3; ++v) {
-        uint32_t vi = scene->indices[3 * (size_t)i + v];
-        if (vi >= scene->num_vertices)
-            return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "%s: triangle %u uses vertex %u of %u", name, i, vi,
-                             scene->num_vertices);
-        const float *p = &scene->vertices[3 * (size_t)vi];
-        for (int k = 0; k < 3; ++k) {
-            if (!isfinite(p[k]))
-                return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "%s: triangle %u has a non-finite vertex (%g)", name, i,
-                                 (double)p[k]);
-            if (v == 0 || p[k] < out->lo[k])
-                out->lo[k] = p[k];
-            if (v == 0 || p[k] > out->hi[k])
-                out->hi[k] = p[k];
-        }
-    }
-    return SGRT_OK;
-}
-
-void sg_root_finish(sg_box *root, uint32_t num_triangles)
+void sg_root_finish(geom_box *root, uint32_t num_triangles)
 {
     for (int k = 0; k < 3; ++k) {
         if (num_triangles == 0) {
@@ -376,29 +328,27 @@ sgrt_status sg_build_common(const sgrt_scene *scene, const sgrt_accel_params *pa
         free(d);
         return sgrt_fail(SGRT_ERR_OUT_OF_MEMORY, "%s: out of memory for %u references", name, nt);
     }
-    sg_box root = {{INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY}};
+    int threads = params->threads ? (int)params->threads : omp_get_num_procs();
+    sgrt_status bst = geom_triangle_boxes(scene, name, threads, &refs[0].box, sizeof *refs);
+    if (bst != SGRT_OK) {
+        free(refs), free(top), free(d);
+        return bst;
+    }
+    geom_box root;
+    geom_box_empty(&root);
     for (uint32_t i = 0; i < nt; ++i) {
-        sg_box b;
-        sgrt_status bst = sg_triangle_box(scene, i, name, &b);
-        if (bst != SGRT_OK) {
-            free(refs), free(top), free(d);
-            return bst;
-        }
         refs[i].prim = i;
-        memcpy(refs[i].lo, b.lo, sizeof b.lo);
-        memcpy(refs[i].hi, b.hi, sizeof b.hi);
-        sg_box_grow(&root, &b);
+        geom_box_grow(&root, &refs[i].box);
     }
     sg_root_finish(&root, nt);
 
-    int threads = params->threads ? (int)params->threads : omp_get_num_procs();
 #pragma omp parallel num_threads(threads)
 #pragma omp single
     build_chunk(&c, top, refs, nt, root, 0, 0);
 
     sgrt_status st = SGRT_OK;
-    if (c.failed) {
-        st = sgrt_fail(c.status, "%s", c.message);
+    if (task_error_failed(&c.err)) {
+        st = task_error_raise(&c.err);
         goto fail;
     }
     sg_totals t = {1, 0, 0, {0}};
@@ -428,7 +378,7 @@ sgrt_status sg_build_common(const sgrt_scene *scene, const sgrt_accel_params *pa
     info->bytes_indices = t.indices * sizeof(uint32_t);
     info->bytes_planes = (SGRT_SG_PLANE_HEADER + t.inner * stride) * sizeof(float);
     info->surface_area = t.stats.area;
-    double ra = sg_box_area(&root);
+    double ra = geom_box_area(&root);
     info->sah_cost = ra > 0.0 ? t.stats.sah / ra : t.stats.sah;
     /* Stack bound (kernels/accel_sg.h): at most sum (r - 1) over the inner
      * nodes of one root path; at least 1 so the array is never empty. */

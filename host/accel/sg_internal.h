@@ -10,10 +10,14 @@
  *   sg_split.c  the choice of a split at one node: the bounding planes (the
  *               extent of the node's primitives along an axis) and the
  *               resolution and axis, uniform (round robin, fixed r) or SAH
- *               (seed slide "SAH construction algorithm");
- *   sg_clip.c   exact clipping of a triangle to a box (Sutherland-Hodgman in
- *               double, rounded outward), so that a reference is duplicated
- *               only into the cells the triangle really overlaps.
+ *               (seed slide "SAH construction algorithm"), and the
+ *               distribution of the references to the cells, a reference
+ *               spanning several cells clipped exactly to each
+ *               (geom_clip_triangle, host/accel/geometry.h), so that it is
+ *               duplicated only into the cells the triangle really meets.
+ * Boxes, triangle bounds, the clipper and outward rounding are the host
+ * geometry layer's (geometry.h); errors from the tasks go through
+ * task_error.h.
  *
  * Robustness contract between builder and kernel (kernels/accel_sg.h):
  *  - a node's box is the region the traversal can reach in it: the root box,
@@ -31,9 +35,8 @@
  * every hit point inside some visited cell that references its triangle.
  *
  * The Loose Splitted Grid shares the node words of the SG layout,
- * sg_pad, the parameter checks, the triangle bounds and root box
- * (sg_check_params, sg_triangle_box, sg_root_finish), the clipping and the
- * split-cost helpers, but has its own build
+ * sg_pad, the parameter checks and the root box (sg_check_params,
+ * sg_root_finish), but has its own build
  * driver: it needs r + 1 children (the big primitives' child) and a loose
  * box per child, which sg_build_common does not allow. See
  * host/accel/lsg_internal.h for what is shared and what differs.
@@ -45,6 +48,8 @@
 #include <stdint.h>
 
 #include "accel/accel.h"
+#include "accel/geometry.h"
+#include "accel/task_error.h"
 
 /** Deepest tree the builder makes (the depth parameter is refused above). */
 #define SG_MAX_DEPTH 64u
@@ -55,16 +60,11 @@
 /** A cell must be at least this many pads wide for its axis to be split. */
 #define SG_MIN_CELL_PADS 64.0f
 
-/** Axis-aligned box, float like the kernel. */
-typedef struct sg_box {
-    float lo[3], hi[3];
-} sg_box;
-
 /** One primitive reference at a node: triangle id and the bounds of the
  *  triangle clipped to the node's (padded) box. 28 bytes. */
 typedef struct sg_ref {
     uint32_t prim;
-    float lo[3], hi[3];
+    geom_box box;
 } sg_ref;
 
 /** The split chosen at one inner node. */
@@ -122,7 +122,7 @@ typedef struct sg_variant {
      *  gets the size of child i. Writes the node's plane floats beyond [0]
      *  and [1] to planes_extra (none in the SG, whose stride is 2: the hook
      *  dates from when the LSG used this driver with stride 4). Returns 0 on failure (error recorded in ctx). */
-    int (*distribute)(struct sg_ctx *c, const sg_ref *refs, uint32_t n, const sg_box *box,
+    int (*distribute)(struct sg_ctx *c, const sg_ref *refs, uint32_t n, const geom_box *box,
                       const sg_split *split, sg_ref **out_refs, uint32_t *out_counts, float *planes_extra);
 } sg_variant;
 
@@ -132,10 +132,7 @@ typedef struct sg_ctx {
     sgrt_accel_params params;
     int sah;                   /**< SAH build (else uniform) */
     const sg_variant *variant;
-    /* error from any task: first one wins */
-    int failed;
-    sgrt_status status;
-    char message[512];
+    task_error err;            /**< the first error of any task */
     uint64_t inner_total;      /**< atomic: inner nodes so far (limit check) */
     uint64_t ref_total;        /**< atomic: leaf references so far */
     uint64_t node_total;       /**< atomic: nodes so far */
@@ -187,56 +184,28 @@ typedef struct sg_arrays {
 void sg_arrays_release(sg_arrays *a);
 
 /** Write the planes header: root box lo in [0..2], hi in [4..6], [3] = [7] = 0. */
-void sg_write_root_header(float *planes, const sg_box *root);
-
-/** Surface area of a box (double). */
-double sg_box_area(const sg_box *b);
+void sg_write_root_header(float *planes, const geom_box *root);
 
 /** The parameter checks both grid builders share (resolution, depth, SAH
  *  costs when sah), each refusal naming the option; `name` is the
  *  structure's name for the message. */
 sgrt_status sg_check_params(const sgrt_accel_params *params, int sah, const char *name);
 
-/** Float bounds of triangle i (its vertex indices and finite coordinates
- *  checked, the refusal naming the triangle). */
-sgrt_status sg_triangle_box(const sgrt_scene *scene, uint32_t i, const char *name, sg_box *out);
-
-/** Grow `root` (start: lo = +inf, hi = -inf) by a triangle's box. */
-static inline void sg_box_grow(sg_box *root, const sg_box *b)
-{
-    for (int k = 0; k < 3; ++k) {
-        root->lo[k] = b->lo[k] < root->lo[k] ? b->lo[k] : root->lo[k];
-        root->hi[k] = b->hi[k] > root->hi[k] ? b->hi[k] : root->hi[k];
-    }
-}
-
 /** The root box of both grids: the union of the triangles' boxes grown by
  *  sg_pad on every axis; all zero for an empty scene. */
-void sg_root_finish(sg_box *root, uint32_t num_triangles);
-
-/** Record a failure from any thread (first wins). */
-void sg_ctx_fail(sg_ctx *c, sgrt_status status, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 3, 4)))
-#endif
-    ;
+void sg_root_finish(geom_box *root, uint32_t num_triangles);
 
 /** Choose the split of a node with n references, or return 0 for a leaf.
  *  Uniform: axis round robin from depth % 3 (skipping axes too thin to
  *  split), resolution params.resolution. SAH: min over axes and r in
  *  2..params.resolution of r*T + I * sum_i (A_i / A) p_i; 0 when no split is
  *  cheaper than I * n. */
-int sg_choose_split(sg_ctx *c, const sg_ref *refs, uint32_t n, const sg_box *box, uint32_t depth,
+int sg_choose_split(sg_ctx *c, const sg_ref *refs, uint32_t n, const geom_box *box, uint32_t depth,
                     sg_split *out);
-
-/** Bounds of triangle `prim` clipped to `box` (already grown by the pads);
- *  falls back to the triangle's bounds intersected with the box when the
- *  clipped polygon vanishes numerically, so a primitive is never lost. */
-void sg_clip_triangle(const sgrt_scene *scene, uint32_t prim, const sg_box *box, float lo[3], float hi[3]);
 
 /** SG's distribute hook: duplicate each reference into every cell it
  *  overlaps, re-clipping those that span several cells. */
-int sg_distribute_split(sg_ctx *c, const sg_ref *refs, uint32_t n, const sg_box *box, const sg_split *split,
+int sg_distribute_split(sg_ctx *c, const sg_ref *refs, uint32_t n, const geom_box *box, const sg_split *split,
                         sg_ref **out_refs, uint32_t *out_counts, float *planes_extra);
 
 /** Lower the inner-node limit (tests only: reaching 2^24 inner nodes takes

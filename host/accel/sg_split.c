@@ -15,8 +15,8 @@ static int axis_planes(const sg_ref *refs, uint32_t n, int k, float *p0, float *
 {
     float lo = INFINITY, hi = -INFINITY;
     for (uint32_t i = 0; i < n; ++i) {
-        lo = refs[i].lo[k] < lo ? refs[i].lo[k] : lo;
-        hi = refs[i].hi[k] > hi ? refs[i].hi[k] : hi;
+        lo = refs[i].box.lo[k] < lo ? refs[i].box.lo[k] : lo;
+        hi = refs[i].box.hi[k] > hi ? refs[i].box.hi[k] : hi;
     }
     if (!(hi > lo))
         return 0;
@@ -32,7 +32,7 @@ static int wide_enough(float p0, float p1, float pad, uint32_t r)
     return (p1 - p0) / (float)r >= SG_MIN_CELL_PADS * pad;
 }
 
-int sg_choose_split(sg_ctx *c, const sg_ref *refs, uint32_t n, const sg_box *box, uint32_t depth,
+int sg_choose_split(sg_ctx *c, const sg_ref *refs, uint32_t n, const geom_box *box, uint32_t depth,
                     sg_split *out)
 {
     float p0[3], p1[3], pad[3];
@@ -53,7 +53,7 @@ int sg_choose_split(sg_ctx *c, const sg_ref *refs, uint32_t n, const sg_box *box
     /* SAH: every cell of a split has the same box (the node box with the
      * axis cut to one slab of the planes), so sum_i A_i p_i = A_cell * the
      * references after the split, duplicates included. */
-    double A = sg_box_area(box);
+    double A = geom_box_area(box);
     double T = c->params.cost_traversal, I = c->params.cost_intersect;
     double best = I * (double)n;
     int found = 0;
@@ -64,8 +64,8 @@ int sg_choose_split(sg_ctx *c, const sg_ref *refs, uint32_t n, const sg_box *box
         memset(sum, 0, sizeof sum);
         double span = (double)p1[k] - (double)p0[k];
         for (uint32_t i = 0; i < n; ++i) {
-            double ulo = ((double)refs[i].lo[k] - pad[k] - p0[k]) / span;
-            double uhi = ((double)refs[i].hi[k] + pad[k] - p0[k]) / span;
+            double ulo = ((double)refs[i].box.lo[k] - pad[k] - p0[k]) / span;
+            double uhi = ((double)refs[i].box.hi[k] + pad[k] - p0[k]) / span;
             for (uint32_t r = 2; r <= rmax; ++r) {
                 double a = ulo * r, b = uhi * r;
                 uint32_t ca = a <= 0.0 ? 0u : (a >= r - 1 ? r - 1 : (uint32_t)a);
@@ -76,10 +76,10 @@ int sg_choose_split(sg_ctx *c, const sg_ref *refs, uint32_t n, const sg_box *box
         for (uint32_t r = 2; r <= rmax; ++r) {
             if (!wide_enough(p0[k], p1[k], pad[k], r))
                 break;
-            sg_box cell = *box;
+            geom_box cell = *box;
             cell.lo[k] = p0[k];
             cell.hi[k] = sg_boundary(p0[k], p1[k], r, 1);
-            double ratio = A > 0.0 ? sg_box_area(&cell) / A : 1.0 / r;
+            double ratio = A > 0.0 ? geom_box_area(&cell) / A : 1.0 / r;
             double cost = (double)r * T + I * ratio * (double)sum[r];
             if (cost < best) {
                 best = cost;
@@ -91,27 +91,27 @@ int sg_choose_split(sg_ctx *c, const sg_ref *refs, uint32_t n, const sg_box *box
     return found;
 }
 
-int sg_distribute_split(sg_ctx *c, const sg_ref *refs, uint32_t n, const sg_box *box, const sg_split *s,
+int sg_distribute_split(sg_ctx *c, const sg_ref *refs, uint32_t n, const geom_box *box, const sg_split *s,
                         sg_ref **out_refs, uint32_t *out_counts, float *planes_extra)
 {
     (void)planes_extra;
     uint32_t r = s->res, k = s->axis;
     uint8_t *cells = sgrt_fault_malloc(2 * (size_t)(n ? n : 1));
     if (!cells) {
-        sg_ctx_fail(c, SGRT_ERR_OUT_OF_MEMORY, "sg: out of memory for %u cell ranges", n);
+        task_error_set(&c->err, SGRT_ERR_OUT_OF_MEMORY, "sg: out of memory for %u cell ranges", n);
         return 0;
     }
     for (uint32_t i = 0; i < r; ++i)
         out_counts[i] = 0;
     for (uint32_t i = 0; i < n; ++i) {
-        uint32_t a = sg_cell(s->p0, s->p1, r, (double)refs[i].lo[k] - s->pad);
-        uint32_t b = sg_cell(s->p0, s->p1, r, (double)refs[i].hi[k] + s->pad);
+        uint32_t a = sg_cell(s->p0, s->p1, r, (double)refs[i].box.lo[k] - s->pad);
+        uint32_t b = sg_cell(s->p0, s->p1, r, (double)refs[i].box.hi[k] + s->pad);
         cells[2 * i] = (uint8_t)a;
         cells[2 * i + 1] = (uint8_t)b;
         for (uint32_t j = a; j <= b; ++j)
             out_counts[j]++;
     }
-    sg_box cb[SGRT_SG_MAX_RES];
+    geom_box cb[SGRT_SG_MAX_RES];
     for (uint32_t j = 0; j < r; ++j) {
         out_refs[j] = NULL;
         cb[j] = *box;
@@ -125,7 +125,7 @@ int sg_distribute_split(sg_ctx *c, const sg_ref *refs, uint32_t n, const sg_box 
                 for (uint32_t q = 0; q < j; ++q)
                     free(out_refs[q]);
                 free(cells);
-                sg_ctx_fail(c, SGRT_ERR_OUT_OF_MEMORY, "sg: out of memory for %u references", out_counts[j]);
+                task_error_set(&c->err, SGRT_ERR_OUT_OF_MEMORY, "sg: out of memory for %u references", out_counts[j]);
                 return 0;
             }
             out_counts[j] = 0;
@@ -137,21 +137,27 @@ int sg_distribute_split(sg_ctx *c, const sg_ref *refs, uint32_t n, const sg_box 
             *d = refs[i];
             if (a != b) {
                 /* Spans several cells: clip the triangle to the cell. */
-                float lo[3], hi[3];
-                sg_clip_triangle(c->scene, refs[i].prim, &cb[j], lo, hi);
+                /* Only the planes the triangle crosses; a triangle that
+                 * only touches the cell within rounding keeps its own
+                 * bounds (clamped), so that no primitive is ever lost. */
+                geom_box cl;
+                double plo[3], phi[3];
+                for (int q = 0; q < 3; ++q)
+                    plo[q] = cb[j].lo[q], phi[q] = cb[j].hi[q];
+                geom_clip_triangle(c->scene, refs[i].prim, plo, phi, GEOM_CLIP_CROSSED, &cb[j], &cl);
                 for (int q = 0; q < 3; ++q) {
-                    float l = lo[q] > d->lo[q] ? lo[q] : d->lo[q];
-                    float h = hi[q] < d->hi[q] ? hi[q] : d->hi[q];
+                    float l = cl.lo[q] > d->box.lo[q] ? cl.lo[q] : d->box.lo[q];
+                    float h = cl.hi[q] < d->box.hi[q] ? cl.hi[q] : d->box.hi[q];
                     if (l <= h)
-                        d->lo[q] = l, d->hi[q] = h;
+                        d->box.lo[q] = l, d->box.hi[q] = h;
                 }
             }
-            if (d->lo[k] < cb[j].lo[k])
-                d->lo[k] = cb[j].lo[k];
-            if (d->hi[k] > cb[j].hi[k])
-                d->hi[k] = cb[j].hi[k];
-            if (d->lo[k] > d->hi[k])
-                d->lo[k] = d->hi[k] = d->lo[k] > cb[j].hi[k] ? cb[j].hi[k] : cb[j].lo[k];
+            if (d->box.lo[k] < cb[j].lo[k])
+                d->box.lo[k] = cb[j].lo[k];
+            if (d->box.hi[k] > cb[j].hi[k])
+                d->box.hi[k] = cb[j].hi[k];
+            if (d->box.lo[k] > d->box.hi[k])
+                d->box.lo[k] = d->box.hi[k] = d->box.lo[k] > cb[j].hi[k] ? cb[j].hi[k] : cb[j].lo[k];
         }
     }
     free(cells);
