@@ -78,7 +78,7 @@ sgrt_status sgrt_build_bvh(const sgrt_scene *scene, const sgrt_accel_params *par
             goto done;
         }
         /* Phase 1: triangle boxes (invalid triangles are refused). */
-        if ((st = geom_triangle_boxes(scene, "bvh", threads, &prims[0].box, sizeof *prims)) != SGRT_OK)
+        if ((st = geom_triangle_boxes(scene, "bvh", threads, &prims[0].box, sizeof *prims, NULL)) != SGRT_OK)
             goto done;
         for (uint32_t t = 0; t < n; ++t)
             prims[t].id = t;

@@ -62,7 +62,7 @@ sgrt_status geom_triangle_box(const sgrt_scene *scene, uint32_t i, const char *n
 }
 
 sgrt_status geom_triangle_boxes(const sgrt_scene *scene, const char *name, int threads, geom_box *first,
-                                size_t stride)
+                                size_t stride, geom_box *bounds)
 {
     int64_t n = (int64_t)scene->num_triangles;
     int bad = 0;
@@ -75,6 +75,11 @@ sgrt_status geom_triangle_boxes(const sgrt_scene *scene, const char *name, int t
         sgrt_status st = geom_triangle_box(scene, (uint32_t)t, name, (geom_box *)((char *)first + (size_t)t * stride));
         if (st != SGRT_OK)
             return st;
+    }
+    if (bounds) {
+        geom_box_empty(bounds);
+        for (int64_t t = 0; t < n; ++t)
+            geom_box_grow(bounds, (const geom_box *)((const char *)first + (size_t)t * stride));
     }
     return SGRT_OK;
 }

@@ -127,10 +127,11 @@ sgrt_status geom_triangle_box(const sgrt_scene *scene, uint32_t i, const char *n
 /** geom_triangle_box for every triangle, in parallel over `threads`
  *  OpenMP threads: the box of triangle i goes to the geom_box at
  *  (char *)first + i * stride (an array of boxes, or the box member of an
- *  array of references). The refusal names the first bad triangle in
- *  triangle order, whatever the thread count. */
+ *  array of references). With `bounds` (may be NULL) also their union,
+ *  grown in triangle order (empty for no triangles). The refusal names the
+ *  first bad triangle in triangle order, whatever the thread count. */
 sgrt_status geom_triangle_boxes(const sgrt_scene *scene, const char *name, int threads, geom_box *first,
-                                size_t stride);
+                                size_t stride, geom_box *bounds);
 
 /** Which planes geom_clip_triangle clips by. */
 typedef enum geom_clip_planes {

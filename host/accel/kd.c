@@ -112,18 +112,15 @@ sgrt_status sgrt_build_kd(const sgrt_scene *scene, const sgrt_accel_params *para
         return SGRT_ERR_OUT_OF_MEMORY;
     }
     /* Phase 1: one reference per triangle, its box. */
-    sgrt_status st = geom_triangle_boxes(scene, "kd", threads, &refs[0].box, sizeof *refs);
+    geom_box root;
+    sgrt_status st = geom_triangle_boxes(scene, "kd", threads, &refs[0].box, sizeof *refs, &root);
     if (st != SGRT_OK) {
         free(refs);
         free(d);
         return st;
     }
-    geom_box root;
-    geom_box_empty(&root);
-    for (uint32_t i = 0; i < n; ++i) {
+    for (uint32_t i = 0; i < n; ++i)
         refs[i].prim = i;
-        geom_box_grow(&root, &refs[i].box);
-    }
     if (n == 0)
         for (int k = 0; k < 3; ++k)
             root.lo[k] = root.hi[k] = 0.0f; /* an empty leaf; the kernel's box test still misses nothing to miss */

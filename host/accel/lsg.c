@@ -204,14 +204,11 @@ sgrt_status sgrt_build_lsg(const sgrt_scene *scene, const sgrt_accel_params *par
     lsg_tnode top;
     memset(&top, 0, sizeof top);
     int threads = params->threads ? (int)params->threads : omp_get_num_procs();
-    if ((st = geom_triangle_boxes(scene, name, threads, pb, sizeof *pb)) != SGRT_OK)
-        goto fail;
     geom_box root;
-    geom_box_empty(&root);
-    for (uint32_t i = 0; i < nt; ++i) {
+    if ((st = geom_triangle_boxes(scene, name, threads, pb, sizeof *pb, &root)) != SGRT_OK)
+        goto fail;
+    for (uint32_t i = 0; i < nt; ++i)
         d->a.indices[i] = i;
-        geom_box_grow(&root, &pb[i]);
-    }
     sg_root_finish(&root, nt);
     c.prim_box = pb;
     c.ids = d->a.indices;

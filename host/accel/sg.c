@@ -329,17 +329,14 @@ sgrt_status sg_build_common(const sgrt_scene *scene, const sgrt_accel_params *pa
         return sgrt_fail(SGRT_ERR_OUT_OF_MEMORY, "%s: out of memory for %u references", name, nt);
     }
     int threads = params->threads ? (int)params->threads : omp_get_num_procs();
-    sgrt_status bst = geom_triangle_boxes(scene, name, threads, &refs[0].box, sizeof *refs);
+    geom_box root;
+    sgrt_status bst = geom_triangle_boxes(scene, name, threads, &refs[0].box, sizeof *refs, &root);
     if (bst != SGRT_OK) {
         free(refs), free(top), free(d);
         return bst;
     }
-    geom_box root;
-    geom_box_empty(&root);
-    for (uint32_t i = 0; i < nt; ++i) {
+    for (uint32_t i = 0; i < nt; ++i)
         refs[i].prim = i;
-        geom_box_grow(&root, &refs[i].box);
-    }
     sg_root_finish(&root, nt);
 
 #pragma omp parallel num_threads(threads)

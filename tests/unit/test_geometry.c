@@ -62,11 +62,13 @@ static void test_triangle_boxes(void **state)
     memcpy(m.v, v, sizeof v);
     const uint32_t idx[6] = {0, 1, 2, 3, 2, 1};
     memcpy(m.idx, idx, sizeof idx);
-    geom_box out[2];
-    assert_int_equal(geom_triangle_boxes(&m.s, "test", 2, out, sizeof out[0]), SGRT_OK);
+    geom_box out[2], all;
+    assert_int_equal(geom_triangle_boxes(&m.s, "test", 2, out, sizeof out[0], &all), SGRT_OK);
     const geom_box want0 = {{-1, -2, 0}, {1, 5, 3}}, want1 = {{-1, -2, 0.5f}, {7, 7, 7}};
     assert_memory_equal(&out[0], &want0, sizeof want0);
     assert_memory_equal(&out[1], &want1, sizeof want1);
+    const geom_box want_all = {{-1, -2, 0}, {7, 7, 7}};
+    assert_memory_equal(&all, &want_all, sizeof want_all);
 }
 
 /* The refusal names the structure, the first bad triangle, its vertex and
@@ -84,13 +86,13 @@ static void test_triangle_boxes_refused(void **state)
     for (int threads = 1; threads <= 4; threads *= 2) {
         m.idx[3 * 17 + 1] = 9; /* a later bad one must not win */
         m.idx[3 * 5 + 2] = 8;
-        assert_int_equal(geom_triangle_boxes(&m.s, "sg", threads, out, sizeof out[0]), SGRT_ERR_INVALID_ARGUMENT);
+        assert_int_equal(geom_triangle_boxes(&m.s, "sg", threads, out, sizeof out[0], NULL), SGRT_ERR_INVALID_ARGUMENT);
         assert_string_equal(sgrt_last_error(), "sg: triangle 5 uses vertex 8 of 8 (out of range)");
         m.idx[3 * 5 + 2] = (3 * 5 + 2) % 8;
         /* vertex 6 is triangle 2's first (and, below, triangle 3's) */
         m.v[3 * 6 + 1] = NAN;
         m.idx[3 * 3 + 0] = 6;
-        assert_int_equal(geom_triangle_boxes(&m.s, "kd", threads, out, sizeof out[0]), SGRT_ERR_INVALID_ARGUMENT);
+        assert_int_equal(geom_triangle_boxes(&m.s, "kd", threads, out, sizeof out[0], NULL), SGRT_ERR_INVALID_ARGUMENT);
         assert_non_null(strstr(sgrt_last_error(), "kd: triangle 2 has a non-finite coordinate (vertex 6: "));
         m.v[3 * 6 + 1] = INFINITY;
         assert_int_equal(geom_triangle_box(&m.s, 3, "bvh", &out[0]), SGRT_ERR_INVALID_ARGUMENT);
@@ -98,7 +100,7 @@ static void test_triangle_boxes_refused(void **state)
         m.v[3 * 6 + 1] = 19.0f;
         m.idx[3 * 3 + 0] = (3 * 3 + 0) % 8;
         m.idx[3 * 17 + 1] = (3 * 17 + 1) % 8;
-        assert_int_equal(geom_triangle_boxes(&m.s, "kd", threads, out, sizeof out[0]), SGRT_OK);
+        assert_int_equal(geom_triangle_boxes(&m.s, "kd", threads, out, sizeof out[0], NULL), SGRT_OK);
     }
 }
 
