@@ -74,7 +74,6 @@ sgrt_status sgrt_load_scene_json(sgrt_scene *scene, const char *path, const sgrt
  *  every place tried when not found. */
 sgrt_status sgrt_scene_resolve_path(const char *name, const char *base_dir, char *out, size_t cap);
 
-/** Subdivide every triangle into n*n (midpoint-style regular split). */
-sgrt_status sgrt_scene_subdivide(sgrt_scene *scene, uint32_t n);
+/* sgrt_scene_subdivide is public (include/sgrt/sgrt.h). */
 
 #endif

@@ -1,4 +1,5 @@
-/* rayfile.h — the .rays and .hits files of docs/design.md §5 (little-endian).
+/* rayfile.h — the .rays and .hits files of docs/design.md §5 (little-endian):
+ * the in-memory parser beside the public readers and writers.
  *   .rays: "SGRAYS1\0", uint32 count, uint32 flags (0), count x 8 float32
  *          (ox, oy, oz, tmin, dx, dy, dz, tmax)
  *   .hits: "SGHITS1\0", uint32 count, uint32 flags (0), count x
@@ -15,13 +16,7 @@
 /** Parse a .rays image in memory; `name` is used in messages (byte offsets). */
 sgrt_status sgrt_rays_parse(const unsigned char *data, size_t bytes, const char *name, sgrt_ray **rays,
                             uint32_t *count);
-/** Read a .rays file. Caller frees *rays. */
-sgrt_status sgrt_rays_read(const char *path, sgrt_ray **rays, uint32_t *count);
-/** Write a .rays file (temporary name, then rename). */
-sgrt_status sgrt_rays_write(const char *path, const sgrt_ray *rays, uint32_t count);
-/** Read a .hits file. Caller frees *hits. */
-sgrt_status sgrt_hits_read(const char *path, sgrt_hit **hits, uint32_t *count);
-/** Write a .hits file (temporary name, then rename). */
-sgrt_status sgrt_hits_write(const char *path, const sgrt_hit *hits, uint32_t count);
+/* sgrt_rays_read, sgrt_rays_write, sgrt_hits_read and sgrt_hits_write are
+ * public: include/sgrt/sgrt.h ("ray and hit files"). */
 
 #endif

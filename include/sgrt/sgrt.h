@@ -105,6 +105,9 @@ void sgrt_scene_get_info(const sgrt_scene *scene, sgrt_scene_info *info);
  *  num_triangles x 3 vertex indices into triangles (sgrt_scene_info's
  *  counts; either pointer may be NULL). Triangle i is the id hits report. */
 void sgrt_scene_get_mesh(const sgrt_scene *scene, float *vertices, uint32_t *triangles);
+/** Subdivide every triangle into n*n (midpoint-style regular split; the
+ *  --subdivide of the command line, sgrt_load_options.subdivide of a load). */
+sgrt_status sgrt_scene_subdivide(sgrt_scene *scene, uint32_t n);
 /** Override the image size (0 keeps the scene's value). */
 sgrt_status sgrt_scene_set_size(sgrt_scene *scene, uint32_t width, uint32_t height);
 /** Override the camera: eye, look_at and up (NULL keeps the scene's value)
@@ -250,6 +253,21 @@ void sgrt_rays_pack(uint32_t count, const float *origins, size_t origin_stride, 
                     size_t tmax_stride, sgrt_ray *out);
 /** Free a tracer and its device buffers; NULL is a no-op. */
 void sgrt_tracer_destroy(sgrt_tracer *tracer);
+
+/* ---- ray and hit files (docs/design.md §5) ----------------------------- */
+/* .rays: "SGRAYS1\0", uint32 count, uint32 flags (0), count x 8 float32
+ * (ox, oy, oz, tmin, dx, dy, dz, tmax); .hits: "SGHITS1\0", uint32 count,
+ * uint32 flags (0), count x (float32 t, uint32 prim, float32 u, float32 v),
+ * a miss being prim 0xFFFFFFFF with t = +inf; little-endian. Errors name
+ * the file and the byte offset. */
+/** Read a .rays file. Caller frees *rays. */
+sgrt_status sgrt_rays_read(const char *path, sgrt_ray **rays, uint32_t *count);
+/** Write a .rays file (temporary name, then rename). */
+sgrt_status sgrt_rays_write(const char *path, const sgrt_ray *rays, uint32_t count);
+/** Read a .hits file. Caller frees *hits. */
+sgrt_status sgrt_hits_read(const char *path, sgrt_hit **hits, uint32_t *count);
+/** Write a .hits file (temporary name, then rename). */
+sgrt_status sgrt_hits_write(const char *path, const sgrt_hit *hits, uint32_t count);
 
 /* ---- rendering --------------------------------------------------------- */
 /** Render modes. */
