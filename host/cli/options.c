@@ -1,13 +1,12 @@
 /* options.c — the option parser and the shared steps of the subcommands. */
 #include <errno.h>
 #include <limits.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "cli/cli.h"
-#include "scene/scene.h"
-#include "util/error.h"
+#include "cli.h"
 
 void sgrt_cli_error(const char *what)
 {
@@ -62,30 +61,128 @@ static int parse_vec3(const char *opt, const char *s, float out[3])
     return 1;
 }
 
-/** One accepted option: name, the group that enables it, and whether it takes a value. */
+/** How an option's value is read into its field. */
+typedef enum opt_kind {
+    OPT_FLAG,     /**< no value: the int field becomes 1 */
+    OPT_STRING,   /**< const char *: the value as given */
+    OPT_U32,      /**< uint32_t >= 1 */
+    OPT_U32_ZERO, /**< uint32_t >= 0 */
+    OPT_POSITIVE, /**< float > 0, finite */
+    OPT_VEC3,     /**< float[3]: X,Y,Z */
+    OPT_FOV,      /**< float in (0, 180) */
+    OPT_SPLIT     /**< float >= 0; 0 is stored as -1 (the parameter's 0 means the default, --split 0 means none) */
+} opt_kind;
+
+/** No "given" flag for the option. */
+#define OPT_NO_FLAG ((size_t)-1)
+
+/** One accepted option: its name, the group of subcommands that accept it,
+ *  how its value is read, the field of sgrt_cli_options it sets and the
+ *  int field that records that it was given (OPT_NO_FLAG: none). */
 typedef struct opt_spec {
     const char *name;
     unsigned group;
-    int has_value;
+    opt_kind kind;
+    size_t field;
+    size_t given;
 } opt_spec;
 
+#define OPT(name, group, kind, field) {name, group, kind, offsetof(sgrt_cli_options, field), OPT_NO_FLAG}
+#define OPT_GIVEN(name, group, kind, field, given) \
+    {name, group, kind, offsetof(sgrt_cli_options, field), offsetof(sgrt_cli_options, given)}
+
 static const opt_spec specs[] = {
-    {"--builtin", SGRT_CLI_SCENE, 1},  {"--subdivide", SGRT_CLI_SCENE, 1}, {"--width", SGRT_CLI_SCENE, 1},
-    {"--height", SGRT_CLI_SCENE, 1},   {"--eye", SGRT_CLI_SCENE, 1},       {"--look", SGRT_CLI_SCENE, 1},
-    {"--up", SGRT_CLI_SCENE, 1},       {"--fov", SGRT_CLI_SCENE, 1},       {"--accel", SGRT_CLI_ACCEL, 1},     {"--res", SGRT_CLI_ACCEL, 1},
-    {"--depth", SGRT_CLI_ACCEL, 1},    {"--leaf", SGRT_CLI_ACCEL, 1},      {"--cost-t", SGRT_CLI_ACCEL, 1},
-    {"--cost-i", SGRT_CLI_ACCEL, 1},   {"--big", SGRT_CLI_ACCEL, 1},       {"--threads", SGRT_CLI_ACCEL, 1},
-    {"--split", SGRT_CLI_ACCEL, 1},
-    {"--device", SGRT_CLI_DEVICE, 1},  {"--no-cache", SGRT_CLI_DEVICE, 0},
-    {"--generic", SGRT_CLI_DEVICE, 0}, {"-o", SGRT_CLI_RENDER, 1},
-    {"--png", SGRT_CLI_RENDER, 1},     {"--half", SGRT_CLI_RENDER, 0},     {"--mode", SGRT_CLI_RENDER, 1},
-    {"--spp", SGRT_CLI_RENDER, 1},     {"--bounces", SGRT_CLI_RENDER, 1},  {"--seed", SGRT_CLI_RENDER, 1},
-    {"--reference", SGRT_CLI_RENDER, 1}, {"--error-log", SGRT_CLI_RENDER, 1}, {"--pass-spp", SGRT_CLI_RENDER, 1},
-    {"--rays", SGRT_CLI_TRACE, 1},     {"--hits", SGRT_CLI_TRACE, 1},      {"--occluded", SGRT_CLI_TRACE, 0},
-    {"--devices", SGRT_CLI_INFO, 0},   {"--accels", SGRT_CLI_INFO, 0},   {"--warmup", SGRT_CLI_BENCH, 1},   {"--runs", SGRT_CLI_BENCH, 1},
-    {"--builds", SGRT_CLI_BENCH, 1},   {"--check", SGRT_CLI_BENCH, 1},    {"--json", SGRT_CLI_BENCH, 1},
-    {"--stats", SGRT_CLI_BENCH, 0},    {"--kernel", SGRT_CLI_BENCH, 1},
+    OPT("--builtin", SGRT_CLI_SCENE, OPT_STRING, builtin),
+    OPT("--subdivide", SGRT_CLI_SCENE, OPT_U32, subdivide),
+    OPT("--width", SGRT_CLI_SCENE, OPT_U32, width),
+    OPT("--height", SGRT_CLI_SCENE, OPT_U32, height),
+    OPT_GIVEN("--eye", SGRT_CLI_SCENE, OPT_VEC3, eye, eye_set),
+    OPT_GIVEN("--look", SGRT_CLI_SCENE, OPT_VEC3, look, look_set),
+    OPT_GIVEN("--up", SGRT_CLI_SCENE, OPT_VEC3, up, up_set),
+    OPT("--fov", SGRT_CLI_SCENE, OPT_FOV, fov),
+    OPT("--accel", SGRT_CLI_ACCEL, OPT_STRING, accel_name),
+    OPT("--res", SGRT_CLI_ACCEL, OPT_U32, params.resolution), /* the builder checks its range (bvh: 1 = full sweep) */
+    OPT("--depth", SGRT_CLI_ACCEL, OPT_U32, params.max_depth),
+    OPT("--leaf", SGRT_CLI_ACCEL, OPT_U32, params.leaf_size),
+    OPT("--cost-t", SGRT_CLI_ACCEL, OPT_POSITIVE, params.cost_traversal),
+    OPT("--cost-i", SGRT_CLI_ACCEL, OPT_POSITIVE, params.cost_intersect),
+    OPT("--big", SGRT_CLI_ACCEL, OPT_POSITIVE, params.big_threshold),
+    OPT("--threads", SGRT_CLI_ACCEL, OPT_U32, params.threads),
+    OPT("--split", SGRT_CLI_ACCEL, OPT_SPLIT, params.split_budget),
+    OPT("--device", SGRT_CLI_DEVICE, OPT_STRING, device),
+    OPT("--no-cache", SGRT_CLI_DEVICE, OPT_FLAG, no_cache),
+    OPT("--generic", SGRT_CLI_DEVICE, OPT_FLAG, generic),
+    OPT("-o", SGRT_CLI_RENDER, OPT_STRING, output),
+    OPT("--png", SGRT_CLI_RENDER, OPT_STRING, png),
+    OPT("--half", SGRT_CLI_RENDER, OPT_FLAG, half),
+    OPT("--mode", SGRT_CLI_RENDER, OPT_STRING, mode),
+    OPT("--spp", SGRT_CLI_RENDER, OPT_U32, spp),
+    OPT_GIVEN("--bounces", SGRT_CLI_RENDER, OPT_U32_ZERO, bounces, bounces_given),
+    OPT("--seed", SGRT_CLI_RENDER, OPT_U32_ZERO, seed),
+    OPT("--reference", SGRT_CLI_RENDER, OPT_STRING, reference),
+    OPT("--error-log", SGRT_CLI_RENDER, OPT_STRING, error_log),
+    OPT("--pass-spp", SGRT_CLI_RENDER, OPT_U32, pass_spp),
+    OPT("--rays", SGRT_CLI_TRACE, OPT_STRING, rays),
+    OPT("--hits", SGRT_CLI_TRACE, OPT_STRING, hits),
+    OPT("--occluded", SGRT_CLI_TRACE, OPT_FLAG, occluded),
+    OPT("--devices", SGRT_CLI_INFO, OPT_FLAG, devices),
+    OPT("--accels", SGRT_CLI_INFO, OPT_FLAG, accels),
+    OPT_GIVEN("--warmup", SGRT_CLI_BENCH, OPT_U32_ZERO, warmup, warmup_set),
+    OPT_GIVEN("--runs", SGRT_CLI_BENCH, OPT_U32, runs, runs_set),
+    OPT_GIVEN("--builds", SGRT_CLI_BENCH, OPT_U32, builds, builds_set),
+    OPT_GIVEN("--check", SGRT_CLI_BENCH, OPT_U32_ZERO, check, check_set),
+    OPT("--json", SGRT_CLI_BENCH, OPT_STRING, json),
+    OPT("--stats", SGRT_CLI_BENCH, OPT_FLAG, stats),
+    OPT("--kernel", SGRT_CLI_BENCH, OPT_STRING, kernel),
 };
+
+/** The accepted option named a, or NULL. */
+static const opt_spec *find_option(const char *a, unsigned accepted)
+{
+    for (size_t k = 0; k < sizeof specs / sizeof specs[0]; ++k)
+        if (!strcmp(a, specs[k].name) && (specs[k].group & accepted))
+            return &specs[k];
+    return NULL;
+}
+
+/** Store value v of option s (as typed: a) in *o; prints the problem and returns 0 when v is not valid. */
+static int set_option(const opt_spec *s, const char *a, const char *v, sgrt_cli_options *o)
+{
+    char *field = (char *)o + s->field;
+    if (s->given != OPT_NO_FLAG)
+        *(int *)((char *)o + s->given) = 1;
+    switch (s->kind) {
+    case OPT_FLAG:
+        *(int *)field = 1;
+        return 1;
+    case OPT_STRING:
+        *(const char **)field = v;
+        return 1;
+    case OPT_U32:
+        return parse_u32(a, v, 1, (uint32_t *)field);
+    case OPT_U32_ZERO:
+        return parse_u32(a, v, 0, (uint32_t *)field);
+    case OPT_POSITIVE:
+        return parse_float(a, v, (float *)field);
+    case OPT_VEC3:
+        return parse_vec3(a, v, (float *)field);
+    case OPT_FOV:
+        if (!parse_float(a, v, (float *)field))
+            return 0;
+        if (!(*(float *)field < 180.0f)) {
+            fprintf(stderr, "sgrt: --fov: '%s' is not a field of view in (0, 180) degrees\n", v);
+            return 0;
+        }
+        return 1;
+    case OPT_SPLIT:
+        if (!parse_number(a, v, 1, (float *)field))
+            return 0;
+        if (*(float *)field == 0.0f)
+            *(float *)field = -1.0f;
+        return 1;
+    }
+    return 0;
+}
 
 int sgrt_cli_parse(int argc, char **argv, int first, unsigned accepted, const char *usage, sgrt_cli_options *o)
 {
@@ -108,115 +205,20 @@ int sgrt_cli_parse(int argc, char **argv, int first, unsigned accepted, const ch
             o->scene_path = a;
             continue;
         }
-        const opt_spec *s = NULL;
-        for (size_t k = 0; k < sizeof specs / sizeof specs[0]; ++k)
-            if (!strcmp(a, specs[k].name) && (specs[k].group & accepted))
-                s = &specs[k];
+        const opt_spec *s = find_option(a, accepted);
         if (!s) {
             fprintf(stderr, "sgrt: unknown option '%s'\n\n%s", a, usage);
             return 2;
         }
         const char *v = NULL;
-        if (s->has_value) {
+        if (s->kind != OPT_FLAG) {
             if (i + 1 >= argc) {
                 fprintf(stderr, "sgrt: %s needs a value\n", a);
                 return 2;
             }
             v = argv[++i];
         }
-        int ok = 1;
-        if (!strcmp(a, "--builtin"))
-            o->builtin = v;
-        else if (!strcmp(a, "--subdivide"))
-            ok = parse_u32(a, v, 1, &o->subdivide);
-        else if (!strcmp(a, "--width"))
-            ok = parse_u32(a, v, 1, &o->width);
-        else if (!strcmp(a, "--height"))
-            ok = parse_u32(a, v, 1, &o->height);
-        else if (!strcmp(a, "--eye"))
-            ok = parse_vec3(a, v, o->eye), o->eye_set = 1;
-        else if (!strcmp(a, "--look"))
-            ok = parse_vec3(a, v, o->look), o->look_set = 1;
-        else if (!strcmp(a, "--up"))
-            ok = parse_vec3(a, v, o->up), o->up_set = 1;
-        else if (!strcmp(a, "--fov")) {
-            ok = parse_float(a, v, &o->fov);
-            if (ok && !(o->fov < 180.0f)) {
-                fprintf(stderr, "sgrt: --fov: '%s' is not a field of view in (0, 180) degrees\n", v);
-                ok = 0;
-            }
-        } else if (!strcmp(a, "--accel"))
-            o->accel_name = v;
-        else if (!strcmp(a, "--res"))
-            ok = parse_u32(a, v, 1, &o->params.resolution); /* the builder checks its range (bvh: 1 = full sweep) */
-        else if (!strcmp(a, "--depth"))
-            ok = parse_u32(a, v, 1, &o->params.max_depth);
-        else if (!strcmp(a, "--leaf"))
-            ok = parse_u32(a, v, 1, &o->params.leaf_size);
-        else if (!strcmp(a, "--cost-t"))
-            ok = parse_float(a, v, &o->params.cost_traversal);
-        else if (!strcmp(a, "--cost-i"))
-            ok = parse_float(a, v, &o->params.cost_intersect);
-        else if (!strcmp(a, "--big"))
-            ok = parse_float(a, v, &o->params.big_threshold);
-        else if (!strcmp(a, "--split")) {
-            /* the parameter's 0 means the default; --split 0 turns spatial splits off */
-            ok = parse_number(a, v, 1, &o->params.split_budget);
-            if (ok && o->params.split_budget == 0.0f)
-                o->params.split_budget = -1.0f;
-        } else if (!strcmp(a, "--threads"))
-            ok = parse_u32(a, v, 1, &o->params.threads);
-        else if (!strcmp(a, "--device"))
-            o->device = v;
-        else if (!strcmp(a, "--no-cache"))
-            o->no_cache = 1;
-        else if (!strcmp(a, "--generic"))
-            o->generic = 1;
-        else if (!strcmp(a, "-o"))
-            o->output = v;
-        else if (!strcmp(a, "--png"))
-            o->png = v;
-        else if (!strcmp(a, "--half"))
-            o->half = 1;
-        else if (!strcmp(a, "--mode"))
-            o->mode = v;
-        else if (!strcmp(a, "--spp"))
-            ok = parse_u32(a, v, 1, &o->spp);
-        else if (!strcmp(a, "--bounces"))
-            ok = parse_u32(a, v, 0, &o->bounces), o->bounces_given = 1;
-        else if (!strcmp(a, "--seed"))
-            ok = parse_u32(a, v, 0, &o->seed);
-        else if (!strcmp(a, "--reference"))
-            o->reference = v;
-        else if (!strcmp(a, "--error-log"))
-            o->error_log = v;
-        else if (!strcmp(a, "--pass-spp"))
-            ok = parse_u32(a, v, 1, &o->pass_spp);
-        else if (!strcmp(a, "--rays"))
-            o->rays = v;
-        else if (!strcmp(a, "--hits"))
-            o->hits = v;
-        else if (!strcmp(a, "--occluded"))
-            o->occluded = 1;
-        else if (!strcmp(a, "--devices"))
-            o->devices = 1;
-        else if (!strcmp(a, "--accels"))
-            o->accels = 1;
-        else if (!strcmp(a, "--warmup"))
-            ok = parse_u32(a, v, 0, &o->warmup), o->warmup_set = 1;
-        else if (!strcmp(a, "--runs"))
-            ok = parse_u32(a, v, 1, &o->runs), o->runs_set = 1;
-        else if (!strcmp(a, "--builds"))
-            ok = parse_u32(a, v, 1, &o->builds), o->builds_set = 1;
-        else if (!strcmp(a, "--check"))
-            ok = parse_u32(a, v, 0, &o->check), o->check_set = 1;
-        else if (!strcmp(a, "--json"))
-            o->json = v;
-        else if (!strcmp(a, "--stats"))
-            o->stats = 1;
-        else if (!strcmp(a, "--kernel"))
-            o->kernel = v;
-        if (!ok)
+        if (!set_option(s, a, v, o))
             return 2;
     }
     if ((accepted & SGRT_CLI_SCENE) && o->builtin && o->scene_path) {
@@ -244,14 +246,14 @@ sgrt_scene *sgrt_cli_load_scene(const sgrt_cli_options *o)
     }
     if (st == SGRT_OK && (o->width || o->height))
         st = sgrt_scene_set_size(scene, o->width, o->height);
+    const char *step = NULL; /* what failed, when it was not the loading */
     if (st == SGRT_OK && (o->eye_set || o->look_set || o->up_set || o->fov > 0.0f)) {
         st = sgrt_scene_set_camera(scene, o->eye_set ? o->eye : NULL, o->look_set ? o->look : NULL,
                                    o->up_set ? o->up : NULL, o->fov);
-        if (st != SGRT_OK)
-            sgrt_error_prefix("--eye/--look/--up/--fov");
+        step = "--eye/--look/--up/--fov";
     }
     if (st != SGRT_OK) {
-        sgrt_cli_error(NULL);
+        sgrt_cli_error(step);
         sgrt_scene_destroy(scene);
         return NULL;
     }
