@@ -58,7 +58,7 @@ add_custom_command(
 file(GLOB_RECURSE SGRT_LIB_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/host/cl/*.c ${CMAKE_SOURCE_DIR}/host/scene/*.c
   ${CMAKE_SOURCE_DIR}/host/accel/*.c ${CMAKE_SOURCE_DIR}/host/reference/*.c
-  ${CMAKE_SOURCE_DIR}/host/render/*.c
+  ${CMAKE_SOURCE_DIR}/host/render/*.c ${CMAKE_SOURCE_DIR}/host/bench/*.c
   ${CMAKE_SOURCE_DIR}/host/util/*.c)
 # sgrt_library(NAME TYPE): libsgrt as a static (the default, for the command
 # and the tests) or shared library (SGRT_BUILD_SHARED, the Python package).
@@ -99,11 +99,11 @@ if(SGRT_BUILD_SHARED)
     VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 endif()
 
-# ---- the sgrt command
+# ---- the sgrt command: a client of the public API only (include/sgrt/,
+# through the sgrt target's public include directory; no host/ headers)
 file(GLOB SGRT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/cli/*.c)
 add_executable(sgrt_cli ${SGRT_CLI_SOURCES})
 set_target_properties(sgrt_cli PROPERTIES OUTPUT_NAME sgrt)
-target_include_directories(sgrt_cli PRIVATE ${CMAKE_SOURCE_DIR}/host)
 target_compile_options(sgrt_cli PRIVATE ${SGRT_WARNINGS})
 target_compile_definitions(sgrt_cli PRIVATE CL_TARGET_OPENCL_VERSION=120)
 target_link_libraries(sgrt_cli PRIVATE sgrt m)
@@ -112,7 +112,7 @@ target_link_libraries(sgrt_cli PRIVATE sgrt m)
 install(TARGETS sgrt sgrt_cli EXPORT sgrtTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(FILES include/sgrt/sgrt.h include/sgrt/layout.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sgrt)
+install(FILES include/sgrt/sgrt.h include/sgrt/bench.h include/sgrt/layout.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sgrt)
 install(EXPORT sgrtTargets NAMESPACE sgrt:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sgrt)
 include(CMakePackageConfigHelpers)
 configure_package_config_file(cmake/sgrtConfig.cmake.in ${CMAKE_BINARY_DIR}/sgrtConfig.cmake

@@ -3,23 +3,18 @@
  * warm-up, with min and max), Mrays/s, and optional counters. Before any
  * timing, each structure's hits on a sample of the rays are compared with
  * the double-precision host oracle; a structure that disagrees gets no
- * figure (its row says WRONG and the command exits 3). */
+ * figure (its row says WRONG and the command exits 3). The measurements,
+ * the ray sets and the writers of the table and the JSON records are the
+ * library's (include/sgrt/bench.h); this file reads the options and runs
+ * the configurations in order. */
 #define _POSIX_C_SOURCE 200809L
-#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
-#include "accel/accel.h"
-#include "reference/embree.h"
-#include "cl/bench.h"
-#include "cl/trace_internal.h"
-#include "cli/cli.h"
-#include "render/rays.h"
-#include "util/atomic_file.h"
-#include "util/rayfile.h"
-#include "util/fault.h"
+#include "cli.h"
+#include "sgrt/bench.h"
 
 static const char *usage =
     "usage: sgrt bench (SCENE.json | MESH | --builtin NAME) [options]\n"
@@ -48,121 +43,66 @@ static const char *usage =
     "  --generic          no specialisation: every shading feature and buffer (baseline)\n"
     "  --no-cache         do not use the kernel binary cache\n";
 
-/** One ray set of the benchmark. */
-typedef struct ray_set {
-    const char *mode;
-    sgrt_ray *rays;
-    uint32_t count;
-    int occluded;
-    sgrt_bench_reference oracle; /**< the oracle on --check rays, made at the first check */
-    int have_oracle;
-} ray_set;
-
-static uint64_t scene_checksum(const sgrt_scene *s)
-{
-    uint64_t h = 1469598103934665603ull;
-    const unsigned char *p = (const unsigned char *)s->vertices;
-    for (size_t i = 0; i < (size_t)s->num_vertices * 3 * sizeof(float); ++i)
-        h = (h ^ p[i]) * 1099511628211ull;
-    p = (const unsigned char *)s->indices;
-    for (size_t i = 0; i < (size_t)s->num_triangles * 3 * sizeof(uint32_t); ++i)
-        h = (h ^ p[i]) * 1099511628211ull;
-    return h;
-}
-
-static void json_string(FILE *f, const char *s)
-{
-    fputc('"', f);
-    for (; *s; ++s) {
-        if (*s == '"' || *s == '\\')
-            fprintf(f, "\\%c", *s);
-        else if ((unsigned char)*s < 0x20)
-            fprintf(f, "\\u%04x", (unsigned char)*s);
-        else
-            fputc(*s, f);
-    }
-    fputc('"', f);
-}
-
-/* Build rays for the non-primary modes from the primary hits of the
- * reference structure, so that every accel traces the same rays. */
-static sgrt_status make_sets(const sgrt_cli_options *o, const sgrt_scene *scene, sgrt_context *ctx,
-                             const sgrt_accel *ref, ray_set *sets, unsigned *nsets)
-{
-    sgrt_status st;
-    *nsets = 0;
-    if (o->rays) {
-        sets[0].mode = "file";
-        sets[0].occluded = o->occluded;
-        if ((st = sgrt_rays_read(o->rays, &sets[0].rays, &sets[0].count)) != SGRT_OK)
-            return st;
-        *nsets = 1;
-        return SGRT_OK;
-    }
-    sgrt_ray *primary = NULL;
-    uint32_t np = 0;
-    if ((st = sgrt_rays_primary(scene, scene->width, scene->height, &primary, &np)) != SGRT_OK)
-        return st;
-    const char *modes = o->mode ? o->mode : "primary";
-    int want_shadow = strstr(modes, "shadow") != NULL, want_diffuse = strstr(modes, "diffuse") != NULL;
-    sgrt_hit *hits = NULL;
-    if (want_shadow || want_diffuse) {
-        sgrt_device_scene *ds = NULL;
-        hits = sgrt_malloc((size_t)np * sizeof *hits, "primary hits");
-        if (!hits)
-            st = SGRT_ERR_OUT_OF_MEMORY;
-        if (st == SGRT_OK && (st = sgrt_device_scene_create(ctx, scene, ref, 0, &ds)) == SGRT_OK)
-            st = sgrt_trace_device(ds, primary, np, 0, hits, NULL, NULL);
-        sgrt_device_scene_destroy(ds);
-    }
-    if (st == SGRT_OK && strstr(modes, "primary"))
-        sets[(*nsets)++] = (ray_set){.mode = "primary", .rays = primary, .count = np, .occluded = 0}, primary = NULL;
-    if (st == SGRT_OK && want_shadow) {
-        ray_set *r = &sets[(*nsets)++];
-        *r = (ray_set){.mode = "shadow", .occluded = 1};
-        st = sgrt_rays_shadow(scene, primary ? primary : sets[0].rays, hits, np, &r->rays, &r->count);
-    }
-    if (st == SGRT_OK && want_diffuse) {
-        ray_set *r = &sets[(*nsets)++];
-        *r = (ray_set){.mode = "diffuse", .occluded = 0};
-        st = sgrt_rays_diffuse(scene, primary ? primary : sets[0].rays, hits, np, 1234, &r->rays, &r->count);
-    }
-    free(primary);
-    free(hits);
-    return st;
-}
-
-int sgrt_cmd_bench(int argc, char **argv)
-{
+/** What the options ask for, with the defaults filled in. */
+typedef struct bench_config {
     sgrt_cli_options o;
+    uint32_t warmup, runs, builds, check;
+    const char *kernel;                     /**< single, packet or both */
+    sgrt_accel_type types[SGRT_ACCEL_COUNT]; /**< --accel, in order */
+    unsigned ntypes;
+    sgrt_render_mode render_modes[2];       /**< whole-render modes of --mode, after the ray sets */
+    unsigned nrender;
+} bench_config;
+
+/** A run: what it holds and how it stands. */
+typedef struct bench_run {
+    const bench_config *cfg;
+    sgrt_scene *scene;
+    sgrt_context *ctx;
+    sgrt_accel *accel[SGRT_ACCEL_COUNT];
+    double build_s[SGRT_ACCEL_COUNT]; /**< median construction time */
+    sgrt_bench_rays *rays;
+    sgrt_bench_json *json;             /**< NULL without --json */
+    sgrt_bench_record base;            /**< the fields every record shares */
+    char date[64];
+    char render_options[SGRT_BENCH_OPTIONS_MAX]; /**< build options of the last render program probed */
+    int status;                        /**< exit status: 0, 1 (an error) or 3 (a structure disagreed) */
+} bench_run;
+
+/** A configuration's outcome: measured (a row), skipped (no packet kernel), or an error that ends the run. */
+enum { ROW_DONE, ROW_SKIPPED, ROW_FATAL };
+
+/** Options into *c; returns -1 to go on, else the exit status. */
+static int configure(int argc, char **argv, bench_config *c)
+{
+    sgrt_cli_options *o = &c->o;
     int rc = sgrt_cli_parse(argc, argv, 2,
                             SGRT_CLI_SCENE | SGRT_CLI_ACCEL | SGRT_CLI_DEVICE | SGRT_CLI_RENDER | SGRT_CLI_TRACE |
                                 SGRT_CLI_BENCH,
-                            usage, &o);
+                            usage, o);
     if (rc)
         return rc == 1 ? 0 : 2;
-    uint32_t warmup = o.warmup_set ? o.warmup : 1, runs = o.runs_set ? o.runs : 5;
-    uint32_t builds = o.builds_set ? o.builds : 3, check = o.check_set ? o.check : 256;
-    const char *kernel = o.kernel ? o.kernel : "both";
-    if (strcmp(kernel, "single") && strcmp(kernel, "packet") && strcmp(kernel, "both")) {
-        fprintf(stderr, "sgrt: --kernel '%s': expected single, packet or both\n", kernel);
+    c->warmup = o->warmup_set ? o->warmup : 1, c->runs = o->runs_set ? o->runs : 5;
+    c->builds = o->builds_set ? o->builds : 3, c->check = o->check_set ? o->check : 256;
+    c->kernel = o->kernel ? o->kernel : "both";
+    if (strcmp(c->kernel, "single") && strcmp(c->kernel, "packet") && strcmp(c->kernel, "both")) {
+        fprintf(stderr, "sgrt: --kernel '%s': expected single, packet or both\n", c->kernel);
         return 2;
     }
     char accels[512];
     snprintf(accels, sizeof accels, "%s",
-             o.accel_name ? o.accel_name : sgrt_accel_type_name(sgrt_accel_type_default()));
-    sgrt_accel_type types[SGRT_ACCEL_COUNT];
-    unsigned ntypes = 0;
+             o->accel_name ? o->accel_name : sgrt_accel_type_name(sgrt_accel_type_default()));
+    c->ntypes = 0;
     for (char *save = NULL, *t = strtok_r(accels, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
-        if (ntypes == SGRT_ACCEL_COUNT || sgrt_accel_type_parse(t, &types[ntypes]) != SGRT_OK) {
+        if (c->ntypes == SGRT_ACCEL_COUNT || sgrt_accel_type_parse(t, &c->types[c->ntypes]) != SGRT_OK) {
             sgrt_cli_error(NULL);
             return 2;
         }
-        ++ntypes;
+        ++c->ntypes;
     }
-    if (o.mode) {
+    if (o->mode) {
         char modes[256];
-        snprintf(modes, sizeof modes, "%s", o.mode);
+        snprintf(modes, sizeof modes, "%s", o->mode);
         for (char *save = NULL, *t = strtok_r(modes, ",", &save); t; t = strtok_r(NULL, ",", &save))
             if (strcmp(t, "primary") && strcmp(t, "shadow") && strcmp(t, "diffuse") && strcmp(t, "raycast") &&
                 strcmp(t, "pathtrace")) {
@@ -170,280 +110,223 @@ int sgrt_cmd_bench(int argc, char **argv)
                 return 2;
             }
     }
+    /* The whole-render modes come after the ray sets: the raycast and path
+     * tracing kernels, timed by their device time. */
+    c->nrender = 0;
+    if (o->mode && strstr(o->mode, "raycast"))
+        c->render_modes[c->nrender++] = SGRT_MODE_RAYCAST;
+    if (o->mode && strstr(o->mode, "pathtrace"))
+        c->render_modes[c->nrender++] = SGRT_MODE_PATHTRACE;
+    return -1;
+}
 
-    int status = 0;
-    sgrt_scene *scene = sgrt_cli_load_scene(&o);
-    sgrt_context *ctx = scene ? sgrt_cli_context(&o) : NULL;
-    sgrt_accel *accel[SGRT_ACCEL_COUNT] = {0};
-    ray_set sets[4];
-    unsigned nsets = 0;
-    memset(sets, 0, sizeof sets);
-    sgrt_atomic_file jsonf = {0};
-    FILE *json = NULL;
-    int first_record = 1;
-    if (!ctx) {
-        sgrt_scene_destroy(scene);
-        return 1;
-    }
-    const char *name = o.builtin ? o.builtin : o.scene_path;
-    uint64_t checksum = scene_checksum(scene);
-    char date[64];
+/** Scene, device, the JSON file and the table's head; returns 0 when the run cannot start (r->status says why). */
+static int start_run(bench_run *r)
+{
+    const sgrt_cli_options *o = &r->cfg->o;
+    r->status = 1;
+    r->scene = sgrt_cli_load_scene(o);
+    r->ctx = r->scene ? sgrt_cli_context(o) : NULL;
+    if (!r->ctx)
+        return 0;
+    sgrt_scene_info si;
+    sgrt_scene_get_info(r->scene, &si);
     time_t now = time(NULL);
-    strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", gmtime(&now));
-    if (o.json) {
-        if (sgrt_atomic_open(&jsonf, o.json, "the JSON records") != SGRT_OK) {
-            fprintf(stderr, "sgrt: %s\n", sgrt_last_error());
-            status = 1;
-            goto done;
-        }
-        json = jsonf.f;
+    strftime(r->date, sizeof r->date, "%Y-%m-%dT%H:%M:%SZ", gmtime(&now));
+    r->base = (sgrt_bench_record){.scene = o->builtin ? o->builtin : o->scene_path,
+                                  .scene_checksum = sgrt_bench_scene_checksum(r->scene),
+                                  .triangles = si.num_triangles, .width = si.width, .height = si.height,
+                                  .device = sgrt_context_device_description(r->ctx), .date = r->date,
+                                  .generic = o->generic, .builds = r->cfg->builds, .warmup = r->cfg->warmup};
+    if (o->json && sgrt_bench_json_open(o->json, &r->json) != SGRT_OK) {
+        fprintf(stderr, "sgrt: %s\n", sgrt_last_error());
+        return 0;
     }
-    if (json)
-        fputs("[\n", json);
-    printf("# scene %s: %u triangles, %ux%u, checksum %016llx\n# device %s\n", name, scene->num_triangles,
-           scene->width, scene->height, (unsigned long long)checksum, sgrt_context_device_description(ctx));
-    printf("%-10s %-8s %-7s %9s %10s %11s %9s %10s %10s %10s %9s\n", "accel", "mode", "kernel", "rays", "build_s",
-           "mem_bytes", "B/tri", "median_ms", "min_ms", "max_ms", "Mrays/s");
+    sgrt_bench_table_head(stdout, &r->base);
+    r->status = 0;
+    return 1;
+}
 
-    /* Build every structure (median of `builds` builds) first. */
-    double build_s[SGRT_ACCEL_COUNT];
-    for (unsigned a = 0; a < ntypes; ++a) {
-        double t[64];
-        uint32_t nb = builds > 64 ? 64 : builds;
-        for (uint32_t b = 0; b < nb; ++b) {
-            sgrt_accel_destroy(accel[a]);
-            accel[a] = NULL;
-            if (sgrt_accel_build(scene, types[a], &o.params, &accel[a]) != SGRT_OK) {
-                sgrt_cli_error(sgrt_accel_type_name(types[a]));
-                status = 1;
-                goto done;
-            }
-            t[b] = accel[a]->info.build_seconds;
+/** Build every structure (median of --builds builds), then the ray sets from the first one's hits. */
+static int build_structures(bench_run *r)
+{
+    const bench_config *c = r->cfg;
+    for (unsigned a = 0; a < c->ntypes; ++a)
+        if (sgrt_bench_build(r->scene, c->types[a], &c->o.params, c->builds, &r->accel[a], &r->build_s[a]) !=
+            SGRT_OK) {
+            sgrt_cli_error(sgrt_accel_type_name(c->types[a]));
+            return 0;
         }
-        build_s[a] = sgrt_median(t, nb);
-    }
-    if (make_sets(&o, scene, ctx, accel[0], sets, &nsets) != SGRT_OK) {
+    sgrt_bench_rays_options ro = {c->o.mode, c->o.rays, c->o.occluded, c->check};
+    if (sgrt_bench_rays_create(r->ctx, r->scene, r->accel[0], &ro, &r->rays) != SGRT_OK) {
         sgrt_cli_error("making rays");
-        status = 1;
-        goto done;
+        return 0;
     }
-    /* Whole-render modes after the ray sets: the raycast and path tracing
-     * kernels, timed by their device time (sgrt_render_options.kernel_seconds). */
-    sgrt_render_mode render_modes[2];
-    unsigned nrender = 0;
-    if (o.mode && strstr(o.mode, "raycast"))
-        render_modes[nrender++] = SGRT_MODE_RAYCAST;
-    if (o.mode && strstr(o.mode, "pathtrace"))
-        render_modes[nrender++] = SGRT_MODE_PATHTRACE;
-    char raycast_options[SGRT_OPTIONS_MAX] = "";
-    for (unsigned a = 0; a < ntypes; ++a) {
-        const sgrt_accel_info *ai = &accel[a]->info;
-        uint64_t mem = ai->bytes_nodes + ai->bytes_indices + ai->bytes_planes;
-        double per_tri = scene->num_triangles ? (double)mem / scene->num_triangles : 0.0;
-        for (unsigned r = 0; r < nsets + nrender; ++r) {
-            int is_raycast = r >= nsets; /* a whole-render mode */
-            sgrt_render_mode rmode = is_raycast ? render_modes[r - nsets] : SGRT_MODE_RAYCAST;
-            for (int packet = 0; packet < 2; ++packet) {
-                if ((packet && !strcmp(kernel, "single")) || (!packet && !strcmp(kernel, "packet")))
-                    continue;
-                if (is_raycast && packet)
-                    continue; /* the raycast kernel is one kernel: timed once */
-                int host = types[a] == SGRT_ACCEL_EMBREE; /* traced on the host, no kernel */
-                if (is_raycast && host)
-                    continue;
-                sgrt_device_scene *ds = NULL;
-                sgrt_bench_timing tm = {0, 0, 0, 0};
-                sgrt_bench_counters ctr = {0, 0, 0, 0, 0, 0, 0, 0};
-                const char *verdict = "ok";
-                char why[512] = "";
-                uint32_t spp = o.spp ? o.spp : 4, bounces = o.bounces_given ? o.bounces : 4;
-                uint32_t count = is_raycast ? scene->width * scene->height * (rmode == SGRT_MODE_PATHTRACE ? spp : 1u)
-                                            : sets[r].count;
-                /* The program and uploads of this configuration (the specialisation figures, docs/specialisation.md):
-                 * kernel build time, whether it came from a cache, bytes uploaded. */
-                double kbuild = 0.0;
-                int kcached = 0;
-                uint64_t uploaded = 0;
-                if (is_raycast) {
-                    sgrt_device_scene *probe = NULL;
-                    if (sgrt_device_scene_create(ctx, scene, accel[a], sgrt_scene_shading_features(scene), &probe) ==
-                        SGRT_OK) {
-                        kbuild = ctx->last_build_seconds;
-                        kcached = ctx->last_build_cached;
-                        uploaded = probe->bytes_uploaded;
-                        snprintf(raycast_options, sizeof raycast_options, "%s", probe->options);
-                    }
-                    sgrt_device_scene_destroy(probe);
-                    double times[64];
-                    uint32_t nr = runs > 64 ? 64 : runs;
-                    for (uint32_t i = 0; i < warmup + nr; ++i) {
-                        sgrt_image *img = NULL;
-                        double ks = 0.0;
-                        sgrt_render_options ro = {.mode = rmode, .spp = spp, .bounces = bounces, .seed = 1,
-                                                  .kernel_seconds = &ks};
-                        if (sgrt_render(ctx, scene, accel[a], &ro, &img) != SGRT_OK) {
-                            sgrt_cli_error(rmode == SGRT_MODE_PATHTRACE ? "pathtrace" : "raycast");
-                            status = 1;
-                            goto done;
-                        }
-                        sgrt_image_destroy(img);
-                        if (i >= warmup)
-                            times[i - warmup] = ks;
-                    }
-                    tm.runs = nr;
-                    tm.min = tm.max = times[0];
-                    for (uint32_t i = 1; i < nr; ++i) {
-                        tm.min = times[i] < tm.min ? times[i] : tm.min;
-                        tm.max = times[i] > tm.max ? times[i] : tm.max;
-                    }
-                    tm.median = sgrt_median(times, nr);
-                } else {
-                    sgrt_hit *hits = sgrt_fault_malloc((size_t)(count ? count : 1) * sizeof *hits);
-                    uint32_t feat = sets[r].occluded ? SGRT_FEATURE_ANY_HIT : 0u;
-                    if (!hits || (!host && sgrt_device_scene_create(ctx, scene, accel[a], feat, &ds) != SGRT_OK)) {
-                        sgrt_cli_error(sgrt_accel_type_name(types[a]));
-                        free(hits);
-                        status = 1;
-                        goto done;
-                    }
-                    if (ds) {
-                        kbuild = ctx->last_build_seconds;
-                        kcached = ctx->last_build_cached;
-                        uploaded = ds->bytes_uploaded;
-                    }
-                    /* Check before timing: one untimed run, the oracle on a sample. */
-                    sgrt_status st = host ? sgrt_embree_trace(accel[a]->data, sets[r].rays, count, sets[r].occluded,
-                                                              packet, hits, NULL)
-                                          : sgrt_trace_device(ds, sets[r].rays, count, packet, hits, NULL, NULL);
-                    if (st == SGRT_ERR_UNSUPPORTED) {
-                        sgrt_device_scene_destroy(ds);
-                        free(hits);
-                        continue; /* no packet kernel for this structure */
-                    }
-                    if (st == SGRT_OK && !sets[r].have_oracle) {
-                        st = sgrt_bench_reference_make(scene, sets[r].rays, count, sets[r].occluded, check,
-                                                       &sets[r].oracle);
-                        sets[r].have_oracle = st == SGRT_OK;
-                    }
-                    if (st != SGRT_OK) {
-                        /* A failure to trace or to make the reference is an error, not a disagreement. */
-                        fprintf(stderr, "sgrt: %s %s%s: checking against the oracle: %s\n",
-                                sgrt_accel_type_name(types[a]), sets[r].mode, packet ? " packet" : "",
-                                sgrt_last_error());
-                        sgrt_device_scene_destroy(ds);
-                        free(hits);
-                        status = 1;
-                        goto done;
-                    }
-                    uint32_t bad = sgrt_bench_check(scene, sets[r].rays, hits, &sets[r].oracle, why, sizeof why);
-                    if (bad) {
-                        verdict = "WRONG";
-                        status = 3;
-                        fprintf(stderr, "sgrt: %s %s%s: %u of %u checked rays differ from the oracle (%s); no figure\n",
-                                sgrt_accel_type_name(types[a]), sets[r].mode, packet ? " packet" : "", bad,
-                                sets[r].oracle.samples, why);
-                    } else if ((host ? sgrt_bench_time_embree(accel[a]->data, sets[r].rays, count, sets[r].occluded,
-                                                              packet, warmup, runs, hits, &tm)
-                                     : sgrt_bench_time(ds, sets[r].rays, count, packet, warmup, runs, hits, &tm)) !=
-                               SGRT_OK) {
-                        sgrt_cli_error("timing");
-                        status = 1;
-                    }
-                    if (!bad && o.stats && !host) {
-                        sgrt_device_scene *sds = NULL;
-                        if (sgrt_device_scene_create(ctx, scene, accel[a], feat | SGRT_FEATURE_STATS, &sds) != SGRT_OK ||
-                            sgrt_bench_count(sds, sets[r].rays, count, packet, &ctr) != SGRT_OK) {
-                            sgrt_cli_error("counters");
-                            status = 1;
-                        }
-                        sgrt_device_scene_destroy(sds);
-                    }
-                    free(hits);
+    return 1;
+}
+
+/** A record of structure a with the run's shared fields. */
+static sgrt_bench_record record_of(const bench_run *r, unsigned a, const char *mode, const char *kernel,
+                                   uint32_t rays)
+{
+    sgrt_bench_record rec = r->base;
+    sgrt_accel_get_info(r->accel[a], &rec.accel);
+    rec.build_s_median = r->build_s[a];
+    rec.mode = mode, rec.kernel = kernel, rec.rays = rays;
+    rec.verdict = "ok";
+    rec.build_options = "";
+    return rec;
+}
+
+static void set_program(sgrt_bench_record *rec, const sgrt_bench_program *p)
+{
+    rec->kernel_build_s = p->build_seconds;
+    rec->kernel_from_cache = p->cached;
+    rec->uploaded_bytes = p->uploaded_bytes;
+}
+
+/** The row and the JSON record of one configuration. */
+static void report(bench_run *r, sgrt_bench_record *rec)
+{
+    rec->have_timing = !strcmp(rec->verdict, "ok") && rec->timing.runs > 0;
+    rec->mrays_per_s = rec->have_timing && rec->timing.median > 0 ? rec->rays / rec->timing.median * 1e-6 : 0.0;
+    rec->have_counters = rec->have_counters && rec->have_timing;
+    sgrt_bench_table_row(stdout, rec);
+    if (r->json && sgrt_bench_json_write(r->json, rec) != SGRT_OK) {
+        sgrt_cli_error(NULL);
+        r->status = 1;
+    }
+}
+
+/** Trace set `set` with structure a (packet: the packet kernel): oracle
+ *  check, timing and, with --stats, counters; then report it. */
+static int trace_row(bench_run *r, unsigned a, uint32_t set, int packet)
+{
+    const bench_config *c = r->cfg;
+    const char *accel = sgrt_accel_type_name(c->types[a]), *mode = sgrt_bench_rays_mode(r->rays, set);
+    int host = c->types[a] == SGRT_ACCEL_EMBREE; /* traced on the host, no kernel */
+    sgrt_bench_record rec = record_of(r, a, mode, packet ? (host ? "packet16" : "packet") : "single",
+                                      sgrt_bench_rays_count(r->rays, set));
+    sgrt_bench_target *t = NULL;
+    if (sgrt_bench_target_create(r->ctx, r->accel[a], r->rays, set, &t) != SGRT_OK) {
+        sgrt_cli_error(accel);
+        return ROW_FATAL;
+    }
+    /* The program and uploads of this configuration (docs/specialisation.md). */
+    sgrt_bench_program program;
+    sgrt_bench_target_program(t, &program);
+    set_program(&rec, &program);
+    rec.build_options = program.options;
+    /* Check before timing: one untimed run, the oracle on a sample. */
+    uint32_t bad = 0;
+    char why[512] = "";
+    sgrt_status st = sgrt_bench_target_check(t, packet, &bad, why, sizeof why);
+    if (st == SGRT_ERR_UNSUPPORTED) {
+        sgrt_bench_target_destroy(t);
+        return ROW_SKIPPED; /* no packet kernel for this structure */
+    }
+    if (st != SGRT_OK) {
+        /* A failure to trace or to make the reference is an error, not a disagreement. */
+        fprintf(stderr, "sgrt: %s %s%s: checking against the oracle: %s\n", accel, mode, packet ? " packet" : "",
+                sgrt_last_error());
+        sgrt_bench_target_destroy(t);
+        return ROW_FATAL;
+    }
+    rec.checked_rays = sgrt_bench_rays_checked(r->rays, set);
+    if (bad) {
+        rec.verdict = "WRONG";
+        r->status = 3;
+        fprintf(stderr, "sgrt: %s %s%s: %u of %u checked rays differ from the oracle (%s); no figure\n", accel, mode,
+                packet ? " packet" : "", bad, rec.checked_rays, why);
+    } else if (sgrt_bench_target_time(t, packet, c->warmup, c->runs, &rec.timing) != SGRT_OK) {
+        sgrt_cli_error("timing");
+        r->status = 1;
+    }
+    if (!bad && c->o.stats && !host) {
+        rec.have_counters = 1;
+        if (sgrt_bench_target_count(t, packet, &rec.counters) != SGRT_OK) {
+            sgrt_cli_error("counters");
+            r->status = 1;
+        }
+    }
+    report(r, &rec);
+    sgrt_bench_target_destroy(t);
+    return ROW_DONE;
+}
+
+/** Time whole renders of structure a in render mode m (device time of the render's kernels); then report it. */
+static int render_row(bench_run *r, unsigned a, sgrt_render_mode m)
+{
+    const bench_config *c = r->cfg;
+    int pathtrace = m == SGRT_MODE_PATHTRACE;
+    uint32_t spp = c->o.spp ? c->o.spp : 4, bounces = c->o.bounces_given ? c->o.bounces : 4;
+    sgrt_bench_record rec = record_of(r, a, pathtrace ? "pathtrace" : "raycast", "render",
+                                      r->base.width * r->base.height * (pathtrace ? spp : 1u));
+    /* The program and uploads a render uses; when the probe fails, the figures stay 0. */
+    sgrt_bench_program program;
+    if (sgrt_bench_render_program(r->ctx, r->scene, r->accel[a], &program) == SGRT_OK) {
+        set_program(&rec, &program);
+        snprintf(r->render_options, sizeof r->render_options, "%s", program.options);
+    }
+    rec.build_options = r->render_options;
+    sgrt_render_options ro = {.mode = m, .spp = spp, .bounces = bounces, .seed = 1};
+    if (sgrt_bench_render_time(r->ctx, r->scene, r->accel[a], &ro, c->warmup, c->runs, &rec.timing) != SGRT_OK) {
+        sgrt_cli_error(pathtrace ? "pathtrace" : "raycast");
+        return ROW_FATAL;
+    }
+    report(r, &rec);
+    return ROW_DONE;
+}
+
+/** Every configuration: structure x (ray sets, then render modes) x kernel. */
+static void run_all(bench_run *r)
+{
+    const bench_config *c = r->cfg;
+    uint32_t nsets = sgrt_bench_rays_sets(r->rays);
+    int single = strcmp(c->kernel, "packet") != 0, packet = strcmp(c->kernel, "single") != 0;
+    for (unsigned a = 0; a < c->ntypes; ++a) {
+        for (uint32_t s = 0; s < nsets; ++s)
+            for (int k = 0; k < 2; ++k)
+                if ((k ? packet : single) && trace_row(r, a, s, k) == ROW_FATAL) {
+                    r->status = 1;
+                    return;
                 }
-                const char *mode = is_raycast ? (rmode == SGRT_MODE_PATHTRACE ? "pathtrace" : "raycast") : sets[r].mode;
-                const char *kname = is_raycast ? "render" : (packet ? (host ? "packet16" : "packet") : "single");
-                int have = !strcmp(verdict, "ok") && tm.runs > 0;
-                double mrays = have && tm.median > 0 ? count / tm.median * 1e-6 : 0.0;
-                if (have)
-                    printf("%-10s %-8s %-7s %9u %10.4f %11llu %9.2f %10.3f %10.3f %10.3f %9.3f\n",
-                           sgrt_accel_type_name(types[a]), mode, kname, count, build_s[a], (unsigned long long)mem,
-                           per_tri, tm.median * 1e3, tm.min * 1e3, tm.max * 1e3, mrays);
-                else
-                    printf("%-10s %-8s %-7s %9u %10.4f %11llu %9.2f %10s\n", sgrt_accel_type_name(types[a]), mode,
-                           kname, count, build_s[a], (unsigned long long)mem, per_tri, verdict);
-                if (o.stats && have && !is_raycast && !host)
-                    printf("           counters: pit %llu tin %llu tln %llu push %llu pop %llu stack %llu B node %llu B "
-                           "exact %llu\n",
-                           (unsigned long long)ctr.pit, (unsigned long long)ctr.tin, (unsigned long long)ctr.tln,
-                           (unsigned long long)ctr.push, (unsigned long long)ctr.pop,
-                           (unsigned long long)ctr.stack_bytes, (unsigned long long)ctr.node_bytes,
-                           (unsigned long long)ctr.exact);
-                if (json) {
-                    const sgrt_accel_params *p = &ai->params;
-                    fprintf(json, "%s  {\"scene\": ", first_record ? "" : ",\n");
-                    first_record = 0;
-                    json_string(json, name);
-                    fprintf(json, ", \"scene_checksum\": \"%016llx\", \"triangles\": %u, \"width\": %u, \"height\": %u,",
-                            (unsigned long long)checksum, scene->num_triangles, scene->width, scene->height);
-                    fprintf(json, " \"accel\": \"%s\", \"mode\": \"%s\", \"kernel\": \"%s\", \"rays\": %u,",
-                            sgrt_accel_type_name(types[a]), mode, kname, count);
-                    fprintf(json, " \"verdict\": \"%s\", \"checked_rays\": %u,", verdict, is_raycast ? 0 : sets[r].oracle.samples);
-                    fprintf(json, " \"params\": {\"res\": %u, \"depth\": %u, \"leaf\": %u, \"cost_t\": %g, \"cost_i\": %g,"
-                                  " \"big\": %g, \"split\": %g, \"threads\": %u},",
-                            p->resolution, p->max_depth, p->leaf_size, (double)p->cost_traversal,
-                            (double)p->cost_intersect, (double)p->big_threshold, (double)p->split_budget, p->threads);
-                    fprintf(json, " \"build_s_median\": %.6f, \"builds\": %u, \"mem_bytes\": %llu, \"bytes_nodes\": %llu,"
-                                  " \"bytes_indices\": %llu, \"bytes_planes\": %llu, \"bytes_triangles\": %llu,"
-                                  " \"bytes_order_host\": %llu,",
-                            build_s[a], builds, (unsigned long long)mem, (unsigned long long)ai->bytes_nodes,
-                            (unsigned long long)ai->bytes_indices, (unsigned long long)ai->bytes_planes,
-                            (unsigned long long)ai->bytes_triangles, (unsigned long long)ai->bytes_order);
-                    fprintf(json, " \"nodes\": %llu, \"inner\": %llu, \"leaves\": %llu, \"max_depth\": %u,"
-                                  " \"references\": %llu, \"surface_area\": %.9g, \"sah_cost\": %.9g,",
-                            (unsigned long long)ai->num_nodes, (unsigned long long)ai->num_inner,
-                            (unsigned long long)ai->num_leaves, ai->max_depth, (unsigned long long)ai->num_references,
-                            ai->surface_area, ai->sah_cost);
-                    if (have)
-                        fprintf(json, " \"runs\": %u, \"warmup\": %u, \"kernel_s_median\": %.9f, \"kernel_s_min\": %.9f,"
-                                      " \"kernel_s_max\": %.9f, \"mrays_per_s\": %.6f,",
-                                tm.runs, warmup, tm.median, tm.min, tm.max, mrays);
-                    if (o.stats && have && !is_raycast && !host)
-                        fprintf(json, " \"pit\": %llu, \"tin\": %llu, \"tln\": %llu, \"push\": %llu, \"pop\": %llu,"
-                                      " \"stack_bytes\": %llu, \"node_bytes\": %llu, \"exact\": %llu,",
-                                (unsigned long long)ctr.pit, (unsigned long long)ctr.tin, (unsigned long long)ctr.tln,
-                                (unsigned long long)ctr.push, (unsigned long long)ctr.pop,
-                                (unsigned long long)ctr.stack_bytes, (unsigned long long)ctr.node_bytes,
-                                (unsigned long long)ctr.exact);
-                    fprintf(json, " \"kernel_build_s\": %.6f, \"kernel_from_cache\": \"%s\", \"uploaded_bytes\": %llu,"
-                                  " \"generic\": %s,",
-                            kbuild, kcached == 2 ? "process" : (kcached == 1 ? "disk" : "none"),
-                            (unsigned long long)uploaded, o.generic ? "true" : "false");
-                    fprintf(json, " \"build_options\": ");
-                    json_string(json, ds ? ds->options : (is_raycast ? raycast_options : ""));
-                    fprintf(json, ", \"device\": ");
-                    json_string(json, sgrt_context_device_description(ctx));
-                    fprintf(json, ", \"date\": \"%s\"}", date);
-                }
-                sgrt_device_scene_destroy(ds);
+        /* The render kernel is one kernel, timed once (not with --kernel packet); none for Embree. */
+        for (unsigned m = 0; m < c->nrender && single && c->types[a] != SGRT_ACCEL_EMBREE; ++m)
+            if (render_row(r, a, c->render_modes[m]) == ROW_FATAL) {
+                r->status = 1;
+                return;
             }
-        }
     }
-done:
-    if (json) {
-        /* Only a complete run's records take the name (the old file stays otherwise). */
-        fputs("\n]\n", json);
-        if (sgrt_atomic_close(&jsonf, status == 0 || status == 3, "the JSON records") != SGRT_OK) {
-            fprintf(stderr, "sgrt: %s\n", sgrt_last_error());
-            status = 1;
-        }
+}
+
+/** Keep the JSON file when the run is complete (the old file stays otherwise) and free the run. */
+static void finish_run(bench_run *r)
+{
+    if (r->json && sgrt_bench_json_close(r->json, r->status == 0 || r->status == 3) != SGRT_OK) {
+        fprintf(stderr, "sgrt: %s\n", sgrt_last_error());
+        r->status = 1;
     }
-    for (unsigned r = 0; r < nsets; ++r) {
-        free(sets[r].rays);
-        sgrt_bench_reference_free(&sets[r].oracle);
+    sgrt_bench_rays_destroy(r->rays);
+    for (unsigned a = 0; a < r->cfg->ntypes; ++a)
+        sgrt_accel_destroy(r->accel[a]);
+    sgrt_context_destroy(r->ctx);
+    sgrt_scene_destroy(r->scene);
+}
+
+int sgrt_cmd_bench(int argc, char **argv)
+{
+    bench_config cfg;
+    int rc = configure(argc, argv, &cfg);
+    if (rc >= 0)
+        return rc;
+    bench_run run = {.cfg = &cfg};
+    if (start_run(&run)) {
+        if (build_structures(&run))
+            run_all(&run);
+        else
+            run.status = 1;
     }
-    for (unsigned a = 0; a < ntypes; ++a)
-        sgrt_accel_destroy(accel[a]);
-    sgrt_context_destroy(ctx);
-    sgrt_scene_destroy(scene);
-    return status;
+    finish_run(&run);
+    return run.status;
 }

@@ -2,8 +2,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-#include "accel/lsg_internal.h"
-#include "cli/cli.h"
+#include "cli.h"
+#include "sgrt/bench.h"
 
 static const char *usage =
     "usage: sgrt info (SCENE.json | MESH | --builtin NAME) [--accel NAME [parameters]]\n"
@@ -103,11 +103,12 @@ int sgrt_cmd_info(int argc, char **argv)
             sgrt_accel_info ai;
             sgrt_accel_get_info(accel, &ai);
             print_accel(&ai);
-            if (ai.num_references && scene->num_triangles)
+            if (ai.num_references && si.num_triangles)
                 printf("duplication      %.3f references per triangle\n",
-                       (double)ai.num_references / scene->num_triangles);
-            lsg_stats ls;
-            if ((ai.type == SGRT_ACCEL_LSG || ai.type == SGRT_ACCEL_LSG_SAH) && lsg_get_stats(accel, &ls)) {
+                       (double)ai.num_references / si.num_triangles);
+            sgrt_lsg_info ls;
+            if ((ai.type == SGRT_ACCEL_LSG || ai.type == SGRT_ACCEL_LSG_SAH) &&
+                sgrt_accel_get_lsg_info(accel, &ls) == SGRT_OK) {
                 printf("inner primitives %llu in %llu inner nodes\n", (unsigned long long)ls.inner_prims,
                        (unsigned long long)ls.inner_with_prims);
                 printf("loose widening   mean %.4f, max %.4f of the slab width (%llu children)\n", ls.loose_mean,

@@ -6,7 +6,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "cli/cli.h"
+#include "cli.h"
 
 /* The EXR and the PNG are each written atomically to a staging name beside
  * the target, and both renamed into place only when both are complete (the

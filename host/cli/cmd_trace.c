@@ -2,9 +2,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-#include "cli/cli.h"
-#include "util/rayfile.h"
-#include "util/fault.h"
+#include "cli.h"
 
 static const char *usage =
     "usage: sgrt trace (SCENE.json | MESH | --builtin NAME) --rays IN.rays --hits OUT.hits [options]\n"
@@ -50,7 +48,7 @@ int sgrt_cmd_trace(int argc, char **argv)
     if (!(scene = sgrt_cli_load_scene(&o)) || !(accel = sgrt_cli_build_accel(&o, scene)) ||
         !(ctx = sgrt_cli_context(&o)))
         goto done;
-    hits = sgrt_fault_calloc(count ? count : 1, sizeof *hits);
+    hits = calloc(count ? count : 1, sizeof *hits);
     if (!hits) {
         fprintf(stderr, "sgrt: out of memory for %u hits\n", count);
         goto done;

@@ -10,7 +10,7 @@
 #include <string.h>
 
 #include "accel/accel.h"
-#include "cl/bench.h"
+#include "sgrt/bench.h"
 #include "cl/device_scene.h"
 #include "cl/trace_internal.h"
 #include "scene/scene.h"

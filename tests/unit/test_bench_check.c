@@ -8,7 +8,7 @@
 #include <string.h>
 
 #include "reference/oracle.h"
-#include "cl/bench.h"
+#include "bench/bench_internal.h"
 #include "scene/scene.h"
 #include "support.h"
 
