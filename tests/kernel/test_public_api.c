@@ -1,12 +1,17 @@
 /* test_public_api.c — the C API behind the Python package (issue 30):
  * scenes from arrays, the mesh copied out, camera overrides, the default
  * structure, devices by index, the tracer (in place and copied arrays,
- * counters, any hit) against sgrt_trace, sgrt_rays_pack, and error rows. */
+ * counters, any hit) against sgrt_trace, sgrt_rays_pack, and error rows;
+ * and the benchmark harness of include/sgrt/bench.h that `sgrt bench` and
+ * `sgrt info` use (ray sets, targets, records, ray files, LSG figures). */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
+#include "sgrt/bench.h"
 #include "support.h"
 
 static void test_scene_from_arrays(void **state)
@@ -175,11 +180,172 @@ static void test_error_rows(void **state)
     sgrt_scene_destroy(s);
 }
 
+/* The harness of `sgrt bench` through its public API: builds, ray sets,
+ * a target's check, timing and counters, the render program, a record as a
+ * table row and as JSON; ray files; the LSG's figures. */
+static void test_bench_api(void **state)
+{
+    (void)state;
+    sgrt_context *ctx = sgrt_test_context();
+    if (!ctx)
+        skip();
+    sgrt_scene *s = NULL;
+    SGRT_ASSERT_OK(sgrt_scene_builtin("cornell", &s));
+    SGRT_ASSERT_OK(sgrt_scene_set_size(s, 16, 12));
+    uint64_t sum = sgrt_bench_scene_checksum(s);
+    assert_true(sum == sgrt_bench_scene_checksum(s) && sum != 0);
+    double v[4] = {3, 1, 4, 2}, w[3] = {5, 9, 7};
+    assert_true(sgrt_bench_median(v, 4) == 2.5 && v[0] == 1 && sgrt_bench_median(w, 3) == 7.0);
+    assert_true(isnan(sgrt_bench_median(v, 0)));
+    sgrt_accel *bvh = NULL, *lsg = NULL;
+    double build_s = -1.0;
+    SGRT_ASSERT_OK(sgrt_bench_build(s, SGRT_ACCEL_BVH, NULL, 3, &bvh, &build_s));
+    assert_true(bvh && build_s >= 0.0);
+    SGRT_ASSERT_OK(sgrt_bench_build(s, SGRT_ACCEL_LSG, NULL, 1, &lsg, &build_s));
+    sgrt_lsg_info li;
+    SGRT_ASSERT_OK(sgrt_accel_get_lsg_info(lsg, &li));
+    assert_true(li.loose_children > 0 && li.loose_max >= li.loose_mean);
+    assert_int_equal(sgrt_accel_get_lsg_info(bvh, &li), SGRT_ERR_UNSUPPORTED);
+    /* ray sets: primary then diffuse, whatever the order of the list */
+    sgrt_bench_rays_options ro = {"diffuse,primary", NULL, 0, 32};
+    sgrt_bench_rays *rays = NULL;
+    SGRT_ASSERT_OK(sgrt_bench_rays_create(ctx, s, bvh, &ro, &rays));
+    assert_int_equal(sgrt_bench_rays_sets(rays), 2);
+    assert_string_equal(sgrt_bench_rays_mode(rays, 0), "primary");
+    assert_string_equal(sgrt_bench_rays_mode(rays, 1), "diffuse");
+    assert_int_equal(sgrt_bench_rays_count(rays, 0), 16 * 12);
+    assert_int_equal(sgrt_bench_rays_checked(rays, 0), 0);
+    sgrt_bench_target *t = NULL;
+    SGRT_ASSERT_OK(sgrt_bench_target_create(ctx, lsg, rays, 0, &t));
+    sgrt_bench_program prog;
+    sgrt_bench_target_program(t, &prog);
+    assert_non_null(strstr(prog.options, "-DSGRT_ACCEL="));
+    assert_true(prog.uploaded_bytes > 0 && prog.build_seconds >= 0.0);
+    uint32_t bad = 99;
+    char why[256];
+    for (int packet = 0; packet < 2; ++packet) {
+        SGRT_ASSERT_OK(sgrt_bench_target_check(t, packet, &bad, why, sizeof why));
+        assert_int_equal(bad, 0);
+        assert_int_equal(sgrt_bench_rays_checked(rays, 0), 32);
+        sgrt_bench_timing tm = {0, 0, 0, 0};
+        SGRT_ASSERT_OK(sgrt_bench_target_time(t, packet, 0, 3, &tm));
+        assert_true(tm.runs == 3 && tm.min <= tm.median && tm.median <= tm.max && tm.min > 0.0);
+        sgrt_bench_counters c;
+        SGRT_ASSERT_OK(sgrt_bench_target_count(t, packet, &c));
+        assert_true(c.pit > 0 && c.tin > 0 && c.push == c.pop);
+    }
+    sgrt_bench_target_destroy(t);
+    sgrt_bench_target_destroy(NULL);
+    assert_int_equal(sgrt_bench_target_create(ctx, lsg, rays, 2, &t), SGRT_ERR_INVALID_ARGUMENT);
+    assert_null(t);
+    /* the render program and render timing */
+    SGRT_ASSERT_OK(sgrt_bench_render_program(ctx, s, bvh, &prog));
+    assert_non_null(strstr(prog.options, "-DSGRT_FEATURES="));
+    sgrt_render_options rend = {.mode = SGRT_MODE_RAYCAST, .seed = 1};
+    sgrt_bench_timing rt = {0, 0, 0, 0};
+    SGRT_ASSERT_OK(sgrt_bench_render_time(ctx, s, bvh, &rend, 0, 2, &rt));
+    assert_true(rt.runs == 2 && rt.median > 0.0);
+    /* a record: the table row and the JSON, which keeps the old file until kept */
+    sgrt_bench_record rec = {.scene = "cornell", .scene_checksum = sum, .triangles = 32, .width = 16, .height = 12,
+                             .device = "dev \"x\"", .date = "2000-01-01T00:00:00Z", .builds = 1, .mode = "primary",
+                             .kernel = "single", .rays = 192, .verdict = "ok", .checked_rays = 32, .have_timing = 1,
+                             .timing = rt, .mrays_per_s = 1.25, .build_s_median = 0.0000004, .build_options = "-D X"};
+    sgrt_accel_get_info(bvh, &rec.accel);
+    char dir[] = "/tmp/sgrt-bench-api-XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    char path[64], table[64];
+    snprintf(path, sizeof path, "%s/b.json", dir);
+    snprintf(table, sizeof table, "%s/t.txt", dir);
+    FILE *f = fopen(table, "w");
+    assert_non_null(f);
+    sgrt_bench_table_head(f, &rec);
+    sgrt_bench_table_row(f, &rec);
+    rec.verdict = "WRONG", rec.have_timing = 0, rec.have_counters = 1, rec.counters.exact = 7;
+    sgrt_bench_table_row(f, &rec);
+    fclose(f);
+    sgrt_bench_json *j = NULL;
+    SGRT_ASSERT_OK(sgrt_bench_json_open(path, &j));
+    SGRT_ASSERT_OK(sgrt_bench_json_write(j, &rec));
+    SGRT_ASSERT_OK(sgrt_bench_json_close(j, 0)); /* not kept: no file */
+    assert_null(fopen(path, "r"));
+    SGRT_ASSERT_OK(sgrt_bench_json_open(path, &j));
+    rec.verdict = "ok", rec.have_timing = 1, rec.have_counters = 0;
+    SGRT_ASSERT_OK(sgrt_bench_json_write(j, &rec));
+    SGRT_ASSERT_OK(sgrt_bench_json_write(j, &rec));
+    SGRT_ASSERT_OK(sgrt_bench_json_close(j, 1));
+    SGRT_ASSERT_OK(sgrt_bench_json_close(NULL, 1));
+    char text[8192], head[4096];
+    f = fopen(path, "r");
+    assert_non_null(f);
+    size_t n = fread(text, 1, sizeof text - 1, f);
+    text[n] = '\0';
+    fclose(f);
+    f = fopen(table, "r");
+    assert_non_null(f);
+    n = fread(head, 1, sizeof head - 1, f);
+    head[n] = '\0';
+    fclose(f);
+    char want[64];
+    snprintf(want, sizeof want, "checksum %016llx", (unsigned long long)sum);
+    assert_non_null(strstr(head, want));
+    assert_non_null(strstr(head, "median_ms"));
+    assert_non_null(strstr(head, "     1.250\n"));
+    assert_non_null(strstr(head, "WRONG\n           counters: pit 0"));
+    assert_non_null(strstr(head, "exact 7\n"));
+    assert_true(text[0] == '[' && text[1] == '\n' && !strcmp(text + strlen(text) - 4, "}\n]\n"));
+    assert_non_null(strstr(text, "\"scene_checksum\":\"")); /* a string, as the checksum line */
+    assert_non_null(strstr(text, "\"device\":\"dev \\\"x\\\"\"")); /* escaped by cJSON */
+    assert_non_null(strstr(text, "\"build_s_median\":0.000000,")); /* to the microsecond */
+    assert_non_null(strstr(text, "\"mrays_per_s\":1.250000,"));
+    assert_non_null(strstr(text, "\"generic\":false"));
+    assert_non_null(strstr(text, "},\n  {")); /* one record per line */
+    assert_null(strstr(text, "\"pit\""));
+    remove(path);
+    remove(table);
+    /* ray files through the public readers and writers; the file mode */
+    snprintf(path, sizeof path, "%s/r.rays", dir);
+    sgrt_ray r2[2] = {{0, 0, -1, 0, 0, 0, 1, 10}, {0.2f, 0.2f, -1, 0, 0, 0, 1, 10}};
+    SGRT_ASSERT_OK(sgrt_rays_write(path, r2, 2));
+    sgrt_bench_rays_options fo = {"primary", path, 1, 8};
+    sgrt_bench_rays *frays = NULL;
+    SGRT_ASSERT_OK(sgrt_bench_rays_create(NULL, s, NULL, &fo, &frays));
+    assert_int_equal(sgrt_bench_rays_sets(frays), 1);
+    assert_string_equal(sgrt_bench_rays_mode(frays, 0), "file");
+    assert_int_equal(sgrt_bench_rays_count(frays, 0), 2);
+    sgrt_bench_rays_destroy(frays);
+    sgrt_ray *back = NULL;
+    uint32_t count = 0;
+    SGRT_ASSERT_OK(sgrt_rays_read(path, &back, &count));
+    assert_int_equal(count, 2);
+    assert_memory_equal(back, r2, sizeof r2);
+    free(back);
+    sgrt_hit h2[2] = {{1.5f, 3, 0.25f, 0.5f}, {INFINITY, SGRT_NO_HIT, 0, 0}}, *hb = NULL;
+    snprintf(path, sizeof path, "%s/h.hits", dir);
+    SGRT_ASSERT_OK(sgrt_hits_write(path, h2, 2));
+    SGRT_ASSERT_OK(sgrt_hits_read(path, &hb, &count));
+    assert_true(count == 2 && hb[0].prim == 3 && hb[1].prim == SGRT_NO_HIT);
+    free(hb);
+    remove(path);
+    snprintf(path, sizeof path, "%s/r.rays", dir);
+    remove(path);
+    rmdir(dir);
+    /* subdivision: 4 x the triangles */
+    SGRT_ASSERT_OK(sgrt_scene_subdivide(s, 2));
+    sgrt_scene_info si;
+    sgrt_scene_get_info(s, &si);
+    assert_int_equal(si.num_triangles, 4 * 32);
+    sgrt_bench_rays_destroy(rays);
+    sgrt_bench_rays_destroy(NULL);
+    sgrt_accel_destroy(lsg);
+    sgrt_accel_destroy(bvh);
+    sgrt_scene_destroy(s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_scene_from_arrays), cmocka_unit_test(test_rays_pack), cmocka_unit_test(test_devices),
-        cmocka_unit_test(test_tracer), cmocka_unit_test(test_error_rows),
+        cmocka_unit_test(test_tracer), cmocka_unit_test(test_error_rows), cmocka_unit_test(test_bench_api),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
     sgrt_context_destroy(sgrt_test_context());
