@@ -1,6 +1,8 @@
-/* consumer.c — a program outside the tree that links an installed libsgrt. */
+/* consumer.c — a program outside the tree that links an installed libsgrt
+ * and includes both installed API headers (sgrt.h, bench.h). */
 #include <stdio.h>
 
+#include <sgrt/bench.h>
 #include <sgrt/sgrt.h>
 
 int main(void)
@@ -12,7 +14,8 @@ int main(void)
     }
     sgrt_scene_info info;
     sgrt_scene_get_info(scene, &info);
-    printf("consumer: %u triangles\n", info.num_triangles);
+    printf("consumer: %u triangles, checksum %016llx\n", info.num_triangles,
+           (unsigned long long)sgrt_bench_scene_checksum(scene));
     sgrt_scene_destroy(scene);
     return info.num_triangles > 0 ? 0 : 1;
 }
