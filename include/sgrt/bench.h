@@ -88,8 +88,12 @@ typedef struct sgrt_bench_timing {
 
 /** Counter totals over a ray set (from a statistics build, never a timed one). */
 typedef struct sgrt_bench_counters {
-    uint64_t pit, tin, tln, push, pop, stack_bytes, node_bytes;
-    uint64_t exact; /**< triangle tests re-evaluated exactly (kernels/intersect.h) */
+    uint64_t pit;         /**< primitive (triangle) intersection tests */
+    uint64_t tin, tln;    /**< inner nodes and leaves traversed */
+    uint64_t push, pop;   /**< stack pushes and pops */
+    uint64_t stack_bytes; /**< bytes pushed plus bytes popped */
+    uint64_t node_bytes;  /**< bytes of node data read */
+    uint64_t exact;       /**< triangle tests re-evaluated exactly (kernels/intersect.h) */
 } sgrt_bench_counters;
 
 /** Where a configuration's program came from. */
@@ -154,7 +158,7 @@ sgrt_status sgrt_bench_render_time(sgrt_context *ctx, const sgrt_scene *scene, c
 typedef struct sgrt_bench_record {
     const char *scene;           /**< the scene as named on the command line */
     uint64_t scene_checksum;     /**< sgrt_bench_scene_checksum */
-    uint32_t triangles, width, height;
+    uint32_t triangles, width, height; /**< the scene's triangles and image size (the ray sets' size) */
     const char *device;          /**< sgrt_context_device_description */
     const char *date;            /**< UTC, ISO 8601 */
     int generic;                 /**< unspecialised kernels and uploads */
@@ -170,11 +174,11 @@ typedef struct sgrt_bench_record {
     sgrt_bench_timing timing;    /**< kernel seconds */
     uint32_t warmup;             /**< untimed runs before timing */
     double mrays_per_s;          /**< rays / median, in millions per second */
-    int have_counters;           /**< the counters exist (--stats) */
-    sgrt_bench_counters counters;
+    int have_counters;           /**< the counters exist (--stats, and the timing figures exist) */
+    sgrt_bench_counters counters; /**< totals of the statistics build */
     double kernel_build_s;       /**< sgrt_bench_program.build_seconds */
-    sgrt_bench_cache kernel_from_cache;
-    uint64_t uploaded_bytes;
+    sgrt_bench_cache kernel_from_cache; /**< sgrt_bench_program.cached */
+    uint64_t uploaded_bytes;     /**< sgrt_bench_program.uploaded_bytes */
     const char *build_options;   /**< "" when there is no device program */
 } sgrt_bench_record;
 

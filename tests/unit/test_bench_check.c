@@ -1,5 +1,5 @@
 /* test_bench_check.c — the oracle check that `sgrt bench` runs before it
- * times a structure (host/cl/bench.c): the oracle's answers are computed
+ * times a structure (host/bench/check.c): the oracle's answers are computed
  * once per ray set (sgrt_bench_reference_make) and every structure's hits
  * are compared with them (sgrt_bench_check). Host only: the "structure"
  * here is the oracle itself, then deliberately wrong copies of its hits. */
