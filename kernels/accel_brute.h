@@ -24,9 +24,9 @@
 #define SGRT_ACCEL_KERNEL_PARAMS
 #define SGRT_ACCEL_KERNEL_ARGS
 
-extern inline void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                                      uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                                      sgrt_hit *hit SGRT_CTR_PARAM)
+SGRT_DEVICE void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle *tris,
+                                    uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
+                                    sgrt_hit *hit SGRT_CTR_PARAM)
 {
     hit->t = INFINITY;
     hit->prim = SGRT_NO_HIT;
@@ -37,9 +37,9 @@ extern inline void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triang
     }
 }
 
-extern inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                                 uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                                 sgrt_hit *hit SGRT_CTR_PARAM)
+SGRT_DEVICE int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
+                               uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
+                               sgrt_hit *hit SGRT_CTR_PARAM)
 {
     hit->t = INFINITY;
     hit->prim = SGRT_NO_HIT;
@@ -54,9 +54,9 @@ extern inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *t
 
 #define SGRT_ACCEL_HAS_PACKET 1
 
-extern inline void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                             uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                                             sgrt_kpacket_hit *h SGRT_CTR_PARAM)
+SGRT_DEVICE void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
+                                           uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
+                                           sgrt_kpacket_hit *h SGRT_CTR_PARAM)
 {
     h->t = (float16)INFINITY;
     h->u = h->v = (float16)0.0f;
@@ -69,9 +69,9 @@ extern inline void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgr
     }
 }
 
-extern inline void sgrt_accel_any_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                         uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                                         sgrt_kpacket_hit *h SGRT_CTR_PARAM)
+SGRT_DEVICE void sgrt_accel_any_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
+                                       uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
+                                       sgrt_kpacket_hit *h SGRT_CTR_PARAM)
 {
     h->t = (float16)INFINITY;
     h->u = h->v = (float16)0.0f;

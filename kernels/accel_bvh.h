@@ -78,7 +78,7 @@ typedef struct sgrt_bvh_pair_ray {
 
 /** The plane offsets for the direction signs `back` (bit a: axis a runs
  *  towards lower coordinates). */
-extern inline void sgrt_bvh_pair_ray_signs(sgrt_bvh_pair_ray *q, uint back)
+SGRT_DEVICE void sgrt_bvh_pair_ray_signs(sgrt_bvh_pair_ray *q, uint back)
 {
     q->back = back;
     q->nx = (q->back & 1u) ? SGRT_BVH_PAIR_HI(0) : SGRT_BVH_PAIR_LO(0);
@@ -89,7 +89,7 @@ extern inline void sgrt_bvh_pair_ray_signs(sgrt_bvh_pair_ray *q, uint back)
     q->fz = q->nz ^ 2u;
 }
 
-extern inline void sgrt_bvh_pair_ray_init(sgrt_bvh_pair_ray *q, const sgrt_kray *r)
+SGRT_DEVICE void sgrt_bvh_pair_ray_init(sgrt_bvh_pair_ray *q, const sgrt_kray *r)
 {
     sgrt_bvh_pair_ray_signs(q, (uint)signbit(r->dir.x) | ((uint)signbit(r->dir.y) << 1) |
                                    ((uint)signbit(r->dir.z) << 2));
@@ -98,8 +98,8 @@ extern inline void sgrt_bvh_pair_ray_init(sgrt_bvh_pair_ray *q, const sgrt_kray 
 /** Robust slab test (box.h, lane k = child k) of both children in the pair
  *  record at f against [tmin, tmax]: entry distances in *tn, returns the
  *  lanes (-1) whose clipped interval is not empty. */
-SGRT_FORCE_INLINE int2 sgrt_bvh_pair_test(const sgrt_box_ray *b, const sgrt_bvh_pair_ray *q,
-                                          __global const float *f, float tmin, float tmax, float2 *tn)
+SGRT_DEVICE_FORCEINLINE int2 sgrt_bvh_pair_test(const sgrt_box_ray *b, const sgrt_bvh_pair_ray *q,
+                                                __global const float *f, float tmin, float tmax, float2 *tn)
 {
     float2 tnx = (vload2(0, f + q->nx) - (float2)b->ox) * b->ix;
     float2 tny = (vload2(0, f + q->ny) - (float2)b->oy) * b->iy;
@@ -120,9 +120,9 @@ SGRT_FORCE_INLINE int2 sgrt_bvh_pair_test(const sgrt_box_ray *b, const sgrt_bvh_
 }
 
 /** Shared single-ray traversal; anyhit != 0 stops at the first hit. */
-extern inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                                 __global const sgrt_bvh_node *nodes, __global const uint *indices, sgrt_hit *hit,
-                                 int anyhit SGRT_CTR_PARAM)
+SGRT_DEVICE int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tris,
+                               __global const sgrt_bvh_node *nodes, __global const uint *indices, sgrt_hit *hit,
+                               int anyhit SGRT_CTR_PARAM)
 {
     hit->t = INFINITY;
     hit->prim = SGRT_NO_HIT;
@@ -223,14 +223,14 @@ extern inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *t
     }
 }
 
-extern inline void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                                      uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
+SGRT_DEVICE void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle *tris,
+                                    uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
 {
     sgrt_bvh_trace(ray, tris, bvh_nodes, SGRT_BVH_INDICES, hit, 0 SGRT_CTR_ARG);
 }
 
-extern inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                                 uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
+SGRT_DEVICE int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
+                               uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
 {
     return sgrt_bvh_trace(ray, tris, bvh_nodes, SGRT_BVH_INDICES, hit, 1 SGRT_CTR_ARG);
 }
@@ -282,9 +282,9 @@ extern inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *t
  *  is live and whose closest hit so far is not nearer than its entry
  *  distance (entries no lane needs are dropped). Sets the node words and
  *  those lanes; returns 0 when the stack is empty. */
-SGRT_FORCE_INLINE int sgrt_bvh_pop16(const uint *stack_w0, const uint *stack_w1, const int16 *stack_m,
-                                     const float16 *stack_t, int *sp, int16 live, float16 tmax, uint *w0, uint *w1,
-                                     int16 *mask SGRT_CTR_PARAM)
+SGRT_DEVICE_FORCEINLINE int sgrt_bvh_pop16(const uint *stack_w0, const uint *stack_w1, const int16 *stack_m,
+                                           const float16 *stack_t, int *sp, int16 live, float16 tmax, uint *w0,
+                                           uint *w1, int16 *mask SGRT_CTR_PARAM)
 {
     for (;;) {
         if (*sp == 0)
@@ -303,9 +303,9 @@ SGRT_FORCE_INLINE int sgrt_bvh_pop16(const uint *stack_w0, const uint *stack_w1,
 
 /** Box k (0 or 1) of the pair record at f for the lanes of mask: the
  *  planes read once for all lanes when uniform, else lane by lane. */
-SGRT_FORCE_INLINE int16 sgrt_bvh_box16(const sgrt_kpacket *p, const sgrt_box_packet *q, const sgrt_bvh_pair_ray *pr,
-                                       __global const float *f, uint k, int uniform, float16 tc, int16 mask,
-                                       float16 *tn)
+SGRT_DEVICE_FORCEINLINE int16 sgrt_bvh_box16(const sgrt_kpacket *p, const sgrt_box_packet *q,
+                                             const sgrt_bvh_pair_ray *pr, __global const float *f, uint k, int uniform,
+                                             float16 tc, int16 mask, float16 *tn)
 {
     float16 tf;
     if (uniform)
@@ -329,10 +329,11 @@ typedef struct sgrt_bvh_cand16 {
  *  the direction along its split axis, tested from its pair record (a
  *  child's box lies inside its parent's, so the parent's test is not
  *  needed for them). */
-SGRT_FORCE_INLINE void sgrt_bvh_expand16(const sgrt_kpacket *p, const sgrt_box_packet *q,
-                                         const sgrt_bvh_pair_ray *pr, __global const float *nodef,
-                                         __global const float *f, uint k, uint cw0, uint cw1, uint back, int uniform,
-                                         float16 tc, int16 mask, sgrt_bvh_cand16 *a, sgrt_bvh_cand16 *b SGRT_CTR_PARAM)
+SGRT_DEVICE_FORCEINLINE void sgrt_bvh_expand16(const sgrt_kpacket *p, const sgrt_box_packet *q,
+                                               const sgrt_bvh_pair_ray *pr, __global const float *nodef,
+                                               __global const float *f, uint k, uint cw0, uint cw1, uint back,
+                                               int uniform, float16 tc, int16 mask, sgrt_bvh_cand16 *a,
+                                               sgrt_bvh_cand16 *b SGRT_CTR_PARAM)
 {
     if (cw1 & SGRT_BVH_LEAF_FLAG) {
         a->m = sgrt_bvh_box16(p, q, pr, f, k, uniform, tc, mask, &a->t);
@@ -366,11 +367,11 @@ SGRT_FORCE_INLINE void sgrt_bvh_expand16(const sgrt_kpacket *p, const sgrt_box_p
  *  direction signs `back`, and the near and far planes are read once for
  *  all lanes (sgrt_box_slabs16) instead of chosen lane by lane; the same
  *  planes, so the same hits. */
-SGRT_FORCE_INLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_packet *qp,
-                                              __global const sgrt_triangle *tris,
-                                              __global const sgrt_bvh_node *nodes, __global const uint *indices,
-                                              sgrt_kpacket_hit *h, int anyhit, uint back,
-                                              int uniform SGRT_CTR_PARAM)
+SGRT_DEVICE_FORCEINLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_packet *qp,
+                                                    __global const sgrt_triangle *tris,
+                                                    __global const sgrt_bvh_node *nodes, __global const uint *indices,
+                                                    sgrt_kpacket_hit *h, int anyhit, uint back,
+                                                    int uniform SGRT_CTR_PARAM)
 {
     h->t = (float16)INFINITY;
     h->u = h->v = (float16)0.0f;
@@ -493,9 +494,9 @@ SGRT_FORCE_INLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_pa
 
 /** Packet traversal: the uniform-sign variant when the packet's lanes
  *  agree on every direction sign, else planes lane by lane. */
-extern inline void sgrt_bvh_trace16(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                    __global const sgrt_bvh_node *nodes, __global const uint *indices,
-                                    sgrt_kpacket_hit *h, int anyhit SGRT_CTR_PARAM)
+SGRT_DEVICE void sgrt_bvh_trace16(sgrt_kpacket *p, __global const sgrt_triangle *tris,
+                                  __global const sgrt_bvh_node *nodes, __global const uint *indices,
+                                  sgrt_kpacket_hit *h, int anyhit SGRT_CTR_PARAM)
 {
     sgrt_box_packet q;
     sgrt_box_packet_init(&q, p);
@@ -511,16 +512,16 @@ extern inline void sgrt_bvh_trace16(sgrt_kpacket *p, __global const sgrt_triangl
         sgrt_bvh_trace16_signs(p, &q, tris, nodes, indices, h, anyhit, back, 0 SGRT_CTR_ARG);
 }
 
-extern inline void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                             uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                                             sgrt_kpacket_hit *h SGRT_CTR_PARAM)
+SGRT_DEVICE void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
+                                           uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
+                                           sgrt_kpacket_hit *h SGRT_CTR_PARAM)
 {
     sgrt_bvh_trace16(p, tris, bvh_nodes, SGRT_BVH_INDICES, h, 0 SGRT_CTR_ARG);
 }
 
-extern inline void sgrt_accel_any_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                         uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                                         sgrt_kpacket_hit *h SGRT_CTR_PARAM)
+SGRT_DEVICE void sgrt_accel_any_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
+                                       uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
+                                       sgrt_kpacket_hit *h SGRT_CTR_PARAM)
 {
     sgrt_bvh_trace16(p, tris, bvh_nodes, SGRT_BVH_INDICES, h, 1 SGRT_CTR_ARG);
 }

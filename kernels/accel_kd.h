@@ -51,14 +51,14 @@
 #define SGRT_KD_SLACK 9.5367431640625e-7f
 
 /** Minimum / maximum (the ternary form is faster than fmin / fmax in scalar PoCL code, §4). */
-extern inline float sgrt_kd_min(float a, float b) { return a < b ? a : b; }
-extern inline float sgrt_kd_max(float a, float b) { return a > b ? a : b; }
+SGRT_DEVICE float sgrt_kd_min(float a, float b) { return a < b ? a : b; }
+SGRT_DEVICE float sgrt_kd_max(float a, float b) { return a > b ? a : b; }
 /** t moved down / up by the relative slack; +-inf stay. */
-extern inline float sgrt_kd_lower(float t)
+SGRT_DEVICE float sgrt_kd_lower(float t)
 {
     return t >= 0.0f ? t * (1.0f - SGRT_KD_SLACK) : t * (1.0f + SGRT_KD_SLACK);
 }
-extern inline float sgrt_kd_upper(float t)
+SGRT_DEVICE float sgrt_kd_upper(float t)
 {
     return t >= 0.0f ? t * (1.0f + SGRT_KD_SLACK) : t * (1.0f - SGRT_KD_SLACK);
 }
@@ -66,7 +66,7 @@ extern inline float sgrt_kd_upper(float t)
 /** One slab of the root box: entry / exit with the slack, into [*t0, *t1].
  *  No NaN is formed: a slab plane through the origin gives -inf (entry) /
  *  +inf (exit), exact for a zero direction component, conservative else. */
-extern inline void sgrt_kd_slab(float lo, float hi, float o, float inv, float *t0, float *t1)
+SGRT_DEVICE void sgrt_kd_slab(float lo, float hi, float o, float inv, float *t0, float *t1)
 {
     int pos = inv >= 0.0f;
     float de = (pos ? lo : hi) - o, dx = (pos ? hi : lo) - o;
@@ -76,7 +76,7 @@ extern inline void sgrt_kd_slab(float lo, float hi, float o, float inv, float *t
 }
 
 /** Clip [*tn, *tf] to the root box (with the slack); 0 when the ray misses it. */
-extern inline int sgrt_kd_clip_root(const sgrt_kray *ray, __global const float *box, float *tn, float *tf)
+SGRT_DEVICE int sgrt_kd_clip_root(const sgrt_kray *ray, __global const float *box, float *tn, float *tf)
 {
     float t0 = *tn, t1 = *tf;
     sgrt_kd_slab(box[0], box[4], ray->org.x, ray->inv.x, &t0, &t1);
@@ -88,8 +88,8 @@ extern inline int sgrt_kd_clip_root(const sgrt_kray *ray, __global const float *
 }
 
 /** The traversal; anyhit != 0 stops at the first hit. Returns 1 on a hit. */
-extern inline int sgrt_kd_trace(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                                uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit, int anyhit SGRT_CTR_PARAM)
+SGRT_DEVICE int sgrt_kd_trace(sgrt_kray *ray, __global const sgrt_triangle *tris,
+                              uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit, int anyhit SGRT_CTR_PARAM)
 {
     hit->t = INFINITY;
     hit->prim = SGRT_NO_HIT;
@@ -169,14 +169,14 @@ extern inline int sgrt_kd_trace(sgrt_kray *ray, __global const sgrt_triangle *tr
     }
 }
 
-extern inline void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                                      uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
+SGRT_DEVICE void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle *tris,
+                                    uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
 {
     sgrt_kd_trace(ray, tris, num_triangles SGRT_ACCEL_KERNEL_ARGS, hit, 0 SGRT_CTR_ARG);
 }
 
-extern inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                                 uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
+SGRT_DEVICE int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
+                               uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
 {
     return sgrt_kd_trace(ray, tris, num_triangles SGRT_ACCEL_KERNEL_ARGS, hit, 1 SGRT_CTR_ARG);
 }
@@ -190,17 +190,17 @@ extern inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *t
  * ancestor of the current node. */
 #define SGRT_ACCEL_HAS_PACKET 1
 
-extern inline float16 sgrt_kd_lower16(float16 t)
+SGRT_DEVICE float16 sgrt_kd_lower16(float16 t)
 {
     return select(t * (float16)(1.0f + SGRT_KD_SLACK), t * (float16)(1.0f - SGRT_KD_SLACK), t >= (float16)0.0f);
 }
-extern inline float16 sgrt_kd_upper16(float16 t)
+SGRT_DEVICE float16 sgrt_kd_upper16(float16 t)
 {
     return select(t * (float16)(1.0f - SGRT_KD_SLACK), t * (float16)(1.0f + SGRT_KD_SLACK), t >= (float16)0.0f);
 }
 
 /** sgrt_kd_slab lane by lane. */
-extern inline void sgrt_kd_slab16(float lo, float hi, float16 o, float16 inv, float16 *t0, float16 *t1)
+SGRT_DEVICE void sgrt_kd_slab16(float lo, float hi, float16 o, float16 inv, float16 *t0, float16 *t1)
 {
     int16 pos = inv >= (float16)0.0f;
     float16 de = select((float16)hi, (float16)lo, pos) - o, dx = select((float16)lo, (float16)hi, pos) - o;
@@ -211,9 +211,9 @@ extern inline void sgrt_kd_slab16(float lo, float hi, float16 o, float16 inv, fl
 }
 
 /** Packet traversal; anyhit != 0: a lane stops at its first hit. */
-extern inline void sgrt_kd_trace_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                        uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_kpacket_hit *h,
-                                        int anyhit SGRT_CTR_PARAM)
+SGRT_DEVICE void sgrt_kd_trace_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
+                                      uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_kpacket_hit *h,
+                                      int anyhit SGRT_CTR_PARAM)
 {
     h->t = (float16)INFINITY;
     h->u = h->v = (float16)0.0f;
@@ -332,16 +332,16 @@ extern inline void sgrt_kd_trace_packet(sgrt_kpacket *p, __global const sgrt_tri
     }
 }
 
-extern inline void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                             uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                                             sgrt_kpacket_hit *h SGRT_CTR_PARAM)
+SGRT_DEVICE void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
+                                           uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
+                                           sgrt_kpacket_hit *h SGRT_CTR_PARAM)
 {
     sgrt_kd_trace_packet(p, tris, num_triangles SGRT_ACCEL_KERNEL_ARGS, h, 0 SGRT_CTR_ARG);
 }
 
-extern inline void sgrt_accel_any_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                         uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                                         sgrt_kpacket_hit *h SGRT_CTR_PARAM)
+SGRT_DEVICE void sgrt_accel_any_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
+                                       uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
+                                       sgrt_kpacket_hit *h SGRT_CTR_PARAM)
 {
     sgrt_kd_trace_packet(p, tris, num_triangles SGRT_ACCEL_KERNEL_ARGS, h, 1 SGRT_CTR_ARG);
 }

@@ -63,8 +63,8 @@
  *  crosses within [*tn, *tf], far to near in slab order (the big-primitive
  *  child last); all but the nearest are pushed (at most r + e - 1), the
  *  nearest is returned. */
-extern inline uint sgrt_sg_inner_step(const sgrt_kray *ray, __global const uint2 *nodes, __global const float *planes,
-                                      uint2 nd, float *tn, float *tf, sgrt_sg_entry *stack, int *sp SGRT_CTR_PARAM)
+SGRT_DEVICE uint sgrt_sg_inner_step(const sgrt_kray *ray, __global const uint2 *nodes, __global const float *planes,
+                                    uint2 nd, float *tn, float *tf, sgrt_sg_entry *stack, int *sp SGRT_CTR_PARAM)
 {
     (void)nodes;
     uint axis = sgrt_sg_axis(nd.x), res = sgrt_sg_res(nd.x);
@@ -98,9 +98,9 @@ extern inline uint sgrt_sg_inner_step(const sgrt_kray *ray, __global const uint2
 /** sg_common.h hook, packet: a child is entered when any live lane crosses
  *  its loose box; order by the majority direction of the live lanes along
  *  the split axis; per lane the same test as the single-ray hook. */
-extern inline uint sgrt_sg_inner_step16(const sgrt_kpacket *p, __global const uint2 *nodes,
-                                        __global const float *planes, uint2 nd, float16 *tn, float16 *tf, int16 *live,
-                                        sgrt_sg_stack16 *s, int *sp SGRT_CTR_PARAM)
+SGRT_DEVICE uint sgrt_sg_inner_step16(const sgrt_kpacket *p, __global const uint2 *nodes,
+                                      __global const float *planes, uint2 nd, float16 *tn, float16 *tf, int16 *live,
+                                      sgrt_sg_stack16 *s, int *sp SGRT_CTR_PARAM)
 {
     (void)nodes;
     const float16 inf = (float16)INFINITY, ninf = (float16)(-INFINITY);

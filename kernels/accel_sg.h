@@ -34,7 +34,7 @@
  *
  * The traversal loop, root box test, leaf tests and stack are those of
  * sg_common.h; this file adds the SG's inner step (its two hooks). Its
- * functions are SGRT_FORCE_INLINE (features.h): as calls, PoCL passed
+ * functions are SGRT_DEVICE_FORCEINLINE (sgrt/layout.h): as calls, PoCL passed
  * their outputs through memory; inlined, single-ray SG-SAH time fell by
  * 9 to 21 % on three scenes (docs/experiments.md, "SG-SAH against the BVH"). */
 #ifndef SGRT_K_ACCEL_SG_H
@@ -48,7 +48,7 @@
 #define SGRT_SG_EPS_CELL 1e-4f
 
 /** Cell of a coordinate in cell units, clamped to [0, res - 1] (NaN -> 0). */
-SGRT_FORCE_INLINE int sgrt_sg_cell(float u, uint res)
+SGRT_DEVICE_FORCEINLINE int sgrt_sg_cell(float u, uint res)
 {
     float m = (float)(res - 1u);
     u = u > 0.0f ? u : 0.0f;
@@ -58,7 +58,7 @@ SGRT_FORCE_INLINE int sgrt_sg_cell(float u, uint res)
 
 /** Boundary i of the res cells between p0 and p1 (same expression as the
  *  host's sg_boundary). */
-SGRT_FORCE_INLINE float sgrt_sg_boundary(float p0, float p1, float w, int i, uint res)
+SGRT_DEVICE_FORCEINLINE float sgrt_sg_boundary(float p0, float p1, float w, int i, uint res)
 {
     return i == 0 ? p0 : ((uint)i >= res ? p1 : p0 + (float)i * w);
 }
@@ -66,8 +66,8 @@ SGRT_FORCE_INLINE float sgrt_sg_boundary(float p0, float p1, float w, int i, uin
 /** Cell range of an inner node for one ray: clips [*tn, *tf] by the planes
  *  and returns 0 when the ray misses them; else *first (entry cell), *last
  *  (exit cell) and *step (+1 or -1, front to back). */
-SGRT_FORCE_INLINE int sgrt_sg_cells(float o, float d, float iv, float p0, float p1, uint res, float *tn,
-                                    float *tf, int *first, int *last, int *step)
+SGRT_DEVICE_FORCEINLINE int sgrt_sg_cells(float o, float d, float iv, float p0, float p1, uint res, float *tn,
+                                          float *tf, int *first, int *last, int *step)
 {
     float inv_w = (float)res / (p1 - p0);
     if (isinf(iv)) {
@@ -103,8 +103,8 @@ SGRT_FORCE_INLINE int sgrt_sg_cells(float o, float d, float iv, float p0, float 
 }
 
 /** Interval of cell c of a node whose clipped interval is [tn, tf]. */
-SGRT_FORCE_INLINE int sgrt_sg_cell_interval(float o, float iv, float p0, float p1, float w, uint res, int c,
-                                            float tn, float tf, float *cn, float *cf)
+SGRT_DEVICE_FORCEINLINE int sgrt_sg_cell_interval(float o, float iv, float p0, float p1, float w, uint res, int c,
+                                                  float tn, float tf, float *cn, float *cf)
 {
     if (isinf(iv)) {
         *cn = tn;
@@ -122,7 +122,7 @@ SGRT_FORCE_INLINE int sgrt_sg_cell_interval(float o, float iv, float p0, float p
 #if SGRT_SG_MAX_RES > 32
 #error "sgrt_sg_by_branches rebuilds five bits: a cell index below 32"
 #endif
-SGRT_FORCE_INLINE uint sgrt_sg_by_branches(uint c)
+SGRT_DEVICE_FORCEINLINE uint sgrt_sg_by_branches(uint c)
 {
     uint r = 0u;
     /* written out: clang compiled a loop over the bits without the
@@ -144,9 +144,9 @@ SGRT_FORCE_INLINE uint sgrt_sg_by_branches(uint c)
 /** sg_common.h hook: the cells of inner node nd that the ray crosses, from
  *  its entry cell to its exit cell; the far non-empty ones are pushed (at
  *  most r - 1), the entry cell is returned. */
-SGRT_FORCE_INLINE uint sgrt_sg_inner_step(const sgrt_kray *ray, __global const uint2 *nodes,
-                                          __global const float *planes, uint2 nd, float *tn, float *tf,
-                                          sgrt_sg_entry *stack, int *sp SGRT_CTR_PARAM)
+SGRT_DEVICE_FORCEINLINE uint sgrt_sg_inner_step(const sgrt_kray *ray, __global const uint2 *nodes,
+                                                __global const float *planes, uint2 nd, float *tn, float *tf,
+                                                sgrt_sg_entry *stack, int *sp SGRT_CTR_PARAM)
 {
     uint axis = sgrt_sg_axis(nd.x), res = sgrt_sg_res(nd.x);
     float2 pl = vload2(0, planes + SGRT_SG_PLANE_HEADER + SGRT_SG_PLANE_STRIDE * sgrt_sg_plane(nd.x));
@@ -180,7 +180,7 @@ SGRT_FORCE_INLINE uint sgrt_sg_inner_step(const sgrt_kray *ray, __global const u
  * ranges, per lane the same arithmetic as the single-ray functions above,
  * so the hits are the same. */
 
-SGRT_FORCE_INLINE int16 sgrt_sg_cell16(float16 u, uint res)
+SGRT_DEVICE_FORCEINLINE int16 sgrt_sg_cell16(float16 u, uint res)
 {
     float16 m = (float16)(float)(res - 1u);
     u = select((float16)0.0f, u, u > (float16)0.0f);
@@ -191,9 +191,10 @@ SGRT_FORCE_INLINE int16 sgrt_sg_cell16(float16 u, uint res)
 /** The packet step below; crossing != 0 (a constant at each call): no
  *  valid lane is parallel to the node's axis (p->crossing), so the
  *  parallel-lane case folds away. The same arithmetic either way. */
-SGRT_FORCE_INLINE uint sgrt_sg_inner_step16_at(const sgrt_kpacket *p, __global const uint2 *nodes,
-                                               __global const float *planes, uint2 nd, float16 *tn, float16 *tf,
-                                               int16 *live, sgrt_sg_stack16 *s, int *sp, int crossing SGRT_CTR_PARAM)
+SGRT_DEVICE_FORCEINLINE uint sgrt_sg_inner_step16_at(const sgrt_kpacket *p, __global const uint2 *nodes,
+                                                     __global const float *planes, uint2 nd, float16 *tn, float16 *tf,
+                                                     int16 *live, sgrt_sg_stack16 *s, int *sp,
+                                                     int crossing SGRT_CTR_PARAM)
 {
     const float16 inf = (float16)INFINITY, ninf = (float16)(-INFINITY);
     uint axis = sgrt_sg_axis(nd.x), res = sgrt_sg_res(nd.x);
@@ -268,9 +269,9 @@ SGRT_FORCE_INLINE uint sgrt_sg_inner_step16_at(const sgrt_kpacket *p, __global c
 /** sg_common.h hook, packet: the union of the valid lanes' cell ranges,
  *  front to back by the lanes' majority direction; the far cells that any
  *  lane enters are pushed (at most r - 1), the first one is returned. */
-SGRT_FORCE_INLINE uint sgrt_sg_inner_step16(const sgrt_kpacket *p, __global const uint2 *nodes,
-                                            __global const float *planes, uint2 nd, float16 *tn, float16 *tf,
-                                            int16 *live, sgrt_sg_stack16 *s, int *sp SGRT_CTR_PARAM)
+SGRT_DEVICE_FORCEINLINE uint sgrt_sg_inner_step16(const sgrt_kpacket *p, __global const uint2 *nodes,
+                                                  __global const float *planes, uint2 nd, float16 *tn, float16 *tf,
+                                                  int16 *live, sgrt_sg_stack16 *s, int *sp SGRT_CTR_PARAM)
 {
     if (p->crossing)
         return sgrt_sg_inner_step16_at(p, nodes, planes, nd, tn, tf, live, s, sp, 1 SGRT_CTR_ARG);

@@ -49,7 +49,7 @@ typedef struct sgrt_box_ray {
 } sgrt_box_ray;
 
 /** Constants of ray r for boxes that keep hi.x `hi` floats after lo.x. */
-extern inline void sgrt_box_ray_init(sgrt_box_ray *b, const sgrt_kray *r, uint hi)
+SGRT_DEVICE void sgrt_box_ray_init(sgrt_box_ray *b, const sgrt_kray *r, uint hi)
 {
     b->ox = r->org.x;
     b->oy = r->org.y;
@@ -72,8 +72,8 @@ extern inline void sgrt_box_ray_init(sgrt_box_ray *b, const sgrt_kray *r, uint h
 
 /** Robust slab test of the box at f against [tmin, tmax]: the clipped
  *  interval in [*tn, *tf]; returns 1 when it is not empty. */
-extern inline int sgrt_box_test(const sgrt_box_ray *b, __global const float *f, float tmin, float tmax, float *tn,
-                                float *tf)
+SGRT_DEVICE int sgrt_box_test(const sgrt_box_ray *b, __global const float *f, float tmin, float tmax, float *tn,
+                              float *tf)
 {
     float tnx = (f[b->nx] - b->ox) * b->ix;
     float tny = (f[b->ny] - b->oy) * b->iy;
@@ -99,7 +99,7 @@ typedef struct sgrt_box_packet {
     int16 negx, negy, negz; /**< lanes with a negative (or -0.0) direction component */
 } sgrt_box_packet;
 
-extern inline void sgrt_box_packet_init(sgrt_box_packet *q, const sgrt_kpacket *p)
+SGRT_DEVICE void sgrt_box_packet_init(sgrt_box_packet *q, const sgrt_kpacket *p)
 {
     q->px = p->ix * SGRT_BOX_PAD;
     q->py = p->iy * SGRT_BOX_PAD;
@@ -112,7 +112,7 @@ extern inline void sgrt_box_packet_init(sgrt_box_packet *q, const sgrt_kpacket *
 /** 1 when the lanes of `live` agree on the direction's sign along every
  *  axis (the common case of a coherent packet): a traversal can then
  *  choose near and far planes once for all lanes (sgrt_box_slabs16). */
-extern inline int sgrt_box_packet_uniform(const sgrt_box_packet *q, int16 live)
+SGRT_DEVICE int sgrt_box_packet_uniform(const sgrt_box_packet *q, int16 live)
 {
     return !(sgrt_any16(live & q->negx) && sgrt_any16(live & ~q->negx)) &&
            !(sgrt_any16(live & q->negy) && sgrt_any16(live & ~q->negy)) &&
@@ -122,9 +122,9 @@ extern inline int sgrt_box_packet_uniform(const sgrt_box_packet *q, int16 live)
 /** sgrt_box_test lane by lane from each lane's near planes (nx, ny, nz)
  *  and far planes (fx, fy, fz) against the lanes' [tmin, tmax]; returns
  *  the lanes of mask with a non-empty interval [*tn, *tf]. */
-SGRT_FORCE_INLINE int16 sgrt_box_slabs16(const sgrt_kpacket *p, const sgrt_box_packet *q, float16 nx, float16 ny,
-                                         float16 nz, float16 fx, float16 fy, float16 fz, float16 tmin,
-                                         float16 tmax, int16 mask, float16 *tn, float16 *tf)
+SGRT_DEVICE_FORCEINLINE int16 sgrt_box_slabs16(const sgrt_kpacket *p, const sgrt_box_packet *q, float16 nx, float16 ny,
+                                               float16 nz, float16 fx, float16 fy, float16 fz, float16 tmin,
+                                               float16 tmax, int16 mask, float16 *tn, float16 *tf)
 {
     float16 tnx = (nx - p->ox) * p->ix;
     float16 tny = (ny - p->oy) * p->iy;
@@ -146,9 +146,9 @@ SGRT_FORCE_INLINE int16 sgrt_box_slabs16(const sgrt_kpacket *p, const sgrt_box_p
 
 /** sgrt_box_slabs16 for the box [lx, hx] x [ly, hy] x [lz, hz], the near
  *  plane chosen lane by lane by the direction's sign. */
-SGRT_FORCE_INLINE int16 sgrt_box_planes16(const sgrt_kpacket *p, const sgrt_box_packet *q, float lx, float ly,
-                                          float lz, float hx, float hy, float hz, float16 tmin, float16 tmax,
-                                          int16 mask, float16 *tn, float16 *tf)
+SGRT_DEVICE_FORCEINLINE int16 sgrt_box_planes16(const sgrt_kpacket *p, const sgrt_box_packet *q, float lx, float ly,
+                                                float lz, float hx, float hy, float hz, float16 tmin, float16 tmax,
+                                                int16 mask, float16 *tn, float16 *tf)
 {
     float16 lox = (float16)lx, loy = (float16)ly, loz = (float16)lz;
     float16 hix = (float16)hx, hiy = (float16)hy, hiz = (float16)hz;
@@ -159,8 +159,8 @@ SGRT_FORCE_INLINE int16 sgrt_box_planes16(const sgrt_kpacket *p, const sgrt_box_
 
 /** sgrt_box_planes16 for the box at f that keeps hi.x `hi` floats after
  *  lo.x (lo at f[0..2], hi at f[hi..hi + 2]). */
-extern inline int16 sgrt_box_test16(const sgrt_kpacket *p, const sgrt_box_packet *q, __global const float *f, uint hi,
-                                    float16 tmin, float16 tmax, int16 mask, float16 *tn, float16 *tf)
+SGRT_DEVICE int16 sgrt_box_test16(const sgrt_kpacket *p, const sgrt_box_packet *q, __global const float *f, uint hi,
+                                  float16 tmin, float16 tmax, int16 mask, float16 *tn, float16 *tf)
 {
     return sgrt_box_planes16(p, q, f[0], f[1], f[2], f[hi], f[hi + 1u], f[hi + 2u], tmin, tmax, mask, tn, tf);
 }

@@ -48,52 +48,10 @@
 #define SGRT_LEAF_PRIM(indices, i) ((indices)[i])
 #endif
 
-/* Every helper function of the kernels is `extern inline`, never plain
- * `inline`: OpenCL C takes C99's inline rules, under which a plain inline
- * function is only an inline definition, so wherever the compiler keeps a
- * call (clang for nvptx64 and amdgcn did for the traversals, the cosine
- * sampling and the brute-force packet loops) the program refers to a
- * function that nothing defines and cannot link on a GPU; PoCL on the CPU
- * happened to accept it. `extern inline` is C99's external definition, one
- * per program (a program is one translation unit: sgrt.cl includes every
- * header once). Not `static inline`: a static function called once gets
- * the inliner's last-call bonus, which on PoCL put the traversals into the
- * kernels (the deepest SG tree's packet kernel, 1,178 stack entries in
- * tests/kernel/test_sg.c, then ended the process without a message) and,
- * with the traversals kept apart, the triangle test and ray set-up (single
- * rays up to 15.7 % slower); an externally visible function gets no such
- * bonus, so PoCL's inliner makes the choices it made for the plain-inline
- * helpers (same times). `extern` and `static` need OpenCL C 1.2
- * (the runtime builds with -cl-std=CL1.2). tests/kernel/gpu-compile.sh
- * checks that no program declares an undefined sgrt_ function
- * (docs/experiments.md "Kernels for GPU targets").
- *
- * SGRT_FORCE_INLINE: `extern inline` that the compiler must honour where it
- * can (clang's always_inline, checked with __has_attribute; plain `extern
- * inline` elsewhere). For hot helpers that PoCL otherwise keeps as calls
- * with their outputs passed through memory (accel_sg.h; docs/experiments.md "SG-SAH against the
- * BVH" has the measurement and why it is not used everywhere). */
-#if defined(__has_attribute)
-#if __has_attribute(always_inline)
-#define SGRT_FORCE_INLINE extern inline __attribute__((always_inline))
-#endif
-#endif
-#ifndef SGRT_FORCE_INLINE
-#define SGRT_FORCE_INLINE extern inline
-#endif
-
-/* SGRT_NOINLINE: `extern inline` kept out of line where the compiler can be
- * told (clang's noinline): for rare, large paths called from hot loops (the
- * exact re-evaluation of intersect.h), so that their code and the memory
- * they need for lane-indexed accesses stay out of the loop. */
-#if defined(__has_attribute)
-#if __has_attribute(noinline)
-#define SGRT_NOINLINE extern inline __attribute__((noinline))
-#endif
-#endif
-#ifndef SGRT_NOINLINE
-#define SGRT_NOINLINE extern inline
-#endif
+/* Functions are defined with the device layer's qualifiers, SGRT_DEVICE,
+ * SGRT_DEVICE_FORCEINLINE and SGRT_DEVICE_NOINLINE (sgrt/layout.h, "the
+ * device layer": why `extern inline` and not plain or static `inline`).
+ * Below: the CPU-only hints, empty on other targets. */
 
 /* SGRT_PREFETCH(p): a hint to fetch the cache line at global address p.
  * OpenCL's own prefetch() is an empty function in PoCL, so on a CPU target

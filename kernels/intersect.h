@@ -83,12 +83,12 @@ typedef struct sgrt_kray {
 #define SGRT_SCENE_BOX_PARAMS , float4 scene_lo, float4 scene_hi
 #define SGRT_SCENE_BOX scene_lo.xyz, scene_hi.xyz
 
-extern inline float sgrt_comp(float3 v, int k) { return k == 0 ? v.x : (k == 1 ? v.y : v.z); }
+SGRT_DEVICE float sgrt_comp(float3 v, int k) { return k == 0 ? v.x : (k == 1 ? v.y : v.z); }
 
 /** The ray's M (header comment): an upper bound of |fl(Q[kx] - O[kx])| +
  *  |fl(Sx fl(Q[kz] - O[kz]))| and its ky twin over every point Q of the box
  *  [lo, hi]. Returns the three error scales. */
-extern inline float3 sgrt_kray_scales(float3 o, int kx, int ky, int kz, float3 lo, float3 hi)
+SGRT_DEVICE float3 sgrt_kray_scales(float3 o, int kx, int ky, int kz, float3 lo, float3 hi)
 {
     float3 e = fmax(fabs(lo - o), fabs(hi - o));
     float m = fmax(sgrt_comp(e, kx), sgrt_comp(e, ky)) + sgrt_comp(e, kz);
@@ -99,7 +99,7 @@ extern inline float3 sgrt_kray_scales(float3 o, int kx, int ky, int kz, float3 l
 /** Prepare a ray; returns 0 for a ray that can hit nothing (zero or
  *  non-finite direction, NaN interval, tmax <= tmin). lo, hi: a box that
  *  holds every vertex of the scene (the error scales). */
-extern inline int sgrt_kray_init(sgrt_kray *r, float3 o, float tmin, float3 d, float tmax, float3 lo, float3 hi)
+SGRT_DEVICE int sgrt_kray_init(sgrt_kray *r, float3 o, float tmin, float3 d, float tmax, float3 lo, float3 hi)
 {
     r->org = o;
     r->dir = d;
@@ -141,7 +141,7 @@ typedef struct sgrt_ff {
     float hi, lo;
 } sgrt_ff;
 
-extern inline sgrt_ff sgrt_ff_two_sum(float a, float b)
+SGRT_DEVICE sgrt_ff sgrt_ff_two_sum(float a, float b)
 {
     float s = a + b, bb = s - a;
     sgrt_ff r = {s, (a - (s - bb)) + (b - bb)};
@@ -149,40 +149,40 @@ extern inline sgrt_ff sgrt_ff_two_sum(float a, float b)
 }
 
 /** hi + lo renormalised; needs |a| >= |b| or a == 0. */
-extern inline sgrt_ff sgrt_ff_fast(float a, float b)
+SGRT_DEVICE sgrt_ff sgrt_ff_fast(float a, float b)
 {
     float s = a + b;
     sgrt_ff r = {s, b - (s - a)};
     return r;
 }
 
-extern inline sgrt_ff sgrt_ff_two_prod(float a, float b)
+SGRT_DEVICE sgrt_ff sgrt_ff_two_prod(float a, float b)
 {
     float p = a * b;
     sgrt_ff r = {p, fma(a, b, -p)};
     return r;
 }
 
-extern inline sgrt_ff sgrt_ff_neg(sgrt_ff x)
+SGRT_DEVICE sgrt_ff sgrt_ff_neg(sgrt_ff x)
 {
     sgrt_ff r = {-x.hi, -x.lo};
     return r;
 }
 
 /** x + y, relative error at most 3 u^2 (the accurate sum, Handbook §14.2). */
-extern inline sgrt_ff sgrt_ff_add(sgrt_ff x, sgrt_ff y)
+SGRT_DEVICE sgrt_ff sgrt_ff_add(sgrt_ff x, sgrt_ff y)
 {
     sgrt_ff s = sgrt_ff_two_sum(x.hi, y.hi), t = sgrt_ff_two_sum(x.lo, y.lo);
     s = sgrt_ff_fast(s.hi, s.lo + t.hi);
     return sgrt_ff_fast(s.hi, s.lo + t.lo);
 }
 
-extern inline sgrt_ff sgrt_ff_sub(sgrt_ff x, sgrt_ff y) { return sgrt_ff_add(x, sgrt_ff_neg(y)); }
+SGRT_DEVICE sgrt_ff sgrt_ff_sub(sgrt_ff x, sgrt_ff y) { return sgrt_ff_add(x, sgrt_ff_neg(y)); }
 
 /** x y, relative error at most 7 u^2; commutative bit for bit (the two
  *  cross products are added in an order that does not depend on which
  *  factor comes first). */
-extern inline sgrt_ff sgrt_ff_mul(sgrt_ff x, sgrt_ff y)
+SGRT_DEVICE sgrt_ff sgrt_ff_mul(sgrt_ff x, sgrt_ff y)
 {
     sgrt_ff p = sgrt_ff_two_prod(x.hi, y.hi);
     float c = x.hi * y.lo + x.lo * y.hi;
@@ -190,14 +190,14 @@ extern inline sgrt_ff sgrt_ff_mul(sgrt_ff x, sgrt_ff y)
 }
 
 /** x f for a float f. */
-extern inline sgrt_ff sgrt_ff_mul_f(sgrt_ff x, float f)
+SGRT_DEVICE sgrt_ff sgrt_ff_mul_f(sgrt_ff x, float f)
 {
     sgrt_ff p = sgrt_ff_two_prod(x.hi, f);
     return sgrt_ff_fast(p.hi, p.lo + x.lo * f);
 }
 
 /** x / y to about u^2 (one correction step); y.hi != 0. */
-extern inline sgrt_ff sgrt_ff_div(sgrt_ff x, sgrt_ff y)
+SGRT_DEVICE sgrt_ff sgrt_ff_div(sgrt_ff x, sgrt_ff y)
 {
     float q1 = x.hi / y.hi;
     sgrt_ff r = sgrt_ff_sub(x, sgrt_ff_mul_f(y, q1));
@@ -205,7 +205,7 @@ extern inline sgrt_ff sgrt_ff_div(sgrt_ff x, sgrt_ff y)
 }
 
 /** The 2-D cross product p.x q.y - p.y q.x of two sheared vertices. */
-extern inline sgrt_ff sgrt_ff_edge(sgrt_ff px, sgrt_ff py, sgrt_ff qx, sgrt_ff qy)
+SGRT_DEVICE sgrt_ff sgrt_ff_edge(sgrt_ff px, sgrt_ff py, sgrt_ff qx, sgrt_ff qy)
 {
     return sgrt_ff_sub(sgrt_ff_mul(px, qy), sgrt_ff_mul(py, qx));
 }
@@ -217,8 +217,8 @@ extern inline sgrt_ff sgrt_ff_edge(sgrt_ff px, sgrt_ff py, sgrt_ff qx, sgrt_ff q
  *  about u^2 of their magnitudes; t = (sum e_i Q_i[kz] / det) / d[kz] and
  *  the barycentrics rounded to float once. A determinant within 2^-40 of
  *  its magnitudes is edge-on: a miss. Returns 1 for a hit in [tmin, tmax). */
-SGRT_NOINLINE int sgrt_intersect_exact(float3 o, float3 d, int kx, int ky, int kz, float tmin, float tmax, float3 v0,
-                                       float3 v1, float3 v2, float *t, float *u, float *v)
+SGRT_DEVICE_NOINLINE int sgrt_intersect_exact(float3 o, float3 d, int kx, int ky, int kz, float tmin, float tmax,
+                                              float3 v0, float3 v1, float3 v2, float *t, float *u, float *v)
 {
     float dzr = sgrt_comp(d, kz);
     float scale = ldexp(1.0f, -ilogb(dzr));
@@ -258,8 +258,8 @@ SGRT_NOINLINE int sgrt_intersect_exact(float3 o, float3 d, int kx, int ky, int k
 
 /** Test one triangle against the ray's current interval [tmin, tmax).
  *  Returns 1 and sets *t, *u, *v (barycentrics of v1, v2) on a hit. */
-extern inline int sgrt_intersect(const sgrt_kray *r, float3 v0, float3 v1, float3 v2, float *t, float *u,
-                                 float *v SGRT_CTR_PARAM)
+SGRT_DEVICE int sgrt_intersect(const sgrt_kray *r, float3 v0, float3 v1, float3 v2, float *t, float *u,
+                               float *v SGRT_CTR_PARAM)
 {
     float3 a = v0 - r->org, b = v1 - r->org, c = v2 - r->org;
     float az = sgrt_comp(a, r->kz), bz = sgrt_comp(b, r->kz), cz = sgrt_comp(c, r->kz);
@@ -345,8 +345,8 @@ extern inline int sgrt_intersect(const sgrt_kray *r, float3 v0, float3 v1, float
 }
 
 /** Load triangle `id` from the triangle buffer and test it. */
-extern inline int sgrt_intersect_id(const sgrt_kray *r, __global const sgrt_triangle *tris, uint id,
-                                    float *t, float *u, float *v SGRT_CTR_PARAM)
+SGRT_DEVICE int sgrt_intersect_id(const sgrt_kray *r, __global const sgrt_triangle *tris, uint id,
+                                  float *t, float *u, float *v SGRT_CTR_PARAM)
 {
     sgrt_triangle tri = tris[id];
     return sgrt_intersect(r, tri.v0.xyz, tri.v1.xyz, tri.v2.xyz, t, u, v SGRT_CTR_ARG);
@@ -354,8 +354,8 @@ extern inline int sgrt_intersect_id(const sgrt_kray *r, __global const sgrt_tria
 
 /** Test triangle `id` and, on a hit nearer than the ray's tmax, record it:
  *  shrink tmax and fill *hit. The leaf step every traversal shares. */
-extern inline int sgrt_test_prim(sgrt_kray *r, __global const sgrt_triangle *tris, uint id,
-                                 sgrt_hit *hit SGRT_CTR_PARAM)
+SGRT_DEVICE int sgrt_test_prim(sgrt_kray *r, __global const sgrt_triangle *tris, uint id,
+                               sgrt_hit *hit SGRT_CTR_PARAM)
 {
     float t, u, v;
     if (!sgrt_intersect_id(r, tris, id, &t, &u, &v SGRT_CTR_ARG))

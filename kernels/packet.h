@@ -37,27 +37,27 @@ typedef struct sgrt_kpacket_hit {
 } sgrt_kpacket_hit;
 
 /** Lane-wise component k of (x, y, z). */
-extern inline float16 sgrt_comp16(float16 x, float16 y, float16 z, int16 k)
+SGRT_DEVICE float16 sgrt_comp16(float16 x, float16 y, float16 z, int16 k)
 {
     return select(select(z, y, k == (int16)1), x, k == (int16)0);
 }
 
 /** Component `axis` (0, 1, 2, the same for all lanes) of a packet's
  *  structure-of-arrays vectors (x, y, z). */
-extern inline float16 sgrt_lanes16(float16 x, float16 y, float16 z, uint axis)
+SGRT_DEVICE float16 sgrt_lanes16(float16 x, float16 y, float16 z, uint axis)
 {
     return axis == 0u ? x : (axis == 1u ? y : z);
 }
 
 /** Smallest and largest of 16 lanes. */
-SGRT_FORCE_INLINE int sgrt_hmin16(int16 v)
+SGRT_DEVICE_FORCEINLINE int sgrt_hmin16(int16 v)
 {
     int8 a = min(v.lo, v.hi);
     int4 b = min(a.lo, a.hi);
     int2 c = min(b.lo, b.hi);
     return min(c.x, c.y);
 }
-SGRT_FORCE_INLINE int sgrt_hmax16(int16 v)
+SGRT_DEVICE_FORCEINLINE int sgrt_hmax16(int16 v)
 {
     int8 a = max(v.lo, v.hi);
     int4 b = max(a.lo, a.hi);
@@ -66,7 +66,7 @@ SGRT_FORCE_INLINE int sgrt_hmax16(int16 v)
 }
 
 /** Sum of 16 lanes. */
-SGRT_FORCE_INLINE int sgrt_hsum16(int16 v)
+SGRT_DEVICE_FORCEINLINE int sgrt_hsum16(int16 v)
 {
     int8 a = v.lo + v.hi;
     int4 b = a.lo + a.hi;
@@ -95,12 +95,12 @@ SGRT_FORCE_INLINE int sgrt_hsum16(int16 v)
 #endif
 #ifdef SGRT_ANY16_MASKREG
 typedef int sgrt_v16si __attribute__((vector_size(64)));
-SGRT_FORCE_INLINE int sgrt_any16(int16 m)
+SGRT_DEVICE_FORCEINLINE int sgrt_any16(int16 m)
 {
     return __builtin_ia32_cvtd2mask512((sgrt_v16si)m) != 0;
 }
 #else
-SGRT_FORCE_INLINE int sgrt_any16(int16 m)
+SGRT_DEVICE_FORCEINLINE int sgrt_any16(int16 m)
 {
     int8 a = m.lo | m.hi;
     int4 b = a.lo | a.hi;
@@ -112,7 +112,7 @@ SGRT_FORCE_INLINE int sgrt_any16(int16 m)
 /** Front-to-back order of a packet along an axis: 1 (ascending
  *  coordinates) unless more lanes of `back` than of `fwd` run descending
  *  (the SG's cells, the LSG's children, the BVH's children). */
-extern inline int sgrt_ascending16(int16 fwd, int16 back)
+SGRT_DEVICE int sgrt_ascending16(int16 fwd, int16 back)
 {
     int16 cpos = select((int16)0, (int16)1, fwd);
     int16 cneg = select((int16)0, (int16)1, back);
@@ -128,8 +128,8 @@ extern inline int sgrt_ascending16(int16 fwd, int16 back)
  *  (an invalid ray is an inactive lane with an empty interval), and the
  *  error scales of the triangle test from the scene's box [lo, hi]
  *  (sgrt_kray_scales, the same arithmetic lane by lane). */
-SGRT_FORCE_INLINE void sgrt_kpacket_init(sgrt_kpacket *p, float16 ox, float16 oy, float16 oz, float16 tmin,
-                                         float16 dx, float16 dy, float16 dz, float16 tmax, float3 lo, float3 hi)
+SGRT_DEVICE_FORCEINLINE void sgrt_kpacket_init(sgrt_kpacket *p, float16 ox, float16 oy, float16 oz, float16 tmin,
+                                               float16 dx, float16 dy, float16 dz, float16 tmax, float3 lo, float3 hi)
 {
     p->ox = ox;
     p->oy = oy;
@@ -192,8 +192,8 @@ SGRT_FORCE_INLINE void sgrt_kpacket_init(sgrt_kpacket *p, float16 ox, float16 oy
 /** Load the packet of rays first .. first + 15 of count (sgrt_ray records,
  *  8 floats each: ox oy oz tmin dx dy dz tmax); lanes past count are
  *  padding (inactive). A full packet is read as eight 16-float loads. */
-SGRT_FORCE_INLINE void sgrt_kpacket_load(sgrt_kpacket *p, __global const sgrt_ray *rays, uint first, uint count,
-                                         float3 lo, float3 hi)
+SGRT_DEVICE_FORCEINLINE void sgrt_kpacket_load(sgrt_kpacket *p, __global const sgrt_ray *rays, uint first, uint count,
+                                               float3 lo, float3 hi)
 {
     if (first + 16u <= count) {
         __global const float *f = (__global const float *)(rays + first);
@@ -239,10 +239,10 @@ SGRT_FORCE_INLINE void sgrt_kpacket_load(sgrt_kpacket *p, __global const sgrt_ra
  *  writes their t, u, v (other lanes untouched). *exact receives the lanes
  *  the float bounds leave undecided or whose t they cannot vouch for: the
  *  caller re-evaluates those with sgrt_intersect_exact. */
-SGRT_FORCE_INLINE int16 sgrt_intersect16_permuted(const sgrt_kpacket *p, float16 a_x, float16 a_y, float16 a_z,
-                                                  float16 b_x, float16 b_y, float16 b_z, float16 c_x,
-                                                  float16 c_y, float16 c_z, float16 *t, float16 *u, float16 *v,
-                                                  int16 *exact)
+SGRT_DEVICE_FORCEINLINE int16 sgrt_intersect16_permuted(const sgrt_kpacket *p, float16 a_x, float16 a_y, float16 a_z,
+                                                        float16 b_x, float16 b_y, float16 b_z, float16 c_x,
+                                                        float16 c_y, float16 c_z, float16 *t, float16 *u, float16 *v,
+                                                        int16 *exact)
 {
     float16 pax = p->sx * a_z, pay = p->sy * a_z, pbx = p->sx * b_z, pby = p->sy * b_z, pcx = p->sx * c_z,
             pcy = p->sy * c_z;
@@ -314,8 +314,8 @@ SGRT_FORCE_INLINE int16 sgrt_intersect16_permuted(const sgrt_kpacket *p, float16
  *  *v (other lanes undefined). Out of line and with outputs of its own, so
  *  that its lane-indexed memory accesses leave the caller's vectors in
  *  registers. */
-SGRT_NOINLINE int16 sgrt_intersect16_exact(const sgrt_kpacket *p, __global const sgrt_triangle *tri, int16 exact,
-                                           float16 *t, float16 *u, float16 *v)
+SGRT_DEVICE_NOINLINE int16 sgrt_intersect16_exact(const sgrt_kpacket *p, __global const sgrt_triangle *tri, int16 exact,
+                                                  float16 *t, float16 *u, float16 *v)
 {
     sgrt_triangle tv = *tri;
     float ft[SGRT_PACKET_SIZE], fu[SGRT_PACKET_SIZE], fv[SGRT_PACKET_SIZE];
@@ -344,8 +344,8 @@ SGRT_NOINLINE int16 sgrt_intersect16_exact(const sgrt_kpacket *p, __global const
  *  its permuted offset (one broadcast load; selecting it from the loaded
  *  vertex took three masked moves); otherwise lane by lane. The same
  *  values either way, so the same hits. */
-SGRT_FORCE_INLINE int16 sgrt_intersect16(const sgrt_kpacket *p, __global const sgrt_triangle *tri, float16 *t,
-                                         float16 *u, float16 *v SGRT_CTR_PARAM)
+SGRT_DEVICE_FORCEINLINE int16 sgrt_intersect16(const sgrt_kpacket *p, __global const sgrt_triangle *tri, float16 *t,
+                                               float16 *u, float16 *v SGRT_CTR_PARAM)
 {
     int16 hit, exact;
     if (p->kuniform) {

@@ -56,12 +56,12 @@
 #endif
 
 /** Rec. 709 luminance, the weight of an emitter's power. */
-extern inline float sgrt_luminance(float3 c) { return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z; }
+SGRT_DEVICE float sgrt_luminance(float3 c) { return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z; }
 
 /** Orthonormal basis t, b around the unit normal n (Duff et al., "Building
  *  an Orthonormal Basis, Revisited", JCGT 6(1), 2017): no branch on a
  *  near-axis normal, no 0/0. */
-extern inline void sgrt_onb(float3 n, float3 *t, float3 *b)
+SGRT_DEVICE void sgrt_onb(float3 n, float3 *t, float3 *b)
 {
     float s = n.z >= 0.0f ? 1.0f : -1.0f;
     float a = -1.0f / (s + n.z);
@@ -72,7 +72,7 @@ extern inline void sgrt_onb(float3 n, float3 *t, float3 *b)
 
 /** Cosine-weighted direction about n from u1, u2 in [0, 1); *cosine gets
  *  dot(n, result) > 0 (u1 < 1), the density is cosine / pi. */
-extern inline float3 sgrt_sample_cosine(float3 n, float u1, float u2, float *cosine)
+SGRT_DEVICE float3 sgrt_sample_cosine(float3 n, float u1, float u2, float *cosine)
 {
     float3 t, b;
     sgrt_onb(n, &t, &b);
@@ -83,14 +83,14 @@ extern inline float3 sgrt_sample_cosine(float3 n, float u1, float u2, float *cos
 }
 
 /** 1 when dir arrives at the front of triangle prim (see above). */
-extern inline int sgrt_front_facing(__global const sgrt_triangle *tris, uint prim, float3 dir)
+SGRT_DEVICE int sgrt_front_facing(__global const sgrt_triangle *tris, uint prim, float3 dir)
 {
     sgrt_triangle tri = tris[prim];
     return dot(cross(tri.v1.xyz - tri.v0.xyz, tri.v2.xyz - tri.v0.xyz), dir) < 0.0f;
 }
 
 /** Power heuristic weight of a strategy with density a against one with b. */
-extern inline float sgrt_power_heuristic(float a, float b)
+SGRT_DEVICE float sgrt_power_heuristic(float a, float b)
 {
     float a2 = a * a, b2 = b * b;
     return a2 + b2 > 0.0f ? a2 / (a2 + b2) : 0.0f;

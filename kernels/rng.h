@@ -17,11 +17,10 @@
 
 #include "sgrt/layout.h"
 
+/* Functions: SGRT_DEVICE (sgrt/layout.h, "the device layer"). */
 #ifdef __OPENCL_C_VERSION__
-#define SGRT_RNG_INLINE extern inline /* features.h */
 #define SGRT_RNG_MULHI(a, b) mul_hi((a), (b))
 #else
-#define SGRT_RNG_INLINE static inline
 #define SGRT_RNG_MULHI(a, b) ((sgrt_u32)(((uint64_t)(a) * (uint64_t)(b)) >> 32))
 #endif
 
@@ -34,7 +33,7 @@
 
 /** Philox4x32-10 in place: c (4 words) is the counter on entry and the
  *  random output on return; k0, k1 the key. */
-SGRT_RNG_INLINE void sgrt_philox4x32_10(sgrt_u32 c[4], sgrt_u32 k0, sgrt_u32 k1)
+SGRT_DEVICE void sgrt_philox4x32_10(sgrt_u32 c[4], sgrt_u32 k0, sgrt_u32 k1)
 {
     for (int r = 0; r < SGRT_PHILOX_ROUNDS; ++r) {
         if (r > 0) {
@@ -52,11 +51,11 @@ SGRT_RNG_INLINE void sgrt_philox4x32_10(sgrt_u32 c[4], sgrt_u32 k0, sgrt_u32 k1)
 }
 
 /** A 32-bit word to a float in [0, 1): its top 24 bits times 2^-24. */
-SGRT_RNG_INLINE float sgrt_rng_float(sgrt_u32 x) { return (float)(x >> 8) * (1.0f / 16777216.0f); }
+SGRT_DEVICE float sgrt_rng_float(sgrt_u32 x) { return (float)(x >> 8) * (1.0f / 16777216.0f); }
 
 /** Four uniforms in [0, 1) for (pixel, sample, vertex, stream) under seed. */
-SGRT_RNG_INLINE void sgrt_rng_uniform4(sgrt_u32 pixel, sgrt_u32 sample, sgrt_u32 vertex, sgrt_u32 stream,
-                                       sgrt_u32 seed, float out[4])
+SGRT_DEVICE void sgrt_rng_uniform4(sgrt_u32 pixel, sgrt_u32 sample, sgrt_u32 vertex, sgrt_u32 stream,
+                                   sgrt_u32 seed, float out[4])
 {
     sgrt_u32 c[4];
     c[0] = pixel;

@@ -64,19 +64,19 @@ typedef struct sgrt_sg_stack16 {
     float16 tn[SGRT_STACK_SIZE], tf[SGRT_STACK_SIZE];
 } sgrt_sg_stack16;
 
-extern inline float sgrt_sg_min(float a, float b) { return a < b ? a : b; }
-extern inline float sgrt_sg_max(float a, float b) { return a > b ? a : b; }
+SGRT_DEVICE float sgrt_sg_min(float a, float b) { return a < b ? a : b; }
+SGRT_DEVICE float sgrt_sg_max(float a, float b) { return a > b ? a : b; }
 /** t moved a few ulp towards -inf / +inf (infinities stay). */
-extern inline float sgrt_sg_down(float t) { return t * (t > 0.0f ? 1.0f - SGRT_SG_EPS_T : 1.0f + SGRT_SG_EPS_T); }
-extern inline float sgrt_sg_up(float t) { return t * (t > 0.0f ? 1.0f + SGRT_SG_EPS_T : 1.0f - SGRT_SG_EPS_T); }
+SGRT_DEVICE float sgrt_sg_down(float t) { return t * (t > 0.0f ? 1.0f - SGRT_SG_EPS_T : 1.0f + SGRT_SG_EPS_T); }
+SGRT_DEVICE float sgrt_sg_up(float t) { return t * (t > 0.0f ? 1.0f + SGRT_SG_EPS_T : 1.0f - SGRT_SG_EPS_T); }
 
-extern inline float16 sgrt_sg_min16(float16 a, float16 b) { return select(b, a, a < b); }
-extern inline float16 sgrt_sg_max16(float16 a, float16 b) { return select(b, a, a > b); }
-extern inline float16 sgrt_sg_down16(float16 t)
+SGRT_DEVICE float16 sgrt_sg_min16(float16 a, float16 b) { return select(b, a, a < b); }
+SGRT_DEVICE float16 sgrt_sg_max16(float16 a, float16 b) { return select(b, a, a > b); }
+SGRT_DEVICE float16 sgrt_sg_down16(float16 t)
 {
     return t * select((float16)(1.0f + SGRT_SG_EPS_T), (float16)(1.0f - SGRT_SG_EPS_T), t > (float16)0.0f);
 }
-extern inline float16 sgrt_sg_up16(float16 t)
+SGRT_DEVICE float16 sgrt_sg_up16(float16 t)
 {
     return t * select((float16)(1.0f - SGRT_SG_EPS_T), (float16)(1.0f + SGRT_SG_EPS_T), t > (float16)0.0f);
 }
@@ -84,7 +84,7 @@ extern inline float16 sgrt_sg_up16(float16 t)
 /** Slab clip of a crossing ray (iv finite): [*cn, *cf] = [tn, tf] clipped by
  *  the planes lo and hi along one axis, widened by SGRT_SG_EPS_T. Returns
  *  *cn <= *cf. A parallel ray (iv = +-inf) must be handled by the caller. */
-extern inline int sgrt_sg_slab(float o, float iv, float lo, float hi, float tn, float tf, float *cn, float *cf)
+SGRT_DEVICE int sgrt_sg_slab(float o, float iv, float lo, float hi, float tn, float tf, float *cn, float *cf)
 {
     float t0 = (lo - o) * iv, t1 = (hi - o) * iv;
     *cn = sgrt_sg_max(tn, sgrt_sg_down(sgrt_sg_min(t0, t1)));
@@ -93,8 +93,8 @@ extern inline int sgrt_sg_slab(float o, float iv, float lo, float hi, float tn, 
 }
 
 /** sgrt_sg_slab for 16 lanes (planes common to all); returns the lanes with *cn <= *cf. */
-extern inline int16 sgrt_sg_slab16(float16 o, float16 iv, float lo, float hi, float16 tn, float16 tf, float16 *cn,
-                                   float16 *cf)
+SGRT_DEVICE int16 sgrt_sg_slab16(float16 o, float16 iv, float lo, float hi, float16 tn, float16 tf, float16 *cn,
+                                 float16 *cf)
 {
     float16 t0 = ((float16)lo - o) * iv, t1 = ((float16)hi - o) * iv;
     *cn = sgrt_sg_max16(tn, sgrt_sg_down16(sgrt_sg_min16(t0, t1)));
@@ -103,7 +103,7 @@ extern inline int16 sgrt_sg_slab16(float16 o, float16 iv, float lo, float hi, fl
 }
 
 /** Full ray-box test against the root box (planes header). */
-extern inline int sgrt_sg_root(const sgrt_kray *r, __global const float *planes, float *tn, float *tf)
+SGRT_DEVICE int sgrt_sg_root(const sgrt_kray *r, __global const float *planes, float *tn, float *tf)
 {
     float4 lo = vload4(0, planes), hi = vload4(1, planes);
     float a = r->tmin, b = r->tmax;
@@ -125,7 +125,7 @@ extern inline int sgrt_sg_root(const sgrt_kray *r, __global const float *planes,
 
 /** The root box test lane by lane as sgrt_sg_root; returns the lanes that
  *  enter it, the others get [+inf, -inf]. */
-extern inline int16 sgrt_sg_root16(const sgrt_kpacket *p, __global const float *planes, float16 *tn, float16 *tf)
+SGRT_DEVICE int16 sgrt_sg_root16(const sgrt_kpacket *p, __global const float *planes, float16 *tn, float16 *tf)
 {
     float4 lo = vload4(0, planes), hi = vload4(1, planes);
     float16 a = p->tmin, b = p->tmax;
@@ -148,8 +148,8 @@ extern inline int16 sgrt_sg_root16(const sgrt_kpacket *p, __global const float *
 }
 
 /** Test the primitives of leaf word pair `lf`; returns 1 when any-hit is done. */
-extern inline int sgrt_sg_leaf(sgrt_kray *ray, __global const sgrt_triangle *tris, __global const uint *indices,
-                               uint2 lf, sgrt_hit *hit, int *found, int anyhit SGRT_CTR_PARAM)
+SGRT_DEVICE int sgrt_sg_leaf(sgrt_kray *ray, __global const sgrt_triangle *tris, __global const uint *indices,
+                             uint2 lf, sgrt_hit *hit, int *found, int anyhit SGRT_CTR_PARAM)
 {
     uint cnt = sgrt_sg_count(lf.x), off = lf.y;
     SGRT_COUNT(tln, 1);
@@ -173,8 +173,8 @@ extern inline int sgrt_sg_leaf(sgrt_kray *ray, __global const sgrt_triangle *tri
 
 /** Test a leaf's primitives against all active lanes; returns 1 when an
  *  any-hit packet is done. */
-extern inline int sgrt_sg_leaf16(sgrt_kpacket *p, __global const sgrt_triangle *tris, __global const uint *indices,
-                                 uint2 lf, sgrt_kpacket_hit *h, int anyhit SGRT_CTR_PARAM)
+SGRT_DEVICE int sgrt_sg_leaf16(sgrt_kpacket *p, __global const sgrt_triangle *tris, __global const uint *indices,
+                               uint2 lf, sgrt_kpacket_hit *h, int anyhit SGRT_CTR_PARAM)
 {
     uint cnt = sgrt_sg_count(lf.x), off = lf.y;
     SGRT_COUNT(tln, 1);
@@ -192,7 +192,7 @@ extern inline int sgrt_sg_leaf16(sgrt_kpacket *p, __global const sgrt_triangle *
 }
 
 /** Push a child to visit later (single ray). */
-extern inline void sgrt_sg_push(sgrt_sg_entry *stack, int *sp, uint node, float tn, float tf SGRT_CTR_PARAM)
+SGRT_DEVICE void sgrt_sg_push(sgrt_sg_entry *stack, int *sp, uint node, float tn, float tf SGRT_CTR_PARAM)
 {
     stack[*sp].node = node;
     stack[*sp].tn = tn;
@@ -203,7 +203,7 @@ extern inline void sgrt_sg_push(sgrt_sg_entry *stack, int *sp, uint node, float 
 }
 
 /** Push a child to visit later (packet). */
-extern inline void sgrt_sg_push16(sgrt_sg_stack16 *s, int *sp, uint node, float16 tn, float16 tf SGRT_CTR_PARAM)
+SGRT_DEVICE void sgrt_sg_push16(sgrt_sg_stack16 *s, int *sp, uint node, float16 tn, float16 tf SGRT_CTR_PARAM)
 {
     s->node[*sp] = node;
     s->tn[*sp] = tn;
@@ -215,8 +215,8 @@ extern inline void sgrt_sg_push16(sgrt_sg_stack16 *s, int *sp, uint node, float1
 
 /** Pop the next entry that can still hold a hit nearer than tmax (the
  *  early out); returns 0 when the stack is empty. */
-extern inline int sgrt_sg_pop(const sgrt_sg_entry *stack, int *sp, float tmax, uint *node, float *tn,
-                              float *tf SGRT_CTR_PARAM)
+SGRT_DEVICE int sgrt_sg_pop(const sgrt_sg_entry *stack, int *sp, float tmax, uint *node, float *tn,
+                            float *tf SGRT_CTR_PARAM)
 {
     /* tmax widened as the intervals are: the triangle test's t can lie a
      * few ulp below its hit's true distance (docs/decisions.md "Oracle
@@ -239,8 +239,8 @@ extern inline int sgrt_sg_pop(const sgrt_sg_entry *stack, int *sp, float tmax, u
 
 /** Pop the next entry that some active lane can still hit before its tmax;
  *  *live gets those lanes. Returns 0 when the stack is empty. */
-extern inline int sgrt_sg_pop16(const sgrt_sg_stack16 *s, int *sp, const sgrt_kpacket *p, uint *node, float16 *tn,
-                                float16 *tf, int16 *live SGRT_CTR_PARAM)
+SGRT_DEVICE int sgrt_sg_pop16(const sgrt_sg_stack16 *s, int *sp, const sgrt_kpacket *p, uint *node, float16 *tn,
+                              float16 *tf, int16 *live SGRT_CTR_PARAM)
 {
     float16 tc = sgrt_sg_up16(p->tmax); /* as sgrt_sg_pop */
     for (;;) {
@@ -264,19 +264,19 @@ extern inline int sgrt_sg_pop16(const sgrt_sg_stack16 *s, int *sp, const sgrt_kp
 /** Variant hook (single ray): at inner node `nd` with interval [*tn, *tf],
  *  push the children to visit later far to near and return the nearest one
  *  with its interval in [*tn, *tf]; SGRT_SG_NONE when the ray enters none. */
-extern inline uint sgrt_sg_inner_step(const sgrt_kray *ray, __global const uint2 *nodes, __global const float *planes,
-                                      uint2 nd, float *tn, float *tf, sgrt_sg_entry *stack, int *sp SGRT_CTR_PARAM);
+SGRT_DEVICE uint sgrt_sg_inner_step(const sgrt_kray *ray, __global const uint2 *nodes, __global const float *planes,
+                                    uint2 nd, float *tn, float *tf, sgrt_sg_entry *stack, int *sp SGRT_CTR_PARAM);
 
 /** Variant hook (packet): as sgrt_sg_inner_step for the lanes in *live;
  *  *live becomes the lanes that enter the returned child. */
-extern inline uint sgrt_sg_inner_step16(const sgrt_kpacket *p, __global const uint2 *nodes,
-                                        __global const float *planes, uint2 nd, float16 *tn, float16 *tf, int16 *live,
-                                        sgrt_sg_stack16 *s, int *sp SGRT_CTR_PARAM);
+SGRT_DEVICE uint sgrt_sg_inner_step16(const sgrt_kpacket *p, __global const uint2 *nodes,
+                                      __global const float *planes, uint2 nd, float16 *tn, float16 *tf, int16 *live,
+                                      sgrt_sg_stack16 *s, int *sp SGRT_CTR_PARAM);
 
 /** The single-ray traversal; any != 0: stop at the first hit. Returns 1 on a hit. */
-extern inline int sgrt_sg_traverse(sgrt_kray *ray, __global const sgrt_triangle *tris, __global const uint2 *nodes,
-                                   __global const uint *indices, __global const float *planes, sgrt_hit *hit,
-                                   int anyhit SGRT_CTR_PARAM)
+SGRT_DEVICE int sgrt_sg_traverse(sgrt_kray *ray, __global const sgrt_triangle *tris, __global const uint2 *nodes,
+                                 __global const uint *indices, __global const float *planes, sgrt_hit *hit,
+                                 int anyhit SGRT_CTR_PARAM)
 {
     hit->t = INFINITY;
     hit->prim = SGRT_NO_HIT;
@@ -311,9 +311,9 @@ extern inline int sgrt_sg_traverse(sgrt_kray *ray, __global const sgrt_triangle 
 
 /** Packet traversal (16 coherent rays in float16 lanes, one shared stack);
  *  any != 0: lanes stop at their first hit. */
-extern inline void sgrt_sg_traverse16(sgrt_kpacket *p, __global const sgrt_triangle *tris, __global const uint2 *nodes,
-                                      __global const uint *indices, __global const float *planes, sgrt_kpacket_hit *h,
-                                      int anyhit SGRT_CTR_PARAM)
+SGRT_DEVICE void sgrt_sg_traverse16(sgrt_kpacket *p, __global const sgrt_triangle *tris, __global const uint2 *nodes,
+                                    __global const uint *indices, __global const float *planes, sgrt_kpacket_hit *h,
+                                    int anyhit SGRT_CTR_PARAM)
 {
     h->t = (float16)INFINITY;
     h->u = h->v = (float16)0.0f;
@@ -349,28 +349,28 @@ extern inline void sgrt_sg_traverse16(sgrt_kpacket *p, __global const sgrt_trian
 /* ---- the contract of accel_brute.h, single-ray and packet kernels */
 #define SGRT_ACCEL_HAS_PACKET 1
 
-extern inline void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                                      uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
+SGRT_DEVICE void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle *tris,
+                                    uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
 {
     sgrt_sg_traverse(ray, tris SGRT_SG_TRAVERSE_ARGS, hit, 0 SGRT_CTR_ARG);
 }
 
-extern inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                                 uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
+SGRT_DEVICE int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
+                               uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
 {
     return sgrt_sg_traverse(ray, tris SGRT_SG_TRAVERSE_ARGS, hit, 1 SGRT_CTR_ARG);
 }
 
-extern inline void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                             uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                                             sgrt_kpacket_hit *h SGRT_CTR_PARAM)
+SGRT_DEVICE void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
+                                           uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
+                                           sgrt_kpacket_hit *h SGRT_CTR_PARAM)
 {
     sgrt_sg_traverse16(p, tris SGRT_SG_TRAVERSE_ARGS, h, 0 SGRT_CTR_ARG);
 }
 
-extern inline void sgrt_accel_any_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                         uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                                         sgrt_kpacket_hit *h SGRT_CTR_PARAM)
+SGRT_DEVICE void sgrt_accel_any_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
+                                       uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
+                                       sgrt_kpacket_hit *h SGRT_CTR_PARAM)
 {
     sgrt_sg_traverse16(p, tris SGRT_SG_TRAVERSE_ARGS, h, 1 SGRT_CTR_ARG);
 }

@@ -18,7 +18,7 @@
 #endif
 
 /** Direction of the primary ray through the centre of pixel (x, y), row 0 on top. */
-extern inline float3 sgrt_camera_dir(const sgrt_camera *cam, float px, float py)
+SGRT_DEVICE float3 sgrt_camera_dir(const sgrt_camera *cam, float px, float py)
 {
     float sx = 2.0f * px / (float)cam->size.x - 1.0f;
     float sy = 1.0f - 2.0f * py / (float)cam->size.y;
@@ -28,14 +28,14 @@ extern inline float3 sgrt_camera_dir(const sgrt_camera *cam, float px, float py)
 /** Hit point from the barycentrics: exact on the triangle's plane up to
  *  the rounding of its own coordinates, unlike o + t d, whose error scales
  *  with the ray origin; the ray offset below relies on that. */
-extern inline float3 sgrt_hit_point(__global const sgrt_triangle *tris, const sgrt_hit *hit)
+SGRT_DEVICE float3 sgrt_hit_point(__global const sgrt_triangle *tris, const sgrt_hit *hit)
 {
     sgrt_triangle tri = tris[hit->prim];
     return (1.0f - hit->u - hit->v) * tri.v0.xyz + hit->u * tri.v1.xyz + hit->v * tri.v2.xyz;
 }
 
 /** Geometric unit normal of a triangle, facing against the ray direction. */
-extern inline float3 sgrt_facing_normal(__global const sgrt_triangle *tris, uint prim, float3 dir)
+SGRT_DEVICE float3 sgrt_facing_normal(__global const sgrt_triangle *tris, uint prim, float3 dir)
 {
     sgrt_triangle tri = tris[prim];
     float3 n = cross(tri.v1.xyz - tri.v0.xyz, tri.v2.xyz - tri.v0.xyz);
@@ -55,13 +55,13 @@ extern inline float3 sgrt_facing_normal(__global const sgrt_triangle *tris, uint
  *  for rays leaving a huge floor next to a small object (teapot in a
  *  stadium). Scale-free, so it holds at 1e-7 and 1e7. host/render/rays.c
  *  mirrors it for the benchmark ray sets. */
-extern inline float sgrt_maxabs3(float3 v)
+SGRT_DEVICE float sgrt_maxabs3(float3 v)
 {
     float a = fabs(v.x) > fabs(v.y) ? fabs(v.x) : fabs(v.y);
     return a > fabs(v.z) ? a : fabs(v.z);
 }
 
-extern inline float3 sgrt_offset_ray(float3 p, float3 n, __global const sgrt_triangle *tris, uint prim)
+SGRT_DEVICE float3 sgrt_offset_ray(float3 p, float3 n, __global const sgrt_triangle *tris, uint prim)
 {
     sgrt_triangle tri = tris[prim];
     float s = sgrt_maxabs3(p);

@@ -31,6 +31,71 @@ typedef struct sgrt_float4 { _Alignas(16) float x; float y, z, w; } sgrt_float4;
 typedef struct sgrt_uint4 { _Alignas(16) uint32_t x; uint32_t y, z, w; } sgrt_uint4;
 #endif
 
+/* ---- the device layer: one qualifier family ----------------------------
+ * Every function of the kernels and every helper of this header is defined
+ * with one of these (as Cycles defines ccl_device and its variants once per
+ * backend); nothing else in kernels/ or here writes `inline`.
+ *
+ *   SGRT_DEVICE              a helper; the compiler decides on inlining
+ *   SGRT_DEVICE_FORCEINLINE  a helper the compiler must inline where it can
+ *                            (clang's always_inline): hot helpers that PoCL
+ *                            otherwise keeps as calls with their outputs
+ *                            passed through memory (kernels/accel_sg.h;
+ *                            docs/experiments.md "SG-SAH against the BVH"
+ *                            has the measurement and why it is not used
+ *                            everywhere)
+ *   SGRT_DEVICE_NOINLINE     a helper kept out of line where the compiler can
+ *                            be told (clang's noinline): rare, large paths
+ *                            called from hot loops (the exact re-evaluation of
+ *                            kernels/intersect.h), so that their code and the
+ *                            memory they need for lane-indexed accesses stay
+ *                            out of the loop
+ *
+ * OpenCL C: `extern inline`, never plain `inline`. OpenCL C takes C99's
+ * inline rules, under which a plain inline function is only an inline
+ * definition, so wherever the compiler keeps a call (clang for nvptx64 and
+ * amdgcn did for the traversals, the cosine sampling and the brute-force
+ * packet loops) the program refers to a function that nothing defines and
+ * cannot link on a GPU; PoCL on the CPU happened to accept it. `extern
+ * inline` is C99's external definition, one per program (a program is one
+ * translation unit: kernels/sgrt.cl includes every header once). Not
+ * `static inline`: a static function called once gets the inliner's
+ * last-call bonus, which on PoCL put the traversals into the kernels (the
+ * deepest SG tree's packet kernel, 1,178 stack entries in
+ * tests/kernel/test_sg.c, then ended the process without a message) and,
+ * with the traversals kept apart, the triangle test and ray set-up (single
+ * rays up to 15.7 % slower); an externally visible function gets no such
+ * bonus, so PoCL's inliner makes the choices it made for the plain-inline
+ * helpers (same times). `extern` and `static` need OpenCL C 1.2 (the
+ * runtime builds with -cl-std=CL1.2). tests/kernel/gpu-compile.sh checks
+ * that no program declares an undefined sgrt_ function (docs/experiments.md
+ * "Kernels for GPU targets"; docs/decisions.md "Kernel sources and caches").
+ *
+ * Host C: `static inline` (one copy per translation unit that uses it, no
+ * warning where it does not). The attributes are checked with
+ * __has_attribute on both sides and dropped where it is missing. */
+#if defined(__has_attribute)
+#if __has_attribute(always_inline)
+#define SGRT_ATTR_ALWAYS_INLINE_ __attribute__((always_inline))
+#endif
+#if __has_attribute(noinline)
+#define SGRT_ATTR_NOINLINE_ __attribute__((noinline))
+#endif
+#endif
+#ifndef SGRT_ATTR_ALWAYS_INLINE_
+#define SGRT_ATTR_ALWAYS_INLINE_
+#endif
+#ifndef SGRT_ATTR_NOINLINE_
+#define SGRT_ATTR_NOINLINE_
+#endif
+#ifdef __OPENCL_C_VERSION__
+#define SGRT_DEVICE extern inline
+#else
+#define SGRT_DEVICE static inline
+#endif
+#define SGRT_DEVICE_FORCEINLINE SGRT_DEVICE SGRT_ATTR_ALWAYS_INLINE_
+#define SGRT_DEVICE_NOINLINE SGRT_DEVICE SGRT_ATTR_NOINLINE_
+
 /* ---- accel identifiers (SGRT_ACCEL build option) ----------------------- */
 #define SGRT_ACCEL_BRUTE 0u  /**< every ray against every triangle (oracle) */
 #define SGRT_ACCEL_SG 1u     /**< Splitted Grid, uniform build */
@@ -191,11 +256,6 @@ typedef struct sgrt_counters {
  * pair is followed by the pairs of its inner children's children, the
  * records one two-level packet step reads (kernels/accel_bvh.h); the
  * grandchildren repeat this depth first. */
-#ifdef __OPENCL_C_VERSION__
-#define SGRT_BVH_INLINE extern inline /* kernels/features.h */
-#else
-#define SGRT_BVH_INLINE static inline
-#endif
 
 /** One BVH node: a box and two words (see above). 32 bytes. */
 typedef struct sgrt_bvh_node {
@@ -231,37 +291,37 @@ typedef struct sgrt_bvh_pair {
 #define SGRT_BVH_PAIR_WORD1 14u             /**< float offset of word1 of child 0 */
 
 /** Non-zero when word1 marks a leaf. */
-SGRT_BVH_INLINE sgrt_u32 sgrt_bvh_is_leaf(sgrt_u32 word1) { return (word1 & SGRT_BVH_LEAF_FLAG) != 0u; }
+SGRT_DEVICE sgrt_u32 sgrt_bvh_is_leaf(sgrt_u32 word1) { return (word1 & SGRT_BVH_LEAF_FLAG) != 0u; }
 /** Primitive count of a leaf's word1. */
-SGRT_BVH_INLINE sgrt_u32 sgrt_bvh_leaf_count(sgrt_u32 word1)
+SGRT_DEVICE sgrt_u32 sgrt_bvh_leaf_count(sgrt_u32 word1)
 {
     return (word1 >> SGRT_BVH_COUNT_SHIFT) & SGRT_BVH_COUNT_MASK;
 }
 /** Split axis of an inner node's word1. */
-SGRT_BVH_INLINE sgrt_u32 sgrt_bvh_inner_axis(sgrt_u32 word1)
+SGRT_DEVICE sgrt_u32 sgrt_bvh_inner_axis(sgrt_u32 word1)
 {
     return (word1 >> SGRT_BVH_AXIS_SHIFT) & SGRT_BVH_AXIS_MASK;
 }
 /** word1 of a leaf with `count` primitives (count <= SGRT_BVH_COUNT_MASK). */
-SGRT_BVH_INLINE sgrt_u32 sgrt_bvh_leaf_word(sgrt_u32 count)
+SGRT_DEVICE sgrt_u32 sgrt_bvh_leaf_word(sgrt_u32 count)
 {
     return SGRT_BVH_LEAF_FLAG | ((count & SGRT_BVH_COUNT_MASK) << SGRT_BVH_COUNT_SHIFT);
 }
 /** word1 of an inner node split along `axis`. */
-SGRT_BVH_INLINE sgrt_u32 sgrt_bvh_inner_word(sgrt_u32 axis)
+SGRT_DEVICE sgrt_u32 sgrt_bvh_inner_word(sgrt_u32 axis)
 {
     return (axis & SGRT_BVH_AXIS_MASK) << SGRT_BVH_AXIS_SHIFT;
 }
 #ifndef __OPENCL_C_VERSION__
 /** Host: the node of child k (0 or 1) of the pair record p. */
-static inline sgrt_bvh_node sgrt_bvh_pair_child(const sgrt_bvh_pair *p, unsigned k)
+SGRT_DEVICE sgrt_bvh_node sgrt_bvh_pair_child(const sgrt_bvh_pair *p, unsigned k)
 {
     sgrt_bvh_node n = {p->lo_x[k], p->lo_y[k], p->lo_z[k], p->word0[k],
                        p->hi_x[k], p->hi_y[k], p->hi_z[k], p->word1[k]};
     return n;
 }
 /** Host: the pair record of the sibling nodes a (child 0) and b (child 1). */
-static inline sgrt_bvh_pair sgrt_bvh_make_pair(const sgrt_bvh_node *a, const sgrt_bvh_node *b)
+SGRT_DEVICE sgrt_bvh_pair sgrt_bvh_make_pair(const sgrt_bvh_node *a, const sgrt_bvh_node *b)
 {
     sgrt_bvh_pair p = {{a->lo_x, b->lo_x}, {a->hi_x, b->hi_x}, {a->lo_y, b->lo_y}, {a->hi_y, b->hi_y},
                        {a->lo_z, b->lo_z}, {a->hi_z, b->hi_z}, {a->word0, b->word0}, {a->word1, b->word1}};
@@ -286,11 +346,6 @@ static inline sgrt_bvh_pair sgrt_bvh_make_pair(const sgrt_bvh_node *a, const sgr
  *                     SGRT_KD_LEAF (3) for a leaf
  *          bits 2..31 (SGRT_KD_PAYLOAD_SHIFT, SGRT_KD_PAYLOAD_MASK):
  *                     inner: index of the left child; leaf: primitive count */
-#ifdef __OPENCL_C_VERSION__
-#define SGRT_KD_INLINE extern inline /* kernels/features.h */
-#else
-#define SGRT_KD_INLINE static inline
-#endif
 
 /** One kD-tree node: two words (see above). 8 bytes. */
 typedef struct sgrt_kd_node {
@@ -306,21 +361,21 @@ typedef struct sgrt_kd_node {
 #define SGRT_KD_BOX_FLOATS 8u         /**< floats in the box buffer */
 
 /** Non-zero when word1 marks a leaf. */
-SGRT_KD_INLINE sgrt_u32 sgrt_kd_is_leaf(sgrt_u32 word1) { return (word1 & SGRT_KD_AXIS_MASK) == SGRT_KD_LEAF; }
+SGRT_DEVICE sgrt_u32 sgrt_kd_is_leaf(sgrt_u32 word1) { return (word1 & SGRT_KD_AXIS_MASK) == SGRT_KD_LEAF; }
 /** Split axis of an inner node's word1 (0, 1, 2). */
-SGRT_KD_INLINE sgrt_u32 sgrt_kd_axis(sgrt_u32 word1) { return word1 & SGRT_KD_AXIS_MASK; }
+SGRT_DEVICE sgrt_u32 sgrt_kd_axis(sgrt_u32 word1) { return word1 & SGRT_KD_AXIS_MASK; }
 /** Left child index (inner) or primitive count (leaf) of word1. */
-SGRT_KD_INLINE sgrt_u32 sgrt_kd_payload(sgrt_u32 word1)
+SGRT_DEVICE sgrt_u32 sgrt_kd_payload(sgrt_u32 word1)
 {
     return (word1 >> SGRT_KD_PAYLOAD_SHIFT) & SGRT_KD_PAYLOAD_MASK;
 }
 /** word1 of an inner node split along `axis` with children first, first + 1. */
-SGRT_KD_INLINE sgrt_u32 sgrt_kd_inner_word(sgrt_u32 axis, sgrt_u32 first)
+SGRT_DEVICE sgrt_u32 sgrt_kd_inner_word(sgrt_u32 axis, sgrt_u32 first)
 {
     return ((first & SGRT_KD_PAYLOAD_MASK) << SGRT_KD_PAYLOAD_SHIFT) | (axis & SGRT_KD_AXIS_MASK);
 }
 /** word1 of a leaf with `count` primitives (count <= SGRT_KD_PAYLOAD_MASK). */
-SGRT_KD_INLINE sgrt_u32 sgrt_kd_leaf_word(sgrt_u32 count)
+SGRT_DEVICE sgrt_u32 sgrt_kd_leaf_word(sgrt_u32 count)
 {
     return ((count & SGRT_KD_PAYLOAD_MASK) << SGRT_KD_PAYLOAD_SHIFT) | SGRT_KD_LEAF;
 }
@@ -367,29 +422,24 @@ SGRT_KD_INLINE sgrt_u32 sgrt_kd_leaf_word(sgrt_u32 count)
 #define SGRT_SG_PLANE_STRIDE 2u         /**< floats per inner node in the SG (LSG: 6 per node) */
 #define SGRT_SG_NODE_BYTES 8u           /**< bytes per node */
 
-#ifdef __OPENCL_C_VERSION__
-#define SGRT_SG_INLINE extern inline /* kernels/features.h */
-#else
-#define SGRT_SG_INLINE static inline
-#endif
 /** Non-zero when word 0 is a leaf's. */
-SGRT_SG_INLINE sgrt_u32 sgrt_sg_is_leaf(sgrt_u32 w0) { return (w0 & SGRT_SG_LEAF_FLAG) != 0u; }
+SGRT_DEVICE sgrt_u32 sgrt_sg_is_leaf(sgrt_u32 w0) { return (w0 & SGRT_SG_LEAF_FLAG) != 0u; }
 /** Split axis of an inner node. */
-SGRT_SG_INLINE sgrt_u32 sgrt_sg_axis(sgrt_u32 w0) { return (w0 >> SGRT_SG_AXIS_SHIFT) & SGRT_SG_AXIS_MASK; }
+SGRT_DEVICE sgrt_u32 sgrt_sg_axis(sgrt_u32 w0) { return (w0 >> SGRT_SG_AXIS_SHIFT) & SGRT_SG_AXIS_MASK; }
 /** Resolution (number of children) of an inner node. */
-SGRT_SG_INLINE sgrt_u32 sgrt_sg_res(sgrt_u32 w0) { return ((w0 >> SGRT_SG_RES_SHIFT) & SGRT_SG_RES_MASK) + 1u; }
+SGRT_DEVICE sgrt_u32 sgrt_sg_res(sgrt_u32 w0) { return ((w0 >> SGRT_SG_RES_SHIFT) & SGRT_SG_RES_MASK) + 1u; }
 /** Plane index of an inner node. */
-SGRT_SG_INLINE sgrt_u32 sgrt_sg_plane(sgrt_u32 w0) { return (w0 >> SGRT_SG_PLANE_SHIFT) & SGRT_SG_PLANE_MASK; }
+SGRT_DEVICE sgrt_u32 sgrt_sg_plane(sgrt_u32 w0) { return (w0 >> SGRT_SG_PLANE_SHIFT) & SGRT_SG_PLANE_MASK; }
 /** Primitive count of a leaf. */
-SGRT_SG_INLINE sgrt_u32 sgrt_sg_count(sgrt_u32 w0) { return (w0 >> SGRT_SG_COUNT_SHIFT) & SGRT_SG_COUNT_MASK; }
+SGRT_DEVICE sgrt_u32 sgrt_sg_count(sgrt_u32 w0) { return (w0 >> SGRT_SG_COUNT_SHIFT) & SGRT_SG_COUNT_MASK; }
 /** Word 0 of an inner node (axis < 3, 1 <= res <= 32, plane < 2^24). */
-SGRT_SG_INLINE sgrt_u32 sgrt_sg_inner_word(sgrt_u32 axis, sgrt_u32 res, sgrt_u32 plane)
+SGRT_DEVICE sgrt_u32 sgrt_sg_inner_word(sgrt_u32 axis, sgrt_u32 res, sgrt_u32 plane)
 {
     return ((axis & SGRT_SG_AXIS_MASK) << SGRT_SG_AXIS_SHIFT) | (((res - 1u) & SGRT_SG_RES_MASK) << SGRT_SG_RES_SHIFT) |
            ((plane & SGRT_SG_PLANE_MASK) << SGRT_SG_PLANE_SHIFT);
 }
 /** Word 0 of a leaf with `count` primitives (count < 2^31). */
-SGRT_SG_INLINE sgrt_u32 sgrt_sg_leaf_word(sgrt_u32 count)
+SGRT_DEVICE sgrt_u32 sgrt_sg_leaf_word(sgrt_u32 count)
 {
     return SGRT_SG_LEAF_FLAG | ((count & SGRT_SG_COUNT_MASK) << SGRT_SG_COUNT_SHIFT);
 }
@@ -440,21 +490,16 @@ SGRT_SG_INLINE sgrt_u32 sgrt_sg_leaf_word(sgrt_u32 count)
 #define SGRT_LSG_NODE_PLANES 6u                          /**< floats per node in the planes array: its loose box */
 #define SGRT_LSG_BOX_HI 3u                               /**< offset of hi.x after lo.x in a node's box */
 
-#ifdef __OPENCL_C_VERSION__
-#define SGRT_LSG_INLINE extern inline /* kernels/features.h */
-#else
-#define SGRT_LSG_INLINE static inline
-#endif
 /** Non-zero when an inner node's word 0 says child r holds big primitives. */
-SGRT_LSG_INLINE sgrt_u32 sgrt_lsg_has_inner(sgrt_u32 w0) { return (w0 & SGRT_LSG_INNER_FLAG) != 0u; }
+SGRT_DEVICE sgrt_u32 sgrt_lsg_has_inner(sgrt_u32 w0) { return (w0 & SGRT_LSG_INNER_FLAG) != 0u; }
 /** Word 0 of an LSG inner node (axis < 3, 1 <= res <= 32, inner: big primitives). */
-SGRT_LSG_INLINE sgrt_u32 sgrt_lsg_inner_word(sgrt_u32 axis, sgrt_u32 res, sgrt_u32 inner)
+SGRT_DEVICE sgrt_u32 sgrt_lsg_inner_word(sgrt_u32 axis, sgrt_u32 res, sgrt_u32 inner)
 {
     return ((axis & SGRT_SG_AXIS_MASK) << SGRT_SG_AXIS_SHIFT) | (((res - 1u) & SGRT_SG_RES_MASK) << SGRT_SG_RES_SHIFT) |
            (inner ? SGRT_LSG_INNER_FLAG : 0u);
 }
 /** Offset, in floats, of node `node`'s loose box (lo.x) in the planes array. */
-SGRT_LSG_INLINE sgrt_u32 sgrt_lsg_plane_offset(sgrt_u32 node)
+SGRT_DEVICE sgrt_u32 sgrt_lsg_plane_offset(sgrt_u32 node)
 {
     return SGRT_SG_PLANE_HEADER + SGRT_LSG_NODE_PLANES * node;
 }
