@@ -36,6 +36,11 @@ set(SGRT_WARNINGS -Wall -Wextra -Wshadow -Wno-unused-parameter -Wvla)
 if(SGRT_WERROR)
   list(APPEND SGRT_WARNINGS -Werror)
 endif()
+# No fused multiply-add in host code either: the formulas host and kernels
+# share (include/sgrt/layout.h: camera rays, SG cell boundaries) must give
+# the kernels' floats, and the kernels turn contraction off. (GCC's default
+# in ISO C mode already; clang's is "on".)
+set(SGRT_FP_FLAGS -ffp-contract=off)
 if(SGRT_SANITIZE)
   add_compile_options(-fsanitize=${SGRT_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${SGRT_SANITIZE})
@@ -67,7 +72,7 @@ function(sgrt_library name type)
   target_include_directories(${name}
     PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
     PRIVATE ${CMAKE_SOURCE_DIR}/host)
-  target_compile_options(${name} PRIVATE ${SGRT_WARNINGS})
+  target_compile_options(${name} PRIVATE ${SGRT_WARNINGS} ${SGRT_FP_FLAGS})
   target_compile_definitions(${name} PRIVATE
     CL_TARGET_OPENCL_VERSION=120
     SGRT_SHARED_SCENES="${CMAKE_SOURCE_DIR}/../shared/scenes"

@@ -28,9 +28,7 @@ SGRT_DEVICE void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle
                                     uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
                                     sgrt_hit *hit SGRT_CTR_PARAM)
 {
-    hit->t = INFINITY;
-    hit->prim = SGRT_NO_HIT;
-    hit->u = hit->v = 0.0f;
+    sgrt_hit_miss(hit);
     for (uint i = 0; i < num_triangles; ++i) {
         SGRT_COUNT(pit, 1);
         sgrt_test_prim(ray, tris, i, hit SGRT_CTR_ARG);
@@ -41,9 +39,7 @@ SGRT_DEVICE int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tri
                                uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
                                sgrt_hit *hit SGRT_CTR_PARAM)
 {
-    hit->t = INFINITY;
-    hit->prim = SGRT_NO_HIT;
-    hit->u = hit->v = 0.0f;
+    sgrt_hit_miss(hit);
     for (uint i = 0; i < num_triangles; ++i) {
         SGRT_COUNT(pit, 1);
         if (sgrt_test_prim(ray, tris, i, hit SGRT_CTR_ARG))

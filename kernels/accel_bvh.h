@@ -124,9 +124,7 @@ SGRT_DEVICE int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tri
                                __global const sgrt_bvh_node *nodes, __global const uint *indices, sgrt_hit *hit,
                                int anyhit SGRT_CTR_PARAM)
 {
-    hit->t = INFINITY;
-    hit->prim = SGRT_NO_HIT;
-    hit->u = hit->v = 0.0f;
+    sgrt_hit_miss(hit);
     __global const float *nodef = (__global const float *)nodes;
     __global const uint *nodew = (__global const uint *)nodes;
     sgrt_box_ray b;

@@ -91,9 +91,7 @@ SGRT_DEVICE int sgrt_kd_clip_root(const sgrt_kray *ray, __global const float *bo
 SGRT_DEVICE int sgrt_kd_trace(sgrt_kray *ray, __global const sgrt_triangle *tris,
                               uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit, int anyhit SGRT_CTR_PARAM)
 {
-    hit->t = INFINITY;
-    hit->prim = SGRT_NO_HIT;
-    hit->u = hit->v = 0.0f;
+    sgrt_hit_miss(hit);
     float tn = ray->tmin, tf = ray->tmax;
     if (!sgrt_kd_clip_root(ray, kd_box, &tn, &tf))
         return 0;

@@ -56,13 +56,6 @@ SGRT_DEVICE_FORCEINLINE int sgrt_sg_cell(float u, uint res)
     return (int)u;
 }
 
-/** Boundary i of the res cells between p0 and p1 (same expression as the
- *  host's sg_boundary). */
-SGRT_DEVICE_FORCEINLINE float sgrt_sg_boundary(float p0, float p1, float w, int i, uint res)
-{
-    return i == 0 ? p0 : ((uint)i >= res ? p1 : p0 + (float)i * w);
-}
-
 /** Cell range of an inner node for one ray: clips [*tn, *tf] by the planes
  *  and returns 0 when the ray misses them; else *first (entry cell), *last
  *  (exit cell) and *step (+1 or -1, front to back). */
@@ -156,7 +149,7 @@ SGRT_DEVICE_FORCEINLINE uint sgrt_sg_inner_step(const sgrt_kray *ray, __global c
     int first, last, step;
     if (!sgrt_sg_cells(o, d, iv, pl.x, pl.y, res, tn, tf, &first, &last, &step))
         return SGRT_SG_NONE;
-    float w = (pl.y - pl.x) / (float)res;
+    float w = sgrt_sg_cell_width(pl.x, pl.y, res);
     uint child0 = nd.y;
     for (int c = last; c != first; c -= step) {
         float cn, cf;
@@ -205,7 +198,7 @@ SGRT_DEVICE_FORCEINLINE uint sgrt_sg_inner_step16_at(const sgrt_kpacket *p, __gl
     float16 d = sgrt_lanes16(p->dx, p->dy, p->dz, axis);
     float16 iv = sgrt_lanes16(p->ix, p->iy, p->iz, axis);
     float inv_w = (float)res / (p1 - p0);
-    float w = (p1 - p0) / (float)res;
+    float w = sgrt_sg_cell_width(p0, p1, res);
     int16 par = crossing ? (int16)0 : isinf(iv);
     /* parallel lanes */
     int16 inside = (o >= (float16)p0) & (o <= (float16)p1);

@@ -278,9 +278,7 @@ SGRT_DEVICE int sgrt_sg_traverse(sgrt_kray *ray, __global const sgrt_triangle *t
                                  __global const uint *indices, __global const float *planes, sgrt_hit *hit,
                                  int anyhit SGRT_CTR_PARAM)
 {
-    hit->t = INFINITY;
-    hit->prim = SGRT_NO_HIT;
-    hit->u = hit->v = 0.0f;
+    sgrt_hit_miss(hit);
     float tn, tf;
     if (!sgrt_sg_root(ray, planes, &tn, &tf))
         return 0;

@@ -17,12 +17,14 @@
 #define SGRT_LIGHT_KERNEL_PARAMS
 #endif
 
-/** Direction of the primary ray through the centre of pixel (x, y), row 0 on top. */
+/** Direction of the primary ray through image position (px, py), row 0 on
+ *  top: the formula the host's ray sets share (sgrt/layout.h,
+ *  sgrt_camera_ray_dir). */
 SGRT_DEVICE float3 sgrt_camera_dir(const sgrt_camera *cam, float px, float py)
 {
-    float sx = 2.0f * px / (float)cam->size.x - 1.0f;
-    float sy = 1.0f - 2.0f * py / (float)cam->size.y;
-    return cam->forward.xyz + sx * cam->right.xyz + sy * cam->up.xyz;
+    float d[3];
+    sgrt_camera_ray_dir(cam, px, py, d);
+    return (float3)(d[0], d[1], d[2]);
 }
 
 /** Hit point from the barycentrics: exact on the triangle's plane up to

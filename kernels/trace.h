@@ -20,9 +20,7 @@ __kernel void sgrt_trace(__global const sgrt_ray *rays, __global sgrt_hit *hits,
         return;
     sgrt_ray in = rays[gid];
     sgrt_hit hit;
-    hit.t = INFINITY;
-    hit.prim = SGRT_NO_HIT;
-    hit.u = hit.v = 0.0f;
+    sgrt_hit_miss(&hit);
 #if SGRT_HAS_STATS
     sgrt_counters c = {0, 0, 0, 0, 0, 0, 0, 0};
     sgrt_counters *ctr = &c;
@@ -69,10 +67,14 @@ __kernel void sgrt_trace_packet(__global const sgrt_ray *rays, __global sgrt_hit
 #endif
     for (int l = 0; l < SGRT_PACKET_SIZE && first + l < count; ++l) {
         sgrt_hit out;
-        out.prim = ((uint *)&h.prim)[l];
-        out.t = out.prim == SGRT_NO_HIT ? INFINITY : ((float *)&h.t)[l];
-        out.u = out.prim == SGRT_NO_HIT ? 0.0f : ((float *)&h.u)[l];
-        out.v = out.prim == SGRT_NO_HIT ? 0.0f : ((float *)&h.v)[l];
+        sgrt_hit_miss(&out); /* a lane's record is the miss record unless it hit */
+        uint prim = ((uint *)&h.prim)[l];
+        if (prim != SGRT_NO_HIT) {
+            out.t = ((float *)&h.t)[l];
+            out.prim = prim;
+            out.u = ((float *)&h.u)[l];
+            out.v = ((float *)&h.v)[l];
+        }
         hits[first + l] = out;
     }
 #if SGRT_HAS_STATS

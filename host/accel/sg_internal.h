@@ -151,16 +151,11 @@ static inline float sg_pad(float lo, float hi)
     return p > 0x1p-120f ? p : 0x1p-120f;
 }
 
-/** Boundary i (0..r) of the cells between planes p0 and p1: the same float
- *  expression as the kernel (FP contraction is off in both). */
+/** Boundary i (0..r) of the cells between planes p0 and p1: the kernel's
+ *  floats (sgrt/layout.h, sgrt_sg_boundary; FP contraction is off in both). */
 static inline float sg_boundary(float p0, float p1, uint32_t r, uint32_t i)
 {
-    if (i == 0)
-        return p0;
-    if (i >= r)
-        return p1;
-    float w = (p1 - p0) / (float)r;
-    return p0 + (float)i * w;
+    return sgrt_sg_boundary(p0, p1, sgrt_sg_cell_width(p0, p1, r), (int32_t)i, r);
 }
 
 /** Cell of coordinate x, clamped to [0, r-1]. */

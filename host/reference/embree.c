@@ -131,11 +131,9 @@ static int ray_valid(const sgrt_ray *r)
            !isnan(r->tmax) && r->tmax > r->tmin;
 }
 
-static const sgrt_hit miss_record = {INFINITY, SGRT_NO_HIT, 0.0f, 0.0f};
-
 static void trace_single(sgrt_embree *e, const sgrt_ray *r, int occluded, sgrt_hit *h)
 {
-    *h = miss_record;
+    sgrt_hit_miss(h);
     if (!ray_valid(r))
         return;
     struct RTCIntersectContext ctx;
@@ -185,7 +183,7 @@ static void trace_packet(sgrt_embree *e, const sgrt_ray *r, uint32_t n, int occl
             fill = &r[l];
     }
     for (uint32_t l = 0; l < n; ++l)
-        h[l] = miss_record;
+        sgrt_hit_miss(&h[l]);
     if (!fill)
         return;
     for (uint32_t l = 0; l < 16; ++l) {

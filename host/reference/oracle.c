@@ -113,8 +113,6 @@ int sgrt_oracle_any(const sgrt_scene *scene, const sgrt_ray *ray, sgrt_hit *hit)
             return 1;
         }
     }
-    hit->t = INFINITY;
-    hit->prim = SGRT_NO_HIT;
-    hit->u = hit->v = 0.0f;
+    sgrt_hit_miss(hit);
     return 0;
 }

@@ -37,6 +37,8 @@ void sgrt_rays_primary_pixels(uint32_t w, uint32_t h, uint32_t *pixel)
 sgrt_status sgrt_rays_primary(const sgrt_scene *scene, uint32_t w, uint32_t h, sgrt_ray **rays, uint32_t *count)
 {
     sgrt_camera cam = sgrt_scene_kernel_camera(scene);
+    cam.size.x = w; /* the ray set's image size */
+    cam.size.y = h;
     sgrt_ray *r = sgrt_malloc((size_t)w * h * sizeof *r, "primary rays");
     uint32_t *pixel = sgrt_malloc((size_t)w * h * sizeof *pixel, "primary ray order");
     if (!r || !pixel) {
@@ -47,11 +49,9 @@ sgrt_status sgrt_rays_primary(const sgrt_scene *scene, uint32_t w, uint32_t h, s
     sgrt_rays_primary_pixels(w, h, pixel);
     for (uint32_t i = 0; i < w * h; ++i) {
         uint32_t x = pixel[i] % w, y = pixel[i] / w;
-        float sx = 2.0f * ((float)x + 0.5f) / (float)w - 1.0f;
-        float sy = 1.0f - 2.0f * ((float)y + 0.5f) / (float)h;
-        r[i] = (sgrt_ray){cam.eye.x, cam.eye.y, cam.eye.z, 0.0f, cam.forward.x + sx * cam.right.x + sy * cam.up.x,
-                          cam.forward.y + sx * cam.right.y + sy * cam.up.y,
-                          cam.forward.z + sx * cam.right.z + sy * cam.up.z, INFINITY};
+        float d[3];
+        sgrt_camera_ray_dir(&cam, (float)x + 0.5f, (float)y + 0.5f, d); /* the kernels' camera rays */
+        r[i] = (sgrt_ray){cam.eye.x, cam.eye.y, cam.eye.z, 0.0f, d[0], d[1], d[2], INFINITY};
     }
     free(pixel);
     *rays = r;

@@ -20,7 +20,15 @@ typedef float sgrt_f32;
 typedef float4 sgrt_float4;
 typedef uint4 sgrt_uint4;
 #define SGRT_ALIGN16
+/* No multiply-add is fused anywhere in a program: this header comes first
+ * in the one translation unit (kernels/features.h includes it), so the
+ * pragma covers every kernel file, the formulas below that the host
+ * computes too, and the watertight test (kernels/intersect.h repeats it
+ * where its error analysis needs it; docs/exactness.md). The host is C11
+ * in ISO mode, built with -ffp-contract=off (CMakeLists.txt). */
+#pragma OPENCL FP_CONTRACT OFF
 #else
+#include <math.h>
 #include <stdint.h>
 typedef uint32_t sgrt_u32;
 typedef int32_t sgrt_i32;
@@ -144,6 +152,16 @@ typedef struct sgrt_hit {
     sgrt_f32 u, v;  /**< barycentric weights of vertices 1 and 2 */
 } sgrt_hit;
 
+/** The miss record (.hits files, docs/design.md §5): t = +inf, prim
+ *  SGRT_NO_HIT, u = v = 0. Every traversal starts from it and the host's
+ *  tracers (oracle, Embree) answer it for a miss. */
+SGRT_DEVICE void sgrt_hit_miss(sgrt_hit *h)
+{
+    h->t = INFINITY;
+    h->prim = SGRT_NO_HIT;
+    h->u = h->v = 0.0f;
+}
+
 /* ---- scene data --------------------------------------------------------- */
 /** One triangle as the kernels read it: three vertices, w unused (0). 48 bytes. */
 typedef struct sgrt_triangle {
@@ -179,6 +197,22 @@ typedef struct sgrt_camera {
     sgrt_float4 up;      /**< scaled up vector: tan(fov/2) */
     sgrt_uint4 size;     /**< x = width, y = height, z = w = 0 */
 } sgrt_camera;
+
+/** Direction of the primary ray through image position (px, py), in pixels
+ *  from the top left corner (a pixel's centre is x + 0.5, y + 0.5), for an
+ *  image of cam->size: the formula above, component by component. The
+ *  kernels' camera rays (kernels/shading.h) and the host's primary ray set
+ *  (host/render/rays.c) both call it, so their rays are the same floats.
+ *  Written on the members x, y, z, which a host sgrt_float4 and an OpenCL
+ *  float4 both have. */
+SGRT_DEVICE void sgrt_camera_ray_dir(const sgrt_camera *cam, float px, float py, float d[3])
+{
+    float sx = 2.0f * px / (float)cam->size.x - 1.0f;
+    float sy = 1.0f - 2.0f * py / (float)cam->size.y;
+    d[0] = cam->forward.x + sx * cam->right.x + sy * cam->up.x;
+    d[1] = cam->forward.y + sx * cam->right.y + sy * cam->up.y;
+    d[2] = cam->forward.z + sx * cam->right.z + sy * cam->up.z;
+}
 
 /** Per-launch render parameters shared by raycast and path tracing. 64 bytes. */
 typedef struct sgrt_frame {
@@ -442,6 +476,16 @@ SGRT_DEVICE sgrt_u32 sgrt_sg_inner_word(sgrt_u32 axis, sgrt_u32 res, sgrt_u32 pl
 SGRT_DEVICE sgrt_u32 sgrt_sg_leaf_word(sgrt_u32 count)
 {
     return SGRT_SG_LEAF_FLAG | ((count & SGRT_SG_COUNT_MASK) << SGRT_SG_COUNT_SHIFT);
+}
+/** Width of one of the res cells between the planes p0 and p1. */
+SGRT_DEVICE_FORCEINLINE float sgrt_sg_cell_width(float p0, float p1, sgrt_u32 res) { return (p1 - p0) / (float)res; }
+/** Boundary i (0 <= i <= res) of the res cells between the planes p0 and
+ *  p1, w = sgrt_sg_cell_width(p0, p1, res) (the kernels compute it once per
+ *  node): the builder's cells (host/accel/sg_internal.h, sg_boundary) and
+ *  the traversal's (kernels/accel_sg.h) are these floats. */
+SGRT_DEVICE_FORCEINLINE float sgrt_sg_boundary(float p0, float p1, float w, sgrt_i32 i, sgrt_u32 res)
+{
+    return i == 0 ? p0 : ((sgrt_u32)i >= res ? p1 : p0 + (float)i * w);
 }
 /* ---- end of SG layout ---- */
 
