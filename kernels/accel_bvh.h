@@ -65,6 +65,10 @@
 #define SGRT_BVH_INDICES bvh_indices
 #endif
 
+/** Bytes of one single-ray stack entry (two node words and the entry
+ *  distance), the statistics' stack traffic per push and per pop. */
+#define SGRT_BVH_ENTRY_BYTES 12
+
 /** Per-ray constants of the pair test and the child order: bit a of
  *  `back` is set when the ray runs towards lower coordinates along axis a
  *  (its sign bit; -0.0 counts as negative, matching inv = -inf, as in
@@ -128,35 +132,35 @@ SGRT_DEVICE int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tri
     __global const float *nodef = (__global const float *)nodes;
     __global const uint *nodew = (__global const uint *)nodes;
     sgrt_box_ray b;
-    sgrt_box_ray_init(&b, ray, 4u);
+    sgrt_box_ray_init(&b, ray, SGRT_BVH_ROOT_HI);
     sgrt_bvh_pair_ray q;
     sgrt_bvh_pair_ray_init(&q, ray);
     float tn0, tf0;
-    SGRT_COUNT(node_bytes, 32);
+    SGRT_COUNT(node_bytes, SGRT_BVH_NODE_BYTES);
     float tc = ray->tmax * SGRT_BOX_CULL; /* culling distance (box.h), updated after each leaf */
     if (!sgrt_box_test(&b, nodef, ray->tmin, tc, &tn0, &tf0))
         return 0;
     uint stack_w0[SGRT_STACK_SIZE], stack_w1[SGRT_STACK_SIZE];
     float stack_t[SGRT_STACK_SIZE];
     int sp = 0;
-    uint w0 = nodew[3], w1 = nodew[7];
+    uint w0 = nodew[SGRT_BVH_ROOT_WORD0], w1 = nodew[SGRT_BVH_ROOT_WORD1];
     int found = 0;
     for (;;) {
         /* Inner loop: descend until the current node is a leaf. */
-        while (!(w1 & SGRT_BVH_LEAF_FLAG)) {
-            __global const float *f = nodef + 8u * w0; /* the children's pair record */
+        while (!sgrt_bvh_is_leaf(w1)) {
+            __global const float *f = nodef + SGRT_BVH_SLOT_FLOATS * w0; /* the children's pair record */
             SGRT_COUNT(tin, 1);
-            SGRT_COUNT(node_bytes, 64);
+            SGRT_COUNT(node_bytes, SGRT_BVH_PAIR_BYTES);
             float2 tn;
             int2 h = sgrt_bvh_pair_test(&b, &q, f, ray->tmin, tc, &tn);
             uint4 cw = vload4(0, (__global const uint *)f + SGRT_BVH_PAIR_WORD0); /* word0[2], word1[2] */
             /* one level ahead: the pair records of inner children, before
              * the box test decides which one is next (docs/experiments.md,
              * "BVH prefetch one level ahead") */
-            if (!(cw.z & SGRT_BVH_LEAF_FLAG))
-                SGRT_PREFETCH(nodef + 8u * cw.x);
-            if (!(cw.w & SGRT_BVH_LEAF_FLAG))
-                SGRT_PREFETCH(nodef + 8u * cw.y);
+            if (!sgrt_bvh_is_leaf(cw.z))
+                SGRT_PREFETCH(nodef + SGRT_BVH_SLOT_FLOATS * cw.x);
+            if (!sgrt_bvh_is_leaf(cw.w))
+                SGRT_PREFETCH(nodef + SGRT_BVH_SLOT_FLOATS * cw.y);
             if (h.x & h.y) {
                 /* child 1 (the higher centroids, bvh_sah.c) first when
                  * the ray runs down the split axis */
@@ -166,7 +170,7 @@ SGRT_DEVICE int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tri
                 stack_t[sp] = near1 ? tn.x : tn.y;
                 ++sp;
                 SGRT_COUNT(push, 1);
-                SGRT_COUNT(stack_bytes, 12);
+                SGRT_COUNT(stack_bytes, SGRT_BVH_ENTRY_BYTES);
                 w0 = near1 ? cw.y : cw.x;
                 w1 = near1 ? cw.w : cw.z;
             } else if (h.x | h.y) {
@@ -187,7 +191,7 @@ SGRT_DEVICE int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tri
                         return found;
                     --sp;
                     SGRT_COUNT(pop, 1);
-                    SGRT_COUNT(stack_bytes, 12);
+                    SGRT_COUNT(stack_bytes, SGRT_BVH_ENTRY_BYTES);
                     if (stack_t[sp] <= tc)
                         break;
                 }
@@ -197,7 +201,7 @@ SGRT_DEVICE int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tri
         }
         /* Leaf. */
         SGRT_COUNT(tln, 1);
-        uint end = w0 + (w1 & SGRT_BVH_COUNT_MASK);
+        uint end = w0 + sgrt_bvh_leaf_count(w1);
         for (uint i = w0; i < end; ++i) {
             SGRT_COUNT(pit, 1);
             if (sgrt_test_prim(ray, tris, SGRT_LEAF_PRIM(indices, i), hit SGRT_CTR_ARG)) {
@@ -212,7 +216,7 @@ SGRT_DEVICE int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tri
                 return found;
             --sp;
             SGRT_COUNT(pop, 1);
-            SGRT_COUNT(stack_bytes, 12);
+            SGRT_COUNT(stack_bytes, SGRT_BVH_ENTRY_BYTES);
             if (stack_t[sp] <= tc)
                 break;
         }
@@ -310,8 +314,9 @@ SGRT_DEVICE_FORCEINLINE int16 sgrt_bvh_box16(const sgrt_kpacket *p, const sgrt_b
         return sgrt_box_slabs16(p, q, (float16)f[pr->nx + k], (float16)f[pr->ny + k], (float16)f[pr->nz + k],
                                 (float16)f[pr->fx + k], (float16)f[pr->fy + k], (float16)f[pr->fz + k], p->tmin,
                                 tc, mask, tn, &tf);
-    return sgrt_box_planes16(p, q, f[k], f[4u + k], f[8u + k], f[2u + k], f[6u + k], f[10u + k], p->tmin, tc, mask,
-                             tn, &tf);
+    return sgrt_box_planes16(p, q, f[SGRT_BVH_PAIR_LO(0) + k], f[SGRT_BVH_PAIR_LO(1) + k], f[SGRT_BVH_PAIR_LO(2) + k],
+                             f[SGRT_BVH_PAIR_HI(0) + k], f[SGRT_BVH_PAIR_HI(1) + k], f[SGRT_BVH_PAIR_HI(2) + k],
+                             p->tmin, tc, mask, tn, &tf);
 }
 
 /** One candidate of a two-level step: node words, lanes, entry distances. */
@@ -333,7 +338,7 @@ SGRT_DEVICE_FORCEINLINE void sgrt_bvh_expand16(const sgrt_kpacket *p, const sgrt
                                                int uniform, float16 tc, int16 mask, sgrt_bvh_cand16 *a,
                                                sgrt_bvh_cand16 *b SGRT_CTR_PARAM)
 {
-    if (cw1 & SGRT_BVH_LEAF_FLAG) {
+    if (sgrt_bvh_is_leaf(cw1)) {
         a->m = sgrt_bvh_box16(p, q, pr, f, k, uniform, tc, mask, &a->t);
         a->w0 = cw0;
         a->w1 = cw1;
@@ -342,9 +347,9 @@ SGRT_DEVICE_FORCEINLINE void sgrt_bvh_expand16(const sgrt_kpacket *p, const sgrt
         b->w0 = b->w1 = 0u;
         return;
     }
-    __global const float *g = nodef + 8u * cw0;
+    __global const float *g = nodef + SGRT_BVH_SLOT_FLOATS * cw0;
     SGRT_COUNT(tin, 1);
-    SGRT_COUNT(node_bytes, 64);
+    SGRT_COUNT(node_bytes, SGRT_BVH_PAIR_BYTES);
     uint4 gw = vload4(0, (__global const uint *)g + SGRT_BVH_PAIR_WORD0);
     float16 t0, t1;
     int16 m0 = sgrt_bvh_box16(p, q, pr, g, 0u, uniform, tc, mask, &t0);
@@ -381,24 +386,24 @@ SGRT_DEVICE_FORCEINLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_
     sgrt_bvh_pair_ray_signs(&pr, back);
     int16 live = p->active;
     float16 tn0, tf0;
-    SGRT_COUNT(node_bytes, 32);
+    SGRT_COUNT(node_bytes, SGRT_BVH_NODE_BYTES);
     float16 tc = p->tmax * SGRT_BOX_CULL; /* culling distance (box.h), updated after each leaf */
-    int16 mask = sgrt_box_test16(p, &q, nodef, 4u, p->tmin, tc, live, &tn0, &tf0); /* root: one box */
+    int16 mask = sgrt_box_test16(p, &q, nodef, SGRT_BVH_ROOT_HI, p->tmin, tc, live, &tn0, &tf0); /* root: one box */
     if (!sgrt_any16(mask))
         return;
     uint stack_w0[SGRT_BVH_STACK16], stack_w1[SGRT_BVH_STACK16];
     int16 stack_m[SGRT_BVH_STACK16];
     float16 stack_t[SGRT_BVH_STACK16]; /* the lanes' entry distances */
     int sp = 0;
-    uint w0 = nodew[3], w1 = nodew[7];
+    uint w0 = nodew[SGRT_BVH_ROOT_WORD0], w1 = nodew[SGRT_BVH_ROOT_WORD1];
     for (;;) {
-        while (!(w1 & SGRT_BVH_LEAF_FLAG)) {
+        while (!sgrt_bvh_is_leaf(w1)) {
             /* the children's pair record; tin counts the inner nodes whose
              * pair records a step reads (the node's, its inner children's) */
-            __global const float *f = nodef + 8u * w0;
+            __global const float *f = nodef + SGRT_BVH_SLOT_FLOATS * w0;
             uint4 fw = vload4(0, (__global const uint *)f + SGRT_BVH_PAIR_WORD0);
             SGRT_COUNT(tin, 1);
-            SGRT_COUNT(node_bytes, 64);
+            SGRT_COUNT(node_bytes, SGRT_BVH_PAIR_BYTES);
             int first1 = (back >> sgrt_bvh_inner_axis(w1)) & 1u;
             sgrt_bvh_cand16 A, B, C, D;
             sgrt_bvh_expand16(p, &q, &pr, nodef, f, first1 ? 1u : 0u, first1 ? fw.y : fw.x, first1 ? fw.w : fw.z,
@@ -450,7 +455,7 @@ SGRT_DEVICE_FORCEINLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_
             /* the first triangle of the leaf to be entered (a leaf is a
              * triangle range here; through an index buffer the address
              * would need a load of its own) */
-            if (w1 & SGRT_BVH_LEAF_FLAG)
+            if (sgrt_bvh_is_leaf(w1))
                 SGRT_PREFETCH((__global const float *)(tris + w0));
 #endif
         }
@@ -461,10 +466,10 @@ SGRT_DEVICE_FORCEINLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_
          * that the load overlaps this leaf's tests (the prefetch above
          * comes only a few instructions before its triangle is read;
          * docs/experiments.md, "BVH packets: the next leaf asked for early"). */
-        if (sp > 0 && (stack_w1[sp - 1] & SGRT_BVH_LEAF_FLAG))
+        if (sp > 0 && sgrt_bvh_is_leaf(stack_w1[sp - 1]))
             SGRT_PREFETCH((__global const float *)(tris + stack_w0[sp - 1]));
 #endif
-        uint end = w0 + (w1 & SGRT_BVH_COUNT_MASK);
+        uint end = w0 + sgrt_bvh_leaf_count(w1);
         int16 saved = p->active;
         p->active = mask;
         for (uint i = w0; i < end; ++i) {

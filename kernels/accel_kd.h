@@ -47,6 +47,11 @@
         __global const float *kd_box
 #define SGRT_ACCEL_KERNEL_ARGS , kd_nodes, kd_indices, kd_box
 
+/** Bytes of one stack entry (node, tn, tf; packet: node and the 16 lanes'
+ *  tn and tf), the statistics' stack traffic per push and per pop. */
+#define SGRT_KD_ENTRY_BYTES 12
+#define SGRT_KD_ENTRY16_BYTES 132
+
 /* Relative overlap of children's intervals (2^-20, about 8 ulp). */
 #define SGRT_KD_SLACK 9.5367431640625e-7f
 
@@ -79,9 +84,9 @@ SGRT_DEVICE void sgrt_kd_slab(float lo, float hi, float o, float inv, float *t0,
 SGRT_DEVICE int sgrt_kd_clip_root(const sgrt_kray *ray, __global const float *box, float *tn, float *tf)
 {
     float t0 = *tn, t1 = *tf;
-    sgrt_kd_slab(box[0], box[4], ray->org.x, ray->inv.x, &t0, &t1);
-    sgrt_kd_slab(box[1], box[5], ray->org.y, ray->inv.y, &t0, &t1);
-    sgrt_kd_slab(box[2], box[6], ray->org.z, ray->inv.z, &t0, &t1);
+    sgrt_kd_slab(box[0], box[SGRT_KD_BOX_HI], ray->org.x, ray->inv.x, &t0, &t1);
+    sgrt_kd_slab(box[1], box[SGRT_KD_BOX_HI + 1u], ray->org.y, ray->inv.y, &t0, &t1);
+    sgrt_kd_slab(box[2], box[SGRT_KD_BOX_HI + 2u], ray->org.z, ray->inv.z, &t0, &t1);
     *tn = t0;
     *tf = t1;
     return t0 <= t1;
@@ -102,7 +107,7 @@ SGRT_DEVICE int sgrt_kd_trace(sgrt_kray *ray, __global const sgrt_triangle *tris
     int found = 0;
     for (;;) {
         sgrt_kd_node n = kd_nodes[node];
-        SGRT_COUNT(node_bytes, 8);
+        SGRT_COUNT(node_bytes, SGRT_KD_NODE_BYTES);
         while (!sgrt_kd_is_leaf(n.word1)) {
             SGRT_COUNT(tin, 1);
             uint axis = sgrt_kd_axis(n.word1);
@@ -125,7 +130,7 @@ SGRT_DEVICE int sgrt_kd_trace(sgrt_kray *ray, __global const sgrt_triangle *tris
                 st_tf[sp] = tf;
                 ++sp;
                 SGRT_COUNT(push, 1);
-                SGRT_COUNT(stack_bytes, 12);
+                SGRT_COUNT(stack_bytes, SGRT_KD_ENTRY_BYTES);
                 node = nearc;
                 tf = sgrt_kd_min(tf, th);
             } else if (vn) {
@@ -137,7 +142,7 @@ SGRT_DEVICE int sgrt_kd_trace(sgrt_kray *ray, __global const sgrt_triangle *tris
                 tn = sgrt_kd_max(tn, tl);
             }
             n = kd_nodes[node];
-            SGRT_COUNT(node_bytes, 8);
+            SGRT_COUNT(node_bytes, SGRT_KD_NODE_BYTES);
         }
         /* Leaf. */
         SGRT_COUNT(tln, 1);
@@ -157,7 +162,7 @@ SGRT_DEVICE int sgrt_kd_trace(sgrt_kray *ray, __global const sgrt_triangle *tris
                 return found;
             --sp;
             SGRT_COUNT(pop, 1);
-            SGRT_COUNT(stack_bytes, 12);
+            SGRT_COUNT(stack_bytes, SGRT_KD_ENTRY_BYTES);
             tn = st_tn[sp];
             tf = sgrt_kd_min(st_tf[sp], ray->tmax);
             if (tn <= tf)
@@ -219,9 +224,9 @@ SGRT_DEVICE void sgrt_kd_trace_packet(sgrt_kpacket *p, __global const sgrt_trian
     int16 valid = p->active;
     /* Root box, as sgrt_kd_clip_root lane by lane. */
     float16 tn = p->tmin, tf = p->tmax;
-    sgrt_kd_slab16(kd_box[0], kd_box[4], p->ox, p->ix, &tn, &tf);
-    sgrt_kd_slab16(kd_box[1], kd_box[5], p->oy, p->iy, &tn, &tf);
-    sgrt_kd_slab16(kd_box[2], kd_box[6], p->oz, p->iz, &tn, &tf);
+    sgrt_kd_slab16(kd_box[0], kd_box[SGRT_KD_BOX_HI], p->ox, p->ix, &tn, &tf);
+    sgrt_kd_slab16(kd_box[1], kd_box[SGRT_KD_BOX_HI + 1u], p->oy, p->iy, &tn, &tf);
+    sgrt_kd_slab16(kd_box[2], kd_box[SGRT_KD_BOX_HI + 2u], p->oz, p->iz, &tn, &tf);
     /* Lanes out of the box or invalid: empty interval. */
     int16 act = valid & (tn <= tf);
     tn = select((float16)INFINITY, tn, act);
@@ -234,7 +239,7 @@ SGRT_DEVICE void sgrt_kd_trace_packet(sgrt_kpacket *p, __global const sgrt_trian
     uint node = 0;
     for (;;) {
         sgrt_kd_node n = kd_nodes[node];
-        SGRT_COUNT(node_bytes, 8);
+        SGRT_COUNT(node_bytes, SGRT_KD_NODE_BYTES);
         while (!sgrt_kd_is_leaf(n.word1)) {
             SGRT_COUNT(tin, 1);
             uint axis = sgrt_kd_axis(n.word1);
@@ -277,7 +282,7 @@ SGRT_DEVICE void sgrt_kd_trace_packet(sgrt_kpacket *p, __global const sgrt_trian
                 }
                 ++sp;
                 SGRT_COUNT(push, 1);
-                SGRT_COUNT(stack_bytes, 132);
+                SGRT_COUNT(stack_bytes, SGRT_KD_ENTRY16_BYTES);
             } else if (anyl) {
                 SGRT_KEEP_BRANCH(); /* as in the single-ray traversal */
                 node = first;
@@ -289,7 +294,7 @@ SGRT_DEVICE void sgrt_kd_trace_packet(sgrt_kpacket *p, __global const sgrt_trian
                 tf = rtf;
             }
             n = kd_nodes[node];
-            SGRT_COUNT(node_bytes, 8);
+            SGRT_COUNT(node_bytes, SGRT_KD_NODE_BYTES);
         }
         /* Leaf: the lanes whose interval is not empty. */
         SGRT_COUNT(tln, 1);
@@ -319,7 +324,7 @@ SGRT_DEVICE void sgrt_kd_trace_packet(sgrt_kpacket *p, __global const sgrt_trian
             }
             --sp;
             SGRT_COUNT(pop, 1);
-            SGRT_COUNT(stack_bytes, 132);
+            SGRT_COUNT(stack_bytes, SGRT_KD_ENTRY16_BYTES);
             tn = st_tn[sp];
             tf = st_tf[sp];
             tf = select(tf, p->tmax, p->tmax < tf);

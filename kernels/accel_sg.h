@@ -143,7 +143,7 @@ SGRT_DEVICE_FORCEINLINE uint sgrt_sg_inner_step(const sgrt_kray *ray, __global c
 {
     uint axis = sgrt_sg_axis(nd.x), res = sgrt_sg_res(nd.x);
     float2 pl = vload2(0, planes + SGRT_SG_PLANE_HEADER + SGRT_SG_PLANE_STRIDE * sgrt_sg_plane(nd.x));
-    SGRT_COUNT(node_bytes, 8);
+    SGRT_COUNT(node_bytes, 4 * SGRT_SG_PLANE_STRIDE); /* the node's two planes */
     float o = sgrt_comp(ray->org, (int)axis), d = sgrt_comp(ray->dir, (int)axis);
     float iv = sgrt_comp(ray->inv, (int)axis);
     int first, last, step;
@@ -156,8 +156,8 @@ SGRT_DEVICE_FORCEINLINE uint sgrt_sg_inner_step(const sgrt_kray *ray, __global c
         if (!sgrt_sg_cell_interval(o, iv, pl.x, pl.y, w, res, c, *tn, *tf, &cn, &cf))
             continue;
         uint2 cnd = nodes[child0 + (uint)c];
-        SGRT_COUNT(node_bytes, 8);
-        if (cnd.x == SGRT_SG_LEAF_FLAG) /* empty cell */
+        SGRT_COUNT(node_bytes, SGRT_SG_NODE_BYTES);
+        if (sgrt_sg_is_empty(cnd.x))
             continue;
         sgrt_sg_push(stack, sp, child0 + (uint)c, cn, cf SGRT_CTR_ARG);
     }
@@ -192,7 +192,7 @@ SGRT_DEVICE_FORCEINLINE uint sgrt_sg_inner_step16_at(const sgrt_kpacket *p, __gl
     const float16 inf = (float16)INFINITY, ninf = (float16)(-INFINITY);
     uint axis = sgrt_sg_axis(nd.x), res = sgrt_sg_res(nd.x);
     float2 pl = vload2(0, planes + SGRT_SG_PLANE_HEADER + SGRT_SG_PLANE_STRIDE * sgrt_sg_plane(nd.x));
-    SGRT_COUNT(node_bytes, 8);
+    SGRT_COUNT(node_bytes, 4 * SGRT_SG_PLANE_STRIDE); /* the node's two planes */
     float p0 = pl.x, p1 = pl.y;
     float16 o = sgrt_lanes16(p->ox, p->oy, p->oz, axis);
     float16 d = sgrt_lanes16(p->dx, p->dy, p->dz, axis);
@@ -246,8 +246,8 @@ SGRT_DEVICE_FORCEINLINE uint sgrt_sg_inner_step16_at(const sgrt_kpacket *p, __gl
         }
         if (sgrt_any16(m)) {
             uint2 cnd = nodes[child0 + (uint)c];
-            SGRT_COUNT(node_bytes, 8);
-            if (cnd.x != SGRT_SG_LEAF_FLAG)
+            SGRT_COUNT(node_bytes, SGRT_SG_NODE_BYTES);
+            if (!sgrt_sg_is_empty(cnd.x))
                 sgrt_sg_push16(s, sp, child0 + (uint)c, cn, cf SGRT_CTR_ARG);
         }
     }

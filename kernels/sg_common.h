@@ -53,6 +53,9 @@ typedef struct sgrt_sg_entry {
     uint node;
     float tn, tf;
 } sgrt_sg_entry;
+/** Bytes of one single-ray stack entry, the statistics' stack traffic per
+ *  push and per pop. */
+#define SGRT_SG_ENTRY_BYTES 12
 
 /** The packet traversal's stack: per entry a node and the lanes' intervals
  *  (a lane that does not enter the node has [+inf, -inf]). */
@@ -199,7 +202,7 @@ SGRT_DEVICE void sgrt_sg_push(sgrt_sg_entry *stack, int *sp, uint node, float tn
     stack[*sp].tf = tf;
     ++*sp;
     SGRT_COUNT(push, 1);
-    SGRT_COUNT(stack_bytes, 12);
+    SGRT_COUNT(stack_bytes, SGRT_SG_ENTRY_BYTES);
 }
 
 /** Push a child to visit later (packet). */
@@ -227,7 +230,7 @@ SGRT_DEVICE int sgrt_sg_pop(const sgrt_sg_entry *stack, int *sp, float tmax, uin
             return 0;
         --*sp;
         SGRT_COUNT(pop, 1);
-        SGRT_COUNT(stack_bytes, 12);
+        SGRT_COUNT(stack_bytes, SGRT_SG_ENTRY_BYTES);
         if (stack[*sp].tn <= tc)
             break;
     }
@@ -289,8 +292,8 @@ SGRT_DEVICE int sgrt_sg_traverse(sgrt_kray *ray, __global const sgrt_triangle *t
     for (;;) {
         uint2 nd = nodes[node];
         int alive = 1;
-        SGRT_COUNT(node_bytes, 8);
-        while ((nd.x & SGRT_SG_LEAF_FLAG) == 0u) {
+        SGRT_COUNT(node_bytes, SGRT_SG_NODE_BYTES);
+        while (!sgrt_sg_is_leaf(nd.x)) {
             SGRT_COUNT(tin, 1);
             node = sgrt_sg_inner_step(ray, nodes, planes, nd, &tn, &tf, stack, &sp SGRT_CTR_ARG);
             if (node == SGRT_SG_NONE) {
@@ -298,7 +301,7 @@ SGRT_DEVICE int sgrt_sg_traverse(sgrt_kray *ray, __global const sgrt_triangle *t
                 break;
             }
             nd = nodes[node];
-            SGRT_COUNT(node_bytes, 8);
+            SGRT_COUNT(node_bytes, SGRT_SG_NODE_BYTES);
         }
         if (alive && sgrt_sg_leaf(ray, tris, indices, nd, hit, &found, anyhit SGRT_CTR_ARG))
             return 1;
@@ -326,8 +329,8 @@ SGRT_DEVICE void sgrt_sg_traverse16(sgrt_kpacket *p, __global const sgrt_triangl
     for (;;) {
         uint2 nd = nodes[node];
         int alive = 1;
-        SGRT_COUNT(node_bytes, 8);
-        while ((nd.x & SGRT_SG_LEAF_FLAG) == 0u) {
+        SGRT_COUNT(node_bytes, SGRT_SG_NODE_BYTES);
+        while (!sgrt_sg_is_leaf(nd.x)) {
             SGRT_COUNT(tin, 1);
             node = sgrt_sg_inner_step16(p, nodes, planes, nd, &tn, &tf, &live, &stack, &sp SGRT_CTR_ARG);
             if (node == SGRT_SG_NONE) {
@@ -335,7 +338,7 @@ SGRT_DEVICE void sgrt_sg_traverse16(sgrt_kpacket *p, __global const sgrt_triangl
                 break;
             }
             nd = nodes[node];
-            SGRT_COUNT(node_bytes, 8);
+            SGRT_COUNT(node_bytes, SGRT_SG_NODE_BYTES);
         }
         if (alive && sgrt_sg_leaf16(p, tris, indices, nd, h, anyhit SGRT_CTR_ARG))
             return;

@@ -239,20 +239,6 @@ typedef struct sgrt_counters {
     sgrt_u32 exact;      /**< triangle tests re-evaluated exactly (kernels/intersect.h) */
 } sgrt_counters;
 
-/** Sizes and offsets that host and device must agree on, as an X-macro
- *  list: S(type) for a size, O(type, member) for an offset. The host checks
- *  them statically (host/util/layout_check.c), the device reports them
- *  through kernels/layout_probe.h (tests/kernel/test_layout.c). Structures
- *  added below extend the list. */
-#define SGRT_LAYOUT_PROBE_LIST(S, O)                                                        \
-    S(sgrt_float4) S(sgrt_uint4) S(sgrt_ray) S(sgrt_hit) S(sgrt_triangle) S(sgrt_material) \
-    S(sgrt_point_light) S(sgrt_camera) S(sgrt_frame) S(sgrt_counters)                      \
-    O(sgrt_ray, dx) O(sgrt_ray, tmax) O(sgrt_hit, prim) O(sgrt_triangle, v2)                \
-    O(sgrt_material, flags) O(sgrt_point_light, intensity) O(sgrt_camera, size)            \
-    O(sgrt_frame, ambient) O(sgrt_frame, kd0) O(sgrt_counters, node_bytes)
-/** Words the probe kernel may write; the last holds the entry count. */
-#define SGRT_LAYOUT_PROBE_WORDS 64u
-
 /* ---- BVH layout -------------------------------------------------------- *
  * Binary SAH BVH (host/accel/bvh*.c, kernels/accel_bvh.h). Buffer: nodes,
  * an array of 32-byte slots. No index buffer and no planes: the triangles
@@ -306,6 +292,10 @@ typedef struct sgrt_bvh_node {
 #define SGRT_BVH_AXIS_SHIFT 0u                           /**< word1: inner split axis, lowest bit */
 #define SGRT_BVH_AXIS_MASK 3u                            /**< word1: inner split axis (2 bits) */
 #define SGRT_BVH_NODE_BYTES 32u                          /**< sizeof(sgrt_bvh_node) on both sides */
+#define SGRT_BVH_SLOT_FLOATS 8u  /**< 4-byte words per slot: slot c starts at float 8 c of the buffer */
+#define SGRT_BVH_ROOT_HI 4u      /**< float offset of hi_x after lo_x in a node (the root's box) */
+#define SGRT_BVH_ROOT_WORD0 3u   /**< word offset of word0 in a node (the root's) */
+#define SGRT_BVH_ROOT_WORD1 7u   /**< word offset of word1 in a node (the root's) */
 
 /** Two sibling nodes, slots c and c + 1 (see above). 64 bytes. */
 typedef struct sgrt_bvh_pair {
@@ -393,6 +383,7 @@ typedef struct sgrt_kd_node {
 #define SGRT_KD_PAYLOAD_MASK 0x3FFFFFFFu /**< word1 >> shift: 30 bits of child index / count */
 #define SGRT_KD_NODE_BYTES 8u         /**< sizeof(sgrt_kd_node) on both sides */
 #define SGRT_KD_BOX_FLOATS 8u         /**< floats in the box buffer */
+#define SGRT_KD_BOX_HI 4u             /**< float offset of hi_x after lo_x in the box buffer */
 
 /** Non-zero when word1 marks a leaf. */
 SGRT_DEVICE sgrt_u32 sgrt_kd_is_leaf(sgrt_u32 word1) { return (word1 & SGRT_KD_AXIS_MASK) == SGRT_KD_LEAF; }
@@ -477,6 +468,8 @@ SGRT_DEVICE sgrt_u32 sgrt_sg_leaf_word(sgrt_u32 count)
 {
     return SGRT_SG_LEAF_FLAG | ((count & SGRT_SG_COUNT_MASK) << SGRT_SG_COUNT_SHIFT);
 }
+/** Non-zero when word 0 is an empty leaf's (an empty cell: no primitives). */
+SGRT_DEVICE sgrt_u32 sgrt_sg_is_empty(sgrt_u32 w0) { return w0 == sgrt_sg_leaf_word(0u); }
 /** Width of one of the res cells between the planes p0 and p1. */
 SGRT_DEVICE_FORCEINLINE float sgrt_sg_cell_width(float p0, float p1, sgrt_u32 res) { return (p1 - p0) / (float)res; }
 /** Boundary i (0 <= i <= res) of the res cells between the planes p0 and
@@ -548,5 +541,24 @@ SGRT_DEVICE sgrt_u32 sgrt_lsg_plane_offset(sgrt_u32 node)
     return SGRT_SG_PLANE_HEADER + SGRT_LSG_NODE_PLANES * node;
 }
 /* ---- end of LSG layout ---- */
+
+/* ---- the layout probe --------------------------------------------------
+ * Sizes and offsets that host and device must agree on, as an X-macro
+ * list: S(type) for a size, O(type, member) for an offset. The host checks
+ * them statically (host/util/layout_check.c), the device reports them
+ * through kernels/layout_probe.h (tests/kernel/test_layout.c). Every
+ * struct a kernel reads from a buffer is in it. */
+#define SGRT_LAYOUT_PROBE_LIST(S, O)                                                        \
+    S(sgrt_float4) S(sgrt_uint4) S(sgrt_ray) S(sgrt_hit) S(sgrt_triangle) S(sgrt_material) \
+    S(sgrt_point_light) S(sgrt_camera) S(sgrt_frame) S(sgrt_counters)                      \
+    S(sgrt_bvh_node) S(sgrt_bvh_pair) S(sgrt_kd_node)                                      \
+    O(sgrt_ray, dx) O(sgrt_ray, tmax) O(sgrt_hit, prim) O(sgrt_triangle, v2)                \
+    O(sgrt_material, flags) O(sgrt_point_light, intensity) O(sgrt_camera, size)            \
+    O(sgrt_frame, ambient) O(sgrt_frame, kd0) O(sgrt_counters, node_bytes)                 \
+    O(sgrt_bvh_node, word0) O(sgrt_bvh_node, hi_x) O(sgrt_bvh_node, word1)                 \
+    O(sgrt_bvh_pair, hi_x) O(sgrt_bvh_pair, lo_y) O(sgrt_bvh_pair, lo_z)                   \
+    O(sgrt_bvh_pair, word0) O(sgrt_bvh_pair, word1) O(sgrt_kd_node, word1)
+/** Words the probe kernel may write; the last holds the entry count. */
+#define SGRT_LAYOUT_PROBE_WORDS 64u
 
 #endif /* SGRT_LAYOUT_H */

@@ -1,4 +1,5 @@
 /* test_layout.c — the device's view of every shared layout equals the host's. */
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -52,9 +53,35 @@ static void test_layout_matches_device(void **state)
     sgrt_scene_destroy(scene);
 }
 
+/* The constants kernels index node buffers with agree with the structs
+ * (whose host offsets the device's must equal, test above). */
+static void test_layout_constants_match_structs(void **state)
+{
+    (void)state;
+    assert_int_equal(sizeof(sgrt_bvh_node), SGRT_BVH_NODE_BYTES);
+    assert_int_equal(sizeof(sgrt_bvh_node), 4 * SGRT_BVH_SLOT_FLOATS);
+    assert_int_equal(sizeof(sgrt_bvh_pair), SGRT_BVH_PAIR_BYTES);
+    assert_int_equal(sizeof(sgrt_bvh_pair), 2 * SGRT_BVH_NODE_BYTES);
+    assert_int_equal(offsetof(sgrt_bvh_node, hi_x), 4 * SGRT_BVH_ROOT_HI);
+    assert_int_equal(offsetof(sgrt_bvh_node, word0), 4 * SGRT_BVH_ROOT_WORD0);
+    assert_int_equal(offsetof(sgrt_bvh_node, word1), 4 * SGRT_BVH_ROOT_WORD1);
+    assert_int_equal(offsetof(sgrt_bvh_pair, lo_x), 4 * SGRT_BVH_PAIR_LO(0));
+    assert_int_equal(offsetof(sgrt_bvh_pair, hi_x), 4 * SGRT_BVH_PAIR_HI(0));
+    assert_int_equal(offsetof(sgrt_bvh_pair, lo_y), 4 * SGRT_BVH_PAIR_LO(1));
+    assert_int_equal(offsetof(sgrt_bvh_pair, hi_y), 4 * SGRT_BVH_PAIR_HI(1));
+    assert_int_equal(offsetof(sgrt_bvh_pair, lo_z), 4 * SGRT_BVH_PAIR_LO(2));
+    assert_int_equal(offsetof(sgrt_bvh_pair, hi_z), 4 * SGRT_BVH_PAIR_HI(2));
+    assert_int_equal(offsetof(sgrt_bvh_pair, word0), 4 * SGRT_BVH_PAIR_WORD0);
+    assert_int_equal(offsetof(sgrt_bvh_pair, word1), 4 * SGRT_BVH_PAIR_WORD1);
+    assert_int_equal(sizeof(sgrt_kd_node), SGRT_KD_NODE_BYTES);
+    assert_int_equal(2 * sizeof(sgrt_u32), SGRT_SG_NODE_BYTES);
+    assert_true(SGRT_KD_BOX_HI + 3u <= SGRT_KD_BOX_FLOATS);
+}
+
 int main(void)
 {
-    const struct CMUnitTest tests[] = {cmocka_unit_test(test_layout_matches_device)};
+    const struct CMUnitTest tests[] = {cmocka_unit_test(test_layout_matches_device),
+                                       cmocka_unit_test(test_layout_constants_match_structs)};
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
     sgrt_context_destroy(sgrt_test_context());
     return rc;
