@@ -70,7 +70,9 @@ SGRT_DEVICE float sgrt_kd_upper(float t)
 
 /** One slab of the root box: entry / exit with the slack, into [*t0, *t1].
  *  No NaN is formed: a slab plane through the origin gives -inf (entry) /
- *  +inf (exit), exact for a zero direction component, conservative else. */
+ *  +inf (exit), exact for a zero direction component, conservative else.
+ *  Why the kD-tree's slab rule is not box.h's: box.h, "The three slab
+ *  tests and why". */
 SGRT_DEVICE void sgrt_kd_slab(float lo, float hi, float o, float inv, float *t0, float *t1)
 {
     int pos = inv >= 0.0f;

@@ -21,7 +21,43 @@
  * and NaN never propagates. A box with +inf in all six bounds (an empty
  * LSG cell) is missed by every ray: its near distance is +inf or its far
  * distance -inf on an axis the ray crosses, and on an axis it is parallel
- * to, +inf - o is +inf, times +-inf, never NaN. */
+ * to, +inf - o is +inf, times +-inf, never NaN.
+ *
+ * The three slab tests and why (this is the one place that says it). The
+ * SG family's and the kD-tree's traversals clip rays with slab rules of
+ * their own, not this one, because their intervals do more than cull:
+ *  - this file (BVH nodes, LSG loose boxes): a box only bounds what lies
+ *    below it, so the one requirement is no false miss. Near planes with
+ *    1/d, far planes with 1/d padded by SGRT_BOX_PAD (far end widened
+ *    only, Ize 2013); NaN (origin in a plane of a parallel slab) compares
+ *    false and is skipped; a closest hit culls at tmax widened by
+ *    SGRT_BOX_CULL.
+ *  - sg_common.h sgrt_sg_slab (the SG's and the LSG's root box, the SG's
+ *    node planes and cells): both ends of min(t0, t1), max(t0, t1) moved
+ *    outward by SGRT_SG_EPS_T relative; a parallel axis (1/d = +-inf) is
+ *    never multiplied but decided by the origin against the planes, by the
+ *    caller. The SG turns its intervals into cell indices (o + d t, then
+ *    floor) and pushes each cell with its own interval, so the entry end
+ *    must be widened too, or a ray along a cell border enters only one of
+ *    the two cells; this margin is one of four that back each other up
+ *    (with the builder's sg_pad and the cell range's SGRT_SG_EPS_X,
+ *    SGRT_SG_EPS_CELL; removed one at a time, two of them fail a test:
+ *    docs/decisions.md "Oracle tolerance and box culling"). The LSG's root
+ *    shares it because the root test is the framework's, not the variant's.
+ *  - accel_kd.h sgrt_kd_slab (the kD root box): entry and exit planes
+ *    chosen by the sign of 1/d, a plane distance of exactly 0 gives -inf /
+ *    +inf instead of 0 * inf, so no NaN is ever formed (the kD traversal
+ *    does not rely on NaN comparisons, which GPU compilers treat
+ *    differently), and both ends moved outward by SGRT_KD_SLACK relative:
+ *    the same slack by which children's intervals overlap around each
+ *    split's t, so that the root's interval and the splits' share one
+ *    margin.
+ * One rule for all three would move interval ends by a few ulp, and with
+ * them which nodes are entered and popped: the counters (tin, tln, push,
+ * pop) would change, and each structure's margins would have to be tested
+ * again (the SG's are measured only together). So each structure keeps the
+ * rule it was measured and tested with (docs/design.md §4, "The device
+ * layer"). */
 #ifndef SGRT_K_BOX_H
 #define SGRT_K_BOX_H
 

@@ -86,7 +86,9 @@ SGRT_DEVICE float16 sgrt_sg_up16(float16 t)
 
 /** Slab clip of a crossing ray (iv finite): [*cn, *cf] = [tn, tf] clipped by
  *  the planes lo and hi along one axis, widened by SGRT_SG_EPS_T. Returns
- *  *cn <= *cf. A parallel ray (iv = +-inf) must be handled by the caller. */
+ *  *cn <= *cf. A parallel ray (iv = +-inf) must be handled by the caller.
+ *  Why the SG family's slab rule is not box.h's: box.h, "The three slab
+ *  tests and why". */
 SGRT_DEVICE int sgrt_sg_slab(float o, float iv, float lo, float hi, float tn, float tf, float *cn, float *cf)
 {
     float t0 = (lo - o) * iv, t1 = (hi - o) * iv;
