@@ -47,26 +47,33 @@
         __global const float *kd_box
 #define SGRT_ACCEL_KERNEL_ARGS , kd_nodes, kd_indices, kd_box
 
+/** Bytes of one stack entry (node, tn, tf; packet: node and the 16 lanes'
+ *  tn and tf), the statistics' stack traffic per push and per pop. */
+#define SGRT_KD_ENTRY_BYTES 12
+#define SGRT_KD_ENTRY16_BYTES 132
+
 /* Relative overlap of children's intervals (2^-20, about 8 ulp). */
 #define SGRT_KD_SLACK 9.5367431640625e-7f
 
 /** Minimum / maximum (the ternary form is faster than fmin / fmax in scalar PoCL code, §4). */
-extern inline float sgrt_kd_min(float a, float b) { return a < b ? a : b; }
-extern inline float sgrt_kd_max(float a, float b) { return a > b ? a : b; }
+SGRT_DEVICE float sgrt_kd_min(float a, float b) { return a < b ? a : b; }
+SGRT_DEVICE float sgrt_kd_max(float a, float b) { return a > b ? a : b; }
 /** t moved down / up by the relative slack; +-inf stay. */
-extern inline float sgrt_kd_lower(float t)
+SGRT_DEVICE float sgrt_kd_lower(float t)
 {
     return t >= 0.0f ? t * (1.0f - SGRT_KD_SLACK) : t * (1.0f + SGRT_KD_SLACK);
 }
-extern inline float sgrt_kd_upper(float t)
+SGRT_DEVICE float sgrt_kd_upper(float t)
 {
     return t >= 0.0f ? t * (1.0f + SGRT_KD_SLACK) : t * (1.0f - SGRT_KD_SLACK);
 }
 
 /** One slab of the root box: entry / exit with the slack, into [*t0, *t1].
  *  No NaN is formed: a slab plane through the origin gives -inf (entry) /
- *  +inf (exit), exact for a zero direction component, conservative else. */
-extern inline void sgrt_kd_slab(float lo, float hi, float o, float inv, float *t0, float *t1)
+ *  +inf (exit), exact for a zero direction component, conservative else.
+ *  Why the kD-tree's slab rule is not box.h's: box.h, "The three slab
+ *  tests and why". */
+SGRT_DEVICE void sgrt_kd_slab(float lo, float hi, float o, float inv, float *t0, float *t1)
 {
     int pos = inv >= 0.0f;
     float de = (pos ? lo : hi) - o, dx = (pos ? hi : lo) - o;
@@ -76,24 +83,22 @@ extern inline void sgrt_kd_slab(float lo, float hi, float o, float inv, float *t
 }
 
 /** Clip [*tn, *tf] to the root box (with the slack); 0 when the ray misses it. */
-extern inline int sgrt_kd_clip_root(const sgrt_kray *ray, __global const float *box, float *tn, float *tf)
+SGRT_DEVICE int sgrt_kd_clip_root(const sgrt_kray *ray, __global const float *box, float *tn, float *tf)
 {
     float t0 = *tn, t1 = *tf;
-    sgrt_kd_slab(box[0], box[4], ray->org.x, ray->inv.x, &t0, &t1);
-    sgrt_kd_slab(box[1], box[5], ray->org.y, ray->inv.y, &t0, &t1);
-    sgrt_kd_slab(box[2], box[6], ray->org.z, ray->inv.z, &t0, &t1);
+    sgrt_kd_slab(box[0], box[SGRT_KD_BOX_HI], ray->org.x, ray->inv.x, &t0, &t1);
+    sgrt_kd_slab(box[1], box[SGRT_KD_BOX_HI + 1u], ray->org.y, ray->inv.y, &t0, &t1);
+    sgrt_kd_slab(box[2], box[SGRT_KD_BOX_HI + 2u], ray->org.z, ray->inv.z, &t0, &t1);
     *tn = t0;
     *tf = t1;
     return t0 <= t1;
 }
 
 /** The traversal; anyhit != 0 stops at the first hit. Returns 1 on a hit. */
-extern inline int sgrt_kd_trace(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                                uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit, int anyhit SGRT_CTR_PARAM)
+SGRT_DEVICE int sgrt_kd_trace(sgrt_kray *ray, __global const sgrt_triangle *tris,
+                              uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit, int anyhit SGRT_CTR_PARAM)
 {
-    hit->t = INFINITY;
-    hit->prim = SGRT_NO_HIT;
-    hit->u = hit->v = 0.0f;
+    sgrt_hit_miss(hit);
     float tn = ray->tmin, tf = ray->tmax;
     if (!sgrt_kd_clip_root(ray, kd_box, &tn, &tf))
         return 0;
@@ -104,7 +109,7 @@ extern inline int sgrt_kd_trace(sgrt_kray *ray, __global const sgrt_triangle *tr
     int found = 0;
     for (;;) {
         sgrt_kd_node n = kd_nodes[node];
-        SGRT_COUNT(node_bytes, 8);
+        SGRT_COUNT(node_bytes, SGRT_KD_NODE_BYTES);
         while (!sgrt_kd_is_leaf(n.word1)) {
             SGRT_COUNT(tin, 1);
             uint axis = sgrt_kd_axis(n.word1);
@@ -127,7 +132,7 @@ extern inline int sgrt_kd_trace(sgrt_kray *ray, __global const sgrt_triangle *tr
                 st_tf[sp] = tf;
                 ++sp;
                 SGRT_COUNT(push, 1);
-                SGRT_COUNT(stack_bytes, 12);
+                SGRT_COUNT(stack_bytes, SGRT_KD_ENTRY_BYTES);
                 node = nearc;
                 tf = sgrt_kd_min(tf, th);
             } else if (vn) {
@@ -139,7 +144,7 @@ extern inline int sgrt_kd_trace(sgrt_kray *ray, __global const sgrt_triangle *tr
                 tn = sgrt_kd_max(tn, tl);
             }
             n = kd_nodes[node];
-            SGRT_COUNT(node_bytes, 8);
+            SGRT_COUNT(node_bytes, SGRT_KD_NODE_BYTES);
         }
         /* Leaf. */
         SGRT_COUNT(tln, 1);
@@ -159,7 +164,7 @@ extern inline int sgrt_kd_trace(sgrt_kray *ray, __global const sgrt_triangle *tr
                 return found;
             --sp;
             SGRT_COUNT(pop, 1);
-            SGRT_COUNT(stack_bytes, 12);
+            SGRT_COUNT(stack_bytes, SGRT_KD_ENTRY_BYTES);
             tn = st_tn[sp];
             tf = sgrt_kd_min(st_tf[sp], ray->tmax);
             if (tn <= tf)
@@ -169,14 +174,14 @@ extern inline int sgrt_kd_trace(sgrt_kray *ray, __global const sgrt_triangle *tr
     }
 }
 
-extern inline void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                                      uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
+SGRT_DEVICE void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle *tris,
+                                    uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
 {
     sgrt_kd_trace(ray, tris, num_triangles SGRT_ACCEL_KERNEL_ARGS, hit, 0 SGRT_CTR_ARG);
 }
 
-extern inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                                 uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
+SGRT_DEVICE int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
+                               uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
 {
     return sgrt_kd_trace(ray, tris, num_triangles SGRT_ACCEL_KERNEL_ARGS, hit, 1 SGRT_CTR_ARG);
 }
@@ -190,17 +195,17 @@ extern inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *t
  * ancestor of the current node. */
 #define SGRT_ACCEL_HAS_PACKET 1
 
-extern inline float16 sgrt_kd_lower16(float16 t)
+SGRT_DEVICE float16 sgrt_kd_lower16(float16 t)
 {
     return select(t * (float16)(1.0f + SGRT_KD_SLACK), t * (float16)(1.0f - SGRT_KD_SLACK), t >= (float16)0.0f);
 }
-extern inline float16 sgrt_kd_upper16(float16 t)
+SGRT_DEVICE float16 sgrt_kd_upper16(float16 t)
 {
     return select(t * (float16)(1.0f - SGRT_KD_SLACK), t * (float16)(1.0f + SGRT_KD_SLACK), t >= (float16)0.0f);
 }
 
 /** sgrt_kd_slab lane by lane. */
-extern inline void sgrt_kd_slab16(float lo, float hi, float16 o, float16 inv, float16 *t0, float16 *t1)
+SGRT_DEVICE void sgrt_kd_slab16(float lo, float hi, float16 o, float16 inv, float16 *t0, float16 *t1)
 {
     int16 pos = inv >= (float16)0.0f;
     float16 de = select((float16)hi, (float16)lo, pos) - o, dx = select((float16)lo, (float16)hi, pos) - o;
@@ -211,9 +216,9 @@ extern inline void sgrt_kd_slab16(float lo, float hi, float16 o, float16 inv, fl
 }
 
 /** Packet traversal; anyhit != 0: a lane stops at its first hit. */
-extern inline void sgrt_kd_trace_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                        uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_kpacket_hit *h,
-                                        int anyhit SGRT_CTR_PARAM)
+SGRT_DEVICE void sgrt_kd_trace_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
+                                      uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_kpacket_hit *h,
+                                      int anyhit SGRT_CTR_PARAM)
 {
     h->t = (float16)INFINITY;
     h->u = h->v = (float16)0.0f;
@@ -221,9 +226,9 @@ extern inline void sgrt_kd_trace_packet(sgrt_kpacket *p, __global const sgrt_tri
     int16 valid = p->active;
     /* Root box, as sgrt_kd_clip_root lane by lane. */
     float16 tn = p->tmin, tf = p->tmax;
-    sgrt_kd_slab16(kd_box[0], kd_box[4], p->ox, p->ix, &tn, &tf);
-    sgrt_kd_slab16(kd_box[1], kd_box[5], p->oy, p->iy, &tn, &tf);
-    sgrt_kd_slab16(kd_box[2], kd_box[6], p->oz, p->iz, &tn, &tf);
+    sgrt_kd_slab16(kd_box[0], kd_box[SGRT_KD_BOX_HI], p->ox, p->ix, &tn, &tf);
+    sgrt_kd_slab16(kd_box[1], kd_box[SGRT_KD_BOX_HI + 1u], p->oy, p->iy, &tn, &tf);
+    sgrt_kd_slab16(kd_box[2], kd_box[SGRT_KD_BOX_HI + 2u], p->oz, p->iz, &tn, &tf);
     /* Lanes out of the box or invalid: empty interval. */
     int16 act = valid & (tn <= tf);
     tn = select((float16)INFINITY, tn, act);
@@ -236,7 +241,7 @@ extern inline void sgrt_kd_trace_packet(sgrt_kpacket *p, __global const sgrt_tri
     uint node = 0;
     for (;;) {
         sgrt_kd_node n = kd_nodes[node];
-        SGRT_COUNT(node_bytes, 8);
+        SGRT_COUNT(node_bytes, SGRT_KD_NODE_BYTES);
         while (!sgrt_kd_is_leaf(n.word1)) {
             SGRT_COUNT(tin, 1);
             uint axis = sgrt_kd_axis(n.word1);
@@ -279,7 +284,7 @@ extern inline void sgrt_kd_trace_packet(sgrt_kpacket *p, __global const sgrt_tri
                 }
                 ++sp;
                 SGRT_COUNT(push, 1);
-                SGRT_COUNT(stack_bytes, 132);
+                SGRT_COUNT(stack_bytes, SGRT_KD_ENTRY16_BYTES);
             } else if (anyl) {
                 SGRT_KEEP_BRANCH(); /* as in the single-ray traversal */
                 node = first;
@@ -291,7 +296,7 @@ extern inline void sgrt_kd_trace_packet(sgrt_kpacket *p, __global const sgrt_tri
                 tf = rtf;
             }
             n = kd_nodes[node];
-            SGRT_COUNT(node_bytes, 8);
+            SGRT_COUNT(node_bytes, SGRT_KD_NODE_BYTES);
         }
         /* Leaf: the lanes whose interval is not empty. */
         SGRT_COUNT(tln, 1);
@@ -321,7 +326,7 @@ extern inline void sgrt_kd_trace_packet(sgrt_kpacket *p, __global const sgrt_tri
             }
             --sp;
             SGRT_COUNT(pop, 1);
-            SGRT_COUNT(stack_bytes, 132);
+            SGRT_COUNT(stack_bytes, SGRT_KD_ENTRY16_BYTES);
             tn = st_tn[sp];
             tf = st_tf[sp];
             tf = select(tf, p->tmax, p->tmax < tf);
@@ -332,16 +337,16 @@ extern inline void sgrt_kd_trace_packet(sgrt_kpacket *p, __global const sgrt_tri
     }
 }
 
-extern inline void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                             uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                                             sgrt_kpacket_hit *h SGRT_CTR_PARAM)
+SGRT_DEVICE void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
+                                           uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
+                                           sgrt_kpacket_hit *h SGRT_CTR_PARAM)
 {
     sgrt_kd_trace_packet(p, tris, num_triangles SGRT_ACCEL_KERNEL_ARGS, h, 0 SGRT_CTR_ARG);
 }
 
-extern inline void sgrt_accel_any_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                         uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                                         sgrt_kpacket_hit *h SGRT_CTR_PARAM)
+SGRT_DEVICE void sgrt_accel_any_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
+                                       uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
+                                       sgrt_kpacket_hit *h SGRT_CTR_PARAM)
 {
     sgrt_kd_trace_packet(p, tris, num_triangles SGRT_ACCEL_KERNEL_ARGS, h, 1 SGRT_CTR_ARG);
 }
