@@ -180,9 +180,11 @@ static void test_error_rows(void **state)
     sgrt_scene_destroy(s);
 }
 
-/* The harness of `sgrt bench` through its public API: builds, ray sets,
- * a target's check, timing and counters, the render program, a record as a
- * table row and as JSON; ray files; the LSG's figures. */
+/* The harness of `sgrt bench` through its public API, in three parts:
+ * builds, ray sets, a target's check, timing and counters and the render
+ * program (test_bench_api); a record as a table row and as JSON
+ * (test_bench_record); ray and hit files, the file mode and subdivision
+ * (test_bench_files). */
 static void test_bench_api(void **state)
 {
     (void)state;
@@ -245,7 +247,35 @@ static void test_bench_api(void **state)
     sgrt_bench_timing rt = {0, 0, 0, 0};
     SGRT_ASSERT_OK(sgrt_bench_render_time(ctx, s, bvh, &rend, 0, 2, &rt));
     assert_true(rt.runs == 2 && rt.median > 0.0);
-    /* a record: the table row and the JSON, which keeps the old file until kept */
+    sgrt_bench_rays_destroy(rays);
+    sgrt_bench_rays_destroy(NULL);
+    sgrt_accel_destroy(lsg);
+    sgrt_accel_destroy(bvh);
+    sgrt_scene_destroy(s);
+}
+
+/* The whole of a small text file, NUL-terminated. */
+static void read_text(const char *path, char *buf, size_t cap)
+{
+    FILE *f = fopen(path, "r");
+    assert_non_null(f);
+    size_t n = fread(buf, 1, cap - 1, f);
+    buf[n] = '\0';
+    fclose(f);
+}
+
+/* A record as the table (head, a timed row, a row of counters) and as JSON
+ * through cJSON, which keeps the old file until the new one is kept. */
+static void test_bench_record(void **state)
+{
+    (void)state;
+    sgrt_scene *s = NULL;
+    SGRT_ASSERT_OK(sgrt_scene_builtin("cornell", &s));
+    uint64_t sum = sgrt_bench_scene_checksum(s);
+    sgrt_accel *bvh = NULL;
+    double build_s = -1.0;
+    SGRT_ASSERT_OK(sgrt_bench_build(s, SGRT_ACCEL_BVH, NULL, 1, &bvh, &build_s));
+    sgrt_bench_timing rt = {2, 0.004, 0.003, 0.005};
     sgrt_bench_record rec = {.scene = "cornell", .scene_checksum = sum, .triangles = 32, .width = 16, .height = 12,
                              .device = "dev \"x\"", .date = "2000-01-01T00:00:00Z", .builds = 1, .mode = "primary",
                              .kernel = "single", .rays = 192, .verdict = "ok", .checked_rays = 32, .have_timing = 1,
@@ -275,16 +305,8 @@ static void test_bench_api(void **state)
     SGRT_ASSERT_OK(sgrt_bench_json_close(j, 1));
     SGRT_ASSERT_OK(sgrt_bench_json_close(NULL, 1));
     char text[8192], head[4096];
-    f = fopen(path, "r");
-    assert_non_null(f);
-    size_t n = fread(text, 1, sizeof text - 1, f);
-    text[n] = '\0';
-    fclose(f);
-    f = fopen(table, "r");
-    assert_non_null(f);
-    n = fread(head, 1, sizeof head - 1, f);
-    head[n] = '\0';
-    fclose(f);
+    read_text(path, text, sizeof text);
+    read_text(table, head, sizeof head);
     char want[64];
     snprintf(want, sizeof want, "checksum %016llx", (unsigned long long)sum);
     assert_non_null(strstr(head, want));
@@ -302,7 +324,21 @@ static void test_bench_api(void **state)
     assert_null(strstr(text, "\"pit\""));
     remove(path);
     remove(table);
-    /* ray files through the public readers and writers; the file mode */
+    rmdir(dir);
+    sgrt_accel_destroy(bvh);
+    sgrt_scene_destroy(s);
+}
+
+/* Ray and hit files through the public readers and writers, the harness's
+ * file mode, and subdivision (4 x the triangles). */
+static void test_bench_files(void **state)
+{
+    (void)state;
+    sgrt_scene *s = NULL;
+    SGRT_ASSERT_OK(sgrt_scene_builtin("cornell", &s));
+    char dir[] = "/tmp/sgrt-bench-files-XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    char path[64];
     snprintf(path, sizeof path, "%s/r.rays", dir);
     sgrt_ray r2[2] = {{0, 0, -1, 0, 0, 0, 1, 10}, {0.2f, 0.2f, -1, 0, 0, 0, 1, 10}};
     SGRT_ASSERT_OK(sgrt_rays_write(path, r2, 2));
@@ -319,6 +355,7 @@ static void test_bench_api(void **state)
     assert_int_equal(count, 2);
     assert_memory_equal(back, r2, sizeof r2);
     free(back);
+    remove(path);
     sgrt_hit h2[2] = {{1.5f, 3, 0.25f, 0.5f}, {INFINITY, SGRT_NO_HIT, 0, 0}}, *hb = NULL;
     snprintf(path, sizeof path, "%s/h.hits", dir);
     SGRT_ASSERT_OK(sgrt_hits_write(path, h2, 2));
@@ -326,18 +363,13 @@ static void test_bench_api(void **state)
     assert_true(count == 2 && hb[0].prim == 3 && hb[1].prim == SGRT_NO_HIT);
     free(hb);
     remove(path);
-    snprintf(path, sizeof path, "%s/r.rays", dir);
-    remove(path);
     rmdir(dir);
-    /* subdivision: 4 x the triangles */
-    SGRT_ASSERT_OK(sgrt_scene_subdivide(s, 2));
     sgrt_scene_info si;
     sgrt_scene_get_info(s, &si);
-    assert_int_equal(si.num_triangles, 4 * 32);
-    sgrt_bench_rays_destroy(rays);
-    sgrt_bench_rays_destroy(NULL);
-    sgrt_accel_destroy(lsg);
-    sgrt_accel_destroy(bvh);
+    uint32_t before = si.num_triangles;
+    SGRT_ASSERT_OK(sgrt_scene_subdivide(s, 2));
+    sgrt_scene_get_info(s, &si);
+    assert_int_equal(si.num_triangles, 4 * before);
     sgrt_scene_destroy(s);
 }
 
@@ -346,6 +378,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_scene_from_arrays), cmocka_unit_test(test_rays_pack), cmocka_unit_test(test_devices),
         cmocka_unit_test(test_tracer), cmocka_unit_test(test_error_rows), cmocka_unit_test(test_bench_api),
+        cmocka_unit_test(test_bench_record), cmocka_unit_test(test_bench_files),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
     sgrt_context_destroy(sgrt_test_context());
