@@ -1,4 +1,4 @@
-/* test_public_api.c — the C API behind the Python package (issue 30):
+/* test_public_api.c — the C API behind the Python package (python/, docs/python.md):
  * scenes from arrays, the mesh copied out, camera overrides, the default
  * structure, devices by index, the tracer (in place and copied arrays,
  * counters, any hit) against sgrt_trace, sgrt_rays_pack, and error rows;

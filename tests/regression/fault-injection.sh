@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# fault-injection.sh SGRT [WORKDIR] — issue 32: every failure point of the
+# fault-injection.sh SGRT [WORKDIR] — fault injection: every failure point of the
 # representative runs, failed in turn (host/util/fault.h, docs/faults.md).
 #
 # Runs (each for --accel sg, lsg and bvh, on the builtin Cornell box at

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# hostile-disk.sh SGRT [WORKDIR] — issue 32, item 3: partial and hostile
+# hostile-disk.sh SGRT [WORKDIR] — partial and hostile
 # state on disk (docs/faults.md).
 #   - corrupt kernel cache entries (bit flips in the payload, truncation,
 #     zeros, a wrong key, an entry of another device, the old format): the
