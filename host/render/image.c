@@ -689,25 +689,12 @@ static int same_size(const sgrt_image *a, const sgrt_image *b, const char *fn)
     return 1;
 }
 
-double sgrt_image_rmse(const sgrt_image *a, const sgrt_image *b)
+/* Mean over the RGB samples of (a - ref)^2, divided by ref^2 + 0.01 when
+ * relative (the relative MSE of the path tracing figures, docs/design.md);
+ * -1 on a size mismatch (message names fn), 0 for an empty image. */
+static double mean_squared_error(const sgrt_image *a, const sgrt_image *ref, int relative, const char *fn)
 {
-    if (!same_size(a, b, "sgrt_image_rmse"))
-        return -1.0;
-    size_t n = (size_t)a->width * a->height;
-    if (n == 0)
-        return 0.0;
-    double sum = 0.0;
-    for (size_t i = 0; i < n; i++)
-        for (int c = 0; c < 3; c++) {
-            double d = (double)a->rgba[4 * i + c] - (double)b->rgba[4 * i + c];
-            sum += d * d;
-        }
-    return sqrt(sum / (3.0 * (double)n));
-}
-
-double sgrt_image_rel_mse(const sgrt_image *a, const sgrt_image *ref)
-{
-    if (!same_size(a, ref, "sgrt_image_rel_mse"))
+    if (!same_size(a, ref, fn))
         return -1.0;
     size_t n = (size_t)a->width * a->height;
     if (n == 0)
@@ -717,9 +704,20 @@ double sgrt_image_rel_mse(const sgrt_image *a, const sgrt_image *ref)
         for (int c = 0; c < 3; c++) {
             double r = ref->rgba[4 * i + c];
             double d = (double)a->rgba[4 * i + c] - r;
-            sum += d * d / (r * r + 0.01);
+            sum += relative ? d * d / (r * r + 0.01) : d * d;
         }
     return sum / (3.0 * (double)n);
+}
+
+double sgrt_image_rmse(const sgrt_image *a, const sgrt_image *b)
+{
+    double mse = mean_squared_error(a, b, 0, "sgrt_image_rmse");
+    return mse < 0.0 ? mse : sqrt(mse);
+}
+
+double sgrt_image_rel_mse(const sgrt_image *a, const sgrt_image *ref)
+{
+    return mean_squared_error(a, ref, 1, "sgrt_image_rel_mse");
 }
 
 float sgrt_image_max_abs_diff(const sgrt_image *a, const sgrt_image *b)

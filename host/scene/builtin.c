@@ -443,13 +443,5 @@ sgrt_status sgrt_scene_builtin(const char *name, sgrt_scene **out)
         st = sgrt_last_status() != SGRT_OK ? sgrt_last_status() : SGRT_ERR_OUT_OF_MEMORY;
     if (st == SGRT_OK && !framed)
         sgrt_scene_frame_camera(s);
-    if (st == SGRT_OK)
-        st = sgrt_scene_validate(s, path);
-    if (st != SGRT_OK) {
-        sgrt_scene_destroy(s);
-        return st;
-    }
-    s->load_seconds = sgrt_clock_seconds() - t0;
-    *out = s;
-    return SGRT_OK;
+    return sgrt_scene_finish_load(s, st, path, t0, out);
 }

@@ -134,6 +134,37 @@ static const double pow10_exact[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6, 
                                        1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
                                        1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
 
+/* The digits of a decimal number read so far: the first 19 significant
+ * ones in mant (ndig of them), the power of ten that scales mant, whether
+ * any digit was seen, and whether every digit went into mant. */
+typedef struct decimal_digits {
+    uint64_t mant;
+    int ndig, exp10, any, exact;
+} decimal_digits;
+
+/* Read a run of digits from p: of the integer part (frac 0: a digit past
+ * the 19 kept scales the value by 10) or of the fraction (frac 1: a kept
+ * digit scales it by 1/10). Returns the first character after the run. */
+static const char *scan_digits(const char *p, const char *end, int frac, decimal_digits *dg)
+{
+    while (p < end && (unsigned)(*p - '0') < 10u) {
+        unsigned d = (unsigned)(*p - '0');
+        dg->any = 1;
+        if (dg->ndig < 19) {
+            dg->mant = dg->mant * 10 + d;
+            if (dg->mant)
+                dg->ndig++;
+            dg->exp10 -= frac;
+        } else {
+            dg->exp10 += !frac;
+            if (d)
+                dg->exact = 0;
+        }
+        p++;
+    }
+    return p;
+}
+
 int sgrt_parse_float(const char **pp, const char *end, float *out)
 {
     const char *p = *pp;
@@ -143,41 +174,12 @@ int sgrt_parse_float(const char **pp, const char *end, float *out)
         neg = *p == '-';
         p++;
     }
-    uint64_t mant = 0;
-    int ndig = 0;  /* significant digits kept in mant */
-    int exp10 = 0;
-    int any = 0;
-    int exact = 1; /* all digits fit in mant */
-    while (p < end && (unsigned)(*p - '0') < 10u) {
-        unsigned d = (unsigned)(*p - '0');
-        any = 1;
-        if (ndig < 19) {
-            mant = mant * 10 + d;
-            if (mant)
-                ndig++;
-        } else {
-            exp10++;
-            if (d)
-                exact = 0;
-        }
-        p++;
-    }
-    if (p < end && *p == '.') {
-        p++;
-        while (p < end && (unsigned)(*p - '0') < 10u) {
-            unsigned d = (unsigned)(*p - '0');
-            any = 1;
-            if (ndig < 19) {
-                mant = mant * 10 + d;
-                if (mant)
-                    ndig++;
-                exp10--;
-            } else if (d) {
-                exact = 0;
-            }
-            p++;
-        }
-    }
+    decimal_digits dg = {0, 0, 0, 0, 1};
+    p = scan_digits(p, end, 0, &dg);
+    if (p < end && *p == '.')
+        p = scan_digits(p + 1, end, 1, &dg);
+    uint64_t mant = dg.mant;
+    int exp10 = dg.exp10, any = dg.any, exact = dg.exact;
     if (!any) {
         /* nan, inf, infinity: let strtof decide (the caller rejects them). */
         if (p < end && (*p == 'n' || *p == 'N' || *p == 'i' || *p == 'I')) {

@@ -222,44 +222,30 @@ static sgrt_status ply_truncated(ply_cursor *c)
                      c->f->path, c->off, c->el_name, (unsigned long long)c->record, (unsigned long long)c->count);
 }
 
+/* One binary value of type T (n little-endian bytes, read as the host
+ * stores T: x86 and ARM hosts are little endian) as a double. */
+#define PLY_BIN(T, n)                                                                                                  \
+    {                                                                                                                  \
+        T v;                                                                                                           \
+        memcpy(&v, b, n);                                                                                              \
+        return (double)v;                                                                                              \
+    }
+
 static double ply_get_bin(const unsigned char *b, ply_type t)
 {
     switch (t) {
     case PLY_I8: return (double)(int8_t)b[0];
     case PLY_U8: return (double)b[0];
-    case PLY_I16: {
-        int16_t v;
-        memcpy(&v, b, 2);
-        return v;
-    }
-    case PLY_U16: {
-        uint16_t v;
-        memcpy(&v, b, 2);
-        return v;
-    }
-    case PLY_I32: {
-        int32_t v;
-        memcpy(&v, b, 4);
-        return v;
-    }
-    case PLY_U32: {
-        uint32_t v;
-        memcpy(&v, b, 4);
-        return v;
-    }
-    case PLY_F32: {
-        float v;
-        memcpy(&v, b, 4);
-        return v;
-    }
-    case PLY_F64: {
-        double v;
-        memcpy(&v, b, 8);
-        return v;
-    }
+    case PLY_I16: PLY_BIN(int16_t, 2)
+    case PLY_U16: PLY_BIN(uint16_t, 2)
+    case PLY_I32: PLY_BIN(int32_t, 4)
+    case PLY_U32: PLY_BIN(uint32_t, 4)
+    case PLY_F32: PLY_BIN(float, 4)
+    case PLY_F64: PLY_BIN(double, 8)
     default: return 0.0;
     }
 }
+#undef PLY_BIN
 
 /* Read one value of type t at the cursor (binary or ascii). Values come as
  * doubles: exact for every integer type and for both float types. */

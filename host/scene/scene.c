@@ -100,6 +100,19 @@ sgrt_status sgrt_scene_add_material(sgrt_scene *scene, const char *name, const f
     return SGRT_OK;
 }
 
+sgrt_status sgrt_scene_finish_load(sgrt_scene *s, sgrt_status st, const char *what, double t0, sgrt_scene **out)
+{
+    if (st == SGRT_OK)
+        st = sgrt_scene_validate(s, what);
+    if (st != SGRT_OK) {
+        sgrt_scene_destroy(s);
+        return st;
+    }
+    s->load_seconds = sgrt_clock_seconds() - t0;
+    *out = s;
+    return SGRT_OK;
+}
+
 sgrt_status sgrt_scene_load_mesh(sgrt_scene *scene, const char *path)
 {
     if (sgrt_path_has_suffix(path, ".obj") || sgrt_path_has_suffix(path, ".obj.gz"))
@@ -135,15 +148,7 @@ sgrt_status sgrt_scene_load(const char *path, const sgrt_load_options *options, 
         st = sgrt_fail(SGRT_ERR_UNSUPPORTED,
                        "%s: unknown scene format (expected .json, .obj, .obj.gz, .ply or .ply.gz)", path);
     }
-    if (st == SGRT_OK)
-        st = sgrt_scene_validate(s, path);
-    if (st != SGRT_OK) {
-        sgrt_scene_destroy(s);
-        return st;
-    }
-    s->load_seconds = sgrt_clock_seconds() - t0;
-    *out = s;
-    return SGRT_OK;
+    return sgrt_scene_finish_load(s, st, path, t0, out);
 }
 
 static int finite3(const float v[3]) { return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]); }
@@ -449,6 +454,16 @@ static void subdiv_point(const float *V, const uint32_t id[3], uint32_t i, uint3
         out[a] = (float)(((double)A[a] * w[0] + (double)B[a] * w[1] + (double)C[a] * w[2]) / (double)n);
 }
 
+/* Triangle `to` of a subdivision: indices (a, b, c), material m (M may be NULL). */
+static void subdiv_emit(uint32_t *I, uint32_t *M, size_t to, uint32_t a, uint32_t b, uint32_t c, uint32_t m)
+{
+    I[3 * to] = a;
+    I[3 * to + 1] = b;
+    I[3 * to + 2] = c;
+    if (M)
+        M[to] = m;
+}
+
 sgrt_status sgrt_scene_subdivide(sgrt_scene *s, uint32_t n)
 {
     if (n <= 1)
@@ -487,21 +502,9 @@ sgrt_status sgrt_scene_subdivide(sgrt_scene *s, uint32_t n)
             for (uint32_t j = 0; j < n - i; j++) {
                 /* Upward triangle keeps the orientation of (v0, v1, v2). */
                 uint32_t a = SUBDIV_IDX(i, j), b = SUBDIV_IDX(i + 1, j), c = SUBDIV_IDX(i, j + 1);
-                I[3 * to] = a;
-                I[3 * to + 1] = b;
-                I[3 * to + 2] = c;
-                if (M)
-                    M[to] = s->tri_material[t];
-                to++;
-                if (j + 1 < n - i) {
-                    uint32_t d = SUBDIV_IDX(i + 1, j + 1);
-                    I[3 * to] = b;
-                    I[3 * to + 1] = d;
-                    I[3 * to + 2] = c;
-                    if (M)
-                        M[to] = s->tri_material[t];
-                    to++;
-                }
+                subdiv_emit(I, M, to++, a, b, c, M ? s->tri_material[t] : 0);
+                if (j + 1 < n - i)
+                    subdiv_emit(I, M, to++, b, SUBDIV_IDX(i + 1, j + 1), c, M ? s->tri_material[t] : 0);
             }
         }
 #undef SUBDIV_IDX

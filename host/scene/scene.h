@@ -43,6 +43,13 @@ sgrt_scene *sgrt_scene_alloc(const char *path);
  *  positive image size, finite camera); the message names `what`. */
 sgrt_status sgrt_scene_validate(const sgrt_scene *scene, const char *what);
 
+/** The end of every load (files and built-in scenes): given st == SGRT_OK,
+ *  validate the scene (messages name `what`), record its load time from t0
+ *  (sgrt_clock_seconds) and hand it to *out; on any failure destroy it,
+ *  leave *out alone and return the status. */
+sgrt_status sgrt_scene_finish_load(sgrt_scene *scene, sgrt_status st, const char *what, double t0,
+                                   sgrt_scene **out);
+
 /** Give a scene without a camera or lights a camera that frames its
  *  bounding box and one point light above-behind the eye. */
 void sgrt_scene_frame_camera(sgrt_scene *scene);
