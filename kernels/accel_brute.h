@@ -24,60 +24,64 @@
 #define SGRT_ACCEL_KERNEL_PARAMS
 #define SGRT_ACCEL_KERNEL_ARGS
 
-SGRT_DEVICE void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                                    uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                                    sgrt_hit *hit SGRT_CTR_PARAM)
+/* Every triangle in order; anyhit != 0 stops at the first hit. */
+SGRT_DEVICE int sgrt_brute_trace(sgrt_kray *ray, __global const sgrt_triangle *tris, uint num_triangles,
+                                 sgrt_hit *hit, int anyhit SGRT_CTR_PARAM)
 {
     sgrt_hit_miss(hit);
     for (uint i = 0; i < num_triangles; ++i) {
         SGRT_COUNT(pit, 1);
-        sgrt_test_prim(ray, tris, i, hit SGRT_CTR_ARG);
+        if (sgrt_test_prim(ray, tris, i, hit SGRT_CTR_ARG) && anyhit)
+            return 1;
     }
+    return hit->prim != SGRT_NO_HIT;
+}
+
+SGRT_DEVICE void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle *tris,
+                                    uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
+                                    sgrt_hit *hit SGRT_CTR_PARAM)
+{
+    sgrt_brute_trace(ray, tris, num_triangles, hit, 0 SGRT_CTR_ARG);
 }
 
 SGRT_DEVICE int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
                                uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
                                sgrt_hit *hit SGRT_CTR_PARAM)
 {
-    sgrt_hit_miss(hit);
-    for (uint i = 0; i < num_triangles; ++i) {
-        SGRT_COUNT(pit, 1);
-        if (sgrt_test_prim(ray, tris, i, hit SGRT_CTR_ARG))
-            return 1;
-    }
-    return 0;
+    return sgrt_brute_trace(ray, tris, num_triangles, hit, 1 SGRT_CTR_ARG);
 }
 
 #define SGRT_ACCEL_HAS_PACKET 1
+
+/* Every triangle in order for the 16 lanes; anyhit != 0: a lane is done at
+ * its first hit, and the loop ends when every lane is. */
+SGRT_DEVICE void sgrt_brute_trace16(sgrt_kpacket *p, __global const sgrt_triangle *tris, uint num_triangles,
+                                    sgrt_kpacket_hit *h, int anyhit SGRT_CTR_PARAM)
+{
+    sgrt_kpacket_hit_miss(h);
+    for (uint i = 0; i < num_triangles && (!anyhit || sgrt_any16(p->active)); ++i) {
+        SGRT_COUNT(pit, 1);
+        int16 hit = sgrt_intersect16(p, tris + i, &h->t, &h->u, &h->v SGRT_CTR_ARG);
+        h->prim = select(h->prim, (uint16)i, as_uint16(hit));
+        if (anyhit)
+            p->active &= ~hit;
+        else
+            p->tmax = select(p->tmax, h->t, hit);
+    }
+}
 
 SGRT_DEVICE void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
                                            uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
                                            sgrt_kpacket_hit *h SGRT_CTR_PARAM)
 {
-    h->t = (float16)INFINITY;
-    h->u = h->v = (float16)0.0f;
-    h->prim = (uint16)SGRT_NO_HIT;
-    for (uint i = 0; i < num_triangles; ++i) {
-        SGRT_COUNT(pit, 1);
-        int16 hit = sgrt_intersect16(p, tris + i, &h->t, &h->u, &h->v SGRT_CTR_ARG);
-        p->tmax = select(p->tmax, h->t, hit);
-        h->prim = select(h->prim, (uint16)i, as_uint16(hit));
-    }
+    sgrt_brute_trace16(p, tris, num_triangles, h, 0 SGRT_CTR_ARG);
 }
 
 SGRT_DEVICE void sgrt_accel_any_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
                                        uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
                                        sgrt_kpacket_hit *h SGRT_CTR_PARAM)
 {
-    h->t = (float16)INFINITY;
-    h->u = h->v = (float16)0.0f;
-    h->prim = (uint16)SGRT_NO_HIT;
-    for (uint i = 0; i < num_triangles && sgrt_any16(p->active); ++i) {
-        SGRT_COUNT(pit, 1);
-        int16 hit = sgrt_intersect16(p, tris + i, &h->t, &h->u, &h->v SGRT_CTR_ARG);
-        h->prim = select(h->prim, (uint16)i, as_uint16(hit));
-        p->active &= ~hit; /* a lane is done at its first hit */
-    }
+    sgrt_brute_trace16(p, tris, num_triangles, h, 1 SGRT_CTR_ARG);
 }
 
 #endif

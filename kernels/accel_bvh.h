@@ -111,17 +111,30 @@ SGRT_DEVICE_FORCEINLINE int2 sgrt_bvh_pair_test(const sgrt_box_ray *b, const sgr
     float2 tfx = (vload2(0, f + q->fx) - (float2)b->ox) * b->px;
     float2 tfy = (vload2(0, f + q->fy) - (float2)b->oy) * b->py;
     float2 tfz = (vload2(0, f + q->fz) - (float2)b->oz) * b->pz;
-    /* `t > acc ? t : acc` lane by lane: a NaN t leaves acc (box.h) */
     float2 n = (float2)tmin, x = (float2)tmax;
-    n = select(n, tnx, tnx > n);
-    n = select(n, tny, tny > n);
-    n = select(n, tnz, tnz > n);
-    x = select(x, tfx, tfx < x);
-    x = select(x, tfy, tfy < x);
-    x = select(x, tfz, tfz < x);
+    SGRT_SLAB_CLIP(n, x, tnx, tny, tnz, tfx, tfy, tfz);
     *tn = n;
     return n <= x;
 }
+
+/* Pop the next entry that begins within the culling distance tc into
+ * (w0, w1), skipping the others; return `found` when the stack runs out.
+ * A macro, not a function: it returns from the traversal, and the hot loop
+ * keeps its locals in registers. */
+#define SGRT_BVH_POP_OR_RETURN(found)                                                                                  \
+    do {                                                                                                               \
+        for (;;) {                                                                                                     \
+            if (sp == 0)                                                                                               \
+                return (found);                                                                                        \
+            --sp;                                                                                                      \
+            SGRT_COUNT(pop, 1);                                                                                        \
+            SGRT_COUNT(stack_bytes, SGRT_BVH_ENTRY_BYTES);                                                             \
+            if (stack_t[sp] <= tc)                                                                                     \
+                break;                                                                                                 \
+        }                                                                                                              \
+        w0 = stack_w0[sp];                                                                                             \
+        w1 = stack_w1[sp];                                                                                             \
+    } while (0)
 
 /** Shared single-ray traversal; anyhit != 0 stops at the first hit. */
 SGRT_DEVICE int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tris,
@@ -186,17 +199,7 @@ SGRT_DEVICE int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tri
                 }
             } else {
                 /* Pop, skipping entries that begin beyond the closest hit. */
-                for (;;) {
-                    if (sp == 0)
-                        return found;
-                    --sp;
-                    SGRT_COUNT(pop, 1);
-                    SGRT_COUNT(stack_bytes, SGRT_BVH_ENTRY_BYTES);
-                    if (stack_t[sp] <= tc)
-                        break;
-                }
-                w0 = stack_w0[sp];
-                w1 = stack_w1[sp];
+                SGRT_BVH_POP_OR_RETURN(found);
             }
         }
         /* Leaf. */
@@ -211,17 +214,7 @@ SGRT_DEVICE int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tri
             }
         }
         tc = ray->tmax * SGRT_BOX_CULL;
-        for (;;) {
-            if (sp == 0)
-                return found;
-            --sp;
-            SGRT_COUNT(pop, 1);
-            SGRT_COUNT(stack_bytes, SGRT_BVH_ENTRY_BYTES);
-            if (stack_t[sp] <= tc)
-                break;
-        }
-        w0 = stack_w0[sp];
-        w1 = stack_w1[sp];
+        SGRT_BVH_POP_OR_RETURN(found);
     }
 }
 
@@ -376,9 +369,7 @@ SGRT_DEVICE_FORCEINLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_
                                                     sgrt_kpacket_hit *h, int anyhit, uint back,
                                                     int uniform SGRT_CTR_PARAM)
 {
-    h->t = (float16)INFINITY;
-    h->u = h->v = (float16)0.0f;
-    h->prim = (uint16)SGRT_NO_HIT;
+    sgrt_kpacket_hit_miss(h);
     __global const float *nodef = (__global const float *)nodes;
     __global const uint *nodew = (__global const uint *)nodes;
     sgrt_box_packet q = *qp;

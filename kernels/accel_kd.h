@@ -220,9 +220,7 @@ SGRT_DEVICE void sgrt_kd_trace_packet(sgrt_kpacket *p, __global const sgrt_trian
                                       uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_kpacket_hit *h,
                                       int anyhit SGRT_CTR_PARAM)
 {
-    h->t = (float16)INFINITY;
-    h->u = h->v = (float16)0.0f;
-    h->prim = (uint16)SGRT_NO_HIT;
+    sgrt_kpacket_hit_miss(h);
     int16 valid = p->active;
     /* Root box, as sgrt_kd_clip_root lane by lane. */
     float16 tn = p->tmin, tf = p->tmax;

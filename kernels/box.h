@@ -84,6 +84,20 @@ typedef struct sgrt_box_ray {
     uint fx, fy, fz;  /**< and of the far plane */
 } sgrt_box_ray;
 
+/* Clip the interval [n, x] by three near and three far plane distances,
+ * `t > acc ? t : acc` and `t < acc ? t : acc` lane by lane (a NaN plane
+ * distance leaves the interval as it was, above); any vector width (the
+ * BVH pair test's float2, the packet tests' float16). */
+#define SGRT_SLAB_CLIP(n, x, tnx, tny, tnz, tfx, tfy, tfz)                                                             \
+    do {                                                                                                               \
+        n = select(n, tnx, tnx > n);                                                                                   \
+        n = select(n, tny, tny > n);                                                                                   \
+        n = select(n, tnz, tnz > n);                                                                                   \
+        x = select(x, tfx, tfx < x);                                                                                   \
+        x = select(x, tfy, tfy < x);                                                                                   \
+        x = select(x, tfz, tfz < x);                                                                                   \
+    } while (0)
+
 /** Constants of ray r for boxes that keep hi.x `hi` floats after lo.x. */
 SGRT_DEVICE void sgrt_box_ray_init(sgrt_box_ray *b, const sgrt_kray *r, uint hi)
 {
@@ -169,12 +183,7 @@ SGRT_DEVICE_FORCEINLINE int16 sgrt_box_slabs16(const sgrt_kpacket *p, const sgrt
     float16 tfy = (fy - p->oy) * q->py;
     float16 tfz = (fz - p->oz) * q->pz;
     float16 n = tmin, x = tmax;
-    n = select(n, tnx, tnx > n);
-    n = select(n, tny, tny > n);
-    n = select(n, tnz, tnz > n);
-    x = select(x, tfx, tfx < x);
-    x = select(x, tfy, tfy < x);
-    x = select(x, tfz, tfz < x);
+    SGRT_SLAB_CLIP(n, x, tnx, tny, tnz, tfx, tfy, tfz);
     *tn = n;
     *tf = x;
     return mask & (n <= x);

@@ -87,14 +87,20 @@
 /* Counters: compiled out unless statistics are asked for. Traversal code
  * takes `SGRT_CTR_PARAM` as its last parameter and counts with
  * SGRT_COUNT(field, n); both vanish in timed builds. */
+/* A kernel opens its counters with SGRT_KERNEL_COUNTERS (a zeroed record
+ * and `ctr` pointing at it) and adds them to its output at the end. */
 #if SGRT_HAS_STATS
 #define SGRT_CTR_PARAM , sgrt_counters *ctr
 #define SGRT_CTR_ARG , ctr
 #define SGRT_COUNT(field, n) (ctr->field += (n))
+#define SGRT_KERNEL_COUNTERS                                                                                           \
+    sgrt_counters c = {0, 0, 0, 0, 0, 0, 0, 0};                                                                        \
+    sgrt_counters *ctr = &c
 #else
 #define SGRT_CTR_PARAM
 #define SGRT_CTR_ARG
 #define SGRT_COUNT(field, n) ((void)0)
+#define SGRT_KERNEL_COUNTERS ((void)0)
 #endif
 
 #endif

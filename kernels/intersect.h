@@ -82,6 +82,7 @@ typedef struct sgrt_kray {
  *  sgrt_device_scene_geometry_args): every vertex lies in it. */
 #define SGRT_SCENE_BOX_PARAMS , float4 scene_lo, float4 scene_hi
 #define SGRT_SCENE_BOX scene_lo.xyz, scene_hi.xyz
+#define SGRT_SCENE_BOX_ARGS , scene_lo, scene_hi
 
 SGRT_DEVICE float sgrt_comp(float3 v, int k) { return k == 0 ? v.x : (k == 1 ? v.y : v.z); }
 

@@ -36,6 +36,14 @@ typedef struct sgrt_kpacket_hit {
     uint16 prim;
 } sgrt_kpacket_hit;
 
+/** Every lane a miss (prim SGRT_NO_HIT, t = INFINITY), as sgrt_hit_miss. */
+SGRT_DEVICE_FORCEINLINE void sgrt_kpacket_hit_miss(sgrt_kpacket_hit *h)
+{
+    h->t = (float16)INFINITY;
+    h->u = h->v = (float16)0.0f;
+    h->prim = (uint16)SGRT_NO_HIT;
+}
+
 /** Lane-wise component k of (x, y, z). */
 SGRT_DEVICE float16 sgrt_comp16(float16 x, float16 y, float16 z, int16 k)
 {

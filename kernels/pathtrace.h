@@ -115,10 +115,7 @@ __kernel void sgrt_pathtrace(const sgrt_camera cam, const sgrt_frame frame, __gl
     uint x = get_global_id(0), y = get_global_id(1);
     if (x >= frame.width || y >= frame.height)
         return;
-#if SGRT_HAS_STATS
-    sgrt_counters c = {0, 0, 0, 0, 0, 0, 0, 0};
-    sgrt_counters *ctr = &c;
-#endif
+    SGRT_KERNEL_COUNTERS;
     uint pixel = y * frame.width + x;
     float3 sum = (float3)(0.0f);
     float dropped = 0.0f;
@@ -134,12 +131,9 @@ __kernel void sgrt_pathtrace(const sgrt_camera cam, const sgrt_frame frame, __gl
         for (uint depth = 0;; ++depth) {
             /* depth = frame.max_bounces + 1: the tail ray's hit, emission only. */
             int tail = depth > frame.max_bounces;
-            sgrt_kray ray;
             sgrt_hit hit;
-            if (!sgrt_kray_init(&ray, org, 0.0f, dir, INFINITY, SGRT_SCENE_BOX))
-                break;
-            sgrt_accel_closest(&ray, tris, num_triangles SGRT_ACCEL_KERNEL_ARGS, &hit SGRT_CTR_ARG);
-            if (hit.prim == SGRT_NO_HIT)
+            if (!sgrt_closest_hit(org, dir, tris, num_triangles SGRT_SCENE_BOX_ARGS SGRT_ACCEL_KERNEL_ARGS,
+                                  &hit SGRT_CTR_ARG))
                 break;
 #if SGRT_HAS_MATERIALS
             sgrt_material m = materials[tri_material[hit.prim]];

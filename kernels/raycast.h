@@ -20,21 +20,15 @@ __kernel void sgrt_raycast(__global float4 *image, const sgrt_camera cam, const 
     uint x = get_global_id(0), y = get_global_id(1);
     if (x >= frame.width || y >= frame.height)
         return;
-#if SGRT_HAS_STATS
-    sgrt_counters c = {0, 0, 0, 0, 0, 0, 0, 0};
-    sgrt_counters *ctr = &c;
-#endif
+    SGRT_KERNEL_COUNTERS;
     float3 org = cam.eye.xyz;
     float3 dir = sgrt_camera_dir(&cam, (float)x + 0.5f, (float)y + 0.5f);
     float3 color = (float3)(0.0f);
     float3 weight = (float3)(1.0f);
     for (int depth = 0; depth <= SGRT_MIRROR_DEPTH; ++depth) {
-        sgrt_kray ray;
         sgrt_hit hit;
-        if (!sgrt_kray_init(&ray, org, 0.0f, dir, INFINITY, SGRT_SCENE_BOX))
-            break;
-        sgrt_accel_closest(&ray, tris, num_triangles SGRT_ACCEL_KERNEL_ARGS, &hit SGRT_CTR_ARG);
-        if (hit.prim == SGRT_NO_HIT)
+        if (!sgrt_closest_hit(org, dir, tris, num_triangles SGRT_SCENE_BOX_ARGS SGRT_ACCEL_KERNEL_ARGS,
+                              &hit SGRT_CTR_ARG))
             break;
 #if SGRT_HAS_MATERIALS
         sgrt_material m = materials[tri_material[hit.prim]];

@@ -318,9 +318,7 @@ SGRT_DEVICE void sgrt_sg_traverse16(sgrt_kpacket *p, __global const sgrt_triangl
                                     __global const uint *indices, __global const float *planes, sgrt_kpacket_hit *h,
                                     int anyhit SGRT_CTR_PARAM)
 {
-    h->t = (float16)INFINITY;
-    h->u = h->v = (float16)0.0f;
-    h->prim = (uint16)SGRT_NO_HIT;
+    sgrt_kpacket_hit_miss(h);
     float16 tn, tf;
     int16 live = sgrt_sg_root16(p, planes, &tn, &tf);
     if (!sgrt_any16(live))

@@ -17,6 +17,20 @@
 #define SGRT_LIGHT_KERNEL_PARAMS
 #endif
 
+/** The closest hit of the ray from org along dir, t in [0, inf), in *hit;
+ *  0 when the ray can hit nothing (sgrt_kray_init) or hits nothing: the
+ *  one trace of a camera ray or a bounce, in both rendering kernels. */
+SGRT_DEVICE_FORCEINLINE int sgrt_closest_hit(float3 org, float3 dir, __global const sgrt_triangle *tris,
+                                             uint num_triangles SGRT_SCENE_BOX_PARAMS SGRT_ACCEL_KERNEL_PARAMS,
+                                             sgrt_hit *hit SGRT_CTR_PARAM)
+{
+    sgrt_kray ray;
+    if (!sgrt_kray_init(&ray, org, 0.0f, dir, INFINITY, SGRT_SCENE_BOX))
+        return 0;
+    sgrt_accel_closest(&ray, tris, num_triangles SGRT_ACCEL_KERNEL_ARGS, hit SGRT_CTR_ARG);
+    return hit->prim != SGRT_NO_HIT;
+}
+
 /** Direction of the primary ray through image position (px, py), row 0 on
  *  top: the formula the host's ray sets share (sgrt/layout.h,
  *  sgrt_camera_ray_dir). */

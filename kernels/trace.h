@@ -21,10 +21,7 @@ __kernel void sgrt_trace(__global const sgrt_ray *rays, __global sgrt_hit *hits,
     sgrt_ray in = rays[gid];
     sgrt_hit hit;
     sgrt_hit_miss(&hit);
-#if SGRT_HAS_STATS
-    sgrt_counters c = {0, 0, 0, 0, 0, 0, 0, 0};
-    sgrt_counters *ctr = &c;
-#endif
+    SGRT_KERNEL_COUNTERS;
     sgrt_kray ray;
     if (sgrt_kray_init(&ray, (float3)(in.ox, in.oy, in.oz), in.tmin, (float3)(in.dx, in.dy, in.dz), in.tmax,
                        SGRT_SCENE_BOX)) {
@@ -53,10 +50,7 @@ __kernel void sgrt_trace_packet(__global const sgrt_ray *rays, __global sgrt_hit
     uint first = g * SGRT_PACKET_SIZE;
     if (first >= count)
         return;
-#if SGRT_HAS_STATS
-    sgrt_counters c = {0, 0, 0, 0, 0, 0, 0, 0};
-    sgrt_counters *ctr = &c;
-#endif
+    SGRT_KERNEL_COUNTERS;
     sgrt_kpacket p;
     sgrt_kpacket_load(&p, rays, first, count, SGRT_SCENE_BOX);
     sgrt_kpacket_hit h;

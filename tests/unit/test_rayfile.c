@@ -24,6 +24,19 @@ static void putf(unsigned char *p, float f)
     put32(p, u);
 }
 
+/* The file at path holds exactly the n bytes of expect. */
+static void expect_bytes(const char *path, const unsigned char *expect, size_t n)
+{
+    FILE *fp = fopen(path, "rb");
+    assert_non_null(fp);
+    unsigned char got[256];
+    assert_true(n < sizeof got);
+    size_t got_n = fread(got, 1, sizeof got, fp);
+    fclose(fp);
+    assert_int_equal(got_n, n);
+    assert_memory_equal(got, expect, n);
+}
+
 static void test_rays_exact_bytes(void **state)
 {
     (void)state;
@@ -37,12 +50,7 @@ static void test_rays_exact_bytes(void **state)
     const float *f = (const float *)rays;
     for (int i = 0; i < 16; ++i)
         putf(expect + 16 + 4 * i, f[i]);
-    FILE *fp = fopen(path, "rb");
-    unsigned char got[sizeof expect + 8];
-    size_t n = fread(got, 1, sizeof got, fp);
-    fclose(fp);
-    assert_int_equal(n, sizeof expect);
-    assert_memory_equal(got, expect, sizeof expect);
+    expect_bytes(path, expect, sizeof expect);
     sgrt_ray *back = NULL;
     uint32_t count = 0;
     SGRT_ASSERT_OK(sgrt_rays_read(path, &back, &count));
@@ -70,12 +78,7 @@ static void test_hits_exact_bytes(void **state)
     put32(expect + 36, 0xFFFFFFFFu);
     putf(expect + 40, 0.0f);
     putf(expect + 44, 0.0f);
-    FILE *fp = fopen(path, "rb");
-    unsigned char got[sizeof expect + 8];
-    size_t n = fread(got, 1, sizeof got, fp);
-    fclose(fp);
-    assert_int_equal(n, sizeof expect);
-    assert_memory_equal(got, expect, sizeof expect);
+    expect_bytes(path, expect, sizeof expect);
     sgrt_hit *back = NULL;
     uint32_t count = 0;
     SGRT_ASSERT_OK(sgrt_hits_read(path, &back, &count));
