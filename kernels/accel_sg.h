@@ -134,6 +134,7 @@ SGRT_DEVICE_FORCEINLINE uint sgrt_sg_by_branches(uint c)
     return r;
 }
 
+#ifndef SGRT_SG_BOUNDED /* accel_sgb.h reuses the helpers above with hooks of its own */
 /** sg_common.h hook: the cells of inner node nd that the ray crosses, from
  *  its entry cell to its exit cell; the far non-empty ones are pushed (at
  *  most r - 1), the entry cell is returned. */
@@ -168,6 +169,7 @@ SGRT_DEVICE_FORCEINLINE uint sgrt_sg_inner_step(const sgrt_kray *ray, __global c
     *tf = cf;
     return child0 + sgrt_sg_by_branches((uint)first);
 }
+#endif /* SGRT_SG_BOUNDED */
 
 /* ---- packet inner step (docs/design.md §4): the union of the lanes' cell
  * ranges, per lane the same arithmetic as the single-ray functions above,
@@ -180,6 +182,8 @@ SGRT_DEVICE_FORCEINLINE int16 sgrt_sg_cell16(float16 u, uint res)
     u = select(m, u, u < m);
     return convert_int16_rtz(u);
 }
+
+#ifndef SGRT_SG_BOUNDED
 
 /** The packet step below; crossing != 0 (a constant at each call): no
  *  valid lane is parallel to the node's axis (p->crossing), so the
@@ -270,5 +274,6 @@ SGRT_DEVICE_FORCEINLINE uint sgrt_sg_inner_step16(const sgrt_kpacket *p, __globa
         return sgrt_sg_inner_step16_at(p, nodes, planes, nd, tn, tf, live, s, sp, 1 SGRT_CTR_ARG);
     return sgrt_sg_inner_step16_at(p, nodes, planes, nd, tn, tf, live, s, sp, 0 SGRT_CTR_ARG);
 }
+#endif /* SGRT_SG_BOUNDED */
 
 #endif

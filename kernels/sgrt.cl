@@ -16,6 +16,8 @@
 #include "accel_bvh.h"
 #elif SGRT_ACCEL == SGRT_ACCEL_KD
 #include "accel_kd.h"
+#elif SGRT_ACCEL == SGRT_ACCEL_SG_SAH_B
+#include "accel_sgb.h"
 #else
 #error "unknown SGRT_ACCEL"
 #endif

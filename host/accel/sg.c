@@ -108,12 +108,74 @@ static void make_leaf(sg_ctx *c, sg_chunk *ch, sg_ref *refs, uint32_t n, const g
     ch->stats.sah += a * (double)c->params.cost_intersect * (double)n;
 }
 
+/* SG-B: the record of an inner node whose children got the references
+ * child[0..r) (sgrt/layout.h "SG-B layout"): a quantised box per non-empty
+ * child, the union of its references' boxes, in the frame of their union;
+ * cbox[i] gets child i's box cut to its cell (the box handed down, so the
+ * bounded SAH below it measures what a ray that passed this box test
+ * sees). Returns the record's plane index, or UINT32_MAX on failure
+ * (error recorded). */
+static uint32_t sgb_record(sg_ctx *c, sg_chunk *ch, const sg_split *s, sg_ref *const *child, const uint32_t *count,
+                           geom_box *cbox)
+{
+    uint32_t r = s->res, mask = 0, k = 0;
+    geom_box cb[SGRT_SG_MAX_RES], frame;
+    geom_box_empty(&frame);
+    for (uint32_t i = 0; i < r; ++i) {
+        geom_box_empty(&cb[i]);
+        for (uint32_t j = 0; j < count[i]; ++j)
+            geom_box_grow(&cb[i], &child[i][j].box);
+        if (count[i]) {
+            mask |= 1u << i;
+            ++k;
+            geom_box_grow(&frame, &cb[i]);
+            for (int a = 0; a < 3; ++a) {
+                cbox[i].lo[a] = cb[i].lo[a] > cbox[i].lo[a] ? cb[i].lo[a] : cbox[i].lo[a];
+                cbox[i].hi[a] = cb[i].hi[a] < cbox[i].hi[a] ? cb[i].hi[a] : cbox[i].hi[a];
+            }
+        }
+    }
+    uint32_t units = sgrt_sgb_record_units(k);
+    uint64_t total;
+#pragma omp atomic capture
+    total = c->unit_total += units;
+    if (total > sg_inner_limit) {
+        task_error_set(&c->err, SGRT_ERR_LIMIT,
+                       "sg-sah-b: more than %u record units of 16 bytes (the 24-bit record index of SG layout "
+                       "word 0); lower --depth or --res, or raise --leaf",
+                       SGRT_SG_MAX_INNER);
+        return UINT32_MAX;
+    }
+    if (!grow((void **)&ch->planes, &ch->cap_inner, ch->num_inner + units, SGRT_SGB_UNIT_FLOATS * sizeof(float))) {
+        task_error_set(&c->err, SGRT_ERR_OUT_OF_MEMORY, "sg-sah-b: out of memory for a node record");
+        return UINT32_MAX;
+    }
+    uint32_t plane = (uint32_t)ch->num_inner;
+    float *rec = &ch->planes[plane * SGRT_SGB_UNIT_FLOATS];
+    ch->num_inner += units;
+    memset(rec, 0, (size_t)units * SGRT_SGB_UNIT_FLOATS * sizeof(float));
+    sgrt_sgb_head h = {s->p0, s->p1, mask, 0, 0.0f, 0.0f, 0.0f, 0};
+    float o[3] = {0.0f, 0.0f, 0.0f};
+    if (k)
+        sgb_qframe(&frame, o, &h.exps);
+    h.ox = o[0], h.oy = o[1], h.oz = o[2];
+    memcpy(rec, &h, sizeof h);
+    uint8_t *q = (uint8_t *)rec + sizeof h;
+    for (uint32_t i = 0; i < r; ++i)
+        if (count[i]) {
+            sgb_qbox_encode(o, h.exps, &cb[i], q);
+            q += SGRT_QBOX_BYTES;
+        }
+    return plane;
+}
+
 static void build_node(sg_ctx *c, sg_chunk *ch, sg_ref *refs, uint32_t n, const geom_box *box, uint32_t depth,
                        uint32_t path, uint64_t slot)
 {
     sg_split s;
+    int bounded = c->variant->bounded;
     if (task_error_failed(&c->err) || n <= c->params.leaf_size || depth >= c->params.max_depth ||
-        !sg_choose_split(c, refs, n, box, depth, &s)) {
+        !(bounded ? sgb_choose_split(c, refs, n, box, &s) : sg_choose_split(c, refs, n, box, depth, &s))) {
         make_leaf(c, ch, refs, n, box, depth, slot);
         return;
     }
@@ -135,19 +197,22 @@ static void build_node(sg_ctx *c, sg_chunk *ch, sg_ref *refs, uint32_t n, const 
         make_leaf(c, ch, refs, 0, box, depth, slot);
         return;
     }
-    if (!grow((void **)&ch->planes, &ch->cap_inner, ch->num_inner + 1, stride * sizeof(float)) ||
+    if ((!bounded && !grow((void **)&ch->planes, &ch->cap_inner, ch->num_inner + 1, stride * sizeof(float))) ||
         !grow((void **)&ch->nodes, &ch->cap_nodes, ch->num_nodes + r, 2 * sizeof(uint32_t))) {
         task_error_set(&c->err, SGRT_ERR_OUT_OF_MEMORY, "sg: out of memory for %llu nodes",
                     (unsigned long long)(ch->num_nodes + r));
         make_leaf(c, ch, refs, 0, box, depth, slot);
         return;
     }
-    uint64_t plane = ch->num_inner++;
-    float *pl = &ch->planes[plane * stride];
-    pl[0] = s.p0;
-    pl[1] = s.p1;
-    for (uint32_t i = 2; i < stride; ++i)
-        pl[i] = 0.0f;
+    uint64_t plane = 0;
+    if (!bounded) { /* SG-B writes its record once the children are known */
+        plane = ch->num_inner++;
+        float *pl = &ch->planes[plane * stride];
+        pl[0] = s.p0;
+        pl[1] = s.p1;
+        for (uint32_t i = 2; i < stride; ++i)
+            pl[i] = 0.0f;
+    }
     uint64_t first = ch->num_nodes;
     ch->num_nodes += r;
     for (uint64_t i = first; i < first + r; ++i)
@@ -167,12 +232,26 @@ static void build_node(sg_ctx *c, sg_chunk *ch, sg_ref *refs, uint32_t n, const 
     free(refs);
     if (!ok)
         return;
-    for (uint32_t i = 2; i < stride && i < 4; ++i)
-        ch->planes[plane * stride + i] = extra[i];
+    geom_box cbox[SGRT_SG_MAX_RES];
     for (uint32_t i = 0; i < r; ++i) {
-        geom_box cb = *box;
-        cb.lo[s.axis] = sg_boundary(s.p0, s.p1, r, i) - s.pad;
-        cb.hi[s.axis] = sg_boundary(s.p0, s.p1, r, i + 1) + s.pad;
+        cbox[i] = *box;
+        cbox[i].lo[s.axis] = sg_boundary(s.p0, s.p1, r, i) - s.pad;
+        cbox[i].hi[s.axis] = sg_boundary(s.p0, s.p1, r, i + 1) + s.pad;
+    }
+    if (bounded) {
+        uint32_t rec = sgb_record(c, ch, &s, child, count, cbox);
+        if (rec == UINT32_MAX) {
+            for (uint32_t j = 0; j < r; ++j)
+                free(child[j]);
+            return;
+        }
+        set_node(ch, slot, sgrt_sg_inner_word(s.axis, r, rec), (uint32_t)first);
+    } else {
+        for (uint32_t i = 2; i < stride && i < 4; ++i)
+            ch->planes[plane * stride + i] = extra[i];
+    }
+    for (uint32_t i = 0; i < r; ++i) {
+        geom_box cb = cbox[i];
         if (count[i] > SG_TASK_CUTOFF) {
             sg_chunk *sub = sgrt_fault_calloc(1, sizeof *sub);
             if (!sub || !grow((void **)&ch->ext, &ch->cap_ext, ch->num_ext + 1, sizeof(sg_ext))) {
@@ -392,12 +471,16 @@ fail:
     return st;
 }
 
-static const sg_variant sg_variant_split = {SGRT_SG_PLANE_STRIDE, sg_distribute_split};
+static const sg_variant sg_variant_split = {SGRT_SG_PLANE_STRIDE, 0, sg_distribute_split};
+/* SG-B: the SG's distribution, records of 16-byte units (sgrt/layout.h) */
+static const sg_variant sg_variant_bounded = {SGRT_SGB_UNIT_FLOATS, 1, sg_distribute_split};
 
 sgrt_status sgrt_build_sg(const sgrt_scene *scene, const sgrt_accel_params *params, struct sgrt_accel *accel)
 {
     if (!scene || !params || !accel)
         return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "sg: NULL scene, parameters or accel");
+    if (accel->type == SGRT_ACCEL_SG_SAH_B)
+        return sg_build_common(scene, params, 1, &sg_variant_bounded, "sg-sah-b", accel);
     int sah = accel->type == SGRT_ACCEL_SG_SAH;
     return sg_build_common(scene, params, sah, &sg_variant_split, sah ? "sg-sah" : "sg", accel);
 }

@@ -116,7 +116,10 @@ struct sg_ctx;
 /** The variant hooks of sg_build_common (the SG's split and distribute;
  *  the LSG has its own driver, see above). */
 typedef struct sg_variant {
-    uint32_t plane_stride; /**< floats per inner node in the planes array */
+    uint32_t plane_stride; /**< floats per unit of the planes array: the SG's inner node
+                                takes one unit of 2 floats; an SG-B record
+                                (sgrt/layout.h) takes sgrt_sgb_record_units(k) units of 4 */
+    int bounded;           /**< SG-B: a quantised box per non-empty child, the bounded SAH */
     /** Split refs[0..n) of a node with box `box` by `split` into res child
      *  arrays (allocated here, owned by the caller afterwards); out_counts[i]
      *  gets the size of child i. Writes the node's plane floats beyond [0]
@@ -136,6 +139,7 @@ typedef struct sg_ctx {
     uint64_t inner_total;      /**< atomic: inner nodes so far (limit check) */
     uint64_t ref_total;        /**< atomic: leaf references so far */
     uint64_t node_total;       /**< atomic: nodes so far */
+    uint64_t unit_total;       /**< atomic: SG-B record units so far (the 24-bit record index) */
 } sg_ctx;
 
 /** Padding of an axis with coordinates up to |lo|, |hi|: 2^-21 of the
@@ -190,6 +194,13 @@ sgrt_status sg_check_params(const sgrt_accel_params *params, int sah, const char
  *  sg_pad on every axis; all zero for an empty scene. */
 void sg_root_finish(geom_box *root, uint32_t num_triangles);
 
+/** Planes along axis k: the references' extent grown by the pad; 0 when
+ *  the axis has no extent (all references in one plane). */
+int sg_axis_planes(const sg_ref *refs, uint32_t n, int k, float *p0, float *p1, float *pad);
+
+/** Cells of r along an axis are wide enough to be split into. */
+int sg_wide_enough(float p0, float p1, float pad, uint32_t r);
+
 /** Choose the split of a node with n references, or return 0 for a leaf.
  *  Uniform: axis round robin from depth % 3 (skipping axes too thin to
  *  split), resolution params.resolution. SAH: min over axes and r in
@@ -202,6 +213,25 @@ int sg_choose_split(sg_ctx *c, const sg_ref *refs, uint32_t n, const geom_box *b
  *  overlaps, re-clipping those that span several cells. */
 int sg_distribute_split(sg_ctx *c, const sg_ref *refs, uint32_t n, const geom_box *box, const sg_split *split,
                         sg_ref **out_refs, uint32_t *out_counts, float *planes_extra);
+
+/* ---- SG-B: quantised cell boxes (sg_bounds.c) ---- */
+
+/** The quantisation frame of boxes inside `f` (non-empty): origin f.lo and
+ *  per axis the smallest scale 2^(e - 127) whose 255 steps reach f.hi. */
+void sgb_qframe(const geom_box *f, float origin[3], uint32_t *exps);
+
+/** Box b (inside the frame's box) quantised outward: for every axis k the
+ *  decoded lo is <= b.lo[k] and the decoded hi >= b.hi[k]
+ *  (sgrt_qbox_bound, the kernels' floats). */
+void sgb_qbox_encode(const float origin[3], uint32_t exps, const geom_box *b, uint8_t q[SGRT_QBOX_BYTES]);
+
+/** The decoded box of q in the frame (what the kernels test). */
+void sgb_qbox_decode(const float origin[3], uint32_t exps, const uint8_t q[SGRT_QBOX_BYTES], geom_box *out);
+
+/** The bounded SAH (SG-B): as sg_choose_split's SAH, but a cell is charged
+ *  by the area of its bounded box (the union of its references' boxes cut
+ *  to its slab), not of its slab; 0 for a leaf. */
+int sgb_choose_split(sg_ctx *c, const sg_ref *refs, uint32_t n, const geom_box *box, sg_split *out);
 
 /** Lower the inner-node limit (tests only: reaching 2^24 inner nodes takes
  *  gigabytes); 0 restores SGRT_SG_MAX_INNER. The error still names the field. */

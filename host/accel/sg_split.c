@@ -9,9 +9,9 @@
 #include "util/error.h"
 #include "util/fault.h"
 
-/* Planes along axis k: the references' extent grown by the pad. Returns 0
+/* sg_internal.h: planes along axis k. Returns 0
  * when the axis has no extent (all references in one plane). */
-static int axis_planes(const sg_ref *refs, uint32_t n, int k, float *p0, float *p1, float *pad)
+int sg_axis_planes(const sg_ref *refs, uint32_t n, int k, float *p0, float *p1, float *pad)
 {
     float lo = INFINITY, hi = -INFINITY;
     for (uint32_t i = 0; i < n; ++i) {
@@ -26,8 +26,8 @@ static int axis_planes(const sg_ref *refs, uint32_t n, int k, float *p0, float *
     return 1;
 }
 
-/* Cells of r along an axis are wide enough to be split into. */
-static int wide_enough(float p0, float p1, float pad, uint32_t r)
+/* sg_internal.h: cells of r along an axis are wide enough to be split into. */
+int sg_wide_enough(float p0, float p1, float pad, uint32_t r)
 {
     return (p1 - p0) / (float)r >= SG_MIN_CELL_PADS * pad;
 }
@@ -38,12 +38,12 @@ int sg_choose_split(sg_ctx *c, const sg_ref *refs, uint32_t n, const geom_box *b
     float p0[3], p1[3], pad[3];
     int ok[3];
     for (int k = 0; k < 3; ++k)
-        ok[k] = axis_planes(refs, n, k, &p0[k], &p1[k], &pad[k]);
+        ok[k] = sg_axis_planes(refs, n, k, &p0[k], &p1[k], &pad[k]);
     uint32_t rmax = c->params.resolution;
     if (!c->sah) {
         for (uint32_t j = 0; j < 3; ++j) {
             uint32_t k = (depth + j) % 3;
-            if (ok[k] && wide_enough(p0[k], p1[k], pad[k], rmax)) {
+            if (ok[k] && sg_wide_enough(p0[k], p1[k], pad[k], rmax)) {
                 *out = (sg_split){k, rmax, p0[k], p1[k], pad[k]};
                 return 1;
             }
@@ -59,7 +59,7 @@ int sg_choose_split(sg_ctx *c, const sg_ref *refs, uint32_t n, const geom_box *b
     int found = 0;
     uint64_t sum[SGRT_SG_MAX_RES + 1];
     for (int k = 0; k < 3; ++k) {
-        if (!ok[k] || !wide_enough(p0[k], p1[k], pad[k], 2))
+        if (!ok[k] || !sg_wide_enough(p0[k], p1[k], pad[k], 2))
             continue;
         memset(sum, 0, sizeof sum);
         double span = (double)p1[k] - (double)p0[k];
@@ -74,7 +74,7 @@ int sg_choose_split(sg_ctx *c, const sg_ref *refs, uint32_t n, const geom_box *b
             }
         }
         for (uint32_t r = 2; r <= rmax; ++r) {
-            if (!wide_enough(p0[k], p1[k], pad[k], r))
+            if (!sg_wide_enough(p0[k], p1[k], pad[k], r))
                 break;
             geom_box cell = *box;
             cell.lo[k] = p0[k];

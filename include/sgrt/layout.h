@@ -112,10 +112,17 @@ typedef struct sgrt_uint4 { _Alignas(16) uint32_t x; uint32_t y, z, w; } sgrt_ui
 #define SGRT_ACCEL_LSG_SAH 4u /**< Loose Splitted Grid, SAH build */
 #define SGRT_ACCEL_BVH 5u    /**< binned SAH BVH (baseline) */
 #define SGRT_ACCEL_KD 6u     /**< SAH kD-tree (baseline) */
-#define SGRT_ACCEL_COUNT 7u   /**< device structures: ids 0 .. SGRT_ACCEL_COUNT - 1 */
+/** SG-SAH with every cell bounded on all three axes: a quantised box per
+ *  non-empty child ("SG-B layout" below; docs/design.md §3). The bounded
+ *  variants come after the study's structures and the baselines, and
+ *  Embree after them, so that every loop over 0 .. SGRT_ACCEL_COUNT - 1
+ *  covers them and the ids 0..6 keep their meaning. */
+#define SGRT_ACCEL_SG_SAH_B 7u
+#define SGRT_ACCEL_COUNT 8u   /**< device structures: ids 0 .. SGRT_ACCEL_COUNT - 1 */
 /** Embree 3 on the host (optional comparison and oracle, no kernel): traced
- *  by sgrt trace and sgrt bench, never uploaded. Outside SGRT_ACCEL_COUNT. */
-#define SGRT_ACCEL_EMBREE 7u
+ *  by sgrt trace and sgrt bench, never uploaded. Outside SGRT_ACCEL_COUNT,
+ *  always its last id (7 before the bounded variants). */
+#define SGRT_ACCEL_EMBREE 8u
 
 /* ---- feature bits (SGRT_FEATURES build option) --------------------------
  * The host assembles one mask (host/cl/device_scene.c): the scene's shading
@@ -482,6 +489,70 @@ SGRT_DEVICE_FORCEINLINE float sgrt_sg_boundary(float p0, float p1, float w, sgrt
 }
 /* ---- end of SG layout ---- */
 
+/* ---- SG-B layout: SG-SAH with quantised cell boxes ---------------------
+ * (host/accel/sg.c, sg_bounds.c; kernels/accel_sgb.h; docs/design.md §3.)
+ * Nodes and indices are the SG's (two words per node, "SG layout" above);
+ * the inner word's plane field (bits 7..30) is the record index: the
+ * node's record starts at float SGRT_SG_PLANE_HEADER + SGRT_SGB_UNIT_FLOATS
+ * * plane of the planes array (16-byte units, so 2^24 units = 256 MiB of
+ * records). After the SG's 32-byte root header, one record per inner node:
+ *   sgrt_sgb_head (32 bytes): p0, p1 (the SG's two planes along the axis),
+ *       mask (bit c set: child c is not an empty leaf), exps (the frame's
+ *       scale exponents), ox, oy, oz (the frame's origin), pad (0);
+ *   then one quantised box per non-empty child, in child order, 6 bytes:
+ *       q[0..2] = lo.x lo.y lo.z, q[3..5] = hi.x hi.y hi.z (uint8), child
+ *       c's box at byte 6 * popcount(mask & ((1 << c) - 1)) after the head;
+ *   then zero bytes up to a multiple of 16.
+ * Empty children have no box and no mask bit (the traversal neither tests
+ * nor loads them). Bound k of a box is sgrt_qbox_bound(o_k, q, s_k) =
+ * o_k + (float)q * s_k with s_k = 2^(e_k - 127), e_k = byte k of exps
+ * (1..254, a normal float; the product is exact, the sum one rounding).
+ * Ylitie, Karras and Laine (2017) quantise child boxes this way.
+ * The builder rounds every bound outward on these very floats
+ * (sg_bounds.c, sgb_qbox_encode, which proves it): a child's decoded box
+ * holds every reference box below it. */
+#define SGRT_SGB_UNIT_FLOATS 4u    /**< floats per unit of the record index (16 bytes) */
+#define SGRT_SGB_HEAD_UNITS 2u     /**< units of sgrt_sgb_head */
+#define SGRT_QBOX_BYTES 6u         /**< bytes of one quantised box */
+#define SGRT_QBOX_MAX 255u         /**< largest quantised coordinate */
+
+/** Head of an SG-B inner node's record (see above). 32 bytes. */
+typedef struct sgrt_sgb_head {
+    sgrt_f32 p0, p1;   /**< bounding planes along the split axis (the SG's) */
+    sgrt_u32 mask;     /**< bit c: child c is not empty (has a box) */
+    sgrt_u32 exps;     /**< bits 8k..8k+7: biased exponent of the frame's scale along axis k */
+    sgrt_f32 ox, oy, oz; /**< the frame's origin */
+    sgrt_u32 pad;      /**< 0 */
+} sgrt_sgb_head;
+
+/** Scale 2^(e - 127) of biased exponent e (1..254). */
+SGRT_DEVICE_FORCEINLINE float sgrt_qbox_scale(sgrt_u32 exps, sgrt_u32 axis)
+{
+    sgrt_u32 e = (exps >> (8u * axis)) & 0xFFu;
+#ifdef __OPENCL_C_VERSION__
+    return as_float(e << 23);
+#else
+    union { uint32_t u; float f; } x;
+    x.u = e << 23;
+    return x.f;
+#endif
+}
+/** Bound of quantised coordinate q (0..255) in a frame with origin o and
+ *  scale s: o + q s, multiplied then added (contraction is off on both
+ *  sides), so host and kernels get the same float. */
+SGRT_DEVICE_FORCEINLINE float sgrt_qbox_bound(float o, sgrt_u32 q, float s) { return o + (float)q * s; }
+/** Offset, in floats, of record `plane` in the planes array. */
+SGRT_DEVICE sgrt_u32 sgrt_sgb_record_offset(sgrt_u32 plane)
+{
+    return SGRT_SG_PLANE_HEADER + SGRT_SGB_UNIT_FLOATS * plane;
+}
+/** Units of a record with k boxes. */
+SGRT_DEVICE sgrt_u32 sgrt_sgb_record_units(sgrt_u32 k)
+{
+    return SGRT_SGB_HEAD_UNITS + (SGRT_QBOX_BYTES * k + 15u) / 16u;
+}
+/* ---- end of SG-B layout ---- */
+
 /* ---- LSG layout ---------------------------------------------------------
  * Loose Splitted Grid (docs/lsg.md; seed "Loose Splitted Grid
  * I/II"; host/accel/lsg*.c, kernels/accel_lsg.h). Node words are those of
@@ -551,13 +622,14 @@ SGRT_DEVICE sgrt_u32 sgrt_lsg_plane_offset(sgrt_u32 node)
 #define SGRT_LAYOUT_PROBE_LIST(S, O)                                                        \
     S(sgrt_float4) S(sgrt_uint4) S(sgrt_ray) S(sgrt_hit) S(sgrt_triangle) S(sgrt_material) \
     S(sgrt_point_light) S(sgrt_camera) S(sgrt_frame) S(sgrt_counters)                      \
-    S(sgrt_bvh_node) S(sgrt_bvh_pair) S(sgrt_kd_node)                                      \
+    S(sgrt_bvh_node) S(sgrt_bvh_pair) S(sgrt_kd_node) S(sgrt_sgb_head)                     \
     O(sgrt_ray, dx) O(sgrt_ray, tmax) O(sgrt_hit, prim) O(sgrt_triangle, v2)                \
     O(sgrt_material, flags) O(sgrt_point_light, intensity) O(sgrt_camera, size)            \
     O(sgrt_frame, ambient) O(sgrt_frame, kd0) O(sgrt_counters, node_bytes)                 \
     O(sgrt_bvh_node, word0) O(sgrt_bvh_node, hi_x) O(sgrt_bvh_node, word1)                 \
     O(sgrt_bvh_pair, hi_x) O(sgrt_bvh_pair, lo_y) O(sgrt_bvh_pair, lo_z)                   \
-    O(sgrt_bvh_pair, word0) O(sgrt_bvh_pair, word1) O(sgrt_kd_node, word1)
+    O(sgrt_bvh_pair, word0) O(sgrt_bvh_pair, word1) O(sgrt_kd_node, word1)                  \
+    O(sgrt_sgb_head, mask) O(sgrt_sgb_head, ox) O(sgrt_sgb_head, pad)
 /** Words the probe kernel may write; the last holds the entry count. */
 #define SGRT_LAYOUT_PROBE_WORDS 64u
 

@@ -1,0 +1,229 @@
+/* accel_sgb.h — SG-B traversal: the SG-SAH with every cell bounded on all
+ * three axes ("SG-B layout" in sgrt/layout.h; docs/design.md §3). Fulfils
+ * the contract of accel_brute.h, single-ray and packet kernels.
+ *
+ * Buffers: the SG's (nodes, indices, planes); the planes array holds one
+ * record per inner node: the SG's two planes, a mask of the non-empty
+ * children, a quantisation frame and a 6-byte box per non-empty child.
+ *
+ * Per inner node, as the SG (accel_sg.h): the two planes clip [tn, tf] and
+ * the entry and exit cells follow from the study's formula,
+ * cell = floor(((o + d t) - p0) / width), clamped and widened; then each
+ * cell of that range is visited far to near: an empty one (its mask bit
+ * clear) costs nothing, not even its node's load; a non-empty one gets its
+ * slab interval and then its decoded box clips it (the SG family's widened
+ * slab, sg_common.h; a ray parallel to an axis is tested by its origin).
+ * The nearest cell the ray still enters is descended into, the others are
+ * pushed, so a popped cell's tn is that of its box, not of its slab, and
+ * the early out of the pop skips it sooner.
+ *
+ * No false cull: the decoded box of a child holds every reference box
+ * below it (the outward rounding is proved in host/accel/sg_bounds.c), a
+ * reference box holds its triangle's part inside the cell's padded slab
+ * (host/accel/sg_internal.h), and the slab test only widens; so a hit
+ * point that the SG's traversal reaches in a cell lies in the cell's box
+ * and its t in the clipped interval.
+ *
+ * Stack bound: a node pushes at most (cells in its range) - 1 <= r - 1
+ * entries, the SG's rule, so the builder's bound (sg.c, stats.max_stack,
+ * passed as SGRT_STACK_SIZE) holds for both kernels. */
+#ifndef SGRT_K_ACCEL_SGB_H
+#define SGRT_K_ACCEL_SGB_H
+
+#define SGRT_SG_BOUNDED 1
+#include "accel_sg.h"
+
+/** Bytes of a record's head and of one box, for the node-byte counter. */
+#define SGRT_SGB_HEAD_BYTES 32
+#define SGRT_SGB_BOX_BYTES 6
+
+/** The box of a child (its 6 bytes at q, in the frame of origin fr.xyz and
+ *  exponents exps) clips [*cn, *cf]; returns 0 when the ray misses it. */
+SGRT_DEVICE_FORCEINLINE int sgrt_sgb_box(const sgrt_kray *ray, __global const uchar *q, float4 fr, uint exps,
+                                         float *cn, float *cf)
+{
+    float o[3] = {ray->org.x, ray->org.y, ray->org.z};
+    float iv[3] = {ray->inv.x, ray->inv.y, ray->inv.z};
+    float fo[3] = {fr.x, fr.y, fr.z};
+    for (uint k = 0; k < 3u; ++k) {
+        float s = sgrt_qbox_scale(exps, k);
+        float lo = sgrt_qbox_bound(fo[k], q[k], s), hi = sgrt_qbox_bound(fo[k], q[3u + k], s);
+        if (isinf(iv[k])) {
+            if (o[k] < lo || o[k] > hi)
+                return 0;
+        } else if (!sgrt_sg_slab(o[k], iv[k], lo, hi, *cn, *cf, cn, cf)) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/** sg_common.h hook: the cells from the entry to the exit cell, each
+ *  non-empty one culled by its box; all survivors but the nearest pushed
+ *  (at most r - 1), the nearest returned. */
+SGRT_DEVICE_FORCEINLINE uint sgrt_sg_inner_step(const sgrt_kray *ray, __global const uint2 *nodes,
+                                                __global const float *planes, uint2 nd, float *tn, float *tf,
+                                                sgrt_sg_entry *stack, int *sp SGRT_CTR_PARAM)
+{
+    (void)nodes;
+    uint axis = sgrt_sg_axis(nd.x), res = sgrt_sg_res(nd.x);
+    __global const float *rec = planes + sgrt_sgb_record_offset(sgrt_sg_plane(nd.x));
+    float4 h0 = vload4(0, rec), fr = vload4(1, rec);
+    SGRT_COUNT(node_bytes, SGRT_SGB_HEAD_BYTES);
+    float p0 = h0.x, p1 = h0.y;
+    uint mask = as_uint(h0.z), exps = as_uint(h0.w);
+    __global const uchar *boxes = (__global const uchar *)(rec + 4 * SGRT_SGB_HEAD_UNITS);
+    float o = sgrt_comp(ray->org, (int)axis), d = sgrt_comp(ray->dir, (int)axis);
+    float iv = sgrt_comp(ray->inv, (int)axis);
+    int first, last, step;
+    if (!sgrt_sg_cells(o, d, iv, p0, p1, res, tn, tf, &first, &last, &step))
+        return SGRT_SG_NONE;
+    float w = sgrt_sg_cell_width(p0, p1, res);
+    uint child0 = nd.y;
+    uint near_node = SGRT_SG_NONE;
+    float near_tn = 0.0f, near_tf = 0.0f;
+    for (int c = last;; c -= step) {
+        float cn, cf;
+        if (((mask >> (uint)c) & 1u) && sgrt_sg_cell_interval(o, iv, p0, p1, w, res, c, *tn, *tf, &cn, &cf)) {
+            uint b = popcount(mask & ((1u << (uint)c) - 1u));
+            SGRT_COUNT(node_bytes, SGRT_SGB_BOX_BYTES);
+            if (sgrt_sgb_box(ray, boxes + SGRT_QBOX_BYTES * b, fr, exps, &cn, &cf)) {
+                if (near_node != SGRT_SG_NONE)
+                    sgrt_sg_push(stack, sp, near_node, near_tn, near_tf SGRT_CTR_ARG);
+                near_node = child0 + (uint)c;
+                near_tn = cn;
+                near_tf = cf;
+            }
+        }
+        if (c == first)
+            break;
+    }
+    if (near_node != SGRT_SG_NONE) {
+        *tn = near_tn;
+        *tf = near_tf;
+    }
+    return near_node;
+}
+
+/** The box test of sgrt_sgb_box lane by lane for the lanes in m; returns
+ *  the lanes that enter the box. crossing: no valid lane is parallel to an
+ *  axis (a constant at each call). */
+SGRT_DEVICE_FORCEINLINE int16 sgrt_sgb_box16(const sgrt_kpacket *p, __global const uchar *q, float4 fr, uint exps,
+                                             int16 m, float16 *cn, float16 *cf, int crossing)
+{
+    for (uint k = 0; k < 3u; ++k) {
+        float fo = k == 0u ? fr.x : (k == 1u ? fr.y : fr.z);
+        float s = sgrt_qbox_scale(exps, k);
+        float lo = sgrt_qbox_bound(fo, q[k], s), hi = sgrt_qbox_bound(fo, q[3u + k], s);
+        float16 o = sgrt_lanes16(p->ox, p->oy, p->oz, k);
+        float16 iv = sgrt_lanes16(p->ix, p->iy, p->iz, k);
+        float16 a, b;
+        int16 in = sgrt_sg_slab16(o, iv, lo, hi, *cn, *cf, &a, &b);
+        if (crossing) {
+            m &= in;
+            *cn = a;
+            *cf = b;
+        } else {
+            int16 par = isinf(iv);
+            m &= select(in, (o >= (float16)lo) & (o <= (float16)hi), par);
+            *cn = select(a, *cn, par);
+            *cf = select(b, *cf, par);
+        }
+    }
+    return m;
+}
+
+/** The packet step below; crossing as in accel_sg.h. */
+SGRT_DEVICE_FORCEINLINE uint sgrt_sgb_inner_step16_at(const sgrt_kpacket *p, __global const float *planes, uint2 nd,
+                                                      float16 *tn, float16 *tf, int16 *live, sgrt_sg_stack16 *s,
+                                                      int *sp, int crossing SGRT_CTR_PARAM)
+{
+    const float16 inf = (float16)INFINITY, ninf = (float16)(-INFINITY);
+    uint axis = sgrt_sg_axis(nd.x), res = sgrt_sg_res(nd.x);
+    __global const float *rec = planes + sgrt_sgb_record_offset(sgrt_sg_plane(nd.x));
+    float4 h0 = vload4(0, rec), fr = vload4(1, rec);
+    SGRT_COUNT(node_bytes, SGRT_SGB_HEAD_BYTES);
+    float p0 = h0.x, p1 = h0.y;
+    uint mask = as_uint(h0.z), exps = as_uint(h0.w);
+    __global const uchar *boxes = (__global const uchar *)(rec + 4 * SGRT_SGB_HEAD_UNITS);
+    float16 o = sgrt_lanes16(p->ox, p->oy, p->oz, axis);
+    float16 d = sgrt_lanes16(p->dx, p->dy, p->dz, axis);
+    float16 iv = sgrt_lanes16(p->ix, p->iy, p->iz, axis);
+    float inv_w = (float)res / (p1 - p0);
+    float w = sgrt_sg_cell_width(p0, p1, res);
+    int16 par = crossing ? (int16)0 : isinf(iv);
+    /* the cell ranges: accel_sg.h's packet step, lane by lane */
+    int16 inside = (o >= (float16)p0) & (o <= (float16)p1);
+    float16 up_ = (o - (float16)p0) * (float16)inv_w;
+    float16 dup =
+        (fabs(o) + (float16)fabs(p0)) * (float16)SGRT_SG_EPS_X * (float16)inv_w + (float16)SGRT_SG_EPS_CELL;
+    float16 a, b;
+    sgrt_sg_slab16(o, iv, p0, p1, *tn, *tf, &a, &b);
+    float16 xa = o + d * a, xb = o + d * b;
+    float16 du = (fabs(o) + fabs(d) * sgrt_sg_max16(fabs(a), fabs(b)) + (float16)fabs(p0)) *
+                     (float16)SGRT_SG_EPS_X * (float16)inv_w +
+                 (float16)SGRT_SG_EPS_CELL;
+    float16 ua = (xa - (float16)p0) * (float16)inv_w, ub = (xb - (float16)p0) * (float16)inv_w;
+    int16 pos = d > (float16)0.0f;
+    int16 first = select(sgrt_sg_cell16(ua + du, res), sgrt_sg_cell16(ua - du, res), pos);
+    int16 last = select(sgrt_sg_cell16(ub - du, res), sgrt_sg_cell16(ub + du, res), pos);
+    int16 pfirst = sgrt_sg_cell16(up_ - dup, res), plast = sgrt_sg_cell16(up_ + dup, res);
+    int16 valid = *live & select(a <= b, inside, par);
+    *tn = select(a, *tn, par);
+    *tf = select(b, *tf, par);
+    int16 clo = select(min(first, last), pfirst, par), chi = select(max(first, last), plast, par);
+    if (!sgrt_any16(valid))
+        return SGRT_SG_NONE;
+    int cmin = sgrt_hmin16(select((int16)1000, clo, valid));
+    int cmax = sgrt_hmax16(select((int16)-1, chi, valid));
+    int step = sgrt_ascending16(valid & pos & ~par, valid & ~pos & ~par) ? 1 : -1;
+    int cfirst = step > 0 ? cmin : cmax, clast = step > 0 ? cmax : cmin;
+    uint child0 = nd.y;
+    uint near_node = SGRT_SG_NONE;
+    float16 near_tn = inf, near_tf = ninf;
+    for (int c = clast;; c -= step) {
+        if ((mask >> (uint)c) & 1u) {
+            float16 cn, cf;
+            sgrt_sg_slab16(o, iv, sgrt_sg_boundary(p0, p1, w, c, res), sgrt_sg_boundary(p0, p1, w, c + 1, res),
+                           *tn, *tf, &cn, &cf);
+            cn = select(cn, *tn, par);
+            cf = select(cf, *tf, par);
+            int16 m = valid & ((int16)c >= clo) & ((int16)c <= chi) & (cn <= cf);
+            if (sgrt_any16(m)) {
+                uint bi = popcount(mask & ((1u << (uint)c) - 1u));
+                SGRT_COUNT(node_bytes, SGRT_SGB_BOX_BYTES);
+                m = sgrt_sgb_box16(p, boxes + SGRT_QBOX_BYTES * bi, fr, exps, m, &cn, &cf, crossing);
+                if (sgrt_any16(m)) {
+                    if (near_node != SGRT_SG_NONE)
+                        sgrt_sg_push16(s, sp, near_node, near_tn, near_tf SGRT_CTR_ARG);
+                    near_node = child0 + (uint)c;
+                    near_tn = select(inf, cn, m);
+                    near_tf = select(ninf, cf, m);
+                }
+            }
+        }
+        if (c == cfirst)
+            break;
+    }
+    if (near_node != SGRT_SG_NONE) {
+        *live = near_tn <= near_tf;
+        *tn = near_tn;
+        *tf = near_tf;
+    }
+    return near_node;
+}
+
+/** sg_common.h hook, packet: the union of the valid lanes' cell ranges,
+ *  front to back by the lanes' majority direction, each non-empty cell
+ *  culled lane by lane by its box; all survivors but the nearest pushed. */
+SGRT_DEVICE_FORCEINLINE uint sgrt_sg_inner_step16(const sgrt_kpacket *p, __global const uint2 *nodes,
+                                                  __global const float *planes, uint2 nd, float16 *tn, float16 *tf,
+                                                  int16 *live, sgrt_sg_stack16 *s, int *sp SGRT_CTR_PARAM)
+{
+    (void)nodes;
+    if (p->crossing)
+        return sgrt_sgb_inner_step16_at(p, planes, nd, tn, tf, live, s, sp, 1 SGRT_CTR_ARG);
+    return sgrt_sgb_inner_step16_at(p, planes, nd, tn, tf, live, s, sp, 0 SGRT_CTR_ARG);
+}
+
+#endif
