@@ -57,6 +57,10 @@ done
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 export clang src work nv_target amd_target
+# every device structure: ids 0 .. SGRT_ACCEL_COUNT - 1 of layout.h
+accel_count=$(sed -n 's/^#define SGRT_ACCEL_COUNT \([0-9]*\)u.*/\1/p' "$src/include/sgrt/layout.h")
+[ -n "$accel_count" ] || { echo "gpu-compile: no SGRT_ACCEL_COUNT in $src/include/sgrt/layout.h" >&2; exit 2; }
+accel_ids=$(seq 0 $((accel_count - 1)))
 
 # build_one TARGET(nv|amd) ACCEL MASK STACK [EXTRA...]: IR and assembly of
 # one program; writes $tag.fail with the reason when it does not build clean.
@@ -131,7 +135,7 @@ if [ "$mode" = check ]; then
     for t in nv amd; do
         x="$nv_x"
         [ "$t" = amd ] && x="$amd_x"
-        for accel in 0 1 2 3 4 5 6; do
+        for accel in $accel_ids; do
             # no trailing blank: xargs -L would join the next line to it
             echo "$t $accel 0x0 24${x:+ $x}"
             echo "$t $accel 0x80 32${x:+ $x}"
@@ -153,13 +157,13 @@ if [ "$have_clc" -eq 0 ]; then
         "(apt-get install libclc-15)" >&2
     exit 2
 fi
-names=(brute sg sg-sah lsg lsg-sah bvh kd)
+names=(brute sg sg-sah lsg lsg-sah bvh kd sg-sah-b)
 # The feature mask a structure's programs get in the report: leaf-ordered
 # triangles for LSG, LSG-SAH and BVH (host/accel/accel.c), none otherwise.
 report_mask() {
     case $1 in 3 | 4 | 5) echo 0x80 ;; *) echo 0x0 ;; esac
 }
-for accel in 0 1 2 3 4 5 6; do
+for accel in $accel_ids; do
     echo "nv $accel $(report_mask "$accel") 32 -march=sm_80 $nv_clc"
     echo "amd $accel $(report_mask "$accel") 32 $amd_clc"
 done >"$work/jobs"
@@ -171,7 +175,7 @@ printf '| structure | kernel | gfx900 VGPRs | gfx900 scratch B | gfx900 waves/SI
 printf '\n|---|---|---|---|---|'
 [ "$have_ptxas" -eq 1 ] && printf -- '---|---|---|'
 printf '\n'
-for accel in 0 1 2 3 4 5 6; do
+for accel in $accel_ids; do
     mask=$(report_mask "$accel")
     amd="$work/amd_a${accel}_f${mask}_s32.s"
     nv="$work/nv_a${accel}_f${mask}_s32.s"
