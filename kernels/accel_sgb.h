@@ -37,25 +37,40 @@
 #define SGRT_SGB_HEAD_BYTES 32
 #define SGRT_SGB_BOX_BYTES 6
 
-/** The box of a child (its 6 bytes at q, in the frame of origin fr.xyz and
- *  exponents exps) clips [*cn, *cf]; returns 0 when the ray misses it. */
-SGRT_DEVICE_FORCEINLINE int sgrt_sgb_box(const sgrt_kray *ray, __global const uchar *q, float4 fr, uint exps,
+/** The frame of a node's boxes: origin and the three scales, decoded once
+ *  per node. */
+typedef struct sgrt_sgb_frame {
+    float ox, oy, oz, sx, sy, sz;
+} sgrt_sgb_frame;
+
+SGRT_DEVICE_FORCEINLINE sgrt_sgb_frame sgrt_sgb_frame_load(float4 fr, uint exps)
+{
+    sgrt_sgb_frame f = {fr.x, fr.y, fr.z, sgrt_qbox_scale(exps, 0u), sgrt_qbox_scale(exps, 1u),
+                        sgrt_qbox_scale(exps, 2u)};
+    return f;
+}
+
+/** One axis of a box test: bounds ql, qh in the frame (origin fo, scale
+ *  s) clip [*cn, *cf]; a ray parallel to the axis (iv = +-inf) is tested
+ *  by its origin. Returns 0 when the ray misses the slab. */
+SGRT_DEVICE_FORCEINLINE int sgrt_sgb_axis(float o, float iv, float fo, float s, uint ql, uint qh, float *cn,
+                                          float *cf)
+{
+    float lo = sgrt_qbox_bound(fo, ql, s), hi = sgrt_qbox_bound(fo, qh, s);
+    if (isinf(iv))
+        return o >= lo && o <= hi;
+    return sgrt_sg_slab(o, iv, lo, hi, *cn, *cf, cn, cf);
+}
+
+/** The box of a child (its 6 bytes at q, in frame f) clips [*cn, *cf];
+ *  returns 0 when the ray misses it. Axes x, y, z in turn, each written
+ *  out (a loop over the axes kept its operands in stack arrays). */
+SGRT_DEVICE_FORCEINLINE int sgrt_sgb_box(const sgrt_kray *ray, __global const uchar *q, const sgrt_sgb_frame *f,
                                          float *cn, float *cf)
 {
-    float o[3] = {ray->org.x, ray->org.y, ray->org.z};
-    float iv[3] = {ray->inv.x, ray->inv.y, ray->inv.z};
-    float fo[3] = {fr.x, fr.y, fr.z};
-    for (uint k = 0; k < 3u; ++k) {
-        float s = sgrt_qbox_scale(exps, k);
-        float lo = sgrt_qbox_bound(fo[k], q[k], s), hi = sgrt_qbox_bound(fo[k], q[3u + k], s);
-        if (isinf(iv[k])) {
-            if (o[k] < lo || o[k] > hi)
-                return 0;
-        } else if (!sgrt_sg_slab(o[k], iv[k], lo, hi, *cn, *cf, cn, cf)) {
-            return 0;
-        }
-    }
-    return 1;
+    return sgrt_sgb_axis(ray->org.x, ray->inv.x, f->ox, f->sx, q[0], q[3], cn, cf) &&
+           sgrt_sgb_axis(ray->org.y, ray->inv.y, f->oy, f->sy, q[1], q[4], cn, cf) &&
+           sgrt_sgb_axis(ray->org.z, ray->inv.z, f->oz, f->sz, q[2], q[5], cn, cf);
 }
 
 /** sg_common.h hook: the cells from the entry to the exit cell, each
@@ -71,7 +86,8 @@ SGRT_DEVICE_FORCEINLINE uint sgrt_sg_inner_step(const sgrt_kray *ray, __global c
     float4 h0 = vload4(0, rec), fr = vload4(1, rec);
     SGRT_COUNT(node_bytes, SGRT_SGB_HEAD_BYTES);
     float p0 = h0.x, p1 = h0.y;
-    uint mask = as_uint(h0.z), exps = as_uint(h0.w);
+    uint mask = as_uint(h0.z);
+    sgrt_sgb_frame fb = sgrt_sgb_frame_load(fr, as_uint(h0.w));
     __global const uchar *boxes = (__global const uchar *)(rec + 4 * SGRT_SGB_HEAD_UNITS);
     float o = sgrt_comp(ray->org, (int)axis), d = sgrt_comp(ray->dir, (int)axis);
     float iv = sgrt_comp(ray->inv, (int)axis);
@@ -87,7 +103,7 @@ SGRT_DEVICE_FORCEINLINE uint sgrt_sg_inner_step(const sgrt_kray *ray, __global c
         if (((mask >> (uint)c) & 1u) && sgrt_sg_cell_interval(o, iv, p0, p1, w, res, c, *tn, *tf, &cn, &cf)) {
             uint b = popcount(mask & ((1u << (uint)c) - 1u));
             SGRT_COUNT(node_bytes, SGRT_SGB_BOX_BYTES);
-            if (sgrt_sgb_box(ray, boxes + SGRT_QBOX_BYTES * b, fr, exps, &cn, &cf)) {
+            if (sgrt_sgb_box(ray, boxes + SGRT_QBOX_BYTES * b, &fb, &cn, &cf)) {
                 if (near_node != SGRT_SG_NONE)
                     sgrt_sg_push(stack, sp, near_node, near_tn, near_tf SGRT_CTR_ARG);
                 near_node = child0 + (uint)c;
@@ -105,32 +121,34 @@ SGRT_DEVICE_FORCEINLINE uint sgrt_sg_inner_step(const sgrt_kray *ray, __global c
     return near_node;
 }
 
+/** One axis of sgrt_sgb_box16 (sgrt_sgb_axis lane by lane): returns the
+ *  lanes of m that enter the slab. */
+SGRT_DEVICE_FORCEINLINE int16 sgrt_sgb_axis16(float16 o, float16 iv, float fo, float s, uint ql, uint qh, int16 m,
+                                              float16 *cn, float16 *cf, int crossing)
+{
+    float lo = sgrt_qbox_bound(fo, ql, s), hi = sgrt_qbox_bound(fo, qh, s);
+    float16 a, b;
+    int16 in = sgrt_sg_slab16(o, iv, lo, hi, *cn, *cf, &a, &b);
+    if (crossing) {
+        *cn = a;
+        *cf = b;
+        return m & in;
+    }
+    int16 par = isinf(iv);
+    *cn = select(a, *cn, par);
+    *cf = select(b, *cf, par);
+    return m & select(in, (o >= (float16)lo) & (o <= (float16)hi), par);
+}
+
 /** The box test of sgrt_sgb_box lane by lane for the lanes in m; returns
  *  the lanes that enter the box. crossing: no valid lane is parallel to an
  *  axis (a constant at each call). */
-SGRT_DEVICE_FORCEINLINE int16 sgrt_sgb_box16(const sgrt_kpacket *p, __global const uchar *q, float4 fr, uint exps,
+SGRT_DEVICE_FORCEINLINE int16 sgrt_sgb_box16(const sgrt_kpacket *p, __global const uchar *q, const sgrt_sgb_frame *f,
                                              int16 m, float16 *cn, float16 *cf, int crossing)
 {
-    for (uint k = 0; k < 3u; ++k) {
-        float fo = k == 0u ? fr.x : (k == 1u ? fr.y : fr.z);
-        float s = sgrt_qbox_scale(exps, k);
-        float lo = sgrt_qbox_bound(fo, q[k], s), hi = sgrt_qbox_bound(fo, q[3u + k], s);
-        float16 o = sgrt_lanes16(p->ox, p->oy, p->oz, k);
-        float16 iv = sgrt_lanes16(p->ix, p->iy, p->iz, k);
-        float16 a, b;
-        int16 in = sgrt_sg_slab16(o, iv, lo, hi, *cn, *cf, &a, &b);
-        if (crossing) {
-            m &= in;
-            *cn = a;
-            *cf = b;
-        } else {
-            int16 par = isinf(iv);
-            m &= select(in, (o >= (float16)lo) & (o <= (float16)hi), par);
-            *cn = select(a, *cn, par);
-            *cf = select(b, *cf, par);
-        }
-    }
-    return m;
+    m = sgrt_sgb_axis16(p->ox, p->ix, f->ox, f->sx, q[0], q[3], m, cn, cf, crossing);
+    m = sgrt_sgb_axis16(p->oy, p->iy, f->oy, f->sy, q[1], q[4], m, cn, cf, crossing);
+    return sgrt_sgb_axis16(p->oz, p->iz, f->oz, f->sz, q[2], q[5], m, cn, cf, crossing);
 }
 
 /** The packet step below; crossing as in accel_sg.h. */
@@ -144,7 +162,8 @@ SGRT_DEVICE_FORCEINLINE uint sgrt_sgb_inner_step16_at(const sgrt_kpacket *p, __g
     float4 h0 = vload4(0, rec), fr = vload4(1, rec);
     SGRT_COUNT(node_bytes, SGRT_SGB_HEAD_BYTES);
     float p0 = h0.x, p1 = h0.y;
-    uint mask = as_uint(h0.z), exps = as_uint(h0.w);
+    uint mask = as_uint(h0.z);
+    sgrt_sgb_frame fb = sgrt_sgb_frame_load(fr, as_uint(h0.w));
     __global const uchar *boxes = (__global const uchar *)(rec + 4 * SGRT_SGB_HEAD_UNITS);
     float16 o = sgrt_lanes16(p->ox, p->oy, p->oz, axis);
     float16 d = sgrt_lanes16(p->dx, p->dy, p->dz, axis);
@@ -192,7 +211,7 @@ SGRT_DEVICE_FORCEINLINE uint sgrt_sgb_inner_step16_at(const sgrt_kpacket *p, __g
             if (sgrt_any16(m)) {
                 uint bi = popcount(mask & ((1u << (uint)c) - 1u));
                 SGRT_COUNT(node_bytes, SGRT_SGB_BOX_BYTES);
-                m = sgrt_sgb_box16(p, boxes + SGRT_QBOX_BYTES * bi, fr, exps, m, &cn, &cf, crossing);
+                m = sgrt_sgb_box16(p, boxes + SGRT_QBOX_BYTES * bi, &fb, m, &cn, &cf, crossing);
                 if (sgrt_any16(m)) {
                     if (near_node != SGRT_SG_NONE)
                         sgrt_sg_push16(s, sp, near_node, near_tn, near_tf SGRT_CTR_ARG);

@@ -65,7 +65,10 @@ SEED_VIII = {"Head": (273, 2276, 4109), "Sponza": (2300, 37709, 65835), "Sibenik
              "Dragon": (37336, 705242, None)}  # kB at depth 4, 11, 18 (Dragon 18: > 1,500,000 kB)
 SCENES = [("head", "Head"), ("crytek-sponza", "Sponza"), ("dabrovic-sponza", None), ("sibenik", "Sibenik"),
           ("stanford-dragon", "Dragon")]
-ACCELS = ["sg", "sg-sah", "lsg", "lsg-sah", "bvh", "kd", "embree"]
+ACCELS = ["sg", "sg-sah", "lsg", "lsg-sah", "bvh", "kd", "sg-sah-b", "embree"]
+# Structures beyond the seed's (docs/design.md §3): their own table of
+# counters per primary ray against SG-SAH and the BVH, and a paired table.
+BOUNDED = ["sg-sah-b"]
 
 
 def load(path):
@@ -292,9 +295,15 @@ def main():
                     for i, c in enumerate(SEED_COLS[:4])) + "; " + "; ".join(
                     f"{c.upper()} push {vii[i][0]:,} pop {vii[i][1]:,} stack {vii[i][2]} MB node {vii[i][3]} MB"
                     for i, c in enumerate(SEED_COLS[:4] + ["bvh"])) + ".\n")
+        per_ray_counters(md, rec, cols)
         plot_bars(a.out, scene, cols, row)
+        if plot_memory_time(a.out, scene, cols, row):
+            md.append(f"\nMemory against time: [plots/{scene}-memory-time.png](plots/{scene}-memory-time.png) "
+                      "(x bytes per triangle, y nanoseconds per ray = 1000 / Mrays/s; primary single, primary "
+                      "packet, diffuse single; every structure and Embree).\n")
 
     paired_table(md, a.inp, a.out)
+    bounded_paired_table(md, a.inp)
 
     if ratio_rows:
         md.append("\n## Ratios against the seed (machine-independent)\n")
@@ -391,6 +400,120 @@ def paired_table(md, inp, out):
         md.append(f"| {scene} | {n} | " + " | ".join(cells) + " |")
     with open(os.path.join(out, "results-paired.json"), "w") as f:
         json.dump({scene: {p[3]: v for p, v in zip(PAIRED, ratios)} for scene, _, ratios in rows}, f, indent=1)
+
+
+def per_ray_counters(md, rec, cols):
+    """Counters per primary ray of the single-ray kernels (the statistics
+    build's totals over the primary ray set divided by its rays) for the
+    bounded variants beside SG-SAH and the BVH."""
+    show = [c for c in ["sg-sah"] + BOUNDED + ["bvh"] if c in cols]
+    if not any(c in cols for c in BOUNDED):
+        return
+    rows = []
+    for c in show:
+        r = next((r for r in rec if r["accel"] == c and r["mode"] == "primary" and r["kernel"] == "single"
+                  and "pit" in r), None)
+        if r and r.get("rays"):
+            n = r["rays"]
+            rows.append(f"| {c.upper()} | " + " | ".join(f"{r[k] / n:.2f}" for k in
+                        ["pit", "tin", "tln", "push", "pop"]) + f" | {r['node_bytes'] / n:.1f} | "
+                        f"{r['stack_bytes'] / n:.1f} |")
+    if rows:
+        md.append("\nCounters per primary ray (single-ray kernels, statistics build):\n")
+        md.append("| accel | pit | tin | tln | push | pop | node B | stack B |")
+        md.append("|---|---|---|---|---|---|---|---|")
+        md.extend(rows)
+
+
+def bounded_paired_table(md, inp):
+    """scripts/bench-pair.sh records (<in>/pair-*.jsonl: a bounded variant
+    and the BVH timed in one process, rounds of processes): per scene, mode
+    and kernel the median over the processes of the ratio of Mrays/s, with
+    the smallest and largest, and the bytes per triangle of both."""
+    recs = []
+    for p in sorted(glob.glob(os.path.join(inp, "pair-*.jsonl"))):
+        with open(p) as f:
+            recs += [json.loads(line) for line in f if line.strip()]
+    if not recs:
+        return
+    by = {}
+    for r in recs:
+        by.setdefault((r["pair_build"], r["scene"], r["mode"], r["kernel"], r["pair_round"]), {})[r["accel"]] = r
+    cells = {}
+    for (b, sc, mode, kern, _), d in by.items():
+        for c in BOUNDED:
+            if c in d and "bvh" in d and "mrays_per_s" in d[c] and "mrays_per_s" in d["bvh"]:
+                cells.setdefault((c, sc, mode, kern), []).append(d)
+    if not cells:
+        return
+    dev = sorted({r.get("device", "?") for r in recs})
+    loads = [r["pair_load"] for r in recs if "pair_load" in r]
+    md.append("\n## Bounded variants against the BVH, paired\n")
+    md.append("Each process (`scripts/bench-pair.sh`) builds and times the variant and the BVH one after the other "
+              "on the same rays; a cell is the median over the processes of the ratio of Mrays/s (variant / BVH) "
+              "with the smallest and largest in brackets. Target (docs/experiments.md \"Bounded cells\"): >= 0.9 "
+              "on primary rays for both kernels and >= 0.8 on diffuse single rays, at <= 0.6 of the BVH's bytes "
+              f"per triangle. Device: {', '.join(dev)}; load average (1 min) at the processes' starts "
+              f"{min(loads):.2f} to {max(loads):.2f}.\n" if loads else "")
+    md.append("| accel | scene | processes | primary single | primary packet | diffuse single | B/tri (variant / BVH) |")
+    md.append("|---|---|---|---|---|---|---|")
+    keys = sorted({(c, sc) for (c, sc, _, _) in cells})
+    for c, sc in keys:
+        out, n, bpt = [], 0, "n/m"
+        for mode, kern in [("primary", "single"), ("primary", "packet"), ("diffuse", "single")]:
+            v = cells.get((c, sc, mode, kern), [])
+            if not v:
+                out.append("n/m")
+                continue
+            n = max(n, len(v))
+            rt = [d[c]["mrays_per_s"] / d["bvh"]["mrays_per_s"] for d in v]
+            out.append(f"{statistics.median(rt):.3f} ({min(rt):.3f}, {max(rt):.3f})")
+            t = v[0][c]["triangles"]
+            bpt = f"{v[0][c]['mem_bytes'] / t:.2f} / {v[0]['bvh']['mem_bytes'] / t:.2f}"
+        name = os.path.basename(sc).replace(".json", "")
+        md.append(f"| {c.upper()} | {name} | {n} | " + " | ".join(out) + f" | {bpt} |")
+
+
+def plot_memory_time(out, scene, cols, row):
+    """Memory against time per scene: x bytes per triangle (log), y ns per
+    ray (1000 / Mrays/s), one colour per structure, one marker per figure."""
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return False
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    colours = plt.get_cmap("tab10")
+    drawn = False
+    for i, c in enumerate(cols):
+        x = row[c]["bpt"]
+        if not isinstance(x, (int, float)) or x <= 0:
+            continue
+        for key, marker, label in [("prim1", "o", "primary single"), ("primP", "s", "primary packet"),
+                                   ("diff1", "^", "diffuse single")]:
+            v = row[c][key]
+            if isinstance(v, (int, float)) and v > 0:
+                ax.scatter([x], [1000.0 / v], color=colours(i % 10), marker=marker,
+                           label=f"{c.upper()} {label}")
+                drawn = True
+        ys = [1000.0 / row[c][k] for k in ("prim1", "primP", "diff1") if isinstance(row[c][k], (int, float))
+              and row[c][k] > 0]
+        if ys:
+            ax.annotate(c.upper(), (x, max(ys)), textcoords="offset points", xytext=(4, 4), fontsize=7)
+    if not drawn:
+        plt.close(fig)
+        return False
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("bytes per triangle (nodes + indices + planes)")
+    ax.set_ylabel("ns per ray (1000 / Mrays/s)")
+    ax.set_title(f"{scene}: memory against time (o primary single, s primary packet, ^ diffuse single)",
+                 fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "plots", f"{scene}-memory-time.png"), dpi=90)
+    plt.close(fig)
+    return True
 
 
 def plot_bars(out, scene, cols, row):

@@ -30,9 +30,11 @@ static const accel_entry accel_table[SGRT_ACCEL_TYPES] = {
     {SGRT_ACCEL_LSG_SAH, "lsg-sah", sgrt_build_lsg, "accel_lsg.h", {4, 25, 16, 1.0f, 1.0f, 2.0f, 0, 0.0f}},
     {SGRT_ACCEL_BVH, "bvh", sgrt_build_bvh, "accel_bvh.h", {0, 25, 5, 1.0f, 1.0f, 0.0f, 0, 0.05f}},
     {SGRT_ACCEL_KD, "kd", sgrt_build_kd, "accel_kd.h", {0, 25, 2, 1.0f, 1.5f, 0.0f, 0, 0.0f}},
-    /* SG-B: the SG-SAH with cells bounded on three axes; depth and leaf
-     * chosen by the sweep of docs/experiments.md "Bounded cells" */
-    {SGRT_ACCEL_SG_SAH_B, "sg-sah-b", sgrt_build_sg, "accel_sgb.h", {16, 12, 4, 1.0f, 1.0f, 0.0f, 0, 0.0f}},
+    /* SG-B: the SG-SAH with cells bounded on three axes. T = 8: the
+     * traversal cost of the bounded SAH at which the memory is at or below
+     * 0.6 of the BVH's on three of the five scenes; T = 1, 4 and 16 were no
+     * faster within the machine's noise (docs/experiments.md "Bounded cells") */
+    {SGRT_ACCEL_SG_SAH_B, "sg-sah-b", sgrt_build_sg, "accel_sgb.h", {16, 12, 4, 8.0f, 1.0f, 0.0f, 0, 0.0f}},
     {SGRT_ACCEL_EMBREE, "embree", sgrt_build_embree, NULL, {0, 0, 0, 0.0f, 0.0f, 0.0f, 0, 0.0f}},
 };
 

@@ -61,7 +61,7 @@ static const char *usage =
     "  -o OUT.exr         output image (default out.exr); a PNG preview is written beside it\n"
     "  --png OUT.png      PNG preview path (default: OUT with .png)\n"
     "  --half             write half-float EXR channels (default float)\n"
-    "  --accel NAME       bvh (default), brute (the oracle), sg, sg-sah, lsg, lsg-sah, kd\n"
+    "  --accel NAME       bvh (default), brute (the oracle), sg, sg-sah, lsg, lsg-sah, kd, sg-sah-b\n"
     "  --res N --depth N --leaf N --cost-t X --cost-i X --big X --split X --threads N\n"
     "                     structure parameters (sgrt info shows the values used)\n"
     "  --mode MODE        raycast (default) or pathtrace\n"
