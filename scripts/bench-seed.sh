@@ -46,7 +46,7 @@ sgrt="$SGRT_BUILD_DIR/sgrt"
 out="$SGRT_ROOT/out/bench"
 mkdir -p "$out"
 [ "$append" = 1 ] || rm -rf "$out"/*.json "$out"/*.txt "$out/paired"
-accels="${SGRT_BENCH_ACCELS:-$("$sgrt" info --accels | grep -v '^brute$' | paste -sd, -)}"
+accels="${SGRT_BENCH_ACCELS:-$("$sgrt" info --accels | sed 's/ (default)$//' | grep -v '^brute$' | paste -sd, -)}"
 tag=$(echo "$accels" | tr ',' '-')
 if [ "$quick" = 1 ]; then
     size=(--width 256 --height 192); timing=(--runs 3 --warmup 1 --check 128); builds=1

@@ -14,8 +14,10 @@
 #
 #   tests/kernel/gpu-compile.sh CLANG SOURCE_DIR            the check (CTest)
 #   tests/kernel/gpu-compile.sh CLANG SOURCE_DIR --report   resource table
+#   SGRT_GPU_ACCELS="7" tests/kernel/gpu-compile.sh ...    only these ids
 #
-# Check: every structure id (0 brute force .. 6 kD-tree) with no feature bit
+# Check: every structure id (0 .. SGRT_ACCEL_COUNT - 1 of layout.h: brute
+# force .. kD-tree, then the variants beyond the study) with no feature bit
 # at stack depth 24, with SGRT_FEATURE_TRI_ORDER at 32 and with every bit
 # (SGRT_FEATURE_*, include/sgrt/layout.h) at 64 (the generic build's), for
 # both targets; the OpenCL builtins linked from libclc (SGRT_LIBCLC_DIR,
@@ -61,6 +63,8 @@ export clang src work nv_target amd_target
 accel_count=$(sed -n 's/^#define SGRT_ACCEL_COUNT \([0-9]*\)u.*/\1/p' "$src/include/sgrt/layout.h")
 [ -n "$accel_count" ] || { echo "gpu-compile: no SGRT_ACCEL_COUNT in $src/include/sgrt/layout.h" >&2; exit 2; }
 accel_ids=$(seq 0 $((accel_count - 1)))
+# SGRT_GPU_ACCELS="7 8": only these ids (a check of one structure's kernels)
+accel_ids="${SGRT_GPU_ACCELS:-$accel_ids}"
 
 # build_one TARGET(nv|amd) ACCEL MASK STACK [EXTRA...]: IR and assembly of
 # one program; writes $tag.fail with the reason when it does not build clean.
