@@ -166,17 +166,19 @@ def main():
     ap.add_argument("--in", dest="inp", required=True)
     ap.add_argument("--out", required=True)
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--source", default=None,
+                    help="what wrote the records, for the header (default: scripts/bench-seed.sh)")
     a = ap.parse_args()
     os.makedirs(os.path.join(a.out, "plots"), exist_ok=True)
     allrec, md = [], []
     device = None
     md.append("# Results: the study's tables, measured by sgrt\n")
-    md.append("Written by `scripts/bench-seed.sh%s` (do not edit by hand). Seed figures come from "
+    md.append("Written by %s (do not edit by hand). Seed figures come from "
               "`../shared/seed/splitted-grid-slides.txt` (Intel Core i7-3720QM, C++, JUNO framework, CPU); ours "
               "from the machine below. Absolute times are not comparable across machines: compare the **ratios** "
               "table. `n/m` = not measured (structure not built in this copy, or a run that failed its oracle "
               "check — `sgrt bench` refuses to time a structure whose hits differ from the oracle).\n"
-              % (" --quick" if a.quick else ""))
+              % (a.source or "`scripts/bench-seed.sh%s`" % (" --quick" if a.quick else "")))
     tables = {}
     rounds = 1
     dates = []
