@@ -144,6 +144,10 @@ def merge_rounds(records):
             med = statistics.median(r["kernel_s_median"] for r in timed)
             if "kernel_s_median" in base and base["kernel_s_median"] > 0 and "mrays_per_s" in base:
                 base["mrays_per_s"] = base["mrays_per_s"] * base["kernel_s_median"] / med
+            elif med > 0 and base.get("rays"):
+                # the counters' record carries no time (docs/bounded): Mrays/s
+                # from the rays and the timed records' median (design.md §6)
+                base["mrays_per_s"] = base["rays"] / med / 1e6
             base["kernel_s_median"] = med
             base["kernel_s_min"] = min(r["kernel_s_min"] for r in timed)
             base["kernel_s_max"] = max(r["kernel_s_max"] for r in timed)
