@@ -120,17 +120,20 @@ SGRT_DEVICE void sgrt_box_ray_init(sgrt_box_ray *b, const sgrt_kray *r, uint hi)
     b->fz = sz ? 2u : hi + 2u;
 }
 
-/** Robust slab test of the box at f against [tmin, tmax]: the clipped
- *  interval in [*tn, *tf]; returns 1 when it is not empty. */
-SGRT_DEVICE int sgrt_box_test(const sgrt_box_ray *b, __global const float *f, float tmin, float tmax, float *tn,
-                              float *tf)
+/** Robust slab test of a box given by its near planes (nx, ny, nz) and far
+ *  planes (fx, fy, fz), chosen by the direction's sign bits (near = lo for
+ *  +, hi for -), against [tmin, tmax]: the clipped interval in [*tn, *tf];
+ *  returns 1 when it is not empty. The ILSG computes its boxes instead of
+ *  loading them (accel_ilsg.h); sgrt_box_test loads them. */
+SGRT_DEVICE_FORCEINLINE int sgrt_box_slabs(const sgrt_box_ray *b, float nx, float ny, float nz, float fx, float fy,
+                                           float fz, float tmin, float tmax, float *tn, float *tf)
 {
-    float tnx = (f[b->nx] - b->ox) * b->ix;
-    float tny = (f[b->ny] - b->oy) * b->iy;
-    float tnz = (f[b->nz] - b->oz) * b->iz;
-    float tfx = (f[b->fx] - b->ox) * b->px;
-    float tfy = (f[b->fy] - b->oy) * b->py;
-    float tfz = (f[b->fz] - b->oz) * b->pz;
+    float tnx = (nx - b->ox) * b->ix;
+    float tny = (ny - b->oy) * b->iy;
+    float tnz = (nz - b->oz) * b->iz;
+    float tfx = (fx - b->ox) * b->px;
+    float tfy = (fy - b->oy) * b->py;
+    float tfz = (fz - b->oz) * b->pz;
     float n = tmin, x = tmax;
     n = tnx > n ? tnx : n;
     n = tny > n ? tny : n;
@@ -141,6 +144,14 @@ SGRT_DEVICE int sgrt_box_test(const sgrt_box_ray *b, __global const float *f, fl
     *tn = n;
     *tf = x;
     return n <= x;
+}
+
+/** Robust slab test of the box at f against [tmin, tmax]: the clipped
+ *  interval in [*tn, *tf]; returns 1 when it is not empty. */
+SGRT_DEVICE int sgrt_box_test(const sgrt_box_ray *b, __global const float *f, float tmin, float tmax, float *tn,
+                              float *tf)
+{
+    return sgrt_box_slabs(b, f[b->nx], f[b->ny], f[b->nz], f[b->fx], f[b->fy], f[b->fz], tmin, tmax, tn, tf);
 }
 
 /** Per-packet constants of the slab test (16 lanes). */

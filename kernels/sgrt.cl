@@ -16,6 +16,8 @@
 #include "accel_bvh.h"
 #elif SGRT_ACCEL == SGRT_ACCEL_KD
 #include "accel_kd.h"
+#elif SGRT_ACCEL == SGRT_ACCEL_ILSG
+#include "accel_ilsg.h"
 #else
 #error "unknown SGRT_ACCEL"
 #endif

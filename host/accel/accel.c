@@ -30,6 +30,9 @@ static const accel_entry accel_table[SGRT_ACCEL_TYPES] = {
     {SGRT_ACCEL_LSG_SAH, "lsg-sah", sgrt_build_lsg, "accel_lsg.h", {4, 25, 16, 1.0f, 1.0f, 2.0f, 0, 0.0f}},
     {SGRT_ACCEL_BVH, "bvh", sgrt_build_bvh, "accel_bvh.h", {0, 25, 5, 1.0f, 1.0f, 0.0f, 0, 0.05f}},
     {SGRT_ACCEL_KD, "kd", sgrt_build_kd, "accel_kd.h", {0, 25, 2, 1.0f, 1.5f, 0.0f, 0, 0.0f}},
+    /* ILSG: resolution = size classes, big_threshold = their size ratio,
+     * leaf_size = the implicit tree's leaf (docs/ilsg.md) */
+    {SGRT_ACCEL_ILSG, "ilsg", sgrt_build_ilsg, "accel_ilsg.h", {4, 0, 8, 1.0f, 1.0f, 4.0f, 0, 0.0f}},
     {SGRT_ACCEL_EMBREE, "embree", sgrt_build_embree, NULL, {0, 0, 0, 0.0f, 0.0f, 0.0f, 0, 0.0f}},
 };
 
@@ -41,7 +44,7 @@ sgrt_status sgrt_accel_type_parse(const char *name, sgrt_accel_type *out)
             return SGRT_OK;
         }
     return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT,
-                     "unknown accel '%s' (brute, sg, sg-sah, lsg, lsg-sah, bvh, kd, embree)", name ? name : "(null)");
+                     "unknown accel '%s' (brute, sg, sg-sah, lsg, lsg-sah, bvh, kd, ilsg, embree)", name ? name : "(null)");
 }
 
 const char *sgrt_accel_type_name(sgrt_accel_type type)

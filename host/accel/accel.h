@@ -65,6 +65,7 @@ sgrt_status sgrt_build_sg(const sgrt_scene *scene, const sgrt_accel_params *para
 sgrt_status sgrt_build_lsg(const sgrt_scene *scene, const sgrt_accel_params *params, struct sgrt_accel *accel);
 sgrt_status sgrt_build_bvh(const sgrt_scene *scene, const sgrt_accel_params *params, struct sgrt_accel *accel);
 sgrt_status sgrt_build_kd(const sgrt_scene *scene, const sgrt_accel_params *params, struct sgrt_accel *accel);
+sgrt_status sgrt_build_ilsg(const sgrt_scene *scene, const sgrt_accel_params *params, struct sgrt_accel *accel);
 /** Embree on the host (host/reference/embree.c): accel->data is the sgrt_embree. */
 sgrt_status sgrt_build_embree(const sgrt_scene *scene, const sgrt_accel_params *params, struct sgrt_accel *accel);
 

@@ -16,6 +16,7 @@ _Static_assert(sizeof(sgrt_point_light) == 32, "point light");
 _Static_assert(sizeof(sgrt_camera) == 80 && offsetof(sgrt_camera, size) == 64, "camera");
 _Static_assert(sizeof(sgrt_frame) == 64 && offsetof(sgrt_frame, ambient) == 32, "frame");
 _Static_assert(sizeof(sgrt_counters) == 32, "counters");
+_Static_assert(sizeof(sgrt_ilsg_class) == 64 && offsetof(sgrt_ilsg_class, range) == 48, "ilsg class record");
 
 /** Keeps the translation unit non-empty for strict compilers. */
 int sgrt_layout_check_anchor(void) { return 0; }

@@ -112,10 +112,12 @@ typedef struct sgrt_uint4 { _Alignas(16) uint32_t x; uint32_t y, z, w; } sgrt_ui
 #define SGRT_ACCEL_LSG_SAH 4u /**< Loose Splitted Grid, SAH build */
 #define SGRT_ACCEL_BVH 5u    /**< binned SAH BVH (baseline) */
 #define SGRT_ACCEL_KD 6u     /**< SAH kD-tree (baseline) */
-#define SGRT_ACCEL_COUNT 7u   /**< device structures: ids 0 .. SGRT_ACCEL_COUNT - 1 */
+#define SGRT_ACCEL_ILSG 7u   /**< Implicit Loose Splitted Grid: no nodes, a constant-size header */
+#define SGRT_ACCEL_COUNT 8u   /**< device structures: ids 0 .. SGRT_ACCEL_COUNT - 1 */
 /** Embree 3 on the host (optional comparison and oracle, no kernel): traced
- *  by sgrt trace and sgrt bench, never uploaded. Outside SGRT_ACCEL_COUNT. */
-#define SGRT_ACCEL_EMBREE 7u
+ *  by sgrt trace and sgrt bench, never uploaded. Outside SGRT_ACCEL_COUNT,
+ *  always the last id. */
+#define SGRT_ACCEL_EMBREE 8u
 
 /* ---- feature bits (SGRT_FEATURES build option) --------------------------
  * The host assembles one mask (host/cl/device_scene.c): the scene's shading
@@ -542,6 +544,88 @@ SGRT_DEVICE sgrt_u32 sgrt_lsg_plane_offset(sgrt_u32 node)
 }
 /* ---- end of LSG layout ---- */
 
+/* ---- ILSG layout --------------------------------------------------------
+ * Implicit Loose Splitted Grid (docs/ilsg.md; host/accel/ilsg.c,
+ * kernels/accel_ilsg.h). No node, index or plane buffer: the hierarchy is
+ * the order of the triangle buffer (accel->tri_order,
+ * SGRT_FEATURE_TRI_ORDER) plus one buffer of constant size, the header: one
+ * sgrt_ilsg_class record per size class (at most SGRT_ILSG_MAX_CLASSES).
+ *
+ * Size classes: a triangle's size is its largest half-extent over the three
+ * axes; class k holds the triangles of one size range, largest class first.
+ * Each class is one implicit tree over its own contiguous range
+ * [first, first + count) of the triangle buffer.
+ *
+ * The tree of a class is fixed by (count, leaf) alone: a node over the range
+ * [b, e) with e - b <= leaf is a leaf; one with more is inner and owns one
+ * triangle, its pivot, at m = b + sgrt_ilsg_left(e - b, leaf); its left
+ * child is [b, m), its right child [m + 1, e) (a left-balanced tree of
+ * blocks of `leaf`; depth sgrt_ilsg_depth). The pivot is tested when the
+ * ray enters the right child (it lies in the right child's box).
+ *
+ * Each node has a midpoint box: the root's is the class record's [lo, hi];
+ * an inner node with midpoint box B splits along axis a =
+ * sgrt_ilsg_axis(B) (its longest side) at s = the midpoint along a
+ * (sgrt_ilsg_mid) of its pivot; the left child's box is B with hi[a] = s,
+ * the right child's B with lo[a] = s. The builder orders each node's range
+ * so that every triangle of the left child has a midpoint <= s along a and
+ * every one of the right child >= s (the pivot is the NMH's "primitive that
+ * defines the plane": it stays where it is, so the children's own order
+ * cannot move it): every triangle's midpoint lies in the midpoint box of
+ * every node that holds it. A node's loose box is its midpoint box widened
+ * by the class's reach (per axis, rounded up so that the float subtraction
+ * and addition of the traversal still cover every vertex; proof in
+ * host/accel/ilsg.c). */
+#define SGRT_ILSG_MAX_CLASSES 8u /**< size classes a header can hold */
+#define SGRT_ILSG_MAX_LEAF 64u   /**< largest leaf size */
+
+/** One size class: its midpoint box, reach and range. 64 bytes. */
+typedef struct sgrt_ilsg_class {
+    sgrt_float4 lo;    /**< xyz: lower corner of the midpoint box, w = 0 */
+    sgrt_float4 hi;    /**< xyz: upper corner of the midpoint box, w = 0 */
+    sgrt_float4 reach; /**< xyz: how far a vertex may lie from its midpoint (rounded up), w = 0 */
+    sgrt_uint4 range;  /**< x = first triangle, y = count, z = depth (inner levels), w = leaf size */
+} sgrt_ilsg_class;
+
+/** Left child size of an inner node of n > leaf triangles (the pivot is
+ *  the next one, the right child the n - left - 1 after it): half of the
+ *  ceil((n - 1) / leaf) blocks of `leaf` the children share, rounded up. */
+SGRT_DEVICE sgrt_u32 sgrt_ilsg_left(sgrt_u32 n, sgrt_u32 leaf)
+{
+    sgrt_u32 k = n - 1u;
+    sgrt_u32 blocks = k / leaf + (k % leaf != 0u ? 1u : 0u);
+    sgrt_u32 left = (blocks / 2u + (blocks & 1u)) * leaf;
+    return left < k ? left : k;
+}
+/** Inner levels of a tree of n triangles (0: the root is a leaf); the left
+ *  child is never the smaller one. */
+SGRT_DEVICE sgrt_u32 sgrt_ilsg_depth(sgrt_u32 n, sgrt_u32 leaf)
+{
+    sgrt_u32 d = 0u;
+    while (n > leaf) {
+        n = sgrt_ilsg_left(n, leaf);
+        ++d;
+    }
+    return d;
+}
+/** Split axis of a node with midpoint box extents (ex, ey, ez): the longest,
+ *  the lowest axis among equals. */
+SGRT_DEVICE sgrt_u32 sgrt_ilsg_axis(float ex, float ey, float ez)
+{
+    return ex >= ey && ex >= ez ? 0u : (ey >= ez ? 1u : 2u);
+}
+/** Midpoint of a triangle along one axis from its three vertex
+ *  coordinates: half the minimum plus half the maximum (no overflow). The
+ *  builder and the traversal compute these same floats. */
+SGRT_DEVICE float sgrt_ilsg_mid(float a, float b, float c)
+{
+    float lo = a < b ? a : b, hi = a < b ? b : a;
+    lo = c < lo ? c : lo;
+    hi = c > hi ? c : hi;
+    return lo * 0.5f + hi * 0.5f;
+}
+/* ---- end of ILSG layout ---- */
+
 /* ---- the layout probe --------------------------------------------------
  * Sizes and offsets that host and device must agree on, as an X-macro
  * list: S(type) for a size, O(type, member) for an offset. The host checks
@@ -551,13 +635,14 @@ SGRT_DEVICE sgrt_u32 sgrt_lsg_plane_offset(sgrt_u32 node)
 #define SGRT_LAYOUT_PROBE_LIST(S, O)                                                        \
     S(sgrt_float4) S(sgrt_uint4) S(sgrt_ray) S(sgrt_hit) S(sgrt_triangle) S(sgrt_material) \
     S(sgrt_point_light) S(sgrt_camera) S(sgrt_frame) S(sgrt_counters)                      \
-    S(sgrt_bvh_node) S(sgrt_bvh_pair) S(sgrt_kd_node)                                      \
+    S(sgrt_bvh_node) S(sgrt_bvh_pair) S(sgrt_kd_node) S(sgrt_ilsg_class)                   \
     O(sgrt_ray, dx) O(sgrt_ray, tmax) O(sgrt_hit, prim) O(sgrt_triangle, v2)                \
     O(sgrt_material, flags) O(sgrt_point_light, intensity) O(sgrt_camera, size)            \
     O(sgrt_frame, ambient) O(sgrt_frame, kd0) O(sgrt_counters, node_bytes)                 \
     O(sgrt_bvh_node, word0) O(sgrt_bvh_node, hi_x) O(sgrt_bvh_node, word1)                 \
     O(sgrt_bvh_pair, hi_x) O(sgrt_bvh_pair, lo_y) O(sgrt_bvh_pair, lo_z)                   \
-    O(sgrt_bvh_pair, word0) O(sgrt_bvh_pair, word1) O(sgrt_kd_node, word1)
+    O(sgrt_bvh_pair, word0) O(sgrt_bvh_pair, word1) O(sgrt_kd_node, word1)                 \
+    O(sgrt_ilsg_class, hi) O(sgrt_ilsg_class, reach) O(sgrt_ilsg_class, range)
 /** Words the probe kernel may write; the last holds the entry count. */
 #define SGRT_LAYOUT_PROBE_WORDS 64u
 

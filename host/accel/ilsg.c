@@ -1,0 +1,381 @@
+/* ilsg.c — the Implicit Loose Splitted Grid builder (docs/ilsg.md; layout:
+ * "ILSG layout" of sgrt/layout.h; traversal: kernels/accel_ilsg.h).
+ *
+ * The study's future work asks for "an implicit variant based on Loose
+ * Splitted Grid, similar to NMH" (Eisemann, Bauszat, Magnor 2011/2012). The
+ * LSG stores every primitive once, in the cell of its midpoint; the ILSG
+ * keeps that rule and drops every node: the hierarchy is the order of the
+ * triangle buffer plus a header of constant size (one 64-byte record per
+ * size class, at most SGRT_ILSG_MAX_CLASSES).
+ *
+ * Construction (a selection sort by midpoint along a fixed subdivision, then
+ * a linear pass for the header):
+ *  1. Per triangle (parallel): its box (geom_triangle_boxes, which also
+ *     validates the scene), its midpoint per axis (sgrt_ilsg_mid of the
+ *     vertex coordinates, the floats the traversal recomputes) and its size,
+ *     the largest distance of a vertex from its midpoint over the axes.
+ *  2. Size classes, instead of the LSG's big-primitive children: s_ref is
+ *     the upper end of the power-of-two bin that holds the median size
+ *     (a histogram of exponents, one pass); class k = 0 .. C - 2 holds the
+ *     triangles with size in (s_ref R^(k-1), s_ref R^k] (class 0: <= s_ref),
+ *     the last class everything larger (R = --big, C = --res). A counting
+ *     sort lays the classes out largest first (big triangles are tested
+ *     first and shrink tmax for the rest). Each class is its own implicit
+ *     tree with its own reach, so a few long triangles widen no box of the
+ *     many small ones (the LSG's lesson: docs/lsg.md, "Why the seed's LSG
+ *     is slow").
+ *  3. Per class, the fixed-shape tree of the layout header: a node over
+ *     [b, e) with more than `leaf` triangles has its pivot at m = b +
+ *     sgrt_ilsg_left(e - b, leaf) and splits along the longest axis a of
+ *     its midpoint box; a selection (quickselect, expected linear) puts the
+ *     triangle of rank m - b by midpoint along a at m, every one before it
+ *     at or below and every one after it at or above; s = the pivot's
+ *     midpoint; the children [b, m) and [m + 1, e) get the node's midpoint
+ *     box cut at s. The children are ordered within their own ranges, so
+ *     the pivot never moves again: the kernel finds s where the selection
+ *     left it. (A first version split [b, m) / [m, e) and read s from the
+ *     triangle at m: the right child's own selection then moved another
+ *     triangle to m, and test_ilsg_build's walk found midpoints outside the
+ *     recovered boxes. The pivot is the NMH's plane-defining primitive.) Subtrees of more
+ *     than ILSG_TASK_CUTOFF triangles are OpenMP tasks (each works on its
+ *     own range, so the order is the same for any thread count).
+ *  4. The class record: midpoint box of the class, reach per axis rounded
+ *     up as below, range, depth, leaf size.
+ * No tree is stored: the traversal recovers a node's split from the
+ * triangle at its boundary (3 floats of the triangle buffer, as the NMH
+ * recovers its planes from the sorted primitives), its range from (b, e,
+ * leaf), its axis from its midpoint box (which it carries on its stack).
+ *
+ * Why no primitive can be missed (the traversal enters a node exactly when
+ * the ray, over [tmin, t_closest], meets the node's loose box as computed in
+ * float by the kernel; box.h's test has no false misses for a box it is
+ * given, so it suffices that the float loose box of every node holds every
+ * vertex of every triangle of its range):
+ *  (a) Midpoints. For a node N with range [b, e) and midpoint box B (the
+ *      floats the kernel carries), every triangle t in [b, e) has its
+ *      midpoint c_t (sgrt_ilsg_mid: the same floats on host and device,
+ *      since min, max and the two products by 0.5 and one sum are
+ *      correctly rounded IEEE operations, and the program fuses nothing,
+ *      sgrt/layout.h) in B. Induction: at a root B is the min/max of the
+ *      class's c_t. At an inner node, s is c of the pivot at m (the kernel
+ *      reads it from the buffer, where the selection left it: later
+ *      selections only permute [b, m) and [m + 1, e)), the selection left
+ *      every c_t of [b, m) <= s and every c_t of [m + 1, e) >= s along a,
+ *      and B with hi[a] = s, resp. lo[a] = s, still holds the other
+ *      coordinates (unchanged, by the induction hypothesis). The pivot
+ *      itself has c = s along a and lies in B: it lies in the right
+ *      child's box, whose entry tests it.
+ *      Flush-to-zero devices: c_t may differ by a subnormal there; the
+ *      absolute pad of (c) covers that.
+ *  (b) Reach. H_k = max over the class's triangles and vertices of |v_k -
+ *      c_t,k|, evaluated in double (exact for these differences up to one
+ *      rounding of 2^-53 relative).
+ *  (c) Rounding. The kernel computes fl(B.lo_k - R_k) and fl(B.hi_k + R_k)
+ *      with R_k the stored reach. Round to nearest gives fl(x) <= x +
+ *      2^-24 |x|. With M_k = max(|B0.lo_k|, |B0.hi_k|) over the class root
+ *      box B0 (every B lies in B0), |B.lo_k - R_k| <= M_k + R_k, so
+ *      fl(B.lo_k - R_k) <= B.lo_k - R_k (1 - 2^-24) + 2^-24 M_k. The
+ *      builder stores R_k = round_up(H_k (1 + 2^-20) + M_k 2^-20 +
+ *      2^-120), so R_k (1 - 2^-24) >= H_k (1 + 2^-24) + 2^-24 M_k +
+ *      2^-121 and fl(B.lo_k - R_k) <= B.lo_k - H_k (1 + 2^-24) <= c_t,k -
+ *      H_k (1 + 2^-24) <= v_k for every vertex v of every t below N, by
+ *      (a) and (b); the upper bound is symmetric. An infinite R_k (an
+ *      overflow) gives an infinite bound, which holds everything.
+ *  So the float loose box of every node holds every triangle of its range,
+ *  and the kernel tests every triangle whose box the ray meets before its
+ *  closest hit: it returns the brute force's hit (ties: tests compare t). */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <omp.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "accel/geometry.h"
+#include "accel/ilsg_internal.h"
+#include "util/error.h"
+#include "util/fault.h"
+
+/** Subtrees above this many triangles are OpenMP tasks. */
+#define ILSG_TASK_CUTOFF 4096u
+
+/** One triangle during the build: its midpoints and its scene id. */
+typedef struct ilsg_item {
+    float c[3];
+    uint32_t id;
+} ilsg_item;
+
+typedef struct ilsg_data {
+    uint32_t *order;                               /**< tri_order: scene id of device triangle i */
+    sgrt_ilsg_class cls[SGRT_ILSG_MAX_CLASSES];    /**< the header (uploaded: nclasses records) */
+    uint32_t nclasses;
+    ilsg_stats stats;
+} ilsg_data;
+
+static void ilsg_data_free(void *p)
+{
+    ilsg_data *d = p;
+    if (!d)
+        return;
+    free(d->order);
+    free(d);
+}
+
+int ilsg_get_stats(const struct sgrt_accel *accel, ilsg_stats *out)
+{
+    if (!accel || !out || accel->type != SGRT_ACCEL_ILSG || !accel->data)
+        return 0;
+    *out = ((const ilsg_data *)accel->data)->stats;
+    return 1;
+}
+
+/* Put the item of rank k (by c[axis]) of a[0 .. n) at a[k], those before at
+ * or below, those after at or above (Hoare partition around the median of
+ * three, then the side holding k). */
+static void ilsg_select(ilsg_item *a, uint32_t n, uint32_t k, uint32_t axis)
+{
+    uint32_t lo = 0, hi = n - 1u;
+    while (hi > lo) {
+        uint32_t mid = lo + (hi - lo) / 2u;
+        float x = a[lo].c[axis], y = a[mid].c[axis], z = a[hi].c[axis];
+        float pivot = x < y ? (y < z ? y : (x < z ? z : x)) : (x < z ? x : (y < z ? z : y));
+        uint32_t i = lo, j = hi;
+        for (;;) {
+            while (a[i].c[axis] < pivot)
+                ++i;
+            while (a[j].c[axis] > pivot)
+                --j;
+            if (i >= j)
+                break;
+            ilsg_item t = a[i];
+            a[i] = a[j];
+            a[j] = t;
+            ++i;
+            --j;
+        }
+        /* [lo, j] <= pivot <= [j + 1, hi] (Hoare); j < hi since pivot is a median of three */
+        if (k <= j)
+            hi = j;
+        else
+            lo = j + 1u;
+    }
+}
+
+/** Build state shared by the tasks. */
+typedef struct ilsg_ctx {
+    ilsg_item *items;
+    uint32_t leaf;
+} ilsg_ctx;
+
+/* Order the range [b, b + n) with midpoint box (lo, hi) as the fixed-shape
+ * tree of the layout header needs. */
+static void ilsg_build_node(const ilsg_ctx *c, uint32_t b, uint32_t n, float lo[3], float hi[3])
+{
+    while (n > c->leaf) {
+        uint32_t left = sgrt_ilsg_left(n, c->leaf);
+        uint32_t axis = sgrt_ilsg_axis(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
+        ilsg_select(c->items + b, n, left, axis); /* the pivot at b + left */
+        float s = c->items[b + left].c[axis];
+        float llo[3] = {lo[0], lo[1], lo[2]}, lhi[3] = {hi[0], hi[1], hi[2]};
+        lhi[axis] = s;
+        if (n > ILSG_TASK_CUTOFF) {
+#pragma omp task firstprivate(b, left, llo, lhi)
+            ilsg_build_node(c, b, left, llo, lhi);
+        } else {
+            ilsg_build_node(c, b, left, llo, lhi);
+        }
+        /* the right child continues in this loop; the pivot stays put */
+        b += left + 1u;
+        n -= left + 1u;
+        lo[axis] = s;
+    }
+}
+
+/* Statistics of the implicit tree of n triangles (the shape alone). */
+static void ilsg_shape(uint32_t n, uint32_t leaf, uint32_t depth, ilsg_stats *st)
+{
+    ++st->nodes;
+    if (n <= leaf) {
+        ++st->leaves;
+        st->leaf_depth_sum += depth;
+        if (depth > st->max_depth)
+            st->max_depth = depth;
+        return;
+    }
+    ++st->inner;
+    uint32_t left = sgrt_ilsg_left(n, leaf);
+    ilsg_shape(left, leaf, depth + 1u, st);
+    ilsg_shape(n - left - 1u, leaf, depth + 1u, st);
+}
+
+/** Class of a triangle of size s: 0 .. classes - 1, small to large. */
+static uint32_t ilsg_class_of(double s, double s_ref, double ratio, uint32_t classes)
+{
+    uint32_t k = 0;
+    double t = s_ref;
+    while (k + 1u < classes && s > t) {
+        t *= ratio;
+        ++k;
+    }
+    return k;
+}
+
+sgrt_status sgrt_build_ilsg(const sgrt_scene *scene, const sgrt_accel_params *params, struct sgrt_accel *accel)
+{
+    if (!scene || !params || !accel)
+        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "ilsg: NULL scene, parameters or accel");
+    const uint32_t leaf = params->leaf_size, classes = params->resolution;
+    const double ratio = params->big_threshold;
+    if (leaf < 1u || leaf > SGRT_ILSG_MAX_LEAF)
+        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "ilsg: leaf size must be 1 .. %u (--leaf %u)", SGRT_ILSG_MAX_LEAF,
+                         leaf);
+    if (classes < 1u || classes > SGRT_ILSG_MAX_CLASSES)
+        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "ilsg: size classes must be 1 .. %u (--res %u)",
+                         SGRT_ILSG_MAX_CLASSES, classes);
+    if (!(ratio > 1.0) || !isfinite(ratio))
+        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "ilsg: size class ratio must be finite and above 1 (--big %g)",
+                         ratio);
+    const uint32_t nt = scene->num_triangles;
+    const int threads = params->threads ? (int)params->threads : omp_get_num_procs();
+    geom_box *box = sgrt_fault_malloc((size_t)(nt ? nt : 1) * sizeof *box);
+    ilsg_item *items = sgrt_fault_malloc((size_t)(nt ? nt : 1) * sizeof *items);
+    ilsg_item *sorted = sgrt_fault_malloc((size_t)(nt ? nt : 1) * sizeof *sorted);
+    float *size = sgrt_fault_malloc((size_t)(nt ? nt : 1) * sizeof *size);
+    ilsg_data *d = sgrt_fault_calloc(1, sizeof *d);
+    if (d)
+        d->order = sgrt_fault_malloc((size_t)(nt ? nt : 1) * sizeof(uint32_t));
+    sgrt_status st = SGRT_OK;
+    if (!box || !items || !sorted || !size || !d || !d->order) {
+        st = sgrt_fail(SGRT_ERR_OUT_OF_MEMORY, "ilsg: out of memory for %u triangles", nt);
+        goto done;
+    }
+    geom_box root;
+    if ((st = geom_triangle_boxes(scene, "ilsg", threads, box, sizeof *box, &root)) != SGRT_OK)
+        goto done;
+
+    /* 1. midpoints and sizes */
+    const int64_t n64 = (int64_t)nt;
+#pragma omp parallel for num_threads(threads) schedule(static)
+    for (int64_t i = 0; i < n64; ++i) {
+        const uint32_t *vi = &scene->indices[3 * (size_t)i];
+        const float *p0 = &scene->vertices[3 * (size_t)vi[0]], *p1 = &scene->vertices[3 * (size_t)vi[1]],
+                    *p2 = &scene->vertices[3 * (size_t)vi[2]];
+        double s = 0.0;
+        for (int k = 0; k < 3; ++k) {
+            float c = sgrt_ilsg_mid(p0[k], p1[k], p2[k]);
+            items[i].c[k] = c;
+            double r = fmax((double)c - (double)box[i].lo[k], (double)box[i].hi[k] - (double)c);
+            s = r > s ? r : s;
+        }
+        items[i].id = (uint32_t)i;
+        size[i] = geom_round_up(s);
+    }
+
+    /* 2. size classes: s_ref from the exponent histogram's median bin */
+    /* (over the triangles of positive size: degenerate ones are class 0) */
+    uint32_t hist[300] = {0}, positive = 0;
+    for (uint32_t i = 0; i < nt; ++i)
+        if (size[i] > 0.0f) {
+            ++hist[ilogbf(size[i]) + 150];
+            ++positive;
+        }
+    double s_ref = 0.0;
+    for (uint32_t b = 0, acc = 0; b < 300u && positive; ++b) {
+        acc += hist[b];
+        if (2u * (uint64_t)acc >= positive) {
+            s_ref = ldexp(1.0, (int)b - 150 + 1); /* the bin's upper end */
+            break;
+        }
+    }
+    uint32_t count[SGRT_ILSG_MAX_CLASSES] = {0}, start[SGRT_ILSG_MAX_CLASSES] = {0};
+    for (uint32_t i = 0; i < nt; ++i)
+        ++count[ilsg_class_of(size[i], s_ref, ratio, classes)];
+    /* largest class first */
+    for (uint32_t k = classes, acc = 0; k-- > 0;) {
+        start[k] = acc;
+        acc += count[k];
+    }
+    {
+        uint32_t pos[SGRT_ILSG_MAX_CLASSES];
+        memcpy(pos, start, sizeof pos);
+        for (uint32_t i = 0; i < nt; ++i)
+            sorted[pos[ilsg_class_of(size[i], s_ref, ratio, classes)]++] = items[i];
+    }
+
+    /* 3. per class: midpoint box, reach, then the tree */
+    ilsg_ctx c = {sorted, leaf};
+    uint32_t ncls = 0, max_depth = 0;
+    for (uint32_t k = classes; k-- > 0;) {
+        if (!count[k] && !(ncls == 0u && k == 0u))
+            continue; /* empty classes take no record (but the header keeps at least one) */
+        sgrt_ilsg_class *rec = &d->cls[ncls++];
+        memset(rec, 0, sizeof *rec);
+        float lo[3] = {0.0f, 0.0f, 0.0f}, hi[3] = {0.0f, 0.0f, 0.0f};
+        double reach[3] = {0.0, 0.0, 0.0};
+        for (uint32_t i = start[k]; i < start[k] + count[k]; ++i) {
+            const ilsg_item *it = &sorted[i];
+            const geom_box *bx = &box[it->id];
+            for (int a = 0; a < 3; ++a) {
+                if (i == start[k] || it->c[a] < lo[a])
+                    lo[a] = it->c[a];
+                if (i == start[k] || it->c[a] > hi[a])
+                    hi[a] = it->c[a];
+                double r = fmax((double)it->c[a] - (double)bx->lo[a], (double)bx->hi[a] - (double)it->c[a]);
+                reach[a] = r > reach[a] ? r : reach[a];
+            }
+        }
+        float rr[3];
+        for (int a = 0; a < 3; ++a) {
+            double m = fmax(fabs((double)lo[a]), fabs((double)hi[a]));
+            rr[a] = geom_round_up(reach[a] * (1.0 + ldexp(1.0, -20)) + m * ldexp(1.0, -20) + ldexp(1.0, -120));
+        }
+        rec->lo = (sgrt_float4){lo[0], lo[1], lo[2], 0.0f};
+        rec->hi = (sgrt_float4){hi[0], hi[1], hi[2], 0.0f};
+        rec->reach = (sgrt_float4){rr[0], rr[1], rr[2], 0.0f};
+        uint32_t depth = sgrt_ilsg_depth(count[k], leaf);
+        rec->range = (sgrt_uint4){start[k], count[k], depth, leaf};
+        max_depth = depth > max_depth ? depth : max_depth;
+        d->stats.reach_sum += rr[0] + rr[1] + rr[2];
+        if (count[k]) {
+#pragma omp parallel num_threads(threads)
+#pragma omp single
+            ilsg_build_node(&c, start[k], count[k], lo, hi);
+            ilsg_shape(count[k], leaf, 0u, &d->stats);
+        }
+    }
+    for (uint32_t i = 0; i < nt; ++i)
+        d->order[i] = sorted[i].id;
+    d->nclasses = ncls;
+    d->stats.classes = ncls;
+    d->stats.size_ref = s_ref;
+
+    sgrt_accel_info *info = &accel->info;
+    info->num_nodes = d->stats.nodes;
+    info->num_inner = d->stats.inner;
+    info->num_leaves = d->stats.leaves;
+    info->max_depth = d->stats.max_depth;
+    info->mean_leaf_depth = d->stats.leaves ? (double)d->stats.leaf_depth_sum / (double)d->stats.leaves : 0.0;
+    info->num_references = nt; /* every triangle once */
+    /* No nodes, no indices: the header is the whole memory figure. */
+    info->bytes_nodes = 0;
+    info->bytes_indices = 0;
+    info->bytes_planes = (uint64_t)ncls * sizeof(sgrt_ilsg_class);
+    info->surface_area = 0.0; /* no stored boxes */
+    info->sah_cost = 0.0;
+    /* Stack bound (kernels/accel_ilsg.h): one push per inner level of the
+     * deepest class tree; classes are traversed one after the other. */
+    info->stack_size = max_depth ? max_depth : 1u;
+    snprintf(accel->defines, sizeof accel->defines, "-DSGRT_ILSG_LEAF=%uu -DSGRT_ILSG_CLASSES=%uu", leaf, ncls);
+    accel->tri_order = d->order;
+    accel->data = d;
+    accel->destroy_data = ilsg_data_free;
+    sgrt_accel_add_buffer(accel, "header", d->cls, (size_t)info->bytes_planes);
+    d = NULL;
+done:
+    free(box);
+    free(items);
+    free(sorted);
+    free(size);
+    ilsg_data_free(d);
+    return st;
+}
