@@ -253,21 +253,18 @@ sgrt_status sgrt_build_ilsg(const sgrt_scene *scene, const sgrt_accel_params *pa
     if ((st = geom_triangle_boxes(scene, "ilsg", threads, box, sizeof *box, &root)) != SGRT_OK)
         goto done;
 
-    /* 1. midpoints and sizes */
-    const int64_t n64 = (int64_t)nt;
-#pragma omp parallel for num_threads(threads) schedule(static)
-    for (int64_t i = 0; i < n64; ++i) {
-        const uint32_t *vi = &scene->indices[3 * (size_t)i];
-        const float *p0 = &scene->vertices[3 * (size_t)vi[0]], *p1 = &scene->vertices[3 * (size_t)vi[1]],
-                    *p2 = &scene->vertices[3 * (size_t)vi[2]];
+    /* 1. midpoints and sizes, from the boxes (a box's lo and hi are the
+     * minimum and maximum of the vertex coordinates, so sgrt_ilsg_mid of
+     * (lo, hi, hi) is the midpoint the kernel computes from the vertices) */
+    for (uint32_t i = 0; i < nt; ++i) {
         double s = 0.0;
         for (int k = 0; k < 3; ++k) {
-            float c = sgrt_ilsg_mid(p0[k], p1[k], p2[k]);
+            float c = sgrt_ilsg_mid(box[i].lo[k], box[i].hi[k], box[i].hi[k]);
             items[i].c[k] = c;
             double r = fmax((double)c - (double)box[i].lo[k], (double)box[i].hi[k] - (double)c);
             s = r > s ? r : s;
         }
-        items[i].id = (uint32_t)i;
+        items[i].id = i;
         size[i] = geom_round_up(s);
     }
 
@@ -302,16 +299,22 @@ sgrt_status sgrt_build_ilsg(const sgrt_scene *scene, const sgrt_accel_params *pa
             sorted[pos[ilsg_class_of(size[i], s_ref, ratio, classes)]++] = items[i];
     }
 
-    /* 3. per class: midpoint box, reach, then the tree */
+    /* 3. per class: midpoint box and reach, then the trees (one parallel
+     * region for all of them: on a loaded machine every region start costs
+     * milliseconds) */
     ilsg_ctx c = {sorted, leaf};
     uint32_t ncls = 0, max_depth = 0;
+    float rlo[SGRT_ILSG_MAX_CLASSES][3], rhi[SGRT_ILSG_MAX_CLASSES][3];
     for (uint32_t k = classes; k-- > 0;) {
         if (!count[k] && !(ncls == 0u && k == 0u))
             continue; /* empty classes take no record (but the header keeps at least one) */
-        sgrt_ilsg_class *rec = &d->cls[ncls++];
+        sgrt_ilsg_class *rec = &d->cls[ncls];
         memset(rec, 0, sizeof *rec);
-        float lo[3] = {0.0f, 0.0f, 0.0f}, hi[3] = {0.0f, 0.0f, 0.0f};
+        float *lo = rlo[ncls], *hi = rhi[ncls];
+        ++ncls;
         double reach[3] = {0.0, 0.0, 0.0};
+        for (int a = 0; a < 3; ++a)
+            lo[a] = hi[a] = 0.0f;
         for (uint32_t i = start[k]; i < start[k] + count[k]; ++i) {
             const ilsg_item *it = &sorted[i];
             const geom_box *bx = &box[it->id];
@@ -336,12 +339,15 @@ sgrt_status sgrt_build_ilsg(const sgrt_scene *scene, const sgrt_accel_params *pa
         rec->range = (sgrt_uint4){start[k], count[k], depth, leaf};
         max_depth = depth > max_depth ? depth : max_depth;
         d->stats.reach_sum += rr[0] + rr[1] + rr[2];
-        if (count[k]) {
+        ilsg_shape(count[k], leaf, 0u, &d->stats);
+    }
 #pragma omp parallel num_threads(threads)
 #pragma omp single
-            ilsg_build_node(&c, start[k], count[k], lo, hi);
-            ilsg_shape(count[k], leaf, 0u, &d->stats);
-        }
+    for (uint32_t k = 0; k < ncls; ++k) {
+        uint32_t first = d->cls[k].range.x, n = d->cls[k].range.y;
+        float *lo = rlo[k], *hi = rhi[k];
+#pragma omp task firstprivate(first, n, lo, hi)
+        ilsg_build_node(&c, first, n, lo, hi);
     }
     for (uint32_t i = 0; i < nt; ++i)
         d->order[i] = sorted[i].id;

@@ -114,6 +114,15 @@ int sgrt_cmd_info(int argc, char **argv)
                 printf("loose widening   mean %.4f, max %.4f of the slab width (%llu children)\n", ls.loose_mean,
                        ls.loose_max, (unsigned long long)ls.loose_children);
             }
+            sgrt_ilsg_info il;
+            if (ai.type == SGRT_ACCEL_ILSG && sgrt_accel_get_ilsg_info(accel, &il) == SGRT_OK) {
+                printf("size classes     %u (smallest: size <= %g), largest first:\n", il.classes, il.size_ref);
+                for (uint32_t k = 0; k < il.classes && k < 8u; ++k)
+                    printf("  class %u        %u triangles, depth %u, reach %g %g %g, midpoint box %g %g %g\n", k,
+                           il.count[k], il.depth[k], (double)il.reach[k][0], (double)il.reach[k][1],
+                           (double)il.reach[k][2], (double)il.extent[k][0], (double)il.extent[k][1],
+                           (double)il.extent[k][2]);
+            }
             sgrt_accel_destroy(accel);
         } else {
             status = 1;

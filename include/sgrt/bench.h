@@ -38,6 +38,19 @@ typedef struct sgrt_lsg_info {
  *  structure (or one built without these figures). */
 sgrt_status sgrt_accel_get_lsg_info(const sgrt_accel *accel, sgrt_lsg_info *info);
 
+/** Figures of an ILSG (sgrt info): its size classes, largest first. */
+typedef struct sgrt_ilsg_info {
+    uint32_t classes;          /**< class records in the header */
+    double size_ref;           /**< upper size bound of the smallest class */
+    uint32_t count[8];         /**< triangles per class */
+    uint32_t depth[8];         /**< inner levels of each class tree */
+    float reach[8][3];         /**< stored reach per class and axis */
+    float extent[8][3];        /**< midpoint box extent per class and axis */
+} sgrt_ilsg_info;
+
+/** Fill *info for an ILSG; SGRT_ERR_UNSUPPORTED for any other structure. */
+sgrt_status sgrt_accel_get_ilsg_info(const sgrt_accel *accel, sgrt_ilsg_info *info);
+
 /** Median of n values (sorts them in place); NaN when n is 0. */
 double sgrt_bench_median(double *values, uint32_t n);
 
