@@ -65,7 +65,7 @@ SEED_VIII = {"Head": (273, 2276, 4109), "Sponza": (2300, 37709, 65835), "Sibenik
              "Dragon": (37336, 705242, None)}  # kB at depth 4, 11, 18 (Dragon 18: > 1,500,000 kB)
 SCENES = [("head", "Head"), ("crytek-sponza", "Sponza"), ("dabrovic-sponza", None), ("sibenik", "Sibenik"),
           ("stanford-dragon", "Dragon")]
-ACCELS = ["sg", "sg-sah", "lsg", "lsg-sah", "bvh", "kd", "embree"]
+ACCELS = ["sg", "sg-sah", "lsg", "lsg-sah", "bvh", "kd", "ilsg", "embree"]
 
 
 def load(path):
@@ -201,7 +201,7 @@ def main():
     md.append("**Protocol** (docs/design.md §6): the scene files of `scenes/`; trav1 = device time of the raycast "
               "kernel (1 primary ray per pixel + 1 any-hit shadow ray per light, Lambert); trav2 = path tracing "
               "(4 spp, 4 bounces) where measured; constr = median host build time; mem = bytes of nodes + "
-              "indices + planes (triangles excluded; LSG, LSG-SAH and BVH have no index buffer, their "
+              "indices + planes (ILSG: its header, docs/ilsg.md; triangles excluded; LSG, LSG-SAH, BVH and ILSG have no index buffer, their "
               "triangles are uploaded in leaf order, docs/experiments.md \"Triangle order\"; the BVH's spatial splits "
               "upload a cut triangle once per reference, and its mem counts those copies, 48 bytes each, as "
               "indices: docs/experiments.md \"BVH spatial splits\"); " +
@@ -236,7 +236,8 @@ def main():
                 "mem": r["mem_bytes"],
                 "bpt": r["mem_bytes"] / tris if tris else None,
                 "param": (f"r={prm['res']} d={prm['depth']}" if c.startswith(("sg", "lsg")) else
-                          ("robust" if c == "embree" else f"d={prm['depth']}")),
+                          (f"classes={prm['res']} leaf={prm['leaf']}" if c == "ilsg" else
+                           ("robust" if c == "embree" else f"d={prm['depth']}"))),
                 "prim1": ps["mrays_per_s"] if ps else None,
                 "primP": pp["mrays_per_s"] if pp else None,
                 "diff1": ds["mrays_per_s"] if ds else None,

@@ -36,13 +36,14 @@
  *     left it. (A first version split [b, m) / [m, e) and read s from the
  *     triangle at m: the right child's own selection then moved another
  *     triangle to m, and test_ilsg_build's walk found midpoints outside the
- *     recovered boxes. The pivot is the NMH's plane-defining primitive.) Subtrees of more
- *     than ILSG_TASK_CUTOFF triangles are OpenMP tasks (each works on its
- *     own range, so the order is the same for any thread count).
+ *     recovered boxes. The pivot is the NMH's plane-defining primitive.)
+ *     Subtrees of more than ILSG_TASK_CUTOFF triangles are OpenMP tasks
+ *     (each works on its own range, so the order is the same for any
+ *     thread count).
  *  4. The class record: midpoint box of the class, reach per axis rounded
  *     up as below, range, depth, leaf size.
- * No tree is stored: the traversal recovers a node's split from the
- * triangle at its boundary (3 floats of the triangle buffer, as the NMH
+ * No tree is stored: the traversal recovers a node's split from its pivot
+ * (3 floats of the triangle buffer, as the NMH
  * recovers its planes from the sorted primitives), its range from (b, e,
  * leaf), its axis from its midpoint box (which it carries on its stack).
  *
@@ -96,6 +97,8 @@
 #include "util/error.h"
 #include "util/fault.h"
 
+/** Largest --depth bound (a 32-bit triangle count at leaf 1 needs 32). */
+#define ILSG_MAX_DEPTH 64u
 /** Subtrees above this many triangles are OpenMP tasks. */
 #define ILSG_TASK_CUTOFF 4096u
 
@@ -235,7 +238,17 @@ sgrt_status sgrt_build_ilsg(const sgrt_scene *scene, const sgrt_accel_params *pa
     if (!(ratio > 1.0) || !isfinite(ratio))
         return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "ilsg: size class ratio must be finite and above 1 (--big %g)",
                          ratio);
+    /* The depth of an implicit tree follows from its triangle count and the
+     * leaf size; --depth only bounds it (0: no bound). */
+    if (params->max_depth > ILSG_MAX_DEPTH)
+        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT,
+                         "ilsg: --depth %u above %u (the tree depth follows from the triangle count and --leaf; "
+                         "--depth only bounds it)",
+                         params->max_depth, ILSG_MAX_DEPTH);
     const uint32_t nt = scene->num_triangles;
+    if (params->max_depth && sgrt_ilsg_depth(nt, leaf) > params->max_depth)
+        return sgrt_fail(SGRT_ERR_LIMIT, "ilsg: %u triangles at --leaf %u need depth %u, above --depth %u", nt, leaf,
+                         sgrt_ilsg_depth(nt, leaf), params->max_depth);
     const int threads = params->threads ? (int)params->threads : omp_get_num_procs();
     geom_box *box = sgrt_fault_malloc((size_t)(nt ? nt : 1) * sizeof *box);
     ilsg_item *items = sgrt_fault_malloc((size_t)(nt ? nt : 1) * sizeof *items);
@@ -287,10 +300,23 @@ sgrt_status sgrt_build_ilsg(const sgrt_scene *scene, const sgrt_accel_params *pa
     uint32_t count[SGRT_ILSG_MAX_CLASSES] = {0}, start[SGRT_ILSG_MAX_CLASSES] = {0};
     for (uint32_t i = 0; i < nt; ++i)
         ++count[ilsg_class_of(size[i], s_ref, ratio, classes)];
-    /* largest class first */
-    for (uint32_t k = classes, acc = 0; k-- > 0;) {
-        start[k] = acc;
-        acc += count[k];
+    /* traversal order of the classes: largest triangles first (or, with
+     * SGRT_ILSG_ORDER=count, the most triangles first: an experiment,
+     * docs/experiments.md) */
+    uint32_t seq[SGRT_ILSG_MAX_CLASSES];
+    for (uint32_t k = 0; k < classes; ++k)
+        seq[k] = classes - 1u - k;
+    const char *order_env = getenv("SGRT_ILSG_ORDER");
+    if (order_env && strcmp(order_env, "count") == 0)
+        for (uint32_t i = 1; i < classes; ++i) /* insertion sort, stable */
+            for (uint32_t j = i; j > 0 && count[seq[j]] > count[seq[j - 1]]; --j) {
+                uint32_t t = seq[j];
+                seq[j] = seq[j - 1];
+                seq[j - 1] = t;
+            }
+    for (uint32_t q = 0, acc = 0; q < classes; ++q) {
+        start[seq[q]] = acc;
+        acc += count[seq[q]];
     }
     {
         uint32_t pos[SGRT_ILSG_MAX_CLASSES];
@@ -305,8 +331,9 @@ sgrt_status sgrt_build_ilsg(const sgrt_scene *scene, const sgrt_accel_params *pa
     ilsg_ctx c = {sorted, leaf};
     uint32_t ncls = 0, max_depth = 0;
     float rlo[SGRT_ILSG_MAX_CLASSES][3], rhi[SGRT_ILSG_MAX_CLASSES][3];
-    for (uint32_t k = classes; k-- > 0;) {
-        if (!count[k] && !(ncls == 0u && k == 0u))
+    for (uint32_t q = 0; q < classes; ++q) {
+        uint32_t k = seq[q];
+        if (!count[k] && !(ncls == 0u && q + 1u == classes))
             continue; /* empty classes take no record (but the header keeps at least one) */
         sgrt_ilsg_class *rec = &d->cls[ncls];
         memset(rec, 0, sizeof *rec);

@@ -58,6 +58,10 @@ work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 export clang src work nv_target amd_target
 
+# The ILSG (accel 7) reads its leaf size and class count from build
+# options (host/accel/ilsg.c: accel->defines); the defaults' values.
+ilsg_defs="-DSGRT_ILSG_LEAF=8u -DSGRT_ILSG_CLASSES=4u"
+
 # build_one TARGET(nv|amd) ACCEL MASK STACK [EXTRA...]: IR and assembly of
 # one program; writes $tag.fail with the reason when it does not build clean.
 build_one() {
@@ -131,11 +135,14 @@ if [ "$mode" = check ]; then
     for t in nv amd; do
         x="$nv_x"
         [ "$t" = amd ] && x="$amd_x"
-        for accel in 0 1 2 3 4 5 6; do
+        for accel in 0 1 2 3 4 5 6 7; do
+            # the ILSG's shape constants come with its build options (accel->defines)
+            xa="$x"
+            [ "$accel" = 7 ] && xa="$ilsg_defs${x:+ $x}"
             # no trailing blank: xargs -L would join the next line to it
-            echo "$t $accel 0x0 24${x:+ $x}"
-            echo "$t $accel 0x80 32${x:+ $x}"
-            echo "$t $accel 0xff 64${x:+ $x}"
+            echo "$t $accel 0x0 24${xa:+ $xa}"
+            echo "$t $accel 0x80 32${xa:+ $xa}"
+            echo "$t $accel 0xff 64${xa:+ $xa}"
         done
     done >"$work/jobs"
     run_jobs || exit 1
@@ -153,15 +160,17 @@ if [ "$have_clc" -eq 0 ]; then
         "(apt-get install libclc-15)" >&2
     exit 2
 fi
-names=(brute sg sg-sah lsg lsg-sah bvh kd)
+names=(brute sg sg-sah lsg lsg-sah bvh kd ilsg)
 # The feature mask a structure's programs get in the report: leaf-ordered
-# triangles for LSG, LSG-SAH and BVH (host/accel/accel.c), none otherwise.
+# triangles for LSG, LSG-SAH, BVH and ILSG (host/accel/accel.c), none otherwise.
 report_mask() {
-    case $1 in 3 | 4 | 5) echo 0x80 ;; *) echo 0x0 ;; esac
+    case $1 in 3 | 4 | 5 | 7) echo 0x80 ;; *) echo 0x0 ;; esac
 }
-for accel in 0 1 2 3 4 5 6; do
-    echo "nv $accel $(report_mask "$accel") 32 -march=sm_80 $nv_clc"
-    echo "amd $accel $(report_mask "$accel") 32 $amd_clc"
+for accel in 0 1 2 3 4 5 6 7; do
+    xa=""
+    [ "$accel" = 7 ] && xa="$ilsg_defs "
+    echo "nv $accel $(report_mask "$accel") 32 $xa-march=sm_80 $nv_clc"
+    echo "amd $accel $(report_mask "$accel") 32 $xa$amd_clc"
 done >"$work/jobs"
 run_jobs || exit 1
 have_ptxas=0
@@ -171,7 +180,7 @@ printf '| structure | kernel | gfx900 VGPRs | gfx900 scratch B | gfx900 waves/SI
 printf '\n|---|---|---|---|---|'
 [ "$have_ptxas" -eq 1 ] && printf -- '---|---|---|'
 printf '\n'
-for accel in 0 1 2 3 4 5 6; do
+for accel in 0 1 2 3 4 5 6 7; do
     mask=$(report_mask "$accel")
     amd="$work/amd_a${accel}_f${mask}_s32.s"
     nv="$work/nv_a${accel}_f${mask}_s32.s"

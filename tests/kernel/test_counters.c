@@ -4,7 +4,8 @@
  * structure has is non-zero and the stack traffic is exactly one entry per
  * push and one per pop, with the entry size of that kernel (single: node +
  * tn + tf = 12 bytes; packet: node + 16 tn + 16 tf = 132 bytes, BVH packet:
- * two node words + lane mask + 16 tn = 136 bytes). The hits of a
+ * two node words + lane mask + 16 tn = 136 bytes; ILSG 40 and 164 bytes,
+ * kernels/accel_ilsg.h). The hits of a
  * statistics build equal those of a timed build. */
 #include <stdlib.h>
 #include <string.h>
@@ -21,6 +22,8 @@ static uint64_t entry_bytes(sgrt_accel_type type, int packet)
 {
     if (type == SGRT_ACCEL_BVH)
         return packet ? 136u : 12u;
+    if (type == SGRT_ACCEL_ILSG) /* range, pivot, midpoint box (+ mask, 16 t): kernels/accel_ilsg.h */
+        return packet ? 164u : 40u;
     return packet ? 132u : 12u; /* sg, sg-sah, lsg, lsg-sah, kd */
 }
 
@@ -65,8 +68,14 @@ static void check_set(sgrt_context *ctx, const sgrt_scene *s, const sgrt_accel *
                      packet ? "packet" : "single", (unsigned long long)t.stack_bytes,
                      (unsigned long long)entry_bytes(accel->type, packet), (unsigned long long)t.push,
                      (unsigned long long)t.pop);
-        /* Every inner node and leaf visited reads at least its node words. */
-        if (t.node_bytes < 8u * (t.tin + t.tln))
+        /* Every inner node and leaf visited reads at least its node words
+         * (the ILSG has none: an inner node reads its pivot's three
+         * coordinates, a leaf nothing but its triangles). */
+        if (accel->type == SGRT_ACCEL_ILSG) {
+            if (t.node_bytes < 12u * t.tin)
+                fail_msg("ilsg %s: node bytes %llu below 12 x tin = %llu", packet ? "packet" : "single",
+                         (unsigned long long)t.node_bytes, (unsigned long long)(12u * t.tin));
+        } else if (t.node_bytes < 8u * (t.tin + t.tln))
             fail_msg("%s %s: node bytes %llu below 8 x (tin + tln) = %llu", name, packet ? "packet" : "single",
                      (unsigned long long)t.node_bytes, (unsigned long long)(8u * (t.tin + t.tln)));
         free(h0), free(h1), free(c);

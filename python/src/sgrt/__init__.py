@@ -260,9 +260,11 @@ class Scene:
 def accels():
     """The structures this build implements, by name (the default first)."""
     names = []
-    for t in range(8):
+    t = 0
+    while lib.sgrt_accel_type_name(t) != b"?":  # every id of the registry, Embree last
         if lib.sgrt_accel_type_available(t):
             names.append(lib.sgrt_accel_type_name(t).decode())
+        t += 1
     d = default_accel()
     return [d] + [n for n in names if n != d]
 
@@ -359,7 +361,7 @@ def pack_rays(origins, directions, tmin=0.0, tmax=math.inf):
 class Accel:
     """An acceleration structure over a scene, built on the host.
 
-    type: "bvh" (default), "brute", "sg", "sg-sah", "lsg", "lsg-sah", "kd",
+    type: "bvh" (default), "brute", "sg", "sg-sah", "lsg", "lsg-sah", "kd", "ilsg",
     "embree" (when the library was built with Embree). Parameters as the
     command's options, with the same defaults (absent or 0: the seed's
     value): res, depth, leaf, cost_t, cost_i, big, split (0: no spatial
