@@ -30,9 +30,9 @@ static const accel_entry accel_table[SGRT_ACCEL_TYPES] = {
     {SGRT_ACCEL_LSG_SAH, "lsg-sah", sgrt_build_lsg, "accel_lsg.h", {4, 25, 16, 1.0f, 1.0f, 2.0f, 0, 0.0f}},
     {SGRT_ACCEL_BVH, "bvh", sgrt_build_bvh, "accel_bvh.h", {0, 25, 5, 1.0f, 1.0f, 0.0f, 0, 0.05f}},
     {SGRT_ACCEL_KD, "kd", sgrt_build_kd, "accel_kd.h", {0, 25, 2, 1.0f, 1.5f, 0.0f, 0, 0.0f}},
-    /* ILSG: resolution = size classes, big_threshold = their size ratio,
+    /* ILSG: resolution = size classes, big_threshold = their least size ratio,
      * leaf_size = the implicit tree's leaf (docs/ilsg.md) */
-    {SGRT_ACCEL_ILSG, "ilsg", sgrt_build_ilsg, "accel_ilsg.h", {4, 0, 8, 1.0f, 1.0f, 4.0f, 0, 0.0f}},
+    {SGRT_ACCEL_ILSG, "ilsg", sgrt_build_ilsg, "accel_ilsg.h", {8, 0, 8, 1.0f, 1.0f, 2.0f, 0, 0.0f}},
     {SGRT_ACCEL_EMBREE, "embree", sgrt_build_embree, NULL, {0, 0, 0, 0.0f, 0.0f, 0.0f, 0, 0.0f}},
 };
 

@@ -297,17 +297,30 @@ sgrt_status sgrt_build_ilsg(const sgrt_scene *scene, const sgrt_accel_params *pa
             break;
         }
     }
+    /* The ratio: at least --big, and large enough that the last class's
+     * bound s_ref R^(C-1) reaches the largest size, so that no class is
+     * open-ended (an open last class took the reach of the largest triangle,
+     * as wide as the scene on crytek-sponza: every ray tested the whole
+     * class; docs/experiments.md). */
+    double s_max = 0.0, R = ratio;
+    for (uint32_t i = 0; i < nt; ++i)
+        s_max = size[i] > s_max ? size[i] : s_max;
+    if (classes > 1u && s_ref > 0.0 && s_max > s_ref) {
+        double need = pow(s_max / s_ref, 1.0 / (double)(classes - 1u)) * (1.0 + 1e-9);
+        R = need > R ? need : R;
+    }
     uint32_t count[SGRT_ILSG_MAX_CLASSES] = {0}, start[SGRT_ILSG_MAX_CLASSES] = {0};
     for (uint32_t i = 0; i < nt; ++i)
-        ++count[ilsg_class_of(size[i], s_ref, ratio, classes)];
-    /* traversal order of the classes: largest triangles first (or, with
-     * SGRT_ILSG_ORDER=count, the most triangles first: an experiment,
+        ++count[ilsg_class_of(size[i], s_ref, R, classes)];
+    /* traversal order of the classes: the most triangles first (their hits
+     * cull the rest; head: 12 % fewer triangle tests than largest
+     * triangles first, which SGRT_ILSG_ORDER=size restores for comparison,
      * docs/experiments.md) */
     uint32_t seq[SGRT_ILSG_MAX_CLASSES];
     for (uint32_t k = 0; k < classes; ++k)
         seq[k] = classes - 1u - k;
     const char *order_env = getenv("SGRT_ILSG_ORDER");
-    if (order_env && strcmp(order_env, "count") == 0)
+    if (!(order_env && strcmp(order_env, "size") == 0))
         for (uint32_t i = 1; i < classes; ++i) /* insertion sort, stable */
             for (uint32_t j = i; j > 0 && count[seq[j]] > count[seq[j - 1]]; --j) {
                 uint32_t t = seq[j];
@@ -322,7 +335,7 @@ sgrt_status sgrt_build_ilsg(const sgrt_scene *scene, const sgrt_accel_params *pa
         uint32_t pos[SGRT_ILSG_MAX_CLASSES];
         memcpy(pos, start, sizeof pos);
         for (uint32_t i = 0; i < nt; ++i)
-            sorted[pos[ilsg_class_of(size[i], s_ref, ratio, classes)]++] = items[i];
+            sorted[pos[ilsg_class_of(size[i], s_ref, R, classes)]++] = items[i];
     }
 
     /* 3. per class: midpoint box and reach, then the trees (one parallel
@@ -381,6 +394,7 @@ sgrt_status sgrt_build_ilsg(const sgrt_scene *scene, const sgrt_accel_params *pa
     d->nclasses = ncls;
     d->stats.classes = ncls;
     d->stats.size_ref = s_ref;
+    d->stats.ratio = R;
 
     sgrt_accel_info *info = &accel->info;
     info->num_nodes = d->stats.nodes;

@@ -15,6 +15,7 @@ typedef struct ilsg_stats {
     uint32_t max_depth;      /**< deepest leaf (inner levels above it) */
     double reach_sum;        /**< sum of the stored reaches (3 per class) */
     double size_ref;         /**< the size bound of class 0 (s_ref) */
+    double ratio;            /**< the size ratio of consecutive classes used (>= --big) */
 } ilsg_stats;
 
 /** Figures of an ilsg accel; 0 when accel is not one. */
