@@ -170,16 +170,28 @@ SGRT_DEVICE int sgrt_ilsg_trace(sgrt_kray *ray, __global const sgrt_triangle *tr
                     /* the right child (larger midpoints) first when the
                      * ray runs down the axis */
                     int back = axis == 0u ? sx : (axis == 1u ? sy : sz);
-                    stack[sp] = back ? l : r;
-                    stack_t[sp] = back ? tl : tr;
+                    /* branches, not selects of whole nodes (amdgcn's
+                     * register allocator gave up on those) */
+                    if (back) {
+                        stack[sp] = l;
+                        stack_t[sp] = tl;
+                        n = r;
+                    } else {
+                        stack[sp] = r;
+                        stack_t[sp] = tr;
+                        n = l;
+                    }
                     ++sp;
                     SGRT_COUNT(push, 1);
                     SGRT_COUNT(stack_bytes, SGRT_ILSG_ENTRY_BYTES);
-                    n = back ? r : l;
                     continue;
                 }
-                if (hl | hr) {
-                    n = hl ? l : r;
+                if (hl) {
+                    n = l;
+                    continue;
+                }
+                if (hr) {
+                    n = r;
                     continue;
                 }
             } else {
@@ -303,19 +315,32 @@ SGRT_DEVICE void sgrt_ilsg_trace16(sgrt_kpacket *p, __global const sgrt_triangle
                 if (al && ar) {
                     int16 neg = axis == 0u ? q.negx : (axis == 1u ? q.negy : q.negz);
                     int back = !sgrt_ascending16(mask & ~neg, mask & neg);
-                    stack[sp] = back ? l : r;
-                    stack_m[sp] = back ? ml : mr;
-                    stack_t[sp] = back ? tl : tr;
+                    if (back) {
+                        stack[sp] = l;
+                        stack_m[sp] = ml;
+                        stack_t[sp] = tl;
+                        n = r;
+                        mask = mr;
+                    } else {
+                        stack[sp] = r;
+                        stack_m[sp] = mr;
+                        stack_t[sp] = tr;
+                        n = l;
+                        mask = ml;
+                    }
                     ++sp;
                     SGRT_COUNT(push, 1);
                     SGRT_COUNT(stack_bytes, SGRT_ILSG_ENTRY16_BYTES);
-                    n = back ? r : l;
-                    mask = back ? mr : ml;
                     continue;
                 }
-                if (al | ar) {
-                    n = al ? l : r;
-                    mask = al ? ml : mr;
+                if (al) {
+                    n = l;
+                    mask = ml;
+                    continue;
+                }
+                if (ar) {
+                    n = r;
+                    mask = mr;
                     continue;
                 }
             } else {

@@ -99,6 +99,8 @@
 
 /** Largest --depth bound (a 32-bit triangle count at leaf 1 needs 32). */
 #define ILSG_MAX_DEPTH 64u
+/** Scenes below this many triangles build on one thread unless told. */
+#define ILSG_PARALLEL_MIN 65536u
 /** Subtrees above this many triangles are OpenMP tasks. */
 #define ILSG_TASK_CUTOFF 4096u
 
@@ -249,7 +251,11 @@ sgrt_status sgrt_build_ilsg(const sgrt_scene *scene, const sgrt_accel_params *pa
     if (params->max_depth && sgrt_ilsg_depth(nt, leaf) > params->max_depth)
         return sgrt_fail(SGRT_ERR_LIMIT, "ilsg: %u triangles at --leaf %u need depth %u, above --depth %u", nt, leaf,
                          sgrt_ilsg_depth(nt, leaf), params->max_depth);
-    const int threads = params->threads ? (int)params->threads : omp_get_num_procs();
+    /* Unless told (--threads), small scenes build on one thread: on a
+     * loaded machine the start of a parallel region alone cost more than the
+     * whole build (head, 17,684 triangles: 30 ms with two threads,
+     * docs/experiments.md). */
+    const int threads = params->threads ? (int)params->threads : (nt < ILSG_PARALLEL_MIN ? 1 : omp_get_num_procs());
     geom_box *box = sgrt_fault_malloc((size_t)(nt ? nt : 1) * sizeof *box);
     ilsg_item *items = sgrt_fault_malloc((size_t)(nt ? nt : 1) * sizeof *items);
     ilsg_item *sorted = sgrt_fault_malloc((size_t)(nt ? nt : 1) * sizeof *sorted);

@@ -38,6 +38,7 @@ sgrt_status sgrt_accel_get_ilsg_info(const sgrt_accel *accel, sgrt_ilsg_info *in
     memset(info, 0, sizeof *info);
     info->classes = st.classes;
     info->size_ref = st.size_ref;
+    info->ratio = st.ratio;
     const sgrt_ilsg_class *c = accel->buffers[0].data;
     for (uint32_t k = 0; k < st.classes && k < 8u; ++k) {
         info->count[k] = c[k].range.y;

@@ -116,7 +116,8 @@ int sgrt_cmd_info(int argc, char **argv)
             }
             sgrt_ilsg_info il;
             if (ai.type == SGRT_ACCEL_ILSG && sgrt_accel_get_ilsg_info(accel, &il) == SGRT_OK) {
-                printf("size classes     %u (smallest: size <= %g), largest first:\n", il.classes, il.size_ref);
+                printf("size classes     %u (smallest: size <= %g, ratio %g), in traversal order:\n", il.classes,
+                       il.size_ref, il.ratio);
                 for (uint32_t k = 0; k < il.classes && k < 8u; ++k)
                     printf("  class %u        %u triangles, depth %u, reach %g %g %g, midpoint box %g %g %g\n", k,
                            il.count[k], il.depth[k], (double)il.reach[k][0], (double)il.reach[k][1],

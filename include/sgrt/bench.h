@@ -42,7 +42,8 @@ sgrt_status sgrt_accel_get_lsg_info(const sgrt_accel *accel, sgrt_lsg_info *info
 typedef struct sgrt_ilsg_info {
     uint32_t classes;          /**< class records in the header */
     double size_ref;           /**< upper size bound of the smallest class */
-    uint32_t count[8];         /**< triangles per class */
+    double ratio;              /**< size ratio of consecutive classes (at least --big) */
+    uint32_t count[8];         /**< triangles per class, in traversal order */
     uint32_t depth[8];         /**< inner levels of each class tree */
     float reach[8][3];         /**< stored reach per class and axis */
     float extent[8][3];        /**< midpoint box extent per class and axis */
