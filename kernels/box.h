@@ -1,6 +1,7 @@
 /* box.h — the robust ray-box slab test of the structures that store boxes:
  * the BVH's nodes (accel_bvh.h) and the LSG's per-child loose boxes
- * (accel_lsg.h). One test, parameterised by where a layout keeps hi.x
+ * (accel_lsg.h), and of the ILSG's boxes, which it recovers instead of
+ * storing (accel_ilsg.h: sgrt_box_slabs, sgrt_box_planes16). One test, parameterised by where a layout keeps hi.x
  * after lo.x (BVH root: 4, LSG layout: SGRT_LSG_BOX_HI = 3); the packet
  * test also takes the six planes as values (sgrt_box_planes16: the BVH
  * reads a pair record, whose boxes are interleaved by axis, as one vector;
@@ -26,7 +27,7 @@
  * The three slab tests and why (this is the one place that says it). The
  * SG family's and the kD-tree's traversals clip rays with slab rules of
  * their own, not this one, because their intervals do more than cull:
- *  - this file (BVH nodes, LSG loose boxes): a box only bounds what lies
+ *  - this file (BVH nodes, LSG and ILSG loose boxes): a box only bounds what lies
  *    below it, so the one requirement is no false miss. Near planes with
  *    1/d, far planes with 1/d padded by SGRT_BOX_PAD (far end widened
  *    only, Ize 2013); NaN (origin in a plane of a parallel slab) compares
