@@ -18,6 +18,8 @@
 #include "accel_kd.h"
 #elif SGRT_ACCEL == SGRT_ACCEL_SG_SAH_B
 #include "accel_sgb.h"
+#elif SGRT_ACCEL == SGRT_ACCEL_ILSG
+#include "accel_ilsg.h"
 #else
 #error "unknown SGRT_ACCEL"
 #endif

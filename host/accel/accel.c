@@ -35,6 +35,9 @@ static const accel_entry accel_table[SGRT_ACCEL_TYPES] = {
      * 0.6 of the BVH's on three of the five scenes; T = 1, 4 and 16 were no
      * faster within the machine's noise (docs/experiments.md "Bounded cells") */
     {SGRT_ACCEL_SG_SAH_B, "sg-sah-b", sgrt_build_sg, "accel_sgb.h", {16, 12, 4, 8.0f, 1.0f, 0.0f, 0, 0.0f}},
+    /* ILSG: resolution = size classes, big_threshold = their least size ratio,
+     * leaf_size = the implicit tree's leaf (docs/ilsg.md) */
+    {SGRT_ACCEL_ILSG, "ilsg", sgrt_build_ilsg, "accel_ilsg.h", {8, 0, 8, 1.0f, 1.0f, 2.0f, 0, 0.0f}},
     {SGRT_ACCEL_EMBREE, "embree", sgrt_build_embree, NULL, {0, 0, 0, 0.0f, 0.0f, 0.0f, 0, 0.0f}},
 };
 
@@ -46,7 +49,8 @@ sgrt_status sgrt_accel_type_parse(const char *name, sgrt_accel_type *out)
             return SGRT_OK;
         }
     return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT,
-                     "unknown accel '%s' (brute, sg, sg-sah, lsg, lsg-sah, bvh, kd, sg-sah-b, embree)", name ? name : "(null)");
+                     "unknown accel '%s' (brute, sg, sg-sah, lsg, lsg-sah, bvh, kd, sg-sah-b, ilsg, embree)",
+                     name ? name : "(null)");
 }
 
 const char *sgrt_accel_type_name(sgrt_accel_type type)

@@ -66,6 +66,11 @@ accel_ids=$(seq 0 $((accel_count - 1)))
 # SGRT_GPU_ACCELS="7 8": only these ids (a check of one structure's kernels)
 accel_ids="${SGRT_GPU_ACCELS:-$accel_ids}"
 
+# The ILSG (SGRT_ACCEL_ILSG) reads its leaf size and class count from
+# build options (host/accel/ilsg.c: accel->defines); the defaults' values.
+ilsg_id=$(sed -n 's/^#define SGRT_ACCEL_ILSG \([0-9]*\)u.*/\1/p' "$src/include/sgrt/layout.h")
+ilsg_defs="-DSGRT_ILSG_LEAF=8u -DSGRT_ILSG_CLASSES=4u"
+
 # build_one TARGET(nv|amd) ACCEL MASK STACK [EXTRA...]: IR and assembly of
 # one program; writes $tag.fail with the reason when it does not build clean.
 build_one() {
@@ -140,10 +145,13 @@ if [ "$mode" = check ]; then
         x="$nv_x"
         [ "$t" = amd ] && x="$amd_x"
         for accel in $accel_ids; do
+            # the ILSG's shape constants come with its build options (accel->defines)
+            xa="$x"
+            [ "$accel" = "$ilsg_id" ] && xa="$ilsg_defs${x:+ $x}"
             # no trailing blank: xargs -L would join the next line to it
-            echo "$t $accel 0x0 24${x:+ $x}"
-            echo "$t $accel 0x80 32${x:+ $x}"
-            echo "$t $accel 0xff 64${x:+ $x}"
+            echo "$t $accel 0x0 24${xa:+ $xa}"
+            echo "$t $accel 0x80 32${xa:+ $xa}"
+            echo "$t $accel 0xff 64${xa:+ $xa}"
         done
     done >"$work/jobs"
     run_jobs || exit 1
@@ -161,15 +169,17 @@ if [ "$have_clc" -eq 0 ]; then
         "(apt-get install libclc-15)" >&2
     exit 2
 fi
-names=(brute sg sg-sah lsg lsg-sah bvh kd sg-sah-b)
+names=(brute sg sg-sah lsg lsg-sah bvh kd sg-sah-b ilsg)
 # The feature mask a structure's programs get in the report: leaf-ordered
-# triangles for LSG, LSG-SAH and BVH (host/accel/accel.c), none otherwise.
+# triangles for LSG, LSG-SAH, BVH and ILSG (host/accel/accel.c), none otherwise.
 report_mask() {
-    case $1 in 3 | 4 | 5) echo 0x80 ;; *) echo 0x0 ;; esac
+    case $1 in 3 | 4 | 5 | "$ilsg_id") echo 0x80 ;; *) echo 0x0 ;; esac
 }
 for accel in $accel_ids; do
-    echo "nv $accel $(report_mask "$accel") 32 -march=sm_80 $nv_clc"
-    echo "amd $accel $(report_mask "$accel") 32 $amd_clc"
+    xa=""
+    [ "$accel" = "$ilsg_id" ] && xa="$ilsg_defs "
+    echo "nv $accel $(report_mask "$accel") 32 $xa-march=sm_80 $nv_clc"
+    echo "amd $accel $(report_mask "$accel") 32 $xa$amd_clc"
 done >"$work/jobs"
 run_jobs || exit 1
 have_ptxas=0
