@@ -1,6 +1,7 @@
-/* test_bvh.c — the BVH kernels (single ray and packets, closest and any
- * hit) against the double-precision oracle on built-in scenes and the
- * docs/design.md §7 robustness cases. */
+/* test_bvh.c — what is particular to the BVH kernels (the cases every
+ * structure runs are in test_conformance.c): spatial splits (cut
+ * triangles' references must cover them) and the deepest single-ray and
+ * packet stacks, on hand-made trees. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -14,97 +15,6 @@
 #include "scene/scene.h"
 
 #define RANDOM_RAYS 1024u
-
-/** Every combination: closest/any x single/packet. */
-static void check_all(sgrt_context *ctx, const sgrt_scene *s, const sgrt_accel_params *params,
-                      const sgrt_ray *rays, uint32_t count, uint32_t max_grazing)
-{
-    for (int occluded = 0; occluded < 2; ++occluded)
-        for (int packet = 0; packet < 2; ++packet)
-            sgrt_test_check_accel(ctx, s, SGRT_ACCEL_BVH, params, rays, count, occluded, packet, max_grazing);
-}
-
-/** Trace with a structure; caller frees the hits. */
-static sgrt_hit *trace_with(sgrt_context *ctx, const sgrt_scene *s, sgrt_accel_type type,
-                            const sgrt_accel_params *params, const sgrt_ray *rays, uint32_t count, int occluded,
-                            int packet)
-{
-    sgrt_accel *a = NULL;
-    sgrt_device_scene *ds = NULL;
-    sgrt_hit *hits = calloc(count ? count : 1, sizeof *hits);
-    assert_non_null(hits);
-    SGRT_ASSERT_OK(sgrt_accel_build(s, type, params, &a));
-    SGRT_ASSERT_OK(sgrt_device_scene_create(ctx, s, a, occluded ? SGRT_FEATURE_ANY_HIT : 0u, &ds));
-    SGRT_ASSERT_OK(sgrt_trace_device(ds, rays, count, packet, hits, NULL, NULL));
-    sgrt_device_scene_destroy(ds);
-    sgrt_accel_destroy(a);
-    return hits;
-}
-
-/** The BVH's closest hits equal the brute-force kernel's bit for bit (the
- *  same intersection code on the same triangle), ids compared unless two
- *  triangles tie at the same t; any hit: the same occlusion. */
-static void check_against_brute(sgrt_context *ctx, const sgrt_scene *s, const sgrt_accel_params *params,
-                                const sgrt_ray *rays, uint32_t count)
-{
-    for (int occluded = 0; occluded < 2; ++occluded) {
-        sgrt_hit *ref = trace_with(ctx, s, SGRT_ACCEL_BRUTE, NULL, rays, count, occluded, 0);
-        for (int packet = 0; packet < 2; ++packet) {
-            sgrt_hit *got = trace_with(ctx, s, SGRT_ACCEL_BVH, params, rays, count, occluded, packet);
-            for (uint32_t i = 0; i < count; ++i) {
-                int ok = (got[i].prim == SGRT_NO_HIT) == (ref[i].prim == SGRT_NO_HIT);
-                if (ok && !occluded)
-                    ok = got[i].t == ref[i].t;
-                if (!ok)
-                    fail_msg("bvh%s%s ray %u (o %.9g %.9g %.9g d %.9g %.9g %.9g): bvh prim %u t %.9g, brute prim "
-                             "%u t %.9g",
-                             packet ? " packet" : "", occluded ? " any-hit" : "", i, (double)rays[i].ox,
-                             (double)rays[i].oy, (double)rays[i].oz, (double)rays[i].dx, (double)rays[i].dy,
-                             (double)rays[i].dz, got[i].prim, (double)got[i].t, ref[i].prim, (double)ref[i].t);
-            }
-            free(got);
-        }
-        free(ref);
-    }
-}
-
-static void check_builtin(const char *name, int camera, uint32_t max_grazing)
-{
-    sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
-    sgrt_scene *s = NULL;
-    SGRT_ASSERT_OK(sgrt_scene_builtin(name, &s));
-    sgrt_ray *rays = sgrt_test_random_rays(s, RANDOM_RAYS, 1234);
-    check_all(ctx, s, NULL, rays, RANDOM_RAYS, max_grazing);
-    free(rays);
-    if (camera) {
-        rays = sgrt_test_camera_rays(s, 64, 48);
-        check_against_brute(ctx, s, NULL, rays, 64 * 48);
-        free(rays);
-    }
-    sgrt_scene_destroy(s);
-}
-
-static void test_cornell(void **state) { (void)state; check_builtin("cornell", 1, 4); }
-static void test_stadium(void **state) { (void)state; check_builtin("teapot-in-stadium", 1, 4); }
-static void test_random(void **state) { (void)state; check_builtin("random:2000", 0, 4); }
-static void test_sphere(void **state) { (void)state; check_builtin("sphere:3", 0, 4); }
-static void test_small(void **state)
-{
-    (void)state;
-    check_builtin("one-triangle", 0, 0);
-    check_builtin("empty", 0, 0);
-    check_builtin("cube", 0, 4);
-    check_builtin("point", 0, 0);
-}
-static void test_needles(void **state) { (void)state; check_builtin("needles", 0, 4); }
-static void test_extents(void **state)
-{
-    (void)state;
-    check_builtin("huge", 0, 4);
-    check_builtin("tiny", 0, 4);
-}
 
 /* Spatial splits (bvh_internal.h): the leaves that hold the clipped parts
  * of a cut triangle must together cover it, or a ray through a part would
@@ -137,101 +47,13 @@ static void test_spatial_splits(void **state)
                 assert_true(info.num_references > s->num_triangles); /* splits did happen */
             else if (b == 1)
                 assert_int_equal(info.num_references, s->num_triangles);
+            sgrt_test_check_modes(ctx, s, a, rays, RANDOM_RAYS, 4);
+            sgrt_test_check_vs_brute(ctx, s, a, rays, RANDOM_RAYS, 0);
             sgrt_accel_destroy(a);
-            check_all(ctx, s, &p, rays, RANDOM_RAYS, 4);
-            check_against_brute(ctx, s, &p, rays, RANDOM_RAYS);
         }
         free(rays);
         sgrt_scene_destroy(s);
     }
-}
-
-/* docs/design.md §7: axis-parallel rays with +0.0 and -0.0 components through
- * grid vertices, edges and cells of a flat grid whose box has zero height
- * (every slab test there meets (plane - o) * inf with plane == o), and
- * rays lying in the grid's plane. */
-static void test_axis_rays_plane(void **state)
-{
-    (void)state;
-    sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
-    sgrt_scene *s = NULL;
-    SGRT_ASSERT_OK(sgrt_scene_builtin("plane-grid", &s));
-    enum { G = 34 };
-    sgrt_ray *rays = calloc(8 * G * G + 64, sizeof *rays);
-    assert_non_null(rays);
-    uint32_t n = 0;
-    const float zeros[2] = {0.0f, -0.0f};
-    for (int j = 0; j < G; ++j)
-        for (int i = 0; i < G; ++i) {
-            /* i/16 - 1 hits vertices and edges exactly; odd steps of 1/32 hit cell centres. */
-            float x = -1.0625f + (float)i / 16.0f, y = -1.0625f + (float)j / 16.0f;
-            float xc = x + 1.0f / 32.0f;
-            for (int z = 0; z < 2; ++z) {
-                rays[n++] = (sgrt_ray){x, y, 1.0f, 0.0f, zeros[z], zeros[1 - z], -1.0f, INFINITY};
-                rays[n++] = (sgrt_ray){x, y, -1.0f, 0.0f, zeros[z], zeros[z], 1.0f, INFINITY};
-                rays[n++] = (sgrt_ray){xc, y, 2.0f, 0.0f, zeros[z], zeros[1 - z], -0.5f, INFINITY};
-                rays[n++] = (sgrt_ray){x, xc, 0.0f, 0.0f, zeros[z], zeros[z], 1.0f, INFINITY}; /* starts on the surface */
-            }
-        }
-    for (int j = 0; j < 32; ++j) { /* in the plane z = 0, along x and y */
-        float y = -1.0f + (float)j / 16.0f;
-        rays[n++] = (sgrt_ray){-2.0f, y, 0.0f, 0.0f, 1.0f, 0.0f, -0.0f, INFINITY};
-        rays[n++] = (sgrt_ray){y, 2.0f, -0.0f, 0.0f, -0.0f, -1.0f, 0.0f, INFINITY};
-    }
-    check_all(ctx, s, NULL, rays, n, 8);
-    free(rays);
-    sgrt_scene_destroy(s);
-}
-
-/* Rays in the planes of a box's faces (ray inside a slab's boundary plane,
- * zero direction component), along edges, and starting on the surface. */
-static void test_axis_rays_cube(void **state)
-{
-    (void)state;
-    sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
-    sgrt_scene *s = NULL;
-    SGRT_ASSERT_OK(sgrt_scene_builtin("cube", &s));
-    sgrt_ray rays[512];
-    uint32_t n = 0;
-    const float coords[5] = {0.0f, 0.25f, 0.5f, 1.0f, -0.0f};
-    for (int a = 0; a < 5; ++a)
-        for (int b = 0; b < 5; ++b)
-            for (int sgn = 0; sgn < 2; ++sgn) {
-                float d = sgn ? -1.0f : 1.0f, z0 = sgn ? -0.0f : 0.0f;
-                float start = sgn ? 2.0f : -1.0f;
-                rays[n++] = (sgrt_ray){coords[a], coords[b], start, 0.0f, z0, z0, d, INFINITY};
-                rays[n++] = (sgrt_ray){coords[a], start, coords[b], 0.0f, z0, d, z0, INFINITY};
-                rays[n++] = (sgrt_ray){start, coords[a], coords[b], 0.0f, d, z0, z0, INFINITY};
-                /* from the surface point (a, b, 0) inwards and outwards */
-                rays[n++] = (sgrt_ray){coords[a], coords[b], 0.0f, 0.0f, 0.1f, 0.2f, d, INFINITY};
-            }
-    assert_true(n <= 512);
-    check_all(ctx, s, NULL, rays, n, 8);
-    sgrt_scene_destroy(s);
-}
-
-/* Packet and single-ray kernels give bit-identical records. */
-static void test_packet_equals_single(void **state)
-{
-    (void)state;
-    sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
-    sgrt_scene *s = NULL;
-    SGRT_ASSERT_OK(sgrt_scene_builtin("cornell", &s));
-    uint32_t n = 40 * 28 + 5; /* not a multiple of 16: padding lanes */
-    sgrt_ray *rays = sgrt_test_random_rays(s, n, 99);
-    sgrt_hit *h1 = trace_with(ctx, s, SGRT_ACCEL_BVH, NULL, rays, n, 0, 0);
-    sgrt_hit *h2 = trace_with(ctx, s, SGRT_ACCEL_BVH, NULL, rays, n, 0, 1);
-    assert_memory_equal(h1, h2, n * sizeof *h1);
-    free(h1);
-    free(h2);
-    free(rays);
-    sgrt_scene_destroy(s);
 }
 
 /** A scene of nt triangles, triangle k in the plane x = k (y, z >= 0,
@@ -406,12 +228,8 @@ static void test_deep_packet_stack(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_small),          cmocka_unit_test(test_cornell),
-        cmocka_unit_test(test_stadium),        cmocka_unit_test(test_random),
-        cmocka_unit_test(test_sphere),         cmocka_unit_test(test_needles),
-        cmocka_unit_test(test_extents),        cmocka_unit_test(test_spatial_splits),
-        cmocka_unit_test(test_axis_rays_plane), cmocka_unit_test(test_axis_rays_cube),
-        cmocka_unit_test(test_packet_equals_single), cmocka_unit_test(test_deep_stack),
+        cmocka_unit_test(test_spatial_splits),
+        cmocka_unit_test(test_deep_stack),
         cmocka_unit_test(test_deep_packet_stack),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -29,8 +29,8 @@ static void check_set(sgrt_context *ctx, const sgrt_scene *s, const sgrt_accel *
 {
     uint32_t feat = occluded ? SGRT_FEATURE_ANY_HIT : 0u;
     sgrt_device_scene *plain = NULL, *stats = NULL;
-    SGRT_ASSERT_OK(sgrt_device_scene_create(ctx, s, accel, feat, &plain));
-    SGRT_ASSERT_OK(sgrt_device_scene_create(ctx, s, accel, feat | SGRT_FEATURE_STATS, &stats));
+    SGRT_ASSERT_OK(sgrt_test_device_scene(ctx, s, accel, feat, &plain));
+    SGRT_ASSERT_OK(sgrt_test_device_scene(ctx, s, accel, feat | SGRT_FEATURE_STATS, &stats));
     for (int packet = 0; packet < 2; ++packet) {
         sgrt_hit *h0 = calloc(n, sizeof *h0), *h1 = calloc(n, sizeof *h1);
         uint32_t items = packet ? (n + 15) / 16 : n;

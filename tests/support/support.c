@@ -82,6 +82,12 @@ int sgrt_test_run(const char *cmd, char *out, size_t cap)
     return WIFEXITED(st) ? WEXITSTATUS(st) : 128;
 }
 
+static int env_is(const char *name, const char *value)
+{
+    const char *e = getenv(name);
+    return e && strcmp(e, value) == 0;
+}
+
 sgrt_context *sgrt_test_context(void)
 {
     static sgrt_context *ctx;
@@ -91,9 +97,32 @@ sgrt_context *sgrt_test_context(void)
         if (sgrt_context_create(&opt, &ctx) != SGRT_OK) {
             print_message("no OpenCL device: %s\n", sgrt_last_error());
             ctx = NULL;
+            sgrt_test_need_device(NULL);
         }
     }
     return ctx;
+}
+
+void sgrt_test_need_device(const sgrt_context *ctx)
+{
+    if (ctx)
+        return;
+    if (env_is("SGRT_REQUIRE_DEVICE", "1"))
+        fail_msg("no OpenCL device, and SGRT_REQUIRE_DEVICE=1 makes that a failure: %s", sgrt_last_error());
+    skip();
+}
+
+int sgrt_test_full_tier(void)
+{
+    return env_is("SGRT_TEST_TIER", "full");
+}
+
+void sgrt_test_full_tier_only(void)
+{
+    if (sgrt_test_full_tier())
+        return;
+    print_message("full tier only: SGRT_TEST_TIER=full runs this case (.ci/run does)\n");
+    skip();
 }
 
 float sgrt_test_rand(uint64_t *state)
@@ -110,6 +139,7 @@ float sgrt_test_rand(uint64_t *state)
 
 #include "accel/accel.h"
 #include "reference/oracle.h"
+#include "cl/device_scene.h"
 #include "cl/trace_internal.h"
 #include "render/rays.h"
 #include "scene/scene.h"
@@ -233,20 +263,86 @@ static int hit_is_on_prim(const sgrt_scene *scene, const sgrt_ray *ray, const sg
     return fabs((double)h->t - t) <= sgrt_oracle_t_tolerance(scene, ray, h);
 }
 
+sgrt_status sgrt_test_device_scene(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
+                                   uint32_t features, sgrt_device_scene **out)
+{
+    uint32_t need = accel->info.stack_size;
+    if (sgrt_test_full_tier() || need == 0)
+        return sgrt_device_scene_create(ctx, scene, accel, features, out);
+    uint32_t shared = SGRT_TEST_SHARED_STACK;
+    while (shared < need)
+        shared *= 2;
+    /* The option string is made from info.stack_size when the program is
+     * looked up; nothing after that reads it. The accel was allocated
+     * writable (sgrt_accel_build). */
+    struct sgrt_accel *a = (struct sgrt_accel *)accel;
+    a->info.stack_size = shared;
+    sgrt_status st = sgrt_device_scene_create(ctx, scene, accel, features, out);
+    a->info.stack_size = need;
+    return st;
+}
+
+static sgrt_hit *trace_rays(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
+                            const sgrt_ray *rays, uint32_t count, int occluded, int packet, int exact_stack)
+{
+    sgrt_device_scene *ds = NULL;
+    sgrt_hit *hits = calloc(count ? count : 1, sizeof *hits);
+    assert_non_null(hits);
+    uint32_t f = occluded ? SGRT_FEATURE_ANY_HIT : 0u;
+    SGRT_ASSERT_OK(exact_stack ? sgrt_device_scene_create(ctx, scene, accel, f, &ds)
+                               : sgrt_test_device_scene(ctx, scene, accel, f, &ds));
+    SGRT_ASSERT_OK(sgrt_trace_device(ds, rays, count, packet, hits, NULL, NULL));
+    sgrt_device_scene_destroy(ds);
+    return hits;
+}
+
+sgrt_hit *sgrt_test_trace(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
+                          const sgrt_ray *rays, uint32_t count, int occluded, int packet)
+{
+    return trace_rays(ctx, scene, accel, rays, count, occluded, packet, 0);
+}
+
+sgrt_hit *sgrt_test_oracle_hits(const sgrt_scene *scene, const sgrt_ray *rays, uint32_t count, int occluded)
+{
+    sgrt_hit *ref = calloc(count ? count : 1, sizeof *ref);
+    assert_non_null(ref);
+    for (uint32_t i = 0; i < count; ++i) {
+        if (!occluded)
+            sgrt_oracle_closest(scene, &rays[i], &ref[i]);
+        else if (!sgrt_oracle_any(scene, &rays[i], &ref[i]))
+            ref[i] = (sgrt_hit){INFINITY, SGRT_NO_HIT, 0.0f, 0.0f};
+    }
+    return ref;
+}
+
 void sgrt_test_check_built(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
                            const sgrt_ray *rays, uint32_t count, int occluded, int packet, uint32_t max_grazing)
 {
-    sgrt_accel_type type = accel->type;
-    sgrt_device_scene *ds = NULL;
-    SGRT_ASSERT_OK(sgrt_device_scene_create(ctx, scene, accel, occluded ? SGRT_FEATURE_ANY_HIT : 0u, &ds));
-    sgrt_hit *hits = calloc(count ? count : 1, sizeof *hits);
-    assert_non_null(hits);
-    SGRT_ASSERT_OK(sgrt_trace_device(ds, rays, count, packet, hits, NULL, NULL));
+    sgrt_hit *hits = sgrt_test_trace(ctx, scene, accel, rays, count, occluded, packet);
+    sgrt_hit *ref = sgrt_test_oracle_hits(scene, rays, count, occluded);
+    char what[64];
+    snprintf(what, sizeof what, "%s%s%s", sgrt_accel_type_name(accel->type), packet ? " packet" : "",
+             occluded ? " any-hit" : "");
+    sgrt_test_check_hits(scene, rays, count, occluded, hits, ref, max_grazing, what);
+    free(ref);
+    free(hits);
+}
+
+void sgrt_test_check_modes(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
+                           const sgrt_ray *rays, uint32_t count, uint32_t max_grazing)
+{
+    for (int occluded = 0; occluded < 2; ++occluded)
+        for (int packet = 0; packet < 2; ++packet)
+            sgrt_test_check_built(ctx, scene, accel, rays, count, occluded, packet, max_grazing);
+}
+
+void sgrt_test_check_hits(const sgrt_scene *scene, const sgrt_ray *rays, uint32_t count, int occluded,
+                          const sgrt_hit *hits, const sgrt_hit *refs, uint32_t max_grazing, const char *what)
+{
     uint32_t grazing = 0;
     for (uint32_t i = 0; i < count; ++i) {
-        sgrt_hit ref;
-        int ref_hit = occluded ? sgrt_oracle_any(scene, &rays[i], &ref)
-                               : (sgrt_oracle_closest(scene, &rays[i], &ref), ref.prim != SGRT_NO_HIT);
+        sgrt_hit ref = refs[i];
+        int ref_hit = ref.prim != SGRT_NO_HIT;
         int got_hit = hits[i].prim != SGRT_NO_HIT;
         int ok = ref_hit == got_hit;
         if (ok && got_hit && !occluded)
@@ -258,16 +354,86 @@ void sgrt_test_check_built(sgrt_context *ctx, const sgrt_scene *scene, const sgr
         if (!ok && edge_margin(scene, &rays[i]) < 1e-6 && ++grazing <= max_grazing)
             continue;
         if (!ok)
-            fail_msg("%s%s%s: ray %u (o %.9g %.9g %.9g, d %.9g %.9g %.9g, [%g, %g]): kernel %s t=%.9g prim %u, "
+            fail_msg("%s: ray %u (o %.9g %.9g %.9g, d %.9g %.9g %.9g, [%g, %g]): kernel %s t=%.9g prim %u, "
                      "oracle %s t=%.9g prim %u",
-                     sgrt_accel_type_name(type), packet ? " packet" : "", occluded ? " any-hit" : "", i,
-                     (double)rays[i].ox, (double)rays[i].oy, (double)rays[i].oz, (double)rays[i].dx,
+                     what, i, (double)rays[i].ox, (double)rays[i].oy, (double)rays[i].oz, (double)rays[i].dx,
                      (double)rays[i].dy, (double)rays[i].dz, (double)rays[i].tmin, (double)rays[i].tmax,
                      got_hit ? "hit" : "miss", (double)hits[i].t, hits[i].prim, ref_hit ? "hit" : "miss",
                      (double)ref.t, ref.prim);
     }
-    free(hits);
-    sgrt_device_scene_destroy(ds);
+}
+
+void sgrt_test_compare_brute(const sgrt_scene *scene, const sgrt_ray *rays, uint32_t count, int occluded,
+                             const sgrt_hit *hits, const sgrt_hit *brute, int oracle_fallback, const char *what)
+{
+    for (uint32_t i = 0; i < count; ++i) {
+        int ok = (hits[i].prim == SGRT_NO_HIT) == (brute[i].prim == SGRT_NO_HIT);
+        if (ok && !occluded)
+            ok = hits[i].t == brute[i].t;
+        if (!ok && oracle_fallback) {
+            sgrt_hit ref;
+            int ref_hit = occluded ? sgrt_oracle_any(scene, &rays[i], &ref)
+                                   : (sgrt_oracle_closest(scene, &rays[i], &ref), ref.prim != SGRT_NO_HIT);
+            ok = ref_hit == (hits[i].prim != SGRT_NO_HIT);
+            if (ok && ref_hit && !occluded)
+                ok = fabsf(hits[i].t - ref.t) <= 1e-5f * fmaxf(1.0f, fabsf(ref.t));
+        }
+        if (!ok)
+            fail_msg("%s vs brute: ray %u (o %.9g %.9g %.9g, d %.9g %.9g %.9g, [%g, %g]): t=%.9g prim %u, brute "
+                     "t=%.9g prim %u",
+                     what, i, (double)rays[i].ox, (double)rays[i].oy, (double)rays[i].oz, (double)rays[i].dx,
+                     (double)rays[i].dy, (double)rays[i].dz, (double)rays[i].tmin, (double)rays[i].tmax,
+                     (double)hits[i].t, hits[i].prim, (double)brute[i].t, brute[i].prim);
+    }
+}
+
+void sgrt_test_check_vs_brute(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
+                              const sgrt_ray *rays, uint32_t count, unsigned flags)
+{
+    sgrt_accel *b = NULL;
+    SGRT_ASSERT_OK(sgrt_accel_build(scene, SGRT_ACCEL_BRUTE, NULL, &b));
+    int oracle_fallback = (flags & SGRT_TEST_ORACLE_FALLBACK) != 0, exact = (flags & SGRT_TEST_EXACT_STACK) != 0;
+    for (int occluded = 0; occluded < 2; ++occluded) {
+        sgrt_hit *ref = sgrt_test_trace(ctx, scene, b, rays, count, occluded, 0);
+        for (int packet = 0; packet < 2; ++packet) {
+            sgrt_hit *got = trace_rays(ctx, scene, accel, rays, count, occluded, packet, exact);
+            char what[64];
+            snprintf(what, sizeof what, "%s%s%s", sgrt_accel_type_name(accel->type), packet ? " packet" : "",
+                     occluded ? " any-hit" : "");
+            sgrt_test_compare_brute(scene, rays, count, occluded, got, ref, oracle_fallback, what);
+            free(got);
+        }
+        free(ref);
+    }
+    sgrt_accel_destroy(b);
+}
+
+void sgrt_test_build_vs_brute(sgrt_context *ctx, const sgrt_scene *scene, sgrt_accel_type type,
+                              const sgrt_accel_params *params, const sgrt_ray *rays, uint32_t count,
+                              unsigned flags)
+{
+    sgrt_accel *a = NULL;
+    SGRT_ASSERT_OK(sgrt_accel_build(scene, type, params, &a));
+    sgrt_test_check_vs_brute(ctx, scene, a, rays, count, flags);
+    sgrt_accel_destroy(a);
+}
+
+sgrt_scene *sgrt_test_builtin(const char *name)
+{
+    sgrt_scene *s = NULL;
+    SGRT_ASSERT_OK(sgrt_scene_builtin(name, &s));
+    return s;
+}
+
+sgrt_ray *sgrt_test_join_rays(const sgrt_ray *a, uint32_t na, const sgrt_ray *b, uint32_t nb)
+{
+    sgrt_ray *r = malloc(((size_t)na + nb + 1) * sizeof *r);
+    assert_non_null(r);
+    if (na)
+        memcpy(r, a, na * sizeof *r);
+    if (nb)
+        memcpy(r + na, b, nb * sizeof *r);
+    return r;
 }
 
 void sgrt_test_packet_equals_single(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
@@ -276,7 +442,7 @@ void sgrt_test_packet_equals_single(sgrt_context *ctx, const sgrt_scene *scene, 
     sgrt_device_scene *ds = NULL;
     sgrt_hit *h1 = calloc(count ? count : 1, sizeof *h1), *h2 = calloc(count ? count : 1, sizeof *h2);
     assert_true(h1 && h2);
-    SGRT_ASSERT_OK(sgrt_device_scene_create(ctx, scene, accel, occluded ? SGRT_FEATURE_ANY_HIT : 0u, &ds));
+    SGRT_ASSERT_OK(sgrt_test_device_scene(ctx, scene, accel, occluded ? SGRT_FEATURE_ANY_HIT : 0u, &ds));
     SGRT_ASSERT_OK(sgrt_trace_device(ds, rays, count, 0, h1, NULL, NULL));
     SGRT_ASSERT_OK(sgrt_trace_device(ds, rays, count, 1, h2, NULL, NULL));
     for (uint32_t i = 0; i < count; ++i) {
@@ -325,4 +491,70 @@ sgrt_scene *sgrt_test_lsg_deep_scene(uint32_t n)
             s->indices[3 * i + j] = 3 * i + (uint32_t)j;
     }
     return s;
+}
+
+sgrt_scene *sgrt_test_grid_scene(int g)
+{
+    sgrt_scene *s = sgrt_scene_alloc("test:grid");
+    assert_non_null(s);
+    s->num_vertices = (uint32_t)((g + 1) * (g + 1) * 2);
+    s->vertices = malloc(3 * sizeof(float) * s->num_vertices);
+    s->num_triangles = (uint32_t)(g * g * 4);
+    s->indices = malloc(3 * sizeof(uint32_t) * s->num_triangles);
+    s->tri_material = calloc(s->num_triangles, sizeof(uint32_t));
+    assert_true(s->vertices && s->indices && s->tri_material);
+    uint32_t nv = 0, nt = 0;
+    for (int layer = 0; layer < 2; ++layer)
+        for (int j = 0; j <= g; ++j)
+            for (int i = 0; i <= g; ++i) {
+                s->vertices[3 * nv] = (float)i;
+                s->vertices[3 * nv + 1] = layer ? (float)j : 0.0f;
+                s->vertices[3 * nv + 2] = layer ? (float)g : (float)j;
+                ++nv;
+            }
+    for (int layer = 0; layer < 2; ++layer)
+        for (int j = 0; j < g; ++j)
+            for (int i = 0; i < g; ++i) {
+                uint32_t b = (uint32_t)(layer * (g + 1) * (g + 1)), a = b + (uint32_t)(j * (g + 1) + i);
+                uint32_t q[4] = {a, a + 1, a + (uint32_t)g + 2, a + (uint32_t)g + 1};
+                uint32_t t[6] = {q[0], q[1], q[2], q[0], q[2], q[3]};
+                memcpy(&s->indices[3 * nt], t, sizeof t);
+                nt += 2;
+            }
+    return s;
+}
+
+sgrt_ray *sgrt_test_grid_rays(const sgrt_scene *grid, uint32_t *n_near, uint32_t *n_all)
+{
+    enum { FAR_RAYS = 512 };
+    uint32_t n = 0, cap = 4096;
+    sgrt_ray *rays = calloc(cap + 256 + FAR_RAYS, sizeof *rays);
+    assert_non_null(rays);
+    for (int i = 0; i <= 16 && n + 8 <= cap; ++i)
+        for (int j = 0; j <= 16 && n + 8 <= cap; j += 2) {
+            float x = (float)i, z = (float)j;
+            rays[n++] = (sgrt_ray){x, 5.0f, z, 0.0f, 0.0f, -1.0f, -0.0f, INFINITY};  /* down onto the floor */
+            rays[n++] = (sgrt_ray){x, 0.0f, -3.0f, 0.0f, -0.0f, 0.0f, 1.0f, INFINITY}; /* in the floor plane */
+            rays[n++] = (sgrt_ray){x, z, 40.0f, 0.0f, 0.0f, -0.0f, -1.0f, INFINITY};  /* onto the wall */
+            rays[n++] = (sgrt_ray){x, -1.0f, z, 0.0f, 0.0f, 1.0f, 0.0f, INFINITY};    /* up through a vertex */
+            rays[n++] = (sgrt_ray){-2.0f, z, 16.0f, 0.0f, 1.0f, 0.0f, -0.0f, INFINITY}; /* in the wall plane */
+            rays[n++] = (sgrt_ray){x + 0.5f, 3.0f, z, 0.0f, 0.0f, -1.0f, 0.0f, INFINITY};
+            rays[n++] = (sgrt_ray){x, 3.0f, z + 0.5f, 0.0f, -0.0f, -1.0f, -0.0f, INFINITY};
+            rays[n++] = (sgrt_ray){x, z, 8.0f, 0.0f, 0.0f, 0.0f, 1.0f, INFINITY}; /* from inside to the wall */
+        }
+    sgrt_ray *rnd = sgrt_test_random_rays(grid, 256, 3);
+    memcpy(rays + n, rnd, 256 * sizeof *rays);
+    n += 256;
+    free(rnd);
+    *n_near = n;
+    uint64_t seed = 11;
+    for (int i = 0; i < FAR_RAYS; ++i) {
+        float tx = (float)(1 + i % 15), tz = (float)(1 + (i / 15) % 15), d[3];
+        for (int k = 0; k < 3; ++k)
+            d[k] = 2.0f * sgrt_test_rand(&seed) - 1.0f;
+        d[1] = -0.2f - fabsf(d[1]); /* downwards, onto the floor */
+        rays[n++] = (sgrt_ray){tx - 1e5f * d[0], -1e5f * d[1], tz - 1e5f * d[2], 0.0f, d[0], d[1], d[2], INFINITY};
+    }
+    *n_all = n;
+    return rays;
 }

@@ -10,6 +10,8 @@
 
 #include "sgrt/sgrt.h"
 
+typedef struct sgrt_device_scene sgrt_device_scene;
+
 /** A fresh temporary directory for this test process (created once, mkdtemp). */
 const char *sgrt_test_tmpdir(void);
 /** Write bytes to tmpdir/name and return the full path (static buffer ring). */
@@ -25,8 +27,35 @@ int sgrt_test_run(const char *cmd, char *out, size_t cap);
         if (st_ != SGRT_OK)                                                                  \
             fail_msg("%s failed: %s: %s", #st, sgrt_status_name(st_), sgrt_last_error());    \
     } while (0)
-/** Open the default OpenCL device for kernel tests (PoCL here); skips the test when none. */
+/** Open the default OpenCL device for kernel tests (PoCL here, or
+ *  SGRT_TEST_DEVICE); NULL when there is none, and the caller skips. With
+ *  SGRT_REQUIRE_DEVICE=1 (.ci/run) no device fails the calling test
+ *  instead: in CI a kernel test must not pass as skipped. */
 sgrt_context *sgrt_test_context(void);
+/** For a test that opens its own context: skip when ctx is NULL, or fail
+ *  under SGRT_REQUIRE_DEVICE=1 (as sgrt_test_context). */
+void sgrt_test_need_device(const sgrt_context *ctx);
+
+/* ---- test tiers ---------------------------------------------------------
+ * Default tier (scripts/test.sh): kernel builds are shared between cases,
+ * scenes, structures and test executables (sgrt_test_device_scene), and the
+ * slowest cases wait for the full tier. Full tier (SGRT_TEST_TIER=full,
+ * .ci/run): every case, and every program with the stack its tree needs, as
+ * the library builds it. */
+/** 1 under SGRT_TEST_TIER=full. */
+int sgrt_test_full_tier(void);
+/** First call of a case of the full tier only: skips it (with a message
+ *  naming the variable) in the default tier. */
+void sgrt_test_full_tier_only(void);
+/** sgrt_device_scene_create for the checks: in the default tier the
+ *  program's stack (SGRT_STACK_SIZE) is rounded up to a power of two, at
+ *  least SGRT_TEST_SHARED_STACK, so that one program serves every tree of a
+ *  structure and mode (a larger stack changes no hit); in the full tier the
+ *  stack the tree needs. Checks of the stack bound itself (the deepest
+ *  trees) call sgrt_device_scene_create. */
+#define SGRT_TEST_SHARED_STACK 64u
+sgrt_status sgrt_test_device_scene(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
+                                   uint32_t features, sgrt_device_scene **out);
 /** Uniform random float in [0, 1) from a 64-bit state (splitmix64). */
 float sgrt_test_rand(uint64_t *state);
 
@@ -37,6 +66,19 @@ sgrt_scene *sgrt_test_sg_deep_scene(void);
 /** n triangles at scales 2^-i around the origin: the LSG's midpoint grid
  *  peels one off per level, so the tree reaches the depth limit. */
 sgrt_scene *sgrt_test_lsg_deep_scene(uint32_t n);
+
+/** An axis-aligned grid of g x g unit squares on the floor (y = 0) and as
+ *  many on a wall (z = g): every triangle edge lies on a cell border of a
+ *  uniform grid of r = 8. Caller destroys. */
+sgrt_scene *sgrt_test_grid_scene(int g);
+/** Rays for sgrt_test_grid_scene(16): axis-parallel rays along the grid
+ *  lines (cell borders), through vertices and in the floor's and wall's
+ *  planes, and 256 random rays (*n_near of them); then 512 rays from 1e5
+ *  away aimed at inner grid vertices (*n in all), where a few ulp of t
+ *  exceed a builder's pad and only the kernels' interval widening keeps
+ *  the hit's cell visited (for the comparison with the brute-force kernel:
+ *  the oracle's tolerance is not made for them). Caller frees. */
+sgrt_ray *sgrt_test_grid_rays(const sgrt_scene *grid, uint32_t *n_near, uint32_t *n);
 
 /* ---- structure checks against the host oracle ------------------------- */
 /** Random rays: origins uniform in the scene's bounding box grown by 10%
@@ -68,5 +110,47 @@ void sgrt_test_packet_equals_single(sgrt_context *ctx, const sgrt_scene *scene, 
  *  mode: builds dominate the tests' time, under sanitizers above all). */
 void sgrt_test_check_built(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
                            const sgrt_ray *rays, uint32_t count, int occluded, int packet, uint32_t max_grazing);
+/** Every mode of sgrt_test_check_built: closest and any hit, single-ray and
+ *  packet kernel. */
+void sgrt_test_check_modes(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
+                           const sgrt_ray *rays, uint32_t count, uint32_t max_grazing);
+/** Trace rays with a built structure (closest, or any hit when occluded;
+ *  packet kernel when packet) through sgrt_test_device_scene. Caller frees. */
+sgrt_hit *sgrt_test_trace(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
+                          const sgrt_ray *rays, uint32_t count, int occluded, int packet);
+/** The oracle's answers (closest hit, or any hit when occluded; a miss as
+ *  SGRT_NO_HIT), computed once for every structure and kernel that is
+ *  compared with them. Caller frees. */
+sgrt_hit *sgrt_test_oracle_hits(const sgrt_scene *scene, const sgrt_ray *rays, uint32_t count, int occluded);
+/** The comparison of sgrt_test_check_built on traced hits and the oracle's
+ *  answers ref; `what` names the structure and kernel in the message. */
+void sgrt_test_check_hits(const sgrt_scene *scene, const sgrt_ray *rays, uint32_t count, int occluded,
+                          const sgrt_hit *hits, const sgrt_hit *ref, uint32_t max_grazing, const char *what);
+/** Hits against the brute-force kernel's (the same float triangle test, so
+ *  no allowance for grazing rays): the same hit or miss, and for closest
+ *  hits the same t. With oracle_fallback a disagreement is settled by the
+ *  oracle instead (hit or miss as the oracle, t within 1e-5 relative): for
+ *  rays where the brute-force kernel reports noise-level hits that a tree
+ *  rightly never tests (the kD-tree's clipped cells). */
+void sgrt_test_compare_brute(const sgrt_scene *scene, const sgrt_ray *rays, uint32_t count, int occluded,
+                             const sgrt_hit *hits, const sgrt_hit *brute, int oracle_fallback, const char *what);
+/** Flags of sgrt_test_check_vs_brute: a disagreement is settled by the
+ *  oracle (sgrt_test_compare_brute); accel's programs get the stack its
+ *  tree needs in every tier (checks of the stack bound). */
+#define SGRT_TEST_ORACLE_FALLBACK 1u
+#define SGRT_TEST_EXACT_STACK 2u
+/** Trace the rays with a built accel (single-ray and packet kernel,
+ *  closest and any hit) and with the brute-force kernel, and compare them
+ *  (sgrt_test_compare_brute). */
+void sgrt_test_check_vs_brute(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
+                              const sgrt_ray *rays, uint32_t count, unsigned flags);
+/** Build `type` with params and run sgrt_test_check_vs_brute. */
+void sgrt_test_build_vs_brute(sgrt_context *ctx, const sgrt_scene *scene, sgrt_accel_type type,
+                              const sgrt_accel_params *params, const sgrt_ray *rays, uint32_t count,
+                              unsigned flags);
+/** A built-in scene (fails the test when the name is unknown). Caller destroys. */
+sgrt_scene *sgrt_test_builtin(const char *name);
+/** Concatenate two ray sets (frees neither). Caller frees. */
+sgrt_ray *sgrt_test_join_rays(const sgrt_ray *a, uint32_t na, const sgrt_ray *b, uint32_t nb);
 
 #endif

@@ -1,12 +1,29 @@
-/* test_extreme.c — the numerical extreme cases of docs/design.md §7 on
- * every structure this build implements.
+/* test_conformance.c — every device structure through the same cases: one
+ * row per structure (`rows` below; a new structure is covered by adding its
+ * row, and test_every_structure_has_a_row fails until it has one), every
+ * case on every row, closest and any hit, single-ray and packet kernel.
+ * What is particular to one structure (its builder's parameters, rays
+ * along its own split planes, its deepest tree) stays in test_<structure>.c
+ * and the builder invariants in tests/unit/test_<structure>_build.c.
  *
- * Each case is a named generated scene plus a ray set with the expected
- * result of every ray, run against every accel that
- * sgrt_accel_type_available() reports (new structures are picked up
- * automatically), in closest-hit and any-hit mode, with the single-ray and
- * the packet kernel (the packet kernel is skipped for an accel whose trace
- * answers SGRT_ERR_UNSUPPORTED).
+ * Cases (docs/design.md §7 for the extreme ones):
+ *   builtin_oracle      built-in scenes, camera and random rays, against the
+ *                       double-precision oracle (tests/support);
+ *   builtin_brute       camera rays (and the stadium's random rays) hit for
+ *                       hit against the brute-force kernel;
+ *   packet_equals_single  the packet kernel's records equal the single-ray
+ *                       kernel's (closest), the same occlusion (any hit);
+ *   axis_rays           axis-parallel rays with +0.0 / -0.0 components on
+ *                       the flat grid and the cube, rays in their planes and
+ *                       starting on their surfaces;
+ *   degenerate_rays, watertight_sphere  invalid rays miss; rays through
+ *                       the vertices and edges of a closed mesh never escape;
+ *   primitives_on_planes  triangles on every cell border of a grid, far rays;
+ *   real_scene          the head of ../shared/scenes (skipped without it);
+ *   layers ... deepest_tree  the analytic extreme cases below.
+ *
+ * Each extreme case is a named generated scene plus a ray set with the
+ * expected result of every ray.
  *
  * Expectations are analytic unless a case says "oracle". Scene coordinates
  * are exact binary fractions, so that for axis-aligned rays the kernels'
@@ -45,6 +62,24 @@
 
 #define X_MISS SGRT_NO_HIT
 #define X_ANY 0xFFFFFFFEu
+
+/** One device structure: the rows of the conformance table. */
+typedef struct row {
+    const char *name;
+    sgrt_accel_type type;
+    /** Comparisons with the brute-force kernel: a disagreement is settled
+     *  by the oracle (sgrt_test_compare_brute). The kD-tree's clipped cells
+     *  rightly never test triangles far below a ray's float precision that
+     *  the brute-force kernel reports as noise hits. */
+    int brute_fallback;
+} row;
+
+static const row rows[] = {
+    {"brute", SGRT_ACCEL_BRUTE, 0}, {"sg", SGRT_ACCEL_SG, 0},   {"sg-sah", SGRT_ACCEL_SG_SAH, 0},
+    {"lsg", SGRT_ACCEL_LSG, 0},     {"lsg-sah", SGRT_ACCEL_LSG_SAH, 0}, {"bvh", SGRT_ACCEL_BVH, 0},
+    {"kd", SGRT_ACCEL_KD, 1},
+};
+#define NUM_ROWS (sizeof rows / sizeof rows[0])
 
 /** One ray and what it must give. */
 typedef struct xray {
@@ -261,9 +296,11 @@ static uint32_t check_hits(const xcase *c, const char *what, int occluded, const
     return bad;
 }
 
-/* Run a case on every available accel, closest and any hit, single and
- * packet kernel. params: NULL (defaults) or one entry per accel type;
- * prebuilt: NULL or one accel (or NULL) per type, destroyed here. */
+/* Run a case on every row, closest and any hit, single and packet kernel.
+ * params: NULL (defaults) or one entry per accel type; prebuilt: NULL or
+ * one accel (or NULL) per type, destroyed here, traced with the stack its
+ * tree needs (the deepest trees check the stack bound itself); the others
+ * go through sgrt_test_device_scene (shared programs in the default tier). */
 static void run_case_with(const xcase *c, const sgrt_accel_params *params, sgrt_accel **prebuilt)
 {
     sgrt_context *ctx = sgrt_test_context();
@@ -272,55 +309,47 @@ static void run_case_with(const xcase *c, const sgrt_accel_params *params, sgrt_
     ctx->verbose = getenv("SGRT_TEST_VERBOSE") && atoi(getenv("SGRT_TEST_VERBOSE")) > 1;
     assert_int_equal(sgrt_scene_validate(c->scene, c->name), SGRT_OK);
     sgrt_hit *hits = calloc(c->n ? c->n : 1, sizeof *hits);
-    assert_non_null(hits);
+    sgrt_ray *rays = malloc((c->n ? c->n : 1) * sizeof *rays);
+    assert_true(hits && rays);
+    for (uint32_t i = 0; i < c->n; ++i)
+        rays[i] = c->rays[i].r;
     uint32_t bad = 0;
     double t0 = sgrt_clock_seconds();
-    for (sgrt_accel_type type = 0; type < SGRT_ACCEL_COUNT; ++type) {
-        if (!sgrt_accel_type_available(type))
-            continue;
+    for (size_t r = 0; r < NUM_ROWS; ++r) {
+        sgrt_accel_type type = rows[r].type;
         double ta = sgrt_clock_seconds();
         sgrt_accel *a = prebuilt ? prebuilt[type] : NULL;
+        int exact_stack = a != NULL;
         sgrt_status st = SGRT_OK;
         if (!a)
             st = sgrt_accel_build(c->scene, type, params ? &params[type] : NULL, &a);
         if (st != SGRT_OK)
-            fail_msg("%s: building %s failed: %s: %s", c->name, sgrt_accel_type_name(type), sgrt_status_name(st),
+            fail_msg("%s: building %s failed: %s: %s", c->name, rows[r].name, sgrt_status_name(st),
                      sgrt_last_error());
-        sgrt_accel_info a_info;
-        sgrt_accel_get_info(a, &a_info);
         for (int occluded = 0; occluded < 2; ++occluded) {
             sgrt_device_scene *ds = NULL;
-            SGRT_ASSERT_OK(sgrt_device_scene_create(ctx, c->scene, a, occluded ? SGRT_FEATURE_ANY_HIT : 0u, &ds));
+            uint32_t f = occluded ? SGRT_FEATURE_ANY_HIT : 0u;
+            SGRT_ASSERT_OK(exact_stack ? sgrt_device_scene_create(ctx, c->scene, a, f, &ds)
+                                       : sgrt_test_device_scene(ctx, c->scene, a, f, &ds));
             for (int packet = 0; packet < 2; ++packet) {
                 for (uint32_t i = 0; i < c->n; ++i)
                     hits[i] = (sgrt_hit){-1.0f, 12345u, -1.0f, -1.0f};
-                sgrt_ray *rays = malloc((c->n ? c->n : 1) * sizeof *rays);
-                assert_non_null(rays);
-                for (uint32_t i = 0; i < c->n; ++i)
-                    rays[i] = c->rays[i].r;
-                st = sgrt_trace_device(ds, rays, c->n, packet, hits, NULL, NULL);
-                free(rays);
-                if (st == SGRT_ERR_UNSUPPORTED && packet) {
-                    sgrt_clear_error();
-                    continue;
-                }
-                if (st != SGRT_OK)
-                    fail_msg("%s: %s trace failed: %s: %s", c->name, sgrt_accel_type_name(type), sgrt_status_name(st),
-                             sgrt_last_error());
+                SGRT_ASSERT_OK(sgrt_trace_device(ds, rays, c->n, packet, hits, NULL, NULL));
                 char what[64];
-                snprintf(what, sizeof what, "%s%s%s", sgrt_accel_type_name(type), packet ? " packet" : "",
+                snprintf(what, sizeof what, "%s%s%s", rows[r].name, packet ? " packet" : "",
                          occluded ? " any-hit" : "");
                 bad += check_hits(c, what, occluded, hits);
             }
             sgrt_device_scene_destroy(ds);
         }
-        sgrt_accel_destroy(a);
         if (getenv("SGRT_TEST_VERBOSE"))
-            print_message("  %s %s: %.2f s (build %.2f s, depth %u, stack %u)\n", c->name, sgrt_accel_type_name(type),
-                          sgrt_clock_seconds() - ta, a_info.build_seconds, a_info.max_depth, a_info.stack_size);
+            print_message("  %s %s: %.2f s (build %.2f s, depth %u, stack %u)\n", c->name, rows[r].name,
+                          sgrt_clock_seconds() - ta, a->info.build_seconds, a->info.max_depth, a->info.stack_size);
+        sgrt_accel_destroy(a);
     }
     print_message("%s [%s]: %u triangles, %u rays, %.2f s\n", c->name, c->source, c->scene->num_triangles, c->n,
                   sgrt_clock_seconds() - t0);
+    free(rays);
     free(hits);
     if (bad)
         fail_msg("%s: %u wrong results (first ones above)", c->name, bad);
@@ -473,7 +502,10 @@ static void test_layers(void **state)
 }
 
 /* The same layers at scales 1e7 and 1e-7 and offset far from the origin:
- * the same triangles, t scaled (relative 1e-5 of the coordinate scale). */
+ * the same triangles, t scaled (relative 1e-5 of the coordinate scale).
+ * The one 1e11 from the origin is of the full tier: the SG's trace of its
+ * 131 rays takes two minutes (a default build of 10 levels, 70 stack
+ * entries; every other row a fraction of a second). */
 static void test_layers_scaled(void **state)
 {
     (void)state;
@@ -483,14 +515,19 @@ static void test_layers_scaled(void **state)
     const struct {
         double s, o[3];
         const char *name;
+        int full_tier;
     } v[] = {
-        {1e7, {0, 0, 0}, "layers x 1e7"},
-        {1e-7, {0, 0, 0}, "layers x 1e-7"},
-        {1.0, {1e4, -2e4, 3e4}, "layers + (1e4, -2e4, 3e4)"},
-        {1e7, {1e11, 0, -1e11}, "layers x 1e7 + (1e11, 0, -1e11)"},
-        {1e-7, {-1e-3, 1e-3, 2e-3}, "layers x 1e-7 + (-1e-3, 1e-3, 2e-3)"},
+        {1e7, {0, 0, 0}, "layers x 1e7", 0},
+        {1e-7, {0, 0, 0}, "layers x 1e-7", 0},
+        {1.0, {1e4, -2e4, 3e4}, "layers + (1e4, -2e4, 3e4)", 0},
+        {1e7, {1e11, 0, -1e11}, "layers x 1e7 + (1e11, 0, -1e11)", 1},
+        {1e-7, {-1e-3, 1e-3, 2e-3}, "layers x 1e-7 + (-1e-3, 1e-3, 2e-3)", 0},
     };
     for (size_t i = 0; i < sizeof v / sizeof v[0]; ++i) {
+        if (v[i].full_tier && !sgrt_test_full_tier()) {
+            print_message("%s: full tier only (SGRT_TEST_TIER=full)\n", v[i].name);
+            continue;
+        }
         xcase c;
         xc_transform(&base, &c, v[i].s, v[i].o, v[i].name);
         run_case(&c, NULL);
@@ -668,13 +705,12 @@ static void test_one_triangle_and_empty(void **state)
  * Analytic: a 1000-unit room (12 axis-aligned triangles, faces at +-500)
  * around a 16 x 16 grid 1 unit across at the centre (z = 0). Rays down onto
  * the grid and beside it onto the floor at t = 510, and from the centre to
- * the walls. Oracle: the built-in "teapot-in-stadium" (20,000-triangle torus
- * in a 1000 x 250 x 1000 room), camera and random rays, tests/support's
- * double-precision oracle (at most 2 grazing rays). */
+ * the walls. (The built-in "teapot-in-stadium", a 20,000-triangle torus in
+ * a 1000 x 250 x 1000 room, is a scene of builtin_oracle and builtin_brute.) */
 static void test_teapot_in_stadium(void **state)
 {
     (void)state;
-    sgrt_context *ctx = ctx_or_skip();
+    ctx_or_skip();
     xcase c;
     xc_init(&c, "teapot-in-stadium (analytic)", "analytic");
     xgrid g = xc_grid(&c, 2, 0.0, -0.5, 0.5, 16);
@@ -710,36 +746,6 @@ static void test_teapot_in_stadium(void **state)
         }
     run_case(&c, NULL);
     xc_free(&c);
-
-    sgrt_scene *s = NULL;
-    SGRT_ASSERT_OK(sgrt_scene_builtin("teapot-in-stadium", &s));
-    sgrt_ray *cam = sgrt_test_camera_rays(s, 16, 12), *rnd = sgrt_test_random_rays(s, 128, 8);
-    for (sgrt_accel_type type = 0; type < SGRT_ACCEL_COUNT; ++type) {
-        if (!sgrt_accel_type_available(type))
-            continue;
-        for (int occluded = 0; occluded < 2; ++occluded)
-            for (int packet = 0; packet < 2; ++packet) {
-                if (packet && type != SGRT_ACCEL_BRUTE) {
-                    /* skip packet kernels the accel does not have */
-                    sgrt_accel *a = NULL;
-                    sgrt_device_scene *ds = NULL;
-                    sgrt_hit h;
-                    SGRT_ASSERT_OK(sgrt_accel_build(s, type, NULL, &a));
-                    SGRT_ASSERT_OK(sgrt_device_scene_create(ctx, s, a, 0, &ds));
-                    sgrt_status st = sgrt_trace_device(ds, cam, 1, 1, &h, NULL, NULL);
-                    sgrt_device_scene_destroy(ds);
-                    sgrt_accel_destroy(a);
-                    sgrt_clear_error();
-                    if (st == SGRT_ERR_UNSUPPORTED)
-                        continue;
-                }
-                sgrt_test_check_accel(ctx, s, type, NULL, cam, 16 * 12, occluded, packet, 2);
-                sgrt_test_check_accel(ctx, s, type, NULL, rnd, 128, occluded, packet, 2);
-            }
-    }
-    free(cam);
-    free(rnd);
-    sgrt_scene_destroy(s);
 }
 
 /* ---- case: watertight ------------------------------------------------------
@@ -832,8 +838,9 @@ static void test_deepest_tree(void **state)
     }
     assert_int_equal(sgrt_scene_validate(c.scene, c.name), SGRT_OK);
     sgrt_accel *deepest[SGRT_ACCEL_COUNT] = {NULL};
-    for (sgrt_accel_type type = 0; type < SGRT_ACCEL_COUNT; ++type) {
-        if (!sgrt_accel_type_available(type) || type == SGRT_ACCEL_BRUTE)
+    for (size_t r = 0; r < NUM_ROWS; ++r) {
+        sgrt_accel_type type = rows[r].type;
+        if (type == SGRT_ACCEL_BRUTE)
             continue;
         sgrt_accel_params p = {0};
         sgrt_accel *a = NULL;
@@ -874,6 +881,440 @@ static void test_deepest_tree(void **state)
     xc_free(&c);
 }
 
+/* ---- cases on built-in scenes and ray sets ------------------------------
+ * Each ray set is traced by every row; the oracle's answers and the
+ * brute-force kernel's hits are computed once per set. */
+
+/** Build every row over the scene (params NULL: defaults). */
+static void build_rows(const sgrt_scene *s, sgrt_accel *out[NUM_ROWS])
+{
+    for (size_t r = 0; r < NUM_ROWS; ++r) {
+        out[r] = NULL;
+        SGRT_ASSERT_OK(sgrt_accel_build(s, rows[r].type, NULL, &out[r]));
+    }
+}
+
+static void destroy_rows(sgrt_accel *a[NUM_ROWS])
+{
+    for (size_t r = 0; r < NUM_ROWS; ++r)
+        sgrt_accel_destroy(a[r]);
+}
+
+static void what_name(char *out, size_t cap, const char *set, size_t r, int occluded, int packet)
+{
+    snprintf(out, cap, "%s: %s%s%s", set, rows[r].name, packet ? " packet" : "", occluded ? " any-hit" : "");
+}
+
+/* Every row, closest and any hit, single-ray and packet kernel, against
+ * the oracle (at most max_grazing rays grazing an edge may differ). */
+static void oracle_all_rows(sgrt_context *ctx, const sgrt_scene *s, sgrt_accel *a[NUM_ROWS], const char *set,
+                            const sgrt_ray *rays, uint32_t n, uint32_t max_grazing)
+{
+    for (int occluded = 0; occluded < 2; ++occluded) {
+        sgrt_hit *ref = sgrt_test_oracle_hits(s, rays, n, occluded);
+        for (size_t r = 0; r < NUM_ROWS; ++r)
+            for (int packet = 0; packet < 2; ++packet) {
+                sgrt_hit *got = sgrt_test_trace(ctx, s, a[r], rays, n, occluded, packet);
+                char what[128];
+                what_name(what, sizeof what, set, r, occluded, packet);
+                sgrt_test_check_hits(s, rays, n, occluded, got, ref, max_grazing, what);
+                free(got);
+            }
+        free(ref);
+    }
+}
+
+/* Every row hit for hit against the brute-force kernel (row 0). */
+static void brute_all_rows(sgrt_context *ctx, const sgrt_scene *s, sgrt_accel *a[NUM_ROWS], const char *set,
+                           const sgrt_ray *rays, uint32_t n)
+{
+    for (int occluded = 0; occluded < 2; ++occluded) {
+        sgrt_hit *ref = sgrt_test_trace(ctx, s, a[0], rays, n, occluded, 0);
+        for (size_t r = 1; r < NUM_ROWS; ++r)
+            for (int packet = 0; packet < 2; ++packet) {
+                sgrt_hit *got = sgrt_test_trace(ctx, s, a[r], rays, n, occluded, packet);
+                char what[128];
+                what_name(what, sizeof what, set, r, occluded, packet);
+                sgrt_test_compare_brute(s, rays, n, occluded, got, ref, rows[r].brute_fallback, what);
+                free(got);
+            }
+        free(ref);
+    }
+}
+
+/* Built-in scenes: camera rays (4x4 tiles) and random rays. The oracle is
+ * O(triangles) per ray: the stadium gets a small camera set here and its
+ * large sets against the brute-force kernel (builtin_brute), where hits on
+ * the huge floor at a shallow angle may differ from double precision by
+ * more than the oracle's tolerance. At most `grazing` rays of a set may
+ * graze an edge (0: none). */
+static const struct {
+    const char *name;
+    uint32_t w, h, random, grazing;
+} builtin_scenes[] = {
+    {"cornell", 64, 48, 1024, 2},    {"random:300", 64, 48, 1024, 2}, {"random:2000", 64, 48, 2000, 2},
+    {"one-triangle", 64, 48, 1024, 0}, {"empty", 64, 48, 1024, 0},    {"plane-grid", 64, 48, 1024, 2},
+    {"teapot-in-stadium", 16, 12, 1024, 2}, {"sphere:3", 64, 48, 1024, 2}, {"point", 64, 48, 1024, 0},
+    {"needles", 64, 48, 1024, 2},    {"huge", 64, 48, 1024, 2},       {"tiny", 64, 48, 1024, 2},
+    {"cube", 64, 48, 1024, 2},
+};
+#define NUM_BUILTIN (sizeof builtin_scenes / sizeof builtin_scenes[0])
+
+static void test_builtin_oracle(void **state)
+{
+    (void)state;
+    sgrt_context *ctx = ctx_or_skip();
+    for (size_t i = 0; i < NUM_BUILTIN; ++i) {
+        sgrt_scene *s = sgrt_test_builtin(builtin_scenes[i].name);
+        uint32_t w = builtin_scenes[i].w, h = builtin_scenes[i].h, nr = builtin_scenes[i].random;
+        sgrt_ray *cam = sgrt_test_camera_rays(s, w, h), *rnd = sgrt_test_random_rays(s, nr, 1234 + i);
+        sgrt_accel *a[NUM_ROWS];
+        build_rows(s, a);
+        char set[96];
+        snprintf(set, sizeof set, "%s camera %ux%u", builtin_scenes[i].name, w, h);
+        oracle_all_rows(ctx, s, a, set, cam, w * h, builtin_scenes[i].grazing);
+        snprintf(set, sizeof set, "%s random %u", builtin_scenes[i].name, nr);
+        oracle_all_rows(ctx, s, a, set, rnd, nr, builtin_scenes[i].grazing);
+        destroy_rows(a);
+        free(cam);
+        free(rnd);
+        sgrt_scene_destroy(s);
+    }
+}
+
+/* Every built-in scene's 64x48 camera rays, and 3000 random rays in the
+ * stadium, hit for hit against the brute-force kernel. */
+static void test_builtin_brute(void **state)
+{
+    (void)state;
+    sgrt_context *ctx = ctx_or_skip();
+    for (size_t i = 0; i < NUM_BUILTIN; ++i) {
+        const char *name = builtin_scenes[i].name;
+        sgrt_scene *s = sgrt_test_builtin(name);
+        sgrt_ray *cam = sgrt_test_camera_rays(s, 64, 48);
+        sgrt_accel *a[NUM_ROWS];
+        build_rows(s, a);
+        char set[96];
+        snprintf(set, sizeof set, "%s camera 64x48", name);
+        brute_all_rows(ctx, s, a, set, cam, 64 * 48);
+        if (strcmp(name, "teapot-in-stadium") == 0) {
+            sgrt_ray *rnd = sgrt_test_random_rays(s, 3000, 23);
+            brute_all_rows(ctx, s, a, "teapot-in-stadium random 3000", rnd, 3000);
+            free(rnd);
+        }
+        destroy_rows(a);
+        free(cam);
+        sgrt_scene_destroy(s);
+    }
+}
+
+/* The packet kernel gives the single-ray kernel's records bit for bit
+ * (t, triangle, barycentrics) for closest hits and the same occlusion for
+ * any hit: camera rays and a random set that is not a multiple of 16
+ * (padding lanes). */
+static void test_packet_equals_single(void **state)
+{
+    (void)state;
+    sgrt_context *ctx = ctx_or_skip();
+    const char *names[] = {"cornell", "teapot-in-stadium"};
+    for (size_t k = 0; k < 2; ++k) {
+        sgrt_scene *s = sgrt_test_builtin(names[k]);
+        sgrt_ray *sets[2] = {sgrt_test_camera_rays(s, 64, 48), sgrt_test_random_rays(s, 64 * 48 - 5, 99)};
+        const uint32_t counts[2] = {64 * 48, 64 * 48 - 5};
+        sgrt_accel *a[NUM_ROWS];
+        build_rows(s, a);
+        for (size_t r = 0; r < NUM_ROWS; ++r)
+            for (int occluded = 0; occluded < 2; ++occluded)
+                for (int set = 0; set < 2; ++set) {
+                    uint32_t n = counts[set];
+                    sgrt_hit *h1 = sgrt_test_trace(ctx, s, a[r], sets[set], n, occluded, 0);
+                    sgrt_hit *h2 = sgrt_test_trace(ctx, s, a[r], sets[set], n, occluded, 1);
+                    for (uint32_t i = 0; i < n; ++i) {
+                        int same = occluded ? (h1[i].prim == SGRT_NO_HIT) == (h2[i].prim == SGRT_NO_HIT)
+                                            : memcmp(&h1[i], &h2[i], sizeof h1[i]) == 0;
+                        if (!same)
+                            fail_msg("%s %s%s set %d ray %u: single t=%.9g prim %u u=%.9g v=%.9g, packet t=%.9g "
+                                     "prim %u u=%.9g v=%.9g",
+                                     names[k], rows[r].name, occluded ? " any-hit" : "", set, i, (double)h1[i].t,
+                                     h1[i].prim, (double)h1[i].u, (double)h1[i].v, (double)h2[i].t, h2[i].prim,
+                                     (double)h2[i].u, (double)h2[i].v);
+                    }
+                    free(h1);
+                    free(h2);
+                }
+        destroy_rows(a);
+        free(sets[0]);
+        free(sets[1]);
+        sgrt_scene_destroy(s);
+    }
+}
+
+/* Every row against the oracle on one ray set of a built-in scene. */
+static void oracle_set(sgrt_context *ctx, const char *scene, const char *set, const sgrt_ray *rays, uint32_t n,
+                       uint32_t max_grazing)
+{
+    sgrt_scene *s = sgrt_test_builtin(scene);
+    sgrt_accel *a[NUM_ROWS];
+    build_rows(s, a);
+    oracle_all_rows(ctx, s, a, set, rays, n, max_grazing);
+    destroy_rows(a);
+    sgrt_scene_destroy(s);
+}
+
+/* plane-grid (triangles in z = 0, shared edges on x and y lines): vertical
+ * rays with +0.0 and -0.0 components through grid lines and cell interiors,
+ * and rays lying in the grid's plane (edge-on: never hit). */
+static void plane_grid_signed_zero(sgrt_context *ctx)
+{
+    const float zeros[2] = {0.0f, -0.0f};
+    sgrt_ray rays[2 * 2 * 2 * 64 + 4];
+    uint32_t n = 0;
+    for (int zx = 0; zx < 2; ++zx)
+        for (int zy = 0; zy < 2; ++zy)
+            for (int side = 0; side < 2; ++side)
+                for (int j = 0; j < 64; ++j) {
+                    /* Points on grid lines (j even) and cell interiors (j odd). */
+                    float x = -1.0f + (float)j / 32.0f, y = 1.0f - (float)j / 40.0f;
+                    float dz = side ? -1.0f : 1.0f;
+                    rays[n++] = (sgrt_ray){x, y, side ? 2.0f : -2.0f, 0.0f, zeros[zx], zeros[zy], dz, INFINITY};
+                }
+    oracle_set(ctx, "plane-grid", "plane-grid signed zeros", rays, n, 2);
+    const sgrt_ray inplane[4] = {{-2.0f, 0.1f, 0.0f, 0.0f, 1.0f, 0.0f, 0.0f, INFINITY},
+                                 {-2.0f, 0.1f, -0.0f, 0.0f, 1.0f, -0.0f, 0.0f, INFINITY},
+                                 {0.1f, -2.0f, 0.0f, 0.0f, 0.0f, 1.0f, -0.0f, INFINITY},
+                                 {0.1f, 2.0f, 0.0f, 0.0f, -0.0f, -1.0f, 0.0f, INFINITY}};
+    oracle_set(ctx, "plane-grid", "plane-grid in its plane", inplane, 4, 2);
+}
+
+/* plane-grid, whose box has zero height (every slab test there meets
+ * (plane - o) * inf with plane == o): axis-parallel rays with +0.0 and
+ * -0.0 components through grid vertices, edges and cells, rays starting on
+ * the surface, rays in the plane z = 0 along x and y. */
+static void plane_grid_axis_rays(sgrt_context *ctx)
+{
+    enum { G = 34 };
+    sgrt_ray *rays = calloc(8 * G * G + 64, sizeof *rays);
+    assert_non_null(rays);
+    uint32_t n = 0;
+    const float zeros[2] = {0.0f, -0.0f};
+    for (int j = 0; j < G; ++j)
+        for (int i = 0; i < G; ++i) {
+            /* i/16 - 1 hits vertices and edges exactly; odd steps of 1/32 hit cell centres. */
+            float x = -1.0625f + (float)i / 16.0f, y = -1.0625f + (float)j / 16.0f;
+            float xc = x + 1.0f / 32.0f;
+            for (int z = 0; z < 2; ++z) {
+                rays[n++] = (sgrt_ray){x, y, 1.0f, 0.0f, zeros[z], zeros[1 - z], -1.0f, INFINITY};
+                rays[n++] = (sgrt_ray){x, y, -1.0f, 0.0f, zeros[z], zeros[z], 1.0f, INFINITY};
+                rays[n++] = (sgrt_ray){xc, y, 2.0f, 0.0f, zeros[z], zeros[1 - z], -0.5f, INFINITY};
+                rays[n++] = (sgrt_ray){x, xc, 0.0f, 0.0f, zeros[z], zeros[z], 1.0f, INFINITY}; /* starts on the surface */
+            }
+        }
+    for (int j = 0; j < 32; ++j) { /* in the plane z = 0, along x and y */
+        float y = -1.0f + (float)j / 16.0f;
+        rays[n++] = (sgrt_ray){-2.0f, y, 0.0f, 0.0f, 1.0f, 0.0f, -0.0f, INFINITY};
+        rays[n++] = (sgrt_ray){y, 2.0f, -0.0f, 0.0f, -0.0f, -1.0f, 0.0f, INFINITY};
+    }
+    oracle_set(ctx, "plane-grid", "plane-grid axis rays", rays, n, 8);
+    free(rays);
+}
+
+/* plane-grid: perpendicular rays through every grid vertex and edge
+ * midpoint of a 64 x 64 lattice (watertight across leaves), rays starting
+ * on the plane (tmin = 0 hits at t = 0, the oracle's rule), rays in it. */
+static void plane_grid_lattice(sgrt_context *ctx)
+{
+    uint32_t cap = 4 * 65 * 65 + 64, n = 0;
+    sgrt_ray *rays = calloc(cap, sizeof *rays);
+    assert_non_null(rays);
+    for (int j = 0; j <= 64; ++j)
+        for (int i = 0; i <= 64; ++i) {
+            float x = -1.0f + 2.0f * (float)i / 64.0f, y = -1.0f + 2.0f * (float)j / 64.0f;
+            rays[n++] = (sgrt_ray){x, y, 1.0f, 0.0f, 0.0f, 0.0f, -1.0f, INFINITY};
+            rays[n++] = (sgrt_ray){x, y, -2.0f, 0.0f, -0.0f, 0.0f, 1.0f, INFINITY};
+            rays[n++] = (sgrt_ray){x * 0.99f, y * 0.99f, 0.0f, 0.0f, 0.0f, -0.0f, 1.0f, INFINITY};
+            if (n + 1 < cap && (i & 7) == 0)
+                rays[n++] = (sgrt_ray){x, y, 0.0f, 0.0f, 1.0f, (j & 1) ? 0.0f : 0.5f, 0.0f, INFINITY};
+        }
+    oracle_set(ctx, "plane-grid", "plane-grid lattice", rays, n, 2);
+    free(rays);
+}
+
+/* The unit cube: rays in the planes of its faces (zero direction component
+ * inside a slab's boundary plane), along its edges, and from surface points
+ * inwards and outwards. */
+static void cube_axis_rays(sgrt_context *ctx)
+{
+    sgrt_ray rays[512];
+    uint32_t n = 0;
+    const float coords[5] = {0.0f, 0.25f, 0.5f, 1.0f, -0.0f};
+    for (int a = 0; a < 5; ++a)
+        for (int b = 0; b < 5; ++b)
+            for (int sgn = 0; sgn < 2; ++sgn) {
+                float d = sgn ? -1.0f : 1.0f, z0 = sgn ? -0.0f : 0.0f;
+                float start = sgn ? 2.0f : -1.0f;
+                rays[n++] = (sgrt_ray){coords[a], coords[b], start, 0.0f, z0, z0, d, INFINITY};
+                rays[n++] = (sgrt_ray){coords[a], start, coords[b], 0.0f, z0, d, z0, INFINITY};
+                rays[n++] = (sgrt_ray){start, coords[a], coords[b], 0.0f, d, z0, z0, INFINITY};
+                rays[n++] = (sgrt_ray){coords[a], coords[b], 0.0f, 0.0f, 0.1f, 0.2f, d, INFINITY};
+            }
+    assert_true(n <= 512);
+    oracle_set(ctx, "cube", "cube axis rays", rays, n, 8);
+}
+
+static void test_axis_rays(void **state)
+{
+    (void)state;
+    sgrt_context *ctx = ctx_or_skip();
+    plane_grid_signed_zero(ctx);
+    plane_grid_axis_rays(ctx);
+    plane_grid_lattice(ctx);
+    cube_axis_rays(ctx);
+}
+
+/* Degenerate rays (zero direction, tmax <= tmin, NaN tmin) in the Cornell
+ * box: misses with t = +inf, every row and kernel. */
+static void test_degenerate_rays(void **state)
+{
+    (void)state;
+    sgrt_context *ctx = ctx_or_skip();
+    sgrt_scene *s = sgrt_test_builtin("cornell");
+    const sgrt_ray rays[3] = {{0.5f, 0.5f, 0.5f, 0.0f, 0.0f, 0.0f, 0.0f, INFINITY},
+                              {0.5f, 0.5f, 0.5f, 1.0f, 0.0f, 1.0f, 0.0f, 1.0f},
+                              {0.5f, 0.5f, 0.5f, NAN, 0.0f, 1.0f, 0.0f, INFINITY}};
+    sgrt_accel *a[NUM_ROWS];
+    build_rows(s, a);
+    for (size_t r = 0; r < NUM_ROWS; ++r)
+        for (int occluded = 0; occluded < 2; ++occluded)
+            for (int packet = 0; packet < 2; ++packet) {
+                sgrt_hit *h = sgrt_test_trace(ctx, s, a[r], rays, 3, occluded, packet);
+                for (int i = 0; i < 3; ++i)
+                    if (h[i].prim != SGRT_NO_HIT || !isinf(h[i].t))
+                        fail_msg("%s%s%s: degenerate ray %d: prim %u t=%g", rows[r].name, packet ? " packet" : "",
+                                 occluded ? " any-hit" : "", i, h[i].prim, (double)h[i].t);
+                free(h);
+            }
+    destroy_rows(a);
+    sgrt_scene_destroy(s);
+}
+
+/* sphere:2 (a closed mesh, shared vertices): rays from an off-centre point
+ * inside through every vertex and every edge midpoint, and from outside
+ * through the same points towards it: none may escape (watertight
+ * intersection, Woop et al. 2013). */
+static void test_watertight_sphere(void **state)
+{
+    (void)state;
+    sgrt_context *ctx = ctx_or_skip();
+    sgrt_scene *s = sgrt_test_builtin("sphere:2");
+    uint32_t n = s->num_vertices + 3 * s->num_triangles;
+    sgrt_ray *rays = calloc(2 * (size_t)n, sizeof *rays);
+    assert_non_null(rays);
+    uint32_t k = 0;
+    const float c[3] = {0.013f, -0.021f, 0.007f}; /* off-centre: no symmetry luck */
+    for (uint32_t i = 0; i < s->num_vertices; ++i) {
+        const float *p = &s->vertices[3 * i];
+        rays[k++] = (sgrt_ray){c[0], c[1], c[2], 0.0f, p[0] - c[0], p[1] - c[1], p[2] - c[2], INFINITY};
+    }
+    for (uint32_t t = 0; t < s->num_triangles; ++t)
+        for (int e = 0; e < 3; ++e) {
+            const float *p = &s->vertices[3 * s->indices[3 * t + e]];
+            const float *q = &s->vertices[3 * s->indices[3 * t + (e + 1) % 3]];
+            float m[3] = {0.5f * (p[0] + q[0]), 0.5f * (p[1] + q[1]), 0.5f * (p[2] + q[2])};
+            rays[k++] = (sgrt_ray){c[0], c[1], c[2], 0.0f, m[0] - c[0], m[1] - c[1], m[2] - c[2], INFINITY};
+        }
+    for (uint32_t i = 0; i < n; ++i) {
+        sgrt_ray r = rays[i];
+        rays[k++] = (sgrt_ray){c[0] + 3 * r.dx, c[1] + 3 * r.dy, c[2] + 3 * r.dz, 0.0f, -r.dx, -r.dy, -r.dz, INFINITY};
+    }
+    sgrt_accel *a[NUM_ROWS];
+    build_rows(s, a);
+    for (size_t r = 0; r < NUM_ROWS; ++r)
+        for (int packet = 0; packet < 2; ++packet) {
+            sgrt_hit *h = sgrt_test_trace(ctx, s, a[r], rays, k, 0, packet);
+            uint32_t misses = 0;
+            for (uint32_t i = 0; i < k; ++i)
+                misses += h[i].prim == SGRT_NO_HIT;
+            if (misses)
+                fail_msg("watertight sphere:2: %s%s: %u of %u rays escape", rows[r].name, packet ? " packet" : "",
+                         misses, k);
+            free(h);
+        }
+    destroy_rows(a);
+    free(rays);
+    sgrt_scene_destroy(s);
+}
+
+/* sgrt_test_grid_scene (every triangle edge on a cell border of a uniform
+ * grid), rays along the grid lines and random rays against the oracle,
+ * and with far rays (from 1e5 away, where only the kernels' interval
+ * widening keeps the hit's cell or box visited) hit for hit against the
+ * brute-force kernel. The far rays found the SG, the BVH and the LSG
+ * culling against an unwidened tmax (box.h SGRT_BOX_CULL). */
+static void test_primitives_on_planes(void **state)
+{
+    (void)state;
+    sgrt_context *ctx = ctx_or_skip();
+    sgrt_scene *s = sgrt_test_grid_scene(16);
+    uint32_t n_near = 0, n = 0;
+    sgrt_ray *rays = sgrt_test_grid_rays(s, &n_near, &n);
+    sgrt_accel *a[NUM_ROWS];
+    build_rows(s, a);
+    oracle_all_rows(ctx, s, a, "grid lines", rays, n_near, 4);
+    brute_all_rows(ctx, s, a, "grid lines and far rays", rays, n);
+    destroy_rows(a);
+    free(rays);
+    sgrt_scene_destroy(s);
+}
+
+/* The head of ../shared/scenes, camera rays, closest hit (skipped when the
+ * scene is not there). */
+static void test_real_scene(void **state)
+{
+    (void)state;
+    sgrt_context *ctx = ctx_or_skip();
+    const char *path = SGRT_SOURCE_DIR "/../shared/scenes/head/head.obj.gz";
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        print_message("skipping: no %s\n", path);
+        skip();
+    }
+    fclose(f);
+    sgrt_scene *s = NULL;
+    sgrt_load_options lo = {0, 1};
+    SGRT_ASSERT_OK(sgrt_scene_load(path, &lo, &s));
+    sgrt_ray *cam = sgrt_test_camera_rays(s, 32, 24);
+    sgrt_hit *ref = sgrt_test_oracle_hits(s, cam, 32 * 24, 0);
+    sgrt_accel *a[NUM_ROWS];
+    build_rows(s, a);
+    for (size_t r = 0; r < NUM_ROWS; ++r)
+        for (int packet = 0; packet < 2; ++packet) {
+            sgrt_hit *got = sgrt_test_trace(ctx, s, a[r], cam, 32 * 24, 0, packet);
+            char what[96];
+            what_name(what, sizeof what, "head camera 32x24", r, 0, packet);
+            sgrt_test_check_hits(s, cam, 32 * 24, 0, got, ref, 4, what);
+            free(got);
+        }
+    destroy_rows(a);
+    free(ref);
+    free(cam);
+    sgrt_scene_destroy(s);
+}
+
+/* Every device structure this build has is a row of the table. */
+static void test_every_structure_has_a_row(void **state)
+{
+    (void)state;
+    for (sgrt_accel_type type = 0; type < SGRT_ACCEL_COUNT; ++type) {
+        if (!sgrt_accel_type_available(type))
+            continue;
+        int found = 0;
+        for (size_t r = 0; r < NUM_ROWS; ++r)
+            found |= rows[r].type == type && strcmp(rows[r].name, sgrt_accel_type_name(type)) == 0;
+        if (!found)
+            fail_msg("structure %s has no row in test_conformance.c's table", sgrt_accel_type_name(type));
+    }
+}
+
 /* NaN and Inf in the input are rejected with a clear error (the scene
  * validation every loader runs). */
 static void test_non_finite_input(void **state)
@@ -895,6 +1336,15 @@ static void test_non_finite_input(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_every_structure_has_a_row),
+        cmocka_unit_test(test_builtin_oracle),
+        cmocka_unit_test(test_builtin_brute),
+        cmocka_unit_test(test_packet_equals_single),
+        cmocka_unit_test(test_axis_rays),
+        cmocka_unit_test(test_degenerate_rays),
+        cmocka_unit_test(test_watertight_sphere),
+        cmocka_unit_test(test_primitives_on_planes),
+        cmocka_unit_test(test_real_scene),
         cmocka_unit_test(test_layers),
         cmocka_unit_test(test_layers_scaled),
         cmocka_unit_test(test_degenerate),
