@@ -29,6 +29,10 @@ def device_ok():
     try:
         sgrt.Context()
     except sgrt.Error as e:
+        # .ci/run sets SGRT_REQUIRE_DEVICE=1: in CI no device is a failure,
+        # not a pass of skipped tests (tests/support/support.h).
+        if os.environ.get("SGRT_REQUIRE_DEVICE") == "1":
+            pytest.fail("no OpenCL device, and SGRT_REQUIRE_DEVICE=1 makes that a failure: %s" % e)
         pytest.skip("no OpenCL device: %s" % e)
     return True
 

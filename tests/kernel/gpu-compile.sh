@@ -18,7 +18,10 @@
 # Check: every structure id (0 brute force .. 6 kD-tree) with no feature bit
 # at stack depth 24, with SGRT_FEATURE_TRI_ORDER at 32 and with every bit
 # (SGRT_FEATURE_*, include/sgrt/layout.h) at 64 (the generic build's), for
-# both targets; the OpenCL builtins linked from libclc (SGRT_LIBCLC_DIR,
+# both targets (SGRT_TEST_TIER=full, .ci/run: 42 programs; the default tier
+# builds a third of them, every structure once per target: every bit for
+# PTX, none for GCN, so that both targets and both ends of the feature set
+# are compiled); the OpenCL builtins linked from libclc (SGRT_LIBCLC_DIR,
 # default /usr/lib/clc; Debian's libclc-15, which scripts/test.sh installs)
 # when it is there, as a driver links them, else left unlinked. Exit 0: all
 # built without a diagnostic, an undefined sgrt_ function or a double; 1: one
@@ -128,19 +131,23 @@ if [ "$mode" = check ]; then
     if [ "$have_clc" -eq 1 ]; then
         nv_x="$nv_clc" amd_x="$amd_clc" with="libclc builtins linked"
     fi
+    full=0
+    [ "${SGRT_TEST_TIER:-}" = full ] && full=1
     for t in nv amd; do
         x="$nv_x"
         [ "$t" = amd ] && x="$amd_x"
         for accel in 0 1 2 3 4 5 6; do
             # no trailing blank: xargs -L would join the next line to it
-            echo "$t $accel 0x0 24${x:+ $x}"
-            echo "$t $accel 0x80 32${x:+ $x}"
-            echo "$t $accel 0xff 64${x:+ $x}"
+            if [ "$full" -eq 1 ] || [ "$t" = amd ]; then echo "$t $accel 0x0 24${x:+ $x}"; fi
+            if [ "$full" -eq 1 ]; then echo "$t $accel 0x80 32${x:+ $x}"; fi
+            if [ "$full" -eq 1 ] || [ "$t" = nv ]; then echo "$t $accel 0xff 64${x:+ $x}"; fi
         done
     done >"$work/jobs"
     run_jobs || exit 1
+    tier="default tier (SGRT_TEST_TIER=full: all 42)"
+    [ "$full" -eq 1 ] && tier="full tier"
     echo "gpu-compile: $(wc -l <"$work/jobs") programs built for nvptx64 and amdgcn (gfx900)," \
-        "$with, without a diagnostic, an undefined sgrt_ function or a double"
+        "$with, without a diagnostic, an undefined sgrt_ function or a double; $tier"
     exit 0
 fi
 

@@ -35,8 +35,8 @@ static void test_options_and_buffers(void **state)
 {
     (void)state;
     sgrt_context *spec = open_ctx(0), *gen = open_ctx(1);
-    if (!spec || !gen)
-        skip();
+    sgrt_test_need_device(spec);
+    sgrt_test_need_device(gen);
     struct {
         const char *scene;
         int any_hit;
@@ -90,8 +90,8 @@ static void test_same_results(void **state)
 {
     (void)state;
     sgrt_context *spec = open_ctx(0), *gen = open_ctx(1);
-    if (!spec || !gen)
-        skip();
+    sgrt_test_need_device(spec);
+    sgrt_test_need_device(gen);
     const char *scenes[] = {"cornell", "one-triangle", "random:200"};
     for (size_t i = 0; i < sizeof scenes / sizeof scenes[0]; ++i) {
         sgrt_scene *s = NULL;
