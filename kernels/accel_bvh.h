@@ -65,6 +65,10 @@
 #define SGRT_BVH_INDICES bvh_indices
 #endif
 
+/** Bytes of one single-ray stack entry (two node words and the entry
+ *  distance), the statistics' stack traffic per push and per pop. */
+#define SGRT_BVH_ENTRY_BYTES 12
+
 /** Per-ray constants of the pair test and the child order: bit a of
  *  `back` is set when the ray runs towards lower coordinates along axis a
  *  (its sign bit; -0.0 counts as negative, matching inv = -inf, as in
@@ -78,7 +82,7 @@ typedef struct sgrt_bvh_pair_ray {
 
 /** The plane offsets for the direction signs `back` (bit a: axis a runs
  *  towards lower coordinates). */
-extern inline void sgrt_bvh_pair_ray_signs(sgrt_bvh_pair_ray *q, uint back)
+SGRT_DEVICE void sgrt_bvh_pair_ray_signs(sgrt_bvh_pair_ray *q, uint back)
 {
     q->back = back;
     q->nx = (q->back & 1u) ? SGRT_BVH_PAIR_HI(0) : SGRT_BVH_PAIR_LO(0);
@@ -89,7 +93,7 @@ extern inline void sgrt_bvh_pair_ray_signs(sgrt_bvh_pair_ray *q, uint back)
     q->fz = q->nz ^ 2u;
 }
 
-extern inline void sgrt_bvh_pair_ray_init(sgrt_bvh_pair_ray *q, const sgrt_kray *r)
+SGRT_DEVICE void sgrt_bvh_pair_ray_init(sgrt_bvh_pair_ray *q, const sgrt_kray *r)
 {
     sgrt_bvh_pair_ray_signs(q, (uint)signbit(r->dir.x) | ((uint)signbit(r->dir.y) << 1) |
                                    ((uint)signbit(r->dir.z) << 2));
@@ -98,8 +102,8 @@ extern inline void sgrt_bvh_pair_ray_init(sgrt_bvh_pair_ray *q, const sgrt_kray 
 /** Robust slab test (box.h, lane k = child k) of both children in the pair
  *  record at f against [tmin, tmax]: entry distances in *tn, returns the
  *  lanes (-1) whose clipped interval is not empty. */
-SGRT_FORCE_INLINE int2 sgrt_bvh_pair_test(const sgrt_box_ray *b, const sgrt_bvh_pair_ray *q,
-                                          __global const float *f, float tmin, float tmax, float2 *tn)
+SGRT_DEVICE_FORCEINLINE int2 sgrt_bvh_pair_test(const sgrt_box_ray *b, const sgrt_bvh_pair_ray *q,
+                                                __global const float *f, float tmin, float tmax, float2 *tn)
 {
     float2 tnx = (vload2(0, f + q->nx) - (float2)b->ox) * b->ix;
     float2 tny = (vload2(0, f + q->ny) - (float2)b->oy) * b->iy;
@@ -120,45 +124,43 @@ SGRT_FORCE_INLINE int2 sgrt_bvh_pair_test(const sgrt_box_ray *b, const sgrt_bvh_
 }
 
 /** Shared single-ray traversal; anyhit != 0 stops at the first hit. */
-extern inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                                 __global const sgrt_bvh_node *nodes, __global const uint *indices, sgrt_hit *hit,
-                                 int anyhit SGRT_CTR_PARAM)
+SGRT_DEVICE int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tris,
+                               __global const sgrt_bvh_node *nodes, __global const uint *indices, sgrt_hit *hit,
+                               int anyhit SGRT_CTR_PARAM)
 {
-    hit->t = INFINITY;
-    hit->prim = SGRT_NO_HIT;
-    hit->u = hit->v = 0.0f;
+    sgrt_hit_miss(hit);
     __global const float *nodef = (__global const float *)nodes;
     __global const uint *nodew = (__global const uint *)nodes;
     sgrt_box_ray b;
-    sgrt_box_ray_init(&b, ray, 4u);
+    sgrt_box_ray_init(&b, ray, SGRT_BVH_ROOT_HI);
     sgrt_bvh_pair_ray q;
     sgrt_bvh_pair_ray_init(&q, ray);
     float tn0, tf0;
-    SGRT_COUNT(node_bytes, 32);
+    SGRT_COUNT(node_bytes, SGRT_BVH_NODE_BYTES);
     float tc = ray->tmax * SGRT_BOX_CULL; /* culling distance (box.h), updated after each leaf */
     if (!sgrt_box_test(&b, nodef, ray->tmin, tc, &tn0, &tf0))
         return 0;
     uint stack_w0[SGRT_STACK_SIZE], stack_w1[SGRT_STACK_SIZE];
     float stack_t[SGRT_STACK_SIZE];
     int sp = 0;
-    uint w0 = nodew[3], w1 = nodew[7];
+    uint w0 = nodew[SGRT_BVH_ROOT_WORD0], w1 = nodew[SGRT_BVH_ROOT_WORD1];
     int found = 0;
     for (;;) {
         /* Inner loop: descend until the current node is a leaf. */
-        while (!(w1 & SGRT_BVH_LEAF_FLAG)) {
-            __global const float *f = nodef + 8u * w0; /* the children's pair record */
+        while (!sgrt_bvh_is_leaf(w1)) {
+            __global const float *f = nodef + SGRT_BVH_SLOT_FLOATS * w0; /* the children's pair record */
             SGRT_COUNT(tin, 1);
-            SGRT_COUNT(node_bytes, 64);
+            SGRT_COUNT(node_bytes, SGRT_BVH_PAIR_BYTES);
             float2 tn;
             int2 h = sgrt_bvh_pair_test(&b, &q, f, ray->tmin, tc, &tn);
             uint4 cw = vload4(0, (__global const uint *)f + SGRT_BVH_PAIR_WORD0); /* word0[2], word1[2] */
             /* one level ahead: the pair records of inner children, before
              * the box test decides which one is next (docs/experiments.md,
              * "BVH prefetch one level ahead") */
-            if (!(cw.z & SGRT_BVH_LEAF_FLAG))
-                SGRT_PREFETCH(nodef + 8u * cw.x);
-            if (!(cw.w & SGRT_BVH_LEAF_FLAG))
-                SGRT_PREFETCH(nodef + 8u * cw.y);
+            if (!sgrt_bvh_is_leaf(cw.z))
+                SGRT_PREFETCH(nodef + SGRT_BVH_SLOT_FLOATS * cw.x);
+            if (!sgrt_bvh_is_leaf(cw.w))
+                SGRT_PREFETCH(nodef + SGRT_BVH_SLOT_FLOATS * cw.y);
             if (h.x & h.y) {
                 /* child 1 (the higher centroids, bvh_sah.c) first when
                  * the ray runs down the split axis */
@@ -168,7 +170,7 @@ extern inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *t
                 stack_t[sp] = near1 ? tn.x : tn.y;
                 ++sp;
                 SGRT_COUNT(push, 1);
-                SGRT_COUNT(stack_bytes, 12);
+                SGRT_COUNT(stack_bytes, SGRT_BVH_ENTRY_BYTES);
                 w0 = near1 ? cw.y : cw.x;
                 w1 = near1 ? cw.w : cw.z;
             } else if (h.x | h.y) {
@@ -189,7 +191,7 @@ extern inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *t
                         return found;
                     --sp;
                     SGRT_COUNT(pop, 1);
-                    SGRT_COUNT(stack_bytes, 12);
+                    SGRT_COUNT(stack_bytes, SGRT_BVH_ENTRY_BYTES);
                     if (stack_t[sp] <= tc)
                         break;
                 }
@@ -199,7 +201,7 @@ extern inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *t
         }
         /* Leaf. */
         SGRT_COUNT(tln, 1);
-        uint end = w0 + (w1 & SGRT_BVH_COUNT_MASK);
+        uint end = w0 + sgrt_bvh_leaf_count(w1);
         for (uint i = w0; i < end; ++i) {
             SGRT_COUNT(pit, 1);
             if (sgrt_test_prim(ray, tris, SGRT_LEAF_PRIM(indices, i), hit SGRT_CTR_ARG)) {
@@ -214,7 +216,7 @@ extern inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *t
                 return found;
             --sp;
             SGRT_COUNT(pop, 1);
-            SGRT_COUNT(stack_bytes, 12);
+            SGRT_COUNT(stack_bytes, SGRT_BVH_ENTRY_BYTES);
             if (stack_t[sp] <= tc)
                 break;
         }
@@ -223,14 +225,14 @@ extern inline int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *t
     }
 }
 
-extern inline void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                                      uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
+SGRT_DEVICE void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle *tris,
+                                    uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
 {
     sgrt_bvh_trace(ray, tris, bvh_nodes, SGRT_BVH_INDICES, hit, 0 SGRT_CTR_ARG);
 }
 
-extern inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                                 uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
+SGRT_DEVICE int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
+                               uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
 {
     return sgrt_bvh_trace(ray, tris, bvh_nodes, SGRT_BVH_INDICES, hit, 1 SGRT_CTR_ARG);
 }
@@ -282,9 +284,9 @@ extern inline int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *t
  *  is live and whose closest hit so far is not nearer than its entry
  *  distance (entries no lane needs are dropped). Sets the node words and
  *  those lanes; returns 0 when the stack is empty. */
-SGRT_FORCE_INLINE int sgrt_bvh_pop16(const uint *stack_w0, const uint *stack_w1, const int16 *stack_m,
-                                     const float16 *stack_t, int *sp, int16 live, float16 tmax, uint *w0, uint *w1,
-                                     int16 *mask SGRT_CTR_PARAM)
+SGRT_DEVICE_FORCEINLINE int sgrt_bvh_pop16(const uint *stack_w0, const uint *stack_w1, const int16 *stack_m,
+                                           const float16 *stack_t, int *sp, int16 live, float16 tmax, uint *w0,
+                                           uint *w1, int16 *mask SGRT_CTR_PARAM)
 {
     for (;;) {
         if (*sp == 0)
@@ -303,17 +305,18 @@ SGRT_FORCE_INLINE int sgrt_bvh_pop16(const uint *stack_w0, const uint *stack_w1,
 
 /** Box k (0 or 1) of the pair record at f for the lanes of mask: the
  *  planes read once for all lanes when uniform, else lane by lane. */
-SGRT_FORCE_INLINE int16 sgrt_bvh_box16(const sgrt_kpacket *p, const sgrt_box_packet *q, const sgrt_bvh_pair_ray *pr,
-                                       __global const float *f, uint k, int uniform, float16 tc, int16 mask,
-                                       float16 *tn)
+SGRT_DEVICE_FORCEINLINE int16 sgrt_bvh_box16(const sgrt_kpacket *p, const sgrt_box_packet *q,
+                                             const sgrt_bvh_pair_ray *pr, __global const float *f, uint k, int uniform,
+                                             float16 tc, int16 mask, float16 *tn)
 {
     float16 tf;
     if (uniform)
         return sgrt_box_slabs16(p, q, (float16)f[pr->nx + k], (float16)f[pr->ny + k], (float16)f[pr->nz + k],
                                 (float16)f[pr->fx + k], (float16)f[pr->fy + k], (float16)f[pr->fz + k], p->tmin,
                                 tc, mask, tn, &tf);
-    return sgrt_box_planes16(p, q, f[k], f[4u + k], f[8u + k], f[2u + k], f[6u + k], f[10u + k], p->tmin, tc, mask,
-                             tn, &tf);
+    return sgrt_box_planes16(p, q, f[SGRT_BVH_PAIR_LO(0) + k], f[SGRT_BVH_PAIR_LO(1) + k], f[SGRT_BVH_PAIR_LO(2) + k],
+                             f[SGRT_BVH_PAIR_HI(0) + k], f[SGRT_BVH_PAIR_HI(1) + k], f[SGRT_BVH_PAIR_HI(2) + k],
+                             p->tmin, tc, mask, tn, &tf);
 }
 
 /** One candidate of a two-level step: node words, lanes, entry distances. */
@@ -329,12 +332,13 @@ typedef struct sgrt_bvh_cand16 {
  *  the direction along its split axis, tested from its pair record (a
  *  child's box lies inside its parent's, so the parent's test is not
  *  needed for them). */
-SGRT_FORCE_INLINE void sgrt_bvh_expand16(const sgrt_kpacket *p, const sgrt_box_packet *q,
-                                         const sgrt_bvh_pair_ray *pr, __global const float *nodef,
-                                         __global const float *f, uint k, uint cw0, uint cw1, uint back, int uniform,
-                                         float16 tc, int16 mask, sgrt_bvh_cand16 *a, sgrt_bvh_cand16 *b SGRT_CTR_PARAM)
+SGRT_DEVICE_FORCEINLINE void sgrt_bvh_expand16(const sgrt_kpacket *p, const sgrt_box_packet *q,
+                                               const sgrt_bvh_pair_ray *pr, __global const float *nodef,
+                                               __global const float *f, uint k, uint cw0, uint cw1, uint back,
+                                               int uniform, float16 tc, int16 mask, sgrt_bvh_cand16 *a,
+                                               sgrt_bvh_cand16 *b SGRT_CTR_PARAM)
 {
-    if (cw1 & SGRT_BVH_LEAF_FLAG) {
+    if (sgrt_bvh_is_leaf(cw1)) {
         a->m = sgrt_bvh_box16(p, q, pr, f, k, uniform, tc, mask, &a->t);
         a->w0 = cw0;
         a->w1 = cw1;
@@ -343,9 +347,9 @@ SGRT_FORCE_INLINE void sgrt_bvh_expand16(const sgrt_kpacket *p, const sgrt_box_p
         b->w0 = b->w1 = 0u;
         return;
     }
-    __global const float *g = nodef + 8u * cw0;
+    __global const float *g = nodef + SGRT_BVH_SLOT_FLOATS * cw0;
     SGRT_COUNT(tin, 1);
-    SGRT_COUNT(node_bytes, 64);
+    SGRT_COUNT(node_bytes, SGRT_BVH_PAIR_BYTES);
     uint4 gw = vload4(0, (__global const uint *)g + SGRT_BVH_PAIR_WORD0);
     float16 t0, t1;
     int16 m0 = sgrt_bvh_box16(p, q, pr, g, 0u, uniform, tc, mask, &t0);
@@ -366,11 +370,11 @@ SGRT_FORCE_INLINE void sgrt_bvh_expand16(const sgrt_kpacket *p, const sgrt_box_p
  *  direction signs `back`, and the near and far planes are read once for
  *  all lanes (sgrt_box_slabs16) instead of chosen lane by lane; the same
  *  planes, so the same hits. */
-SGRT_FORCE_INLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_packet *qp,
-                                              __global const sgrt_triangle *tris,
-                                              __global const sgrt_bvh_node *nodes, __global const uint *indices,
-                                              sgrt_kpacket_hit *h, int anyhit, uint back,
-                                              int uniform SGRT_CTR_PARAM)
+SGRT_DEVICE_FORCEINLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_packet *qp,
+                                                    __global const sgrt_triangle *tris,
+                                                    __global const sgrt_bvh_node *nodes, __global const uint *indices,
+                                                    sgrt_kpacket_hit *h, int anyhit, uint back,
+                                                    int uniform SGRT_CTR_PARAM)
 {
     h->t = (float16)INFINITY;
     h->u = h->v = (float16)0.0f;
@@ -382,24 +386,24 @@ SGRT_FORCE_INLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_pa
     sgrt_bvh_pair_ray_signs(&pr, back);
     int16 live = p->active;
     float16 tn0, tf0;
-    SGRT_COUNT(node_bytes, 32);
+    SGRT_COUNT(node_bytes, SGRT_BVH_NODE_BYTES);
     float16 tc = p->tmax * SGRT_BOX_CULL; /* culling distance (box.h), updated after each leaf */
-    int16 mask = sgrt_box_test16(p, &q, nodef, 4u, p->tmin, tc, live, &tn0, &tf0); /* root: one box */
+    int16 mask = sgrt_box_test16(p, &q, nodef, SGRT_BVH_ROOT_HI, p->tmin, tc, live, &tn0, &tf0); /* root: one box */
     if (!sgrt_any16(mask))
         return;
     uint stack_w0[SGRT_BVH_STACK16], stack_w1[SGRT_BVH_STACK16];
     int16 stack_m[SGRT_BVH_STACK16];
     float16 stack_t[SGRT_BVH_STACK16]; /* the lanes' entry distances */
     int sp = 0;
-    uint w0 = nodew[3], w1 = nodew[7];
+    uint w0 = nodew[SGRT_BVH_ROOT_WORD0], w1 = nodew[SGRT_BVH_ROOT_WORD1];
     for (;;) {
-        while (!(w1 & SGRT_BVH_LEAF_FLAG)) {
+        while (!sgrt_bvh_is_leaf(w1)) {
             /* the children's pair record; tin counts the inner nodes whose
              * pair records a step reads (the node's, its inner children's) */
-            __global const float *f = nodef + 8u * w0;
+            __global const float *f = nodef + SGRT_BVH_SLOT_FLOATS * w0;
             uint4 fw = vload4(0, (__global const uint *)f + SGRT_BVH_PAIR_WORD0);
             SGRT_COUNT(tin, 1);
-            SGRT_COUNT(node_bytes, 64);
+            SGRT_COUNT(node_bytes, SGRT_BVH_PAIR_BYTES);
             int first1 = (back >> sgrt_bvh_inner_axis(w1)) & 1u;
             sgrt_bvh_cand16 A, B, C, D;
             sgrt_bvh_expand16(p, &q, &pr, nodef, f, first1 ? 1u : 0u, first1 ? fw.y : fw.x, first1 ? fw.w : fw.z,
@@ -451,7 +455,7 @@ SGRT_FORCE_INLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_pa
             /* the first triangle of the leaf to be entered (a leaf is a
              * triangle range here; through an index buffer the address
              * would need a load of its own) */
-            if (w1 & SGRT_BVH_LEAF_FLAG)
+            if (sgrt_bvh_is_leaf(w1))
                 SGRT_PREFETCH((__global const float *)(tris + w0));
 #endif
         }
@@ -462,10 +466,10 @@ SGRT_FORCE_INLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_pa
          * that the load overlaps this leaf's tests (the prefetch above
          * comes only a few instructions before its triangle is read;
          * docs/experiments.md, "BVH packets: the next leaf asked for early"). */
-        if (sp > 0 && (stack_w1[sp - 1] & SGRT_BVH_LEAF_FLAG))
+        if (sp > 0 && sgrt_bvh_is_leaf(stack_w1[sp - 1]))
             SGRT_PREFETCH((__global const float *)(tris + stack_w0[sp - 1]));
 #endif
-        uint end = w0 + (w1 & SGRT_BVH_COUNT_MASK);
+        uint end = w0 + sgrt_bvh_leaf_count(w1);
         int16 saved = p->active;
         p->active = mask;
         for (uint i = w0; i < end; ++i) {
@@ -493,9 +497,9 @@ SGRT_FORCE_INLINE void sgrt_bvh_trace16_signs(sgrt_kpacket *p, const sgrt_box_pa
 
 /** Packet traversal: the uniform-sign variant when the packet's lanes
  *  agree on every direction sign, else planes lane by lane. */
-extern inline void sgrt_bvh_trace16(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                    __global const sgrt_bvh_node *nodes, __global const uint *indices,
-                                    sgrt_kpacket_hit *h, int anyhit SGRT_CTR_PARAM)
+SGRT_DEVICE void sgrt_bvh_trace16(sgrt_kpacket *p, __global const sgrt_triangle *tris,
+                                  __global const sgrt_bvh_node *nodes, __global const uint *indices,
+                                  sgrt_kpacket_hit *h, int anyhit SGRT_CTR_PARAM)
 {
     sgrt_box_packet q;
     sgrt_box_packet_init(&q, p);
@@ -511,16 +515,16 @@ extern inline void sgrt_bvh_trace16(sgrt_kpacket *p, __global const sgrt_triangl
         sgrt_bvh_trace16_signs(p, &q, tris, nodes, indices, h, anyhit, back, 0 SGRT_CTR_ARG);
 }
 
-extern inline void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                             uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                                             sgrt_kpacket_hit *h SGRT_CTR_PARAM)
+SGRT_DEVICE void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
+                                           uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
+                                           sgrt_kpacket_hit *h SGRT_CTR_PARAM)
 {
     sgrt_bvh_trace16(p, tris, bvh_nodes, SGRT_BVH_INDICES, h, 0 SGRT_CTR_ARG);
 }
 
-extern inline void sgrt_accel_any_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                         uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                                         sgrt_kpacket_hit *h SGRT_CTR_PARAM)
+SGRT_DEVICE void sgrt_accel_any_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
+                                       uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
+                                       sgrt_kpacket_hit *h SGRT_CTR_PARAM)
 {
     sgrt_bvh_trace16(p, tris, bvh_nodes, SGRT_BVH_INDICES, h, 1 SGRT_CTR_ARG);
 }

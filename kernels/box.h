@@ -21,7 +21,43 @@
  * and NaN never propagates. A box with +inf in all six bounds (an empty
  * LSG cell) is missed by every ray: its near distance is +inf or its far
  * distance -inf on an axis the ray crosses, and on an axis it is parallel
- * to, +inf - o is +inf, times +-inf, never NaN. */
+ * to, +inf - o is +inf, times +-inf, never NaN.
+ *
+ * The three slab tests and why (this is the one place that says it). The
+ * SG family's and the kD-tree's traversals clip rays with slab rules of
+ * their own, not this one, because their intervals do more than cull:
+ *  - this file (BVH nodes, LSG loose boxes): a box only bounds what lies
+ *    below it, so the one requirement is no false miss. Near planes with
+ *    1/d, far planes with 1/d padded by SGRT_BOX_PAD (far end widened
+ *    only, Ize 2013); NaN (origin in a plane of a parallel slab) compares
+ *    false and is skipped; a closest hit culls at tmax widened by
+ *    SGRT_BOX_CULL.
+ *  - sg_common.h sgrt_sg_slab (the SG's and the LSG's root box, the SG's
+ *    node planes and cells): both ends of min(t0, t1), max(t0, t1) moved
+ *    outward by SGRT_SG_EPS_T relative; a parallel axis (1/d = +-inf) is
+ *    never multiplied but decided by the origin against the planes, by the
+ *    caller. The SG turns its intervals into cell indices (o + d t, then
+ *    floor) and pushes each cell with its own interval, so the entry end
+ *    must be widened too, or a ray along a cell border enters only one of
+ *    the two cells; this margin is one of four that back each other up
+ *    (with the builder's sg_pad and the cell range's SGRT_SG_EPS_X,
+ *    SGRT_SG_EPS_CELL; removed one at a time, two of them fail a test:
+ *    docs/decisions.md "Oracle tolerance and box culling"). The LSG's root
+ *    shares it because the root test is the framework's, not the variant's.
+ *  - accel_kd.h sgrt_kd_slab (the kD root box): entry and exit planes
+ *    chosen by the sign of 1/d, a plane distance of exactly 0 gives -inf /
+ *    +inf instead of 0 * inf, so no NaN is ever formed (the kD traversal
+ *    does not rely on NaN comparisons, which GPU compilers treat
+ *    differently), and both ends moved outward by SGRT_KD_SLACK relative:
+ *    the same slack by which children's intervals overlap around each
+ *    split's t, so that the root's interval and the splits' share one
+ *    margin.
+ * One rule for all three would move interval ends by a few ulp, and with
+ * them which nodes are entered and popped: the counters (tin, tln, push,
+ * pop) would change, and each structure's margins would have to be tested
+ * again (the SG's are measured only together). So each structure keeps the
+ * rule it was measured and tested with (docs/design.md §4, "The device
+ * layer"). */
 #ifndef SGRT_K_BOX_H
 #define SGRT_K_BOX_H
 
@@ -49,7 +85,7 @@ typedef struct sgrt_box_ray {
 } sgrt_box_ray;
 
 /** Constants of ray r for boxes that keep hi.x `hi` floats after lo.x. */
-extern inline void sgrt_box_ray_init(sgrt_box_ray *b, const sgrt_kray *r, uint hi)
+SGRT_DEVICE void sgrt_box_ray_init(sgrt_box_ray *b, const sgrt_kray *r, uint hi)
 {
     b->ox = r->org.x;
     b->oy = r->org.y;
@@ -72,8 +108,8 @@ extern inline void sgrt_box_ray_init(sgrt_box_ray *b, const sgrt_kray *r, uint h
 
 /** Robust slab test of the box at f against [tmin, tmax]: the clipped
  *  interval in [*tn, *tf]; returns 1 when it is not empty. */
-extern inline int sgrt_box_test(const sgrt_box_ray *b, __global const float *f, float tmin, float tmax, float *tn,
-                                float *tf)
+SGRT_DEVICE int sgrt_box_test(const sgrt_box_ray *b, __global const float *f, float tmin, float tmax, float *tn,
+                              float *tf)
 {
     float tnx = (f[b->nx] - b->ox) * b->ix;
     float tny = (f[b->ny] - b->oy) * b->iy;
@@ -99,7 +135,7 @@ typedef struct sgrt_box_packet {
     int16 negx, negy, negz; /**< lanes with a negative (or -0.0) direction component */
 } sgrt_box_packet;
 
-extern inline void sgrt_box_packet_init(sgrt_box_packet *q, const sgrt_kpacket *p)
+SGRT_DEVICE void sgrt_box_packet_init(sgrt_box_packet *q, const sgrt_kpacket *p)
 {
     q->px = p->ix * SGRT_BOX_PAD;
     q->py = p->iy * SGRT_BOX_PAD;
@@ -112,7 +148,7 @@ extern inline void sgrt_box_packet_init(sgrt_box_packet *q, const sgrt_kpacket *
 /** 1 when the lanes of `live` agree on the direction's sign along every
  *  axis (the common case of a coherent packet): a traversal can then
  *  choose near and far planes once for all lanes (sgrt_box_slabs16). */
-extern inline int sgrt_box_packet_uniform(const sgrt_box_packet *q, int16 live)
+SGRT_DEVICE int sgrt_box_packet_uniform(const sgrt_box_packet *q, int16 live)
 {
     return !(sgrt_any16(live & q->negx) && sgrt_any16(live & ~q->negx)) &&
            !(sgrt_any16(live & q->negy) && sgrt_any16(live & ~q->negy)) &&
@@ -122,9 +158,9 @@ extern inline int sgrt_box_packet_uniform(const sgrt_box_packet *q, int16 live)
 /** sgrt_box_test lane by lane from each lane's near planes (nx, ny, nz)
  *  and far planes (fx, fy, fz) against the lanes' [tmin, tmax]; returns
  *  the lanes of mask with a non-empty interval [*tn, *tf]. */
-SGRT_FORCE_INLINE int16 sgrt_box_slabs16(const sgrt_kpacket *p, const sgrt_box_packet *q, float16 nx, float16 ny,
-                                         float16 nz, float16 fx, float16 fy, float16 fz, float16 tmin,
-                                         float16 tmax, int16 mask, float16 *tn, float16 *tf)
+SGRT_DEVICE_FORCEINLINE int16 sgrt_box_slabs16(const sgrt_kpacket *p, const sgrt_box_packet *q, float16 nx, float16 ny,
+                                               float16 nz, float16 fx, float16 fy, float16 fz, float16 tmin,
+                                               float16 tmax, int16 mask, float16 *tn, float16 *tf)
 {
     float16 tnx = (nx - p->ox) * p->ix;
     float16 tny = (ny - p->oy) * p->iy;
@@ -146,9 +182,9 @@ SGRT_FORCE_INLINE int16 sgrt_box_slabs16(const sgrt_kpacket *p, const sgrt_box_p
 
 /** sgrt_box_slabs16 for the box [lx, hx] x [ly, hy] x [lz, hz], the near
  *  plane chosen lane by lane by the direction's sign. */
-SGRT_FORCE_INLINE int16 sgrt_box_planes16(const sgrt_kpacket *p, const sgrt_box_packet *q, float lx, float ly,
-                                          float lz, float hx, float hy, float hz, float16 tmin, float16 tmax,
-                                          int16 mask, float16 *tn, float16 *tf)
+SGRT_DEVICE_FORCEINLINE int16 sgrt_box_planes16(const sgrt_kpacket *p, const sgrt_box_packet *q, float lx, float ly,
+                                                float lz, float hx, float hy, float hz, float16 tmin, float16 tmax,
+                                                int16 mask, float16 *tn, float16 *tf)
 {
     float16 lox = (float16)lx, loy = (float16)ly, loz = (float16)lz;
     float16 hix = (float16)hx, hiy = (float16)hy, hiz = (float16)hz;
@@ -159,8 +195,8 @@ SGRT_FORCE_INLINE int16 sgrt_box_planes16(const sgrt_kpacket *p, const sgrt_box_
 
 /** sgrt_box_planes16 for the box at f that keeps hi.x `hi` floats after
  *  lo.x (lo at f[0..2], hi at f[hi..hi + 2]). */
-extern inline int16 sgrt_box_test16(const sgrt_kpacket *p, const sgrt_box_packet *q, __global const float *f, uint hi,
-                                    float16 tmin, float16 tmax, int16 mask, float16 *tn, float16 *tf)
+SGRT_DEVICE int16 sgrt_box_test16(const sgrt_kpacket *p, const sgrt_box_packet *q, __global const float *f, uint hi,
+                                  float16 tmin, float16 tmax, int16 mask, float16 *tn, float16 *tf)
 {
     return sgrt_box_planes16(p, q, f[0], f[1], f[2], f[hi], f[hi + 1u], f[hi + 2u], tmin, tmax, mask, tn, tf);
 }

@@ -1,11 +1,13 @@
 /* bvh_internal.h — the BVH builder's phases (host/accel/bvh*.c).
  *
  * Phase order (sgrt_build_bvh in bvh.c):
- *   1. bvh.c        validate the scene, one bvh_prim (box + id) per triangle
- *   2. bvh_sah.c  top-down SAH build into a slot array (binned, Wald 2007,
- *                   or full sweep), OpenMP tasks over subtrees
- *   3. bvh.c        flatten: depth-first, siblings adjacent, holes removed;
- *                   figures (depth, areas, SAH cost, stack size)
+ *   1. bvh.c          check the parameters, validate the scene, one bvh_prim
+ *                     (box + id) per triangle
+ *   2. bvh_sah.c      top-down SAH build into a slot array (binned, Wald
+ *                     2007, or full sweep), OpenMP tasks over subtrees
+ *   3. bvh_flatten.c  flatten: grouped depth first into pair records,
+ *                     holes removed, the triangle order; figures (depth,
+ *                     areas, SAH cost, stack size)
  *
  * Spatial splits (SBVH, Stich, Friedrich and Dietrich, "Spatial Splits in
  * Bounding Volume Hierarchies", HPG 2009): a node may also be split by a
@@ -27,6 +29,8 @@
 #include <stdint.h>
 
 #include "accel/accel.h"
+#include "accel/geometry.h"
+#include "accel/task_error.h"
 
 /** Default number of SAH bins (params->resolution == 0). */
 #define SGRT_BVH_DEFAULT_BINS 32u
@@ -54,13 +58,13 @@
 /** A primitive reference during the build: its box (the triangle's, or the
  *  part of it a spatial split kept) and triangle id. 28 bytes. */
 typedef struct bvh_prim {
-    float lo[3], hi[3];
+    geom_box box;
     uint32_t id;
 } bvh_prim;
 
 /** A node of the slot tree (before flattening). */
 typedef struct bvh_slot {
-    float lo[3], hi[3];
+    geom_box box;
     uint32_t leaf;   /**< 1 leaf, 0 inner */
     uint32_t first;  /**< inner: slot of the first child (second = first + 1); leaf: first reference */
     uint32_t count;  /**< leaf: primitives; inner: split axis */
@@ -81,7 +85,7 @@ typedef struct bvh_build_ctx {
     uint32_t leaf_size;   /**< leaf at or below this many primitives */
     float cost_t, cost_i; /**< SAH traversal and intersection cost */
     uint32_t threads;     /**< OpenMP threads (>= 1) */
-    int failed;           /**< set (atomically) when a task ran out of memory */
+    task_error err;       /**< set when a task ran out of memory */
 } bvh_build_ctx;
 
 /** Build the slot tree over ctx->prims (ctx->num_prims >= 1); slot 0 is
@@ -89,5 +93,14 @@ typedef struct bvh_build_ctx {
  *  different leaves are disjoint, with unused entries between them. Returns SGRT_ERR_OUT_OF_MEMORY (message set) when scratch
  *  memory of the sweep build could not be allocated. */
 sgrt_status sgrt_bvh_build_slots(bvh_build_ctx *ctx);
+
+/** Flatten the slot tree (slot 0 the root; nothing when n == 0, an empty
+ *  leaf then) over `prims` into one block owned by accel: the nodes
+ *  (accel's one buffer) and the leaf order (accel->tri_order), and fill
+ *  accel->info; params gives the SAH costs of the figures. Returns
+ *  SGRT_ERR_OUT_OF_MEMORY (message set) when the block could not be
+ *  allocated, accel untouched. */
+sgrt_status sgrt_bvh_flatten(const bvh_slot *slots, const bvh_prim *prims, uint32_t n,
+                             const sgrt_accel_params *params, struct sgrt_accel *accel);
 
 #endif
