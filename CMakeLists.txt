@@ -176,7 +176,9 @@ if(SGRT_BUILD_TESTS)
     set_tests_properties(kernel_gpu_compile PROPERTIES LABELS kernel TIMEOUT 600 SKIP_RETURN_CODE 77)
   endif()
   # Every fault point of the representative runs failed in turn,
-  # and hostile state on disk (docs/faults.md). Both run the sgrt command;
+  # and hostile state on disk (docs/faults.md). Both run the sgrt command
+  # (skipped, exit 77, without an OpenCL device, failed under
+  # SGRT_REQUIRE_DEVICE=1: tests/support/need-device.sh);
   # in sanitizer builds they run it under ASan/UBSan (a report fails them).
   # fault-injection fails at most SGRT_FAULT_MAX points of each kind per run
   # (evenly spaced; 0: every one): 16 here, 8 under the sanitizers, where a
@@ -193,7 +195,7 @@ if(SGRT_BUILD_TESTS)
     add_test(NAME ${script}
       COMMAND ${CMAKE_SOURCE_DIR}/tests/regression/${script}.sh $<TARGET_FILE:sgrt_cli>
               ${CMAKE_BINARY_DIR}/test-work/${script})
-    set_tests_properties(${script} PROPERTIES LABELS regression TIMEOUT 1200
+    set_tests_properties(${script} PROPERTIES LABELS regression TIMEOUT 1200 SKIP_RETURN_CODE 77
       ENVIRONMENT "SGRT_FAULT_MAX=${SGRT_FAULT_MAX}")
   endforeach()
   # The Python package (python/): a virtual environment, pip install, pytest

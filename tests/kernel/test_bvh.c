@@ -25,8 +25,6 @@ static void test_spatial_splits(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     const char *names[] = {"random:2000", "teapot-in-stadium", "huge", "sphere:3"};
     const float budgets[] = {1.0f, -1.0f};
     for (size_t i = 0; i < sizeof names / sizeof names[0]; ++i) {
@@ -160,8 +158,6 @@ static void test_deep_stack(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     enum { D = SGRT_BVH_DEPTH_LIMIT, NT = D + 1 };
     sgrt_scene *s = plane_stack_scene(NT);
     /* Nodes: 0 = root I0; I_d (d < D - 1) has children (I_{d+1}, L_d);
@@ -195,8 +191,6 @@ static void test_deep_packet_stack(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     enum { D = SGRT_BVH_DEPTH_LIMIT, STEPS = D / 2, NT = 3 * STEPS + 1, PAIRS = 3 * STEPS };
     sgrt_scene *s = plane_stack_scene(NT);
     uint32_t num_nodes = 1 + 2 * PAIRS;

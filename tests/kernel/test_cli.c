@@ -47,8 +47,7 @@ static void test_help(void **state)
 static void test_render_writes_images(void **state)
 {
     (void)state;
-    if (!sgrt_test_context())
-        skip();
+    sgrt_test_need_device(sgrt_test_context());
     char args[2048], exr[1024], png[1024];
     snprintf(exr, sizeof exr, "%s/c.exr", sgrt_test_tmpdir());
     snprintf(png, sizeof png, "%s/c.png", sgrt_test_tmpdir());
@@ -85,8 +84,7 @@ static void test_bad_input_leaves_no_output(void **state)
 static void test_trace_matches_oracle(void **state)
 {
     (void)state;
-    if (!sgrt_test_context())
-        skip();
+    sgrt_test_need_device(sgrt_test_context());
     sgrt_scene *s = NULL;
     SGRT_ASSERT_OK(sgrt_scene_builtin("cornell", &s));
     /* Camera rays (they hit) and random rays (mostly misses). */
@@ -148,8 +146,7 @@ static void test_info(void **state)
     expect("info --builtin teapot-in-stadium --accel bvh --split 1", 0, "triangle copies");
     expect("info --builtin cornell --accel bvh --split 0", 0, "split 0,");
     expect("info --builtin cornell --accel bvh --split -1", 2, "--split: '-1' is not a non-negative");
-    if (!sgrt_test_context())
-        skip();
+    sgrt_test_need_device(sgrt_test_context());
     expect("info --devices", 0, "0: ");
 }
 
@@ -160,8 +157,7 @@ static void test_default_accel(void **state)
     (void)state;
     expect("info --accels", 0, "bvh (default)");
     assert_null(strstr(out, "brute (default)"));
-    if (!sgrt_test_context())
-        skip();
+    sgrt_test_need_device(sgrt_test_context());
     char args[3000], exr[1024], rpath[1024], hpath[1024];
     snprintf(exr, sizeof exr, "%s/d.exr", sgrt_test_tmpdir());
     snprintf(args, sizeof args, "render --builtin cornell --width 16 --height 12 --verbose -o '%s'", exr);
@@ -213,8 +209,7 @@ static void test_camera_options(void **state)
     expect("render --builtin cornell --eye", 2, "--eye needs a value");
     expect("info --builtin cornell --eye 1,1,1 --look 1,1,1", 1, "eye equals look_at");
     expect("info --builtin cornell --eye 0,0,0 --look 0,1,0", 1, "up vector is zero or parallel");
-    if (!sgrt_test_context())
-        skip();
+    sgrt_test_need_device(sgrt_test_context());
     /* the view changes the image: looking away from the box sees only the back of its walls */
     char exr[1024];
     snprintf(exr, sizeof exr, "%s/cam.exr", sgrt_test_tmpdir());
@@ -245,6 +240,6 @@ int main(void)
         cmocka_unit_test(test_camera_options),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
-    sgrt_context_destroy(sgrt_test_context());
+    sgrt_test_context_release();
     return rc;
 }

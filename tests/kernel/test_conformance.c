@@ -357,14 +357,6 @@ static void run_case_with(const xcase *c, const sgrt_accel_params *params, sgrt_
 
 static void run_case(const xcase *c, const sgrt_accel_params *params) { run_case_with(c, params, NULL); }
 
-static sgrt_context *ctx_or_skip(void)
-{
-    sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
-    return ctx;
-}
-
 /* Apply scale s and offset o to scene and rays: coordinates p -> s p + o,
  * t -> s t, directions unchanged. Rays marked exact are dropped; the other
  * expectations keep their triangle and get t tolerance 1e-5 of the scale
@@ -494,7 +486,7 @@ static void make_layers(xcase *c)
 static void test_layers(void **state)
 {
     (void)state;
-    ctx_or_skip();
+    sgrt_test_need_device(sgrt_test_context());
     xcase c;
     make_layers(&c);
     run_case(&c, NULL);
@@ -509,7 +501,7 @@ static void test_layers(void **state)
 static void test_layers_scaled(void **state)
 {
     (void)state;
-    ctx_or_skip();
+    sgrt_test_need_device(sgrt_test_context());
     xcase base;
     make_layers(&base);
     const struct {
@@ -545,7 +537,7 @@ static void test_layers_scaled(void **state)
 static void test_degenerate(void **state)
 {
     (void)state;
-    ctx_or_skip();
+    sgrt_test_need_device(sgrt_test_context());
     xcase c;
     xc_init(&c, "degenerate", "analytic");
     xgrid g = xc_grid(&c, 2, 0.0, -1.0, 1.0, 8);
@@ -601,7 +593,7 @@ static void test_degenerate(void **state)
 static void test_one_point(void **state)
 {
     (void)state;
-    ctx_or_skip();
+    sgrt_test_need_device(sgrt_test_context());
     for (int with_floor = 0; with_floor < 2; ++with_floor) {
         xcase c;
         xc_init(&c, with_floor ? "point + floor" : "point", "analytic");
@@ -645,7 +637,7 @@ static void test_one_point(void **state)
 static void test_one_triangle_and_empty(void **state)
 {
     (void)state;
-    ctx_or_skip();
+    sgrt_test_need_device(sgrt_test_context());
     xcase c;
     xc_init(&c, "one-triangle", "analytic");
     const double v0[3] = {0, 0, 0}, v1[3] = {1, 0, 0}, v2[3] = {0, 1, 0};
@@ -710,7 +702,7 @@ static void test_one_triangle_and_empty(void **state)
 static void test_teapot_in_stadium(void **state)
 {
     (void)state;
-    ctx_or_skip();
+    sgrt_test_need_device(sgrt_test_context());
     xcase c;
     xc_init(&c, "teapot-in-stadium (analytic)", "analytic");
     xgrid g = xc_grid(&c, 2, 0.0, -0.5, 0.5, 16);
@@ -806,7 +798,7 @@ static void watertight_mesh(const char *builtin, const double ctr[3])
 static void test_watertight(void **state)
 {
     (void)state;
-    ctx_or_skip();
+    sgrt_test_need_device(sgrt_test_context());
     const double origin[3] = {0, 0, 0}, half[3] = {0.5, 0.5, 0.5};
     watertight_mesh("sphere:3", origin);
     watertight_mesh("cube", half);
@@ -822,7 +814,7 @@ static void test_watertight(void **state)
 static void test_deepest_tree(void **state)
 {
     (void)state;
-    sgrt_context *ctx = ctx_or_skip();
+    sgrt_context *ctx = sgrt_test_context();
     xcase c;
     xc_init(&c, "deepest tree", "analytic");
     for (int i = 0; i < 48; ++i) {
@@ -963,7 +955,7 @@ static const struct {
 static void test_builtin_oracle(void **state)
 {
     (void)state;
-    sgrt_context *ctx = ctx_or_skip();
+    sgrt_context *ctx = sgrt_test_context();
     for (size_t i = 0; i < NUM_BUILTIN; ++i) {
         sgrt_scene *s = sgrt_test_builtin(builtin_scenes[i].name);
         uint32_t w = builtin_scenes[i].w, h = builtin_scenes[i].h, nr = builtin_scenes[i].random;
@@ -987,7 +979,7 @@ static void test_builtin_oracle(void **state)
 static void test_builtin_brute(void **state)
 {
     (void)state;
-    sgrt_context *ctx = ctx_or_skip();
+    sgrt_context *ctx = sgrt_test_context();
     for (size_t i = 0; i < NUM_BUILTIN; ++i) {
         const char *name = builtin_scenes[i].name;
         sgrt_scene *s = sgrt_test_builtin(name);
@@ -1015,7 +1007,7 @@ static void test_builtin_brute(void **state)
 static void test_packet_equals_single(void **state)
 {
     (void)state;
-    sgrt_context *ctx = ctx_or_skip();
+    sgrt_context *ctx = sgrt_test_context();
     const char *names[] = {"cornell", "teapot-in-stadium"};
     for (size_t k = 0; k < 2; ++k) {
         sgrt_scene *s = sgrt_test_builtin(names[k]);
@@ -1164,7 +1156,7 @@ static void cube_axis_rays(sgrt_context *ctx)
 static void test_axis_rays(void **state)
 {
     (void)state;
-    sgrt_context *ctx = ctx_or_skip();
+    sgrt_context *ctx = sgrt_test_context();
     plane_grid_signed_zero(ctx);
     plane_grid_axis_rays(ctx);
     plane_grid_lattice(ctx);
@@ -1176,7 +1168,7 @@ static void test_axis_rays(void **state)
 static void test_degenerate_rays(void **state)
 {
     (void)state;
-    sgrt_context *ctx = ctx_or_skip();
+    sgrt_context *ctx = sgrt_test_context();
     sgrt_scene *s = sgrt_test_builtin("cornell");
     const sgrt_ray rays[3] = {{0.5f, 0.5f, 0.5f, 0.0f, 0.0f, 0.0f, 0.0f, INFINITY},
                               {0.5f, 0.5f, 0.5f, 1.0f, 0.0f, 1.0f, 0.0f, 1.0f},
@@ -1204,7 +1196,7 @@ static void test_degenerate_rays(void **state)
 static void test_watertight_sphere(void **state)
 {
     (void)state;
-    sgrt_context *ctx = ctx_or_skip();
+    sgrt_context *ctx = sgrt_test_context();
     sgrt_scene *s = sgrt_test_builtin("sphere:2");
     uint32_t n = s->num_vertices + 3 * s->num_triangles;
     sgrt_ray *rays = calloc(2 * (size_t)n, sizeof *rays);
@@ -1253,7 +1245,7 @@ static void test_watertight_sphere(void **state)
 static void test_primitives_on_planes(void **state)
 {
     (void)state;
-    sgrt_context *ctx = ctx_or_skip();
+    sgrt_context *ctx = sgrt_test_context();
     sgrt_scene *s = sgrt_test_grid_scene(16);
     uint32_t n_near = 0, n = 0;
     sgrt_ray *rays = sgrt_test_grid_rays(s, &n_near, &n);
@@ -1271,7 +1263,7 @@ static void test_primitives_on_planes(void **state)
 static void test_real_scene(void **state)
 {
     (void)state;
-    sgrt_context *ctx = ctx_or_skip();
+    sgrt_context *ctx = sgrt_test_context();
     const char *path = SGRT_SOURCE_DIR "/../shared/scenes/head/head.obj.gz";
     FILE *f = fopen(path, "rb");
     if (!f) {
@@ -1356,6 +1348,6 @@ int main(void)
         cmocka_unit_test(test_non_finite_input),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
-    sgrt_context_destroy(sgrt_test_context());
+    sgrt_test_context_release();
     return rc;
 }

@@ -79,8 +79,6 @@ static void test_counters_complete(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     sgrt_scene *s = NULL;
     SGRT_ASSERT_OK(sgrt_scene_builtin("random:2000", &s));
     const uint32_t w = 32, h = 32;

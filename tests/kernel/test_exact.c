@@ -185,8 +185,7 @@ static void run_set(const char *scene_name, const sgrt_scene *s, const xset *x)
 static void test_far_and_edges_on_a_closed_mesh(void **state)
 {
     (void)state;
-    if (!sgrt_test_context())
-        skip();
+    sgrt_test_need_device(sgrt_test_context());
     sgrt_scene *s = NULL;
     SGRT_ASSERT_OK(sgrt_scene_builtin("sphere:3", &s));
     xset x = {0};
@@ -207,8 +206,7 @@ static void test_far_and_edges_on_a_closed_mesh(void **state)
 static void test_teapot_in_stadium_edges(void **state)
 {
     (void)state;
-    if (!sgrt_test_context())
-        skip();
+    sgrt_test_need_device(sgrt_test_context());
     sgrt_scene *s = NULL;
     SGRT_ASSERT_OK(sgrt_scene_builtin("teapot-in-stadium", &s));
     xset x = {0};
@@ -224,8 +222,7 @@ static void test_teapot_in_stadium_edges(void **state)
 static void test_short_rays_between_large_triangles(void **state)
 {
     (void)state;
-    if (!sgrt_test_context())
-        skip();
+    sgrt_test_need_device(sgrt_test_context());
     sgrt_scene *s = sgrt_xr_room_scene();
     assert_non_null(s);
     xset x = {0};

@@ -73,8 +73,6 @@ static void test_axis_rays_in_split_planes(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     const char *names[] = {"cornell", "cube", "plane-grid", "random:500", "teapot-in-stadium"};
     for (size_t i = 0; i < sizeof names / sizeof names[0]; ++i) {
         sgrt_scene *s = sgrt_test_builtin(names[i]);
@@ -90,8 +88,6 @@ static void test_rays_from_surfaces(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     sgrt_scene *s = sgrt_test_builtin("sphere:3");
     uint32_t n = 0, cap = 4 * s->num_triangles;
     sgrt_ray *rays = calloc(cap, sizeof *rays);
@@ -165,8 +161,6 @@ static void test_deepest_tree(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     uint32_t nr = 2000;
     sgrt_scene *s = deep_scene(40);
     sgrt_ray *rays = deep_rays(40, nr);

@@ -11,8 +11,6 @@ static void test_layout_matches_device(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     /* Host values, in SGRT_LAYOUT_PROBE_LIST order. */
     unsigned host[SGRT_LAYOUT_PROBE_WORDS], n = 0;
     const char *names[SGRT_LAYOUT_PROBE_WORDS];
@@ -83,6 +81,6 @@ int main(void)
     const struct CMUnitTest tests[] = {cmocka_unit_test(test_layout_matches_device),
                                        cmocka_unit_test(test_layout_constants_match_structs)};
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
-    sgrt_context_destroy(sgrt_test_context());
+    sgrt_test_context_release();
     return rc;
 }

@@ -35,8 +35,6 @@ static void test_parameters(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     sgrt_scene *s = sgrt_test_builtin("random:2000");
     sgrt_ray *rnd = sgrt_test_random_rays(s, 512, 5);
     sgrt_accel_params ps[4] = {{2, 40, 1, 0, 0, 0.05f, 0, 0}, {32, 4, 2, 0, 0, 1e6f, 0, 0},
@@ -112,8 +110,6 @@ static void test_axis_parallel_on_planes(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     const char *names[] = {"cornell", "plane-grid", "cube", "random:1000", "teapot-in-stadium"};
     sgrt_accel_params many_big = {0};
     many_big.big_threshold = 0.05f;
@@ -132,8 +128,6 @@ static void test_teapot_in_stadium(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     sgrt_scene *s = sgrt_test_builtin("teapot-in-stadium");
     sgrt_ray *cam = sgrt_test_camera_rays(s, 64, 48);
     sgrt_ray *rnd = sgrt_test_random_rays(s, 1024, 4);
@@ -160,8 +154,6 @@ static void test_deepest_tree(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     uint32_t nt = 80;
     sgrt_scene *s = sgrt_test_lsg_deep_scene(nt);
     uint32_t n = 512;

@@ -116,8 +116,6 @@ static void test_white_furnace(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     const float albedo[2] = {0.5f, 0.8f};
     const uint32_t bounce_counts[2] = {0, 4};
     for (int ai = 0; ai < 2; ++ai)
@@ -162,8 +160,6 @@ static void test_determinism(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     sgrt_scene *s = builtin("cornell", 32, 32);
     sgrt_image *a = render(ctx, s, SGRT_ACCEL_BRUTE, 4, 4, 1234, 2, NULL);
     sgrt_image *b = render(ctx, s, SGRT_ACCEL_BRUTE, 4, 4, 1234, 2, NULL);
@@ -187,8 +183,6 @@ static void test_accels_agree(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     const char *scenes[] = {"cornell", "random:300"};
     for (size_t si = 0; si < 2; ++si) {
         sgrt_scene *s = builtin(scenes[si], 48, 48);
@@ -241,8 +235,6 @@ static void test_energy_and_bounces(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     sgrt_scene *s = builtin("sphere:2", 24, 24);
     const float a = 0.5f;
     for (uint32_t m = 0; m < s->num_materials; ++m) {
@@ -294,8 +286,6 @@ static void test_no_nonfinite(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     const char *names[] = {"needles", "point", "huge", "tiny", "one-triangle", "empty"};
     for (size_t i = 0; i < sizeof names / sizeof names[0]; ++i)
         for (int emissive = 0; emissive < 2; ++emissive) {
@@ -362,8 +352,6 @@ static void test_passes_and_cancel(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     sgrt_scene *s = builtin("cornell", 16, 16);
     sgrt_image *img = render(ctx, s, SGRT_ACCEL_BRUTE, 5, 2, 1, 2, NULL); /* passes of 2, 2, 1 */
     assert_true(mean_rgb(img) > 0.0);
@@ -398,8 +386,6 @@ static void test_error_log(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     sgrt_scene *s = builtin("cornell", 24, 24);
     sgrt_image *ref = render(ctx, s, SGRT_ACCEL_BRUTE, 256, 4, 777, 64, NULL);
     sgrt_accel *a = NULL;

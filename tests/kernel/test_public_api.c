@@ -68,8 +68,7 @@ static void test_rays_pack(void **state)
 static void test_devices(void **state)
 {
     (void)state;
-    if (!sgrt_test_context())
-        skip();
+    sgrt_test_need_device(sgrt_test_context());
     uint32_t n = 0;
     SGRT_ASSERT_OK(sgrt_device_count(&n));
     assert_true(n >= 1);
@@ -86,8 +85,6 @@ static void test_tracer(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     sgrt_scene *s = NULL;
     SGRT_ASSERT_OK(sgrt_scene_builtin("cornell", &s));
     uint32_t n = 32 * 24;
@@ -150,8 +147,6 @@ static void test_error_rows(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     sgrt_scene *s = NULL;
     sgrt_accel *a = NULL;
     SGRT_ASSERT_OK(sgrt_scene_builtin("cornell", &s));
@@ -189,8 +184,6 @@ static void test_bench_api(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     sgrt_scene *s = NULL;
     SGRT_ASSERT_OK(sgrt_scene_builtin("cornell", &s));
     SGRT_ASSERT_OK(sgrt_scene_set_size(s, 16, 12));
@@ -381,6 +374,6 @@ int main(void)
         cmocka_unit_test(test_bench_record), cmocka_unit_test(test_bench_files),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
-    sgrt_context_destroy(sgrt_test_context());
+    sgrt_test_context_release();
     return rc;
 }

@@ -26,8 +26,7 @@ static sgrt_context *open_with_cache(const char *dir)
 static void test_device_choice(void **state)
 {
     (void)state;
-    if (!sgrt_test_context())
-        skip();
+    sgrt_test_need_device(sgrt_test_context());
     sgrt_context_options o = {0};
     sgrt_context *ctx = NULL;
     o.device = "0";
@@ -69,8 +68,6 @@ static void test_features_and_buffers(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     struct {
         const char *scene;
         uint32_t features;
@@ -107,8 +104,7 @@ static void test_features_and_buffers(void **state)
 static void test_program_caches(void **state)
 {
     (void)state;
-    if (!sgrt_test_context())
-        skip();
+    sgrt_test_need_device(sgrt_test_context());
     char dir[512];
     snprintf(dir, sizeof dir, "%s/cache", sgrt_test_tmpdir());
     const char *opts = "-cl-std=CL1.2 -DSGRT_FEATURES=0x10u -DSGRT_ACCEL=0u -DSGRT_STACK_SIZE=1";
@@ -146,8 +142,7 @@ static void test_program_caches(void **state)
 static void test_kernel_build_has_no_warnings(void **state)
 {
     (void)state;
-    if (!sgrt_test_context())
-        skip();
+    sgrt_test_need_device(sgrt_test_context());
     char dir[512], opts[256];
     snprintf(dir, sizeof dir, "%s/nowarn", sgrt_test_tmpdir());
     snprintf(opts, sizeof opts,
@@ -175,8 +170,6 @@ static void test_build_failure_reports_log(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     cl_program p = NULL;
     sgrt_status st = sgrt_program_get(ctx, "-cl-std=CL1.2 -DSGRT_FEATURES=0u -DSGRT_ACCEL=99u", &p);
     assert_int_equal(st, SGRT_ERR_KERNEL_BUILD);
@@ -190,8 +183,6 @@ static void test_buffer_over_device_limit(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     sgrt_scene *s = NULL;
     sgrt_accel *a = NULL;
     sgrt_device_scene *ds = NULL;
@@ -222,6 +213,6 @@ int main(void)
         cmocka_unit_test(test_kernel_build_has_no_warnings),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
-    sgrt_context_destroy(sgrt_test_context());
+    sgrt_test_context_release();
     return rc;
 }

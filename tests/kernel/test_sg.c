@@ -33,8 +33,6 @@ static void test_parameters(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     sgrt_scene *s = sgrt_test_builtin("random:2000");
     sgrt_ray *rnd = sgrt_test_random_rays(s, 512, 5);
     sgrt_accel_params ps[3] = {{2, 24, 1, 0, 0, 0, 0, 0}, {32, 4, 2, 0, 0, 0, 0, 0}, {5, 12, 3, 0.25f, 2.0f, 0, 0, 0}};
@@ -123,8 +121,6 @@ static void test_axis_parallel_on_planes(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     const char *names[] = {"cornell", "plane-grid", "cube", "random:1000", "teapot-in-stadium"};
     for (size_t i = 0; i < sizeof names / sizeof names[0]; ++i) {
         sgrt_scene *s = sgrt_test_builtin(names[i]);
@@ -145,8 +141,6 @@ static void test_primitives_on_planes(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     sgrt_scene *s = sgrt_test_grid_scene(16);
     uint32_t n_near = 0, n = 0;
     sgrt_ray *rays = sgrt_test_grid_rays(s, &n_near, &n);
@@ -164,8 +158,6 @@ static void test_deepest_tree(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     sgrt_scene *s = sgrt_test_sg_deep_scene();
     uint32_t n = 256;
     sgrt_ray *rays = calloc(n, sizeof *rays);

@@ -25,6 +25,9 @@
 # Prints one line per run and kind and a total; exit 1 on any unclean end.
 set -uo pipefail
 SGRT=${1:?usage: fault-injection.sh SGRT [WORKDIR]}
+# shellcheck source=../support/need-device.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../support/need-device.sh"
+sgrt_need_device "$SGRT"
 WORK=${2:-$(mktemp -d "${TMPDIR:-/tmp}/sgrt-fault.XXXXXX")}
 MAX=${SGRT_FAULT_MAX:-0}
 TIMEOUT=${SGRT_FAULT_TIMEOUT:-120}

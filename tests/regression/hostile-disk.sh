@@ -17,6 +17,9 @@
 #     its open and its write instead.)
 set -uo pipefail
 SGRT=${1:?usage: hostile-disk.sh SGRT [WORKDIR]}
+# shellcheck source=../support/need-device.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../support/need-device.sh"
+sgrt_need_device "$SGRT"
 WORK=${2:-$(mktemp -d "${TMPDIR:-/tmp}/sgrt-disk.XXXXXX")}
 mkdir -p "$WORK"
 unset SGRT_NO_CACHE SGRT_FAULT

@@ -42,8 +42,6 @@ static void test_structure_buffer_over_limit(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     sgrt_scene *s = NULL;
     SGRT_ASSERT_OK(sgrt_scene_builtin("random:500", &s));
     size_t tri_bytes = (size_t)s->num_triangles * sizeof(sgrt_triangle);
@@ -93,8 +91,6 @@ static void test_ray_batch_over_limit(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     sgrt_scene *s = NULL;
     sgrt_accel *a = NULL;
     sgrt_device_scene *ds = NULL;
@@ -125,8 +121,6 @@ static void test_hits_and_counters_over_limit(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     sgrt_scene *s = NULL;
     sgrt_accel *a = NULL;
     sgrt_device_scene *ds = NULL;
@@ -165,8 +159,6 @@ static void test_image_buffers_over_limit(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     sgrt_scene *s = NULL;
     sgrt_accel *a = NULL;
     SGRT_ASSERT_OK(sgrt_scene_builtin("one-triangle", &s));
@@ -226,8 +218,6 @@ static void test_cl_errors_name_the_step(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     sgrt_scene *s = NULL;
     sgrt_accel *a = NULL;
     sgrt_device_scene *ds = NULL;
@@ -418,6 +408,6 @@ int main(void)
         cmocka_unit_test(test_failed_write_leaves_old_file),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
-    sgrt_context_destroy(sgrt_test_context());
+    sgrt_test_context_release();
     return rc;
 }

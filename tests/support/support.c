@@ -88,19 +88,20 @@ static int env_is(const char *name, const char *value)
     return e && strcmp(e, value) == 0;
 }
 
+static sgrt_context *shared_ctx;
+
 sgrt_context *sgrt_test_context(void)
 {
-    static sgrt_context *ctx;
-    if (!ctx) {
+    if (!shared_ctx) {
         sgrt_context_options opt = {0};
         opt.device = getenv("SGRT_TEST_DEVICE");
-        if (sgrt_context_create(&opt, &ctx) != SGRT_OK) {
+        if (sgrt_context_create(&opt, &shared_ctx) != SGRT_OK) {
             print_message("no OpenCL device: %s\n", sgrt_last_error());
-            ctx = NULL;
+            shared_ctx = NULL;
             sgrt_test_need_device(NULL);
         }
     }
-    return ctx;
+    return shared_ctx;
 }
 
 void sgrt_test_need_device(const sgrt_context *ctx)
@@ -110,6 +111,12 @@ void sgrt_test_need_device(const sgrt_context *ctx)
     if (env_is("SGRT_REQUIRE_DEVICE", "1"))
         fail_msg("no OpenCL device, and SGRT_REQUIRE_DEVICE=1 makes that a failure: %s", sgrt_last_error());
     skip();
+}
+
+void sgrt_test_context_release(void)
+{
+    sgrt_context_destroy(shared_ctx);
+    shared_ctx = NULL;
 }
 
 int sgrt_test_full_tier(void)

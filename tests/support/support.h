@@ -27,14 +27,22 @@ int sgrt_test_run(const char *cmd, char *out, size_t cap);
         if (st_ != SGRT_OK)                                                                  \
             fail_msg("%s failed: %s: %s", #st, sgrt_status_name(st_), sgrt_last_error());    \
     } while (0)
-/** Open the default OpenCL device for kernel tests (PoCL here, or
- *  SGRT_TEST_DEVICE); NULL when there is none, and the caller skips. With
- *  SGRT_REQUIRE_DEVICE=1 (.ci/run) no device fails the calling test
- *  instead: in CI a kernel test must not pass as skipped. */
+/** The default OpenCL device for kernel tests (PoCL here, or
+ *  SGRT_TEST_DEVICE), opened once per test process and shared by its cases
+ *  (and so are the programs it builds). Never NULL inside a test: when there
+ *  is no device the calling test is skipped, or fails under
+ *  SGRT_REQUIRE_DEVICE=1 (.ci/run: in CI a kernel test must not pass as
+ *  skipped), through sgrt_test_need_device. */
 sgrt_context *sgrt_test_context(void);
-/** For a test that opens its own context: skip when ctx is NULL, or fail
- *  under SGRT_REQUIRE_DEVICE=1 (as sgrt_test_context). */
+/** The one way a test gives up for lack of a device: returns when ctx is
+ *  not NULL; else skips the test, or fails it under SGRT_REQUIRE_DEVICE=1.
+ *  For a test that opens its own context, and for cases that need the
+ *  device without using the shared context
+ *  (sgrt_test_need_device(sgrt_test_context())). */
 void sgrt_test_need_device(const sgrt_context *ctx);
+/** Destroy the shared context if one was opened (from main, after the
+ *  group: it opens nothing, so it neither skips nor fails). */
+void sgrt_test_context_release(void);
 
 /* ---- test tiers ---------------------------------------------------------
  * Default tier (scripts/test.sh): kernel builds are shared between cases,

@@ -146,8 +146,6 @@ static void test_bvh_against_embree_real(void **state)
         skip();
     }
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     sgrt_scene *s = NULL;
     sgrt_load_options lo = {0, 1};
     if (sgrt_scene_load(path, &lo, &s) != SGRT_OK) {
