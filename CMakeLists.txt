@@ -139,6 +139,9 @@ set(SGRT_TEST_TIMEOUT 900 CACHE STRING "CTest timeout of each cmocka test, in se
 if(SGRT_BUILD_TESTS)
   enable_testing()
   find_package(cmocka REQUIRED CONFIG)
+  # The kernel tests that trace through the shared programs (fixture
+  # kernel_programs below).
+  set(SGRT_SHARED_PROGRAM_TESTS test_conformance test_exact test_counters test_sg test_lsg test_bvh test_kd)
   foreach(kind unit kernel regression)
     file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${kind}/test_*.c)
     foreach(src ${tests})
@@ -154,7 +157,28 @@ if(SGRT_BUILD_TESTS)
       add_test(NAME ${name} COMMAND ${name})
       set_tests_properties(${name} PROPERTIES LABELS ${kind} TIMEOUT ${SGRT_TEST_TIMEOUT}
         ENVIRONMENT "SGRT_CACHE_DIR=${CMAKE_BINARY_DIR}/kernel-cache")
+      if(name IN_LIST SGRT_SHARED_PROGRAM_TESTS)
+        set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED kernel_programs)
+      endif()
     endforeach()
+  endforeach()
+  # The kernel programs the default tier's kernel tests share (the stack
+  # rounded up, tests/support sgrt_test_device_scene), built first by two
+  # processes into the kernel caches (tests/kernel/programs.c): the tests
+  # that use them find them there instead of each compiling the same ones
+  # at once. CTest adds them to any selection of those tests (-R); in the
+  # full tier they pass at once.
+  add_executable(sgrt_test_programs ${CMAKE_SOURCE_DIR}/tests/kernel/programs.c
+    ${CMAKE_SOURCE_DIR}/tests/support/support.c ${CMAKE_SOURCE_DIR}/tests/support/exact_rays.c)
+  target_include_directories(sgrt_test_programs PRIVATE ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR}/tests/support)
+  target_compile_options(sgrt_test_programs PRIVATE ${SGRT_WARNINGS})
+  target_compile_definitions(sgrt_test_programs PRIVATE CL_TARGET_OPENCL_VERSION=120
+    SGRT_SOURCE_DIR="${CMAKE_SOURCE_DIR}" SGRT_CLI="$<TARGET_FILE:sgrt_cli>")
+  target_link_libraries(sgrt_test_programs PRIVATE sgrt ${CMOCKA_LIBRARIES} cmocka OpenMP::OpenMP_C m)
+  foreach(k 0 1)
+    add_test(NAME kernel_programs_${k} COMMAND sgrt_test_programs ${k} 2)
+    set_tests_properties(kernel_programs_${k} PROPERTIES LABELS kernel TIMEOUT ${SGRT_TEST_TIMEOUT}
+      FIXTURES_SETUP kernel_programs ENVIRONMENT "SGRT_CACHE_DIR=${CMAKE_BINARY_DIR}/kernel-cache")
   endforeach()
   # The exactness measurement (scripts/bench-exactness.sh): every structure
   # and Embree against the host oracle on the ray classes of exact_rays.h.

@@ -11,8 +11,10 @@
  *     the packet kernel's hits equal the single-ray kernel's;
  *   - any hit: occluded with tmax just beyond the oracle's t, not occluded
  *     with tmax just before it (nothing lies nearer), at |cos| >= 1e-3.
- * The programs are built generic (stack for the deepest tree), so that the
- * three scenes share one program per structure and mode. */
+ * The programs are built generic (stack for the deepest tree) in the full
+ * tier, so that the three scenes share one program per structure and mode;
+ * in the default tier they are the programs every kernel test shares
+ * (sgrt_test_device_scene, tests/support). */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
@@ -96,8 +98,11 @@ static void run_set(const char *scene_name, const sgrt_scene *s, const xset *x)
 {
     sgrt_context *ctx = sgrt_test_context();
     assert_non_null(ctx);
-    int was_generic = ctx->generic;
-    ctx->generic = 1;
+    /* Full tier: generic programs (every feature, a stack of at least 64),
+     * one per structure and mode for the three scenes; default tier: the
+     * programs every kernel test shares (sgrt_test_device_scene). */
+    int full = sgrt_test_full_tier(), was_generic = ctx->generic;
+    ctx->generic = full;
     assert_int_equal(sgrt_scene_validate(s, scene_name), SGRT_OK);
     sgrt_hit *ref = sgrt_xr_oracle(s, x->rays, x->n);
     sgrt_hit *got[2] = {calloc(x->n, sizeof(sgrt_hit)), calloc(x->n, sizeof(sgrt_hit))};
@@ -113,8 +118,9 @@ static void run_set(const char *scene_name, const sgrt_scene *s, const xset *x)
         SGRT_ASSERT_OK(sgrt_accel_build(s, type, NULL, &a));
         const char *an = sgrt_accel_type_name(type);
         sgrt_device_scene *ds = NULL, *dsa = NULL;
-        SGRT_ASSERT_OK(sgrt_device_scene_create(ctx, s, a, 0u, &ds));
-        SGRT_ASSERT_OK(sgrt_device_scene_create(ctx, s, a, SGRT_FEATURE_ANY_HIT, &dsa));
+        SGRT_ASSERT_OK(full ? sgrt_device_scene_create(ctx, s, a, 0u, &ds) : sgrt_test_device_scene(ctx, s, a, 0u, &ds));
+        SGRT_ASSERT_OK(full ? sgrt_device_scene_create(ctx, s, a, SGRT_FEATURE_ANY_HIT, &dsa)
+                            : sgrt_test_device_scene(ctx, s, a, SGRT_FEATURE_ANY_HIT, &dsa));
         for (int packet = 0; packet < 2; ++packet) {
             sgrt_status st = sgrt_trace_device(ds, x->rays, x->n, packet, got[packet], NULL, NULL);
             if (st == SGRT_ERR_UNSUPPORTED && packet) {

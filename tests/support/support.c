@@ -270,21 +270,39 @@ static int hit_is_on_prim(const sgrt_scene *scene, const sgrt_ray *ray, const sg
     return fabs((double)h->t - t) <= sgrt_oracle_t_tolerance(scene, ray, h);
 }
 
+uint32_t sgrt_test_shared_stack(const sgrt_accel *accel)
+{
+    uint32_t need = accel->info.stack_size;
+    if (sgrt_test_full_tier() || need == 0)
+        return need;
+    uint32_t shared = SGRT_TEST_SHARED_STACK;
+    while (shared < need)
+        shared *= 2;
+    return shared;
+}
+
 sgrt_status sgrt_test_device_scene(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
                                    uint32_t features, sgrt_device_scene **out)
 {
     uint32_t need = accel->info.stack_size;
-    if (sgrt_test_full_tier() || need == 0)
-        return sgrt_device_scene_create(ctx, scene, accel, features, out);
-    uint32_t shared = SGRT_TEST_SHARED_STACK;
-    while (shared < need)
-        shared *= 2;
     /* The option string is made from info.stack_size when the program is
      * looked up; nothing after that reads it. The accel was allocated
      * writable (sgrt_accel_build). */
     struct sgrt_accel *a = (struct sgrt_accel *)accel;
-    a->info.stack_size = shared;
+    a->info.stack_size = sgrt_test_shared_stack(accel);
     sgrt_status st = sgrt_device_scene_create(ctx, scene, accel, features, out);
+    a->info.stack_size = need;
+    return st;
+}
+
+sgrt_status sgrt_test_program_options(const sgrt_context *ctx, const sgrt_accel *accel, uint32_t features,
+                                      char *out, size_t cap)
+{
+    uint32_t need = accel->info.stack_size;
+    struct sgrt_accel *a = (struct sgrt_accel *)accel;
+    a->info.stack_size = sgrt_test_shared_stack(accel);
+    sgrt_status st = sgrt_build_options(accel, features | (ctx->generic ? SGRT_FEATURE_GENERIC_SET : 0u),
+                                        ctx->generic, out, cap);
     a->info.stack_size = need;
     return st;
 }

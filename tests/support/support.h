@@ -58,12 +58,19 @@ void sgrt_test_full_tier_only(void);
 /** sgrt_device_scene_create for the checks: in the default tier the
  *  program's stack (SGRT_STACK_SIZE) is rounded up to a power of two, at
  *  least SGRT_TEST_SHARED_STACK, so that one program serves every tree of a
- *  structure and mode (a larger stack changes no hit); in the full tier the
- *  stack the tree needs. Checks of the stack bound itself (the deepest
- *  trees) call sgrt_device_scene_create. */
-#define SGRT_TEST_SHARED_STACK 64u
+ *  structure and mode up to that depth (a larger stack changes no hit): the
+ *  trees of every built-in scene at the default parameters fit in 128
+ *  entries; in the full tier the stack the tree needs. Checks of the stack
+ *  bound itself (the deepest trees) call sgrt_device_scene_create. */
+#define SGRT_TEST_SHARED_STACK 128u
 sgrt_status sgrt_test_device_scene(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
                                    uint32_t features, sgrt_device_scene **out);
+/** The stack sgrt_test_device_scene builds accel's programs with. */
+uint32_t sgrt_test_shared_stack(const sgrt_accel *accel);
+/** The build options of the program sgrt_test_device_scene would use
+ *  (tests/kernel/programs.c builds them ahead of the kernel tests). */
+sgrt_status sgrt_test_program_options(const sgrt_context *ctx, const sgrt_accel *accel, uint32_t features,
+                                      char *out, size_t cap);
 /** Uniform random float in [0, 1) from a 64-bit state (splitmix64). */
 float sgrt_test_rand(uint64_t *state);
 
