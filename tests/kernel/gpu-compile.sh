@@ -18,10 +18,13 @@
 # Check: every structure id (0 brute force .. 6 kD-tree) with no feature bit
 # at stack depth 24, with SGRT_FEATURE_TRI_ORDER at 32 and with every bit
 # (SGRT_FEATURE_*, include/sgrt/layout.h) at 64 (the generic build's), for
-# both targets (SGRT_TEST_TIER=full, .ci/run: 42 programs; the default tier
-# builds a third of them, every structure once per target: every bit for
-# PTX, none for GCN, so that both targets and both ends of the feature set
-# are compiled); the OpenCL builtins linked from libclc (SGRT_LIBCLC_DIR,
+# both targets (SGRT_TEST_TIER=full, .ci/run: 42 programs, front and back
+# end). The default tier compiles every structure once per target: for PTX
+# with every bit, front and back end; for GCN with none, the front end and
+# optimiser (the diagnostics, the undefined sgrt_ functions and the doubles
+# are seen there), and the back end for the kD-tree only (a traversal stack;
+# gfx900's back end takes 12 to 40 s a program, most of the full tier's
+# time); the OpenCL builtins linked from libclc (SGRT_LIBCLC_DIR,
 # default /usr/lib/clc; Debian's libclc-15, which scripts/test.sh installs)
 # when it is there, as a driver links them, else left unlinked. Exit 0: all
 # built without a diagnostic, an undefined sgrt_ function or a double; 1: one
@@ -63,9 +66,11 @@ export clang src work nv_target amd_target
 
 # build_one TARGET(nv|amd) ACCEL MASK STACK [EXTRA...]: IR and assembly of
 # one program; writes $tag.fail with the reason when it does not build clean.
+# TARGET nv-ir or amd-ir: the IR only (front end and optimiser, no back end).
 build_one() {
-    local t=$1 accel=$2 mask=$3 stack=$4
+    local t=$1 accel=$2 mask=$3 stack=$4 stage=asm
     shift 4
+    case $t in *-ir) stage=ir t=${t%-ir} ;; esac
     local tag="${t}_a${accel}_f${mask}_s${stack}" target
     if [ "$t" = nv ]; then target="$nv_target"; else target="$amd_target"; fi
     local opts=(-x cl -cl-std=CL1.2 -Xclang -finclude-default-header -O2 -Werror -I"$src/kernels"
@@ -95,6 +100,7 @@ build_one() {
         } >"$work/$tag.fail"
         return 0
     fi
+    [ "$stage" = ir ] && return 0
     # shellcheck disable=SC2086
     if ! "$clang" -target $target "${opts[@]}" -S -o "$work/$tag.s" "$src/kernels/sgrt.cl" \
         >"$work/$tag.log" 2>&1 || [ -s "$work/$tag.log" ]; then
@@ -138,14 +144,23 @@ if [ "$mode" = check ]; then
         [ "$t" = amd ] && x="$amd_x"
         for accel in 0 1 2 3 4 5 6; do
             # no trailing blank: xargs -L would join the next line to it
-            if [ "$full" -eq 1 ] || [ "$t" = amd ]; then echo "$t $accel 0x0 24${x:+ $x}"; fi
-            if [ "$full" -eq 1 ]; then echo "$t $accel 0x80 32${x:+ $x}"; fi
-            if [ "$full" -eq 1 ] || [ "$t" = nv ]; then echo "$t $accel 0xff 64${x:+ $x}"; fi
+            if [ "$full" -eq 1 ]; then
+                echo "$t $accel 0x0 24${x:+ $x}"
+                echo "$t $accel 0x80 32${x:+ $x}"
+                echo "$t $accel 0xff 64${x:+ $x}"
+            elif [ "$t" = nv ]; then
+                echo "$t $accel 0xff 64${x:+ $x}"
+            elif [ "$accel" = 6 ]; then
+                echo "$t $accel 0x0 24${x:+ $x}"
+            else
+                echo "$t-ir $accel 0x0 24${x:+ $x}"
+            fi
         done
     done >"$work/jobs"
     run_jobs || exit 1
-    tier="default tier (SGRT_TEST_TIER=full: all 42)"
-    [ "$full" -eq 1 ] && tier="full tier"
+    tier="full tier"
+    [ "$full" -eq 1 ] ||
+        tier="default tier: $(grep -c -- '-ir ' "$work/jobs") of them without the back end (SGRT_TEST_TIER=full: 42, all of it)"
     echo "gpu-compile: $(wc -l <"$work/jobs") programs built for nvptx64 and amdgcn (gfx900)," \
         "$with, without a diagnostic, an undefined sgrt_ function or a double; $tier"
     exit 0
