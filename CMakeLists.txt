@@ -206,7 +206,8 @@ if(SGRT_BUILD_TESTS)
   # in sanitizer builds they run it under ASan/UBSan (a report fails them).
   # fault-injection fails at most SGRT_FAULT_MAX points of each kind per run
   # (evenly spaced; 0: every one): 16 here, 8 under the sanitizers, where a
-  # run costs about twice as much.
+  # run costs about twice as much; 4 in the default test tier (README
+  # "Tests"; SGRT_TEST_TIER=full runs SGRT_FAULT_MAX).
   # (-DSGRT_FAULT_MAX=N overrides.)
   if(NOT DEFINED SGRT_FAULT_MAX)
     if(SGRT_SANITIZE)
@@ -220,7 +221,7 @@ if(SGRT_BUILD_TESTS)
       COMMAND ${CMAKE_SOURCE_DIR}/tests/regression/${script}.sh $<TARGET_FILE:sgrt_cli>
               ${CMAKE_BINARY_DIR}/test-work/${script})
     set_tests_properties(${script} PROPERTIES LABELS regression TIMEOUT 1200 SKIP_RETURN_CODE 77
-      ENVIRONMENT "SGRT_FAULT_MAX=${SGRT_FAULT_MAX}")
+      ENVIRONMENT "SGRT_FAULT_MAX=${SGRT_FAULT_MAX};SGRT_FAULT_MAX_DEFAULT_TIER=4")
   endforeach()
   # The Python package (python/): a virtual environment, pip install, pytest
   # (tests/python/pytest.sh; skipped, exit 77, without python3-venv). Not in

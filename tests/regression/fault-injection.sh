@@ -30,6 +30,13 @@ source "$(dirname "${BASH_SOURCE[0]}")/../support/need-device.sh"
 sgrt_need_device "$SGRT"
 WORK=${2:-$(mktemp -d "${TMPDIR:-/tmp}/sgrt-fault.XXXXXX")}
 MAX=${SGRT_FAULT_MAX:-0}
+# The CTest (CMakeLists.txt) also sets SGRT_FAULT_MAX_DEFAULT_TIER: outside
+# the full tier (SGRT_TEST_TIER=full, .ci/run) at most that many points of
+# each kind per run, still evenly spaced from the first call to the last.
+TIER_MAX=${SGRT_FAULT_MAX_DEFAULT_TIER:-}
+if [ -n "$TIER_MAX" ] && [ "${SGRT_TEST_TIER:-}" != full ] && { [ "$MAX" -eq 0 ] || [ "$MAX" -gt "$TIER_MAX" ]; }; then
+    MAX=$TIER_MAX
+fi
 TIMEOUT=${SGRT_FAULT_TIMEOUT:-120}
 ACCELS=${SGRT_FAULT_ACCELS:-sg lsg bvh}
 RUNS=${SGRT_FAULT_RUNS:-raycast pathtrace trace bench}
