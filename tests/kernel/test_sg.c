@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "util/clock.h"
 #include "accel/accel.h"
 #include "reference/oracle.h"
 #include "cl/trace_internal.h"
@@ -145,9 +146,21 @@ static void test_primitives_on_planes(void **state)
     uint32_t n_near = 0, n = 0;
     sgrt_ray *rays = sgrt_test_grid_rays(s, &n_near, &n);
     sgrt_accel_params p = {8, 7, 1, 0, 0, 0, 0, 0};
-    check_all(ctx, s, &p, rays, n_near);
-    sgrt_test_build_vs_brute(ctx, s, SGRT_ACCEL_SG, &p, rays, n, 0);
-    sgrt_test_build_vs_brute(ctx, s, SGRT_ACCEL_SG_SAH, &p, rays, n, 0);
+    /* One build of each variant for both checks (a build of these 1.5
+     * million nodes costs more than its traces). */
+    for (int sah = 0; sah < 2; ++sah) {
+        sgrt_accel *a = NULL;
+        double t0 = sgrt_clock_seconds();
+        SGRT_ASSERT_OK(sgrt_accel_build(s, sah ? SGRT_ACCEL_SG_SAH : SGRT_ACCEL_SG, &p, &a));
+        double t1 = sgrt_clock_seconds();
+        sgrt_test_check_modes(ctx, s, a, rays, n_near, 4);
+        double t2 = sgrt_clock_seconds();
+        sgrt_test_check_vs_brute(ctx, s, a, rays, n, 0);
+        print_message("%s: %llu nodes, build %.2f s, oracle checks %.2f s, brute-force checks %.2f s\n",
+                      sgrt_accel_type_name(a->type), (unsigned long long)a->info.num_nodes, t1 - t0, t2 - t1,
+                      sgrt_clock_seconds() - t2);
+        sgrt_accel_destroy(a);
+    }
     free(rays);
     sgrt_scene_destroy(s);
 }

@@ -567,6 +567,22 @@ sgrt_ray *sgrt_test_grid_rays(const sgrt_scene *grid, uint32_t *n_near, uint32_t
             rays[n++] = (sgrt_ray){x, 3.0f, z + 0.5f, 0.0f, -0.0f, -1.0f, -0.0f, INFINITY};
             rays[n++] = (sgrt_ray){x, z, 8.0f, 0.0f, 0.0f, 0.0f, 1.0f, INFINITY}; /* from inside to the wall */
         }
+    /* The rays in the floor's and the wall's planes do not depend on i or
+     * on j: each repeats 9 or 17 times. The default tier traces each ray
+     * once (edge-on through a plane split to the depth limit, they cost
+     * seconds each in a deep SG: the packet kernel's 16 lanes of one such
+     * ray took 23 s for 153 of them); the full tier keeps the repeats. */
+    if (!sgrt_test_full_tier()) {
+        uint32_t kept = 0;
+        for (uint32_t i = 0; i < n; ++i) {
+            uint32_t k = 0;
+            while (k < kept && memcmp(&rays[k], &rays[i], sizeof rays[i]) != 0)
+                ++k;
+            if (k == kept)
+                rays[kept++] = rays[i];
+        }
+        n = kept;
+    }
     sgrt_ray *rnd = sgrt_test_random_rays(grid, 256, 3);
     memcpy(rays + n, rnd, 256 * sizeof *rays);
     n += 256;

@@ -88,7 +88,8 @@ sgrt_scene *sgrt_test_lsg_deep_scene(uint32_t n);
 sgrt_scene *sgrt_test_grid_scene(int g);
 /** Rays for sgrt_test_grid_scene(16): axis-parallel rays along the grid
  *  lines (cell borders), through vertices and in the floor's and wall's
- *  planes, and 256 random rays (*n_near of them); then 512 rays from 1e5
+ *  planes (the in-plane ones repeated, in the full tier only), and 256
+ *  random rays (*n_near of them); then 512 rays from 1e5
  *  away aimed at inner grid vertices (*n in all), where a few ulp of t
  *  exceed a builder's pad and only the kernels' interval widening keeps
  *  the hit's cell visited (for the comparison with the brute-force kernel:
