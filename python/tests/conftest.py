@@ -24,6 +24,22 @@ def cli():
     return p
 
 
+def full_tier():
+    """SGRT_TEST_TIER=full (.ci/run): every case (README "Tests")."""
+    return os.environ.get("SGRT_TEST_TIER") == "full"
+
+
+def tier_accels(names):
+    """The structures a per-structure comparison runs on: every one in the
+    full tier; in the default tier the default (bvh), the brute force and
+    Embree (no kernel), whose programs the C tests and the command share.
+    The package passes every structure through the same calls; the
+    structures themselves are the C conformance suite's rows."""
+    if full_tier():
+        return list(names)
+    return [n for n in names if n in ("bvh", "brute", "embree")]
+
+
 @pytest.fixture(scope="session")
 def device_ok():
     try:

@@ -8,9 +8,12 @@ import numpy as np
 import pytest
 
 import sgrt
-from conftest import brute_force, random_rays
+from conftest import brute_force, random_rays, tier_accels
 
 ACCELS = sgrt.accels()
+# Every structure in the full tier (SGRT_TEST_TIER=full); bvh, brute and
+# embree in the default tier (conftest.tier_accels).
+TIER_ACCELS = tier_accels(ACCELS)
 
 
 def grid_and_sphere():
@@ -54,7 +57,7 @@ def rays_for(scene):
     return o, d, tmin, tmax
 
 
-@pytest.mark.parametrize("accel_name", ACCELS)
+@pytest.mark.parametrize("accel_name", TIER_ACCELS)
 def test_closest_hit_matches_numpy(device_ok, scene, accel_name):
     o, d, tmin, tmax = rays_for(scene)
     v, t = scene.mesh()
@@ -80,7 +83,7 @@ def test_closest_hit_matches_numpy(device_ok, scene, accel_name):
     np.testing.assert_allclose(v_np[rows, p], h.v[hit], atol=1e-3)
 
 
-@pytest.mark.parametrize("accel_name", ACCELS)
+@pytest.mark.parametrize("accel_name", TIER_ACCELS)
 def test_any_hit_matches_numpy(device_ok, scene, accel_name):
     if scene.name == "builtin:random:150":
         pytest.skip("any hit on two of the scenes: each scene and structure is a kernel build")
@@ -107,7 +110,7 @@ def read_hits(path):
     return np.frombuffer(data[16:], dtype="<f4").reshape(n, 4)
 
 
-@pytest.mark.parametrize("accel_name", ACCELS)
+@pytest.mark.parametrize("accel_name", TIER_ACCELS)
 @pytest.mark.parametrize("occluded", [False, True])
 def test_same_hits_as_the_command(device_ok, cli, tmp_path, accel_name, occluded):
     """The package and `sgrt trace` (the C library through the command) give

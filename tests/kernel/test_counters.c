@@ -5,7 +5,8 @@
  * push and one per pop, with the entry size of that kernel (single: node +
  * tn + tf = 12 bytes; packet: node + 16 tn + 16 tf = 132 bytes, BVH packet:
  * two node words + lane mask + 16 tn = 136 bytes). The hits of a
- * statistics build equal those of a timed build. */
+ * statistics build equal those of a timed build. Closest hit in every
+ * tier; the any-hit kernels' statistics in the full tier (SGRT_TEST_TIER=full). */
 #include <stdlib.h>
 #include <string.h>
 
@@ -93,7 +94,8 @@ static void test_counters_complete(void **state)
         SGRT_ASSERT_OK(sgrt_accel_build(s, type, &p, &a));
         check_set(ctx, s, a, cam, w * h, 0);
         check_set(ctx, s, a, rnd, 1024, 0);
-        check_set(ctx, s, a, rnd, 1024, 1);
+        if (sgrt_test_full_tier()) /* the any-hit statistics programs: one more per structure */
+            check_set(ctx, s, a, rnd, 1024, 1);
         sgrt_accel_destroy(a);
         ++tested;
     }

@@ -178,13 +178,17 @@ static void test_determinism(void **state)
  * hits agree up to float ties (a ray through a shared edge may take either
  * triangle), after which that one path differs. Tolerance: at most 1 % of the
  * pixels differ by more than 1e-4 relative, and the mean absolute difference
- * is below 0.5 % of the image mean. */
+ * is below 0.5 % of the image mean. On the Cornell box, and in the full tier
+ * on random:300 too. */
 static void test_accels_agree(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
+    /* random:300 (a point light, no emitters: other programs for every
+     * structure) is of the full tier (SGRT_TEST_TIER=full). */
     const char *scenes[] = {"cornell", "random:300"};
-    for (size_t si = 0; si < 2; ++si) {
+    size_t num_scenes = sgrt_test_full_tier() ? 2 : 1;
+    for (size_t si = 0; si < num_scenes; ++si) {
         sgrt_scene *s = builtin(scenes[si], 48, 48);
         sgrt_image *ref = render(ctx, s, SGRT_ACCEL_BRUTE, 4, 4, 99, 4, NULL);
         double ref_mean = mean_rgb(ref);

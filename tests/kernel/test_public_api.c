@@ -97,7 +97,14 @@ static void test_tracer(void **state)
     memcpy(ar, rays, n * sizeof *ar);
     sgrt_hit *ref = calloc(n, sizeof *ref), *hits = calloc(n, sizeof *hits);
     sgrt_counters *cnt = calloc(n, sizeof *cnt);
+    /* The tracer is the same for every structure (host/cl/trace.c): the
+     * default tier runs it with the brute force and the default structure
+     * (whose kernels every other structure's tests share), the full tier
+     * with every structure (SGRT_TEST_TIER=full). */
+    int full = sgrt_test_full_tier();
     for (sgrt_accel_type type = 0; type < SGRT_ACCEL_COUNT; ++type) {
+        if (!full && type != SGRT_ACCEL_BRUTE && type != sgrt_accel_type_default())
+            continue;
         sgrt_accel *a = NULL;
         SGRT_ASSERT_OK(sgrt_accel_build(s, type, NULL, &a));
         for (int occluded = 0; occluded < 2; ++occluded) {
