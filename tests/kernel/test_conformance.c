@@ -81,6 +81,29 @@ static const row rows[] = {
 };
 #define NUM_ROWS (sizeof rows / sizeof rows[0])
 
+/* SGRT_TEST_STRUCTURES=NAME[,NAME...] runs those rows only (one
+ * structure's row while working on it; the brute-force row is still built
+ * where it is the reference); unset or empty: every row. A name that is no
+ * row fails the test. */
+static int row_on(size_t r)
+{
+    const char *list = getenv("SGRT_TEST_STRUCTURES");
+    if (!list || !*list)
+        return 1;
+    int on = 0;
+    char buf[256];
+    snprintf(buf, sizeof buf, "%s", list);
+    for (char *tok = strtok(buf, ", "); tok; tok = strtok(NULL, ", ")) {
+        int known = 0;
+        for (size_t k = 0; k < NUM_ROWS; ++k)
+            known |= strcmp(rows[k].name, tok) == 0;
+        if (!known)
+            fail_msg("SGRT_TEST_STRUCTURES: '%s' is not a row of the table", tok);
+        on |= strcmp(rows[r].name, tok) == 0;
+    }
+    return on;
+}
+
 /** One ray and what it must give. */
 typedef struct xray {
     sgrt_ray r;
@@ -316,6 +339,8 @@ static void run_case_with(const xcase *c, const sgrt_accel_params *params, sgrt_
     uint32_t bad = 0;
     double t0 = sgrt_clock_seconds();
     for (size_t r = 0; r < NUM_ROWS; ++r) {
+        if (!row_on(r))
+            continue;
         sgrt_accel_type type = rows[r].type;
         double ta = sgrt_clock_seconds();
         sgrt_accel *a = prebuilt ? prebuilt[type] : NULL;
@@ -809,8 +834,10 @@ static void test_watertight(void **state)
  * [2^-i, 2^-i+1] in x): every split separates one triangle from the rest,
  * so each builder goes as deep as its depth limit lets it. First a depth
  * the builders must refuse (1000: a clear message, before any launch),
- * then the deepest each accepts (tried 64, 48, 32, 25) with leaf size 1:
- * every triangle hit from above at t = 1 (analytic), no stack overflow. */
+ * then (full tier) the deepest each accepts (tried 64, 48, 32, 25) with
+ * leaf size 1, traced with the stack that tree needs: every triangle hit
+ * from above at t = 1 (analytic), no stack overflow; then the default
+ * parameters' trees. */
 static void test_deepest_tree(void **state)
 {
     (void)state;
@@ -830,7 +857,12 @@ static void test_deepest_tree(void **state)
     }
     assert_int_equal(sgrt_scene_validate(c.scene, c.name), SGRT_OK);
     sgrt_accel *deepest[SGRT_ACCEL_COUNT] = {NULL};
+    /* The deepest builds (the SG's takes seconds) and their programs, one
+     * per tree and mode with the stack it needs, are of the full tier. */
+    int full = sgrt_test_full_tier();
     for (size_t r = 0; r < NUM_ROWS; ++r) {
+        if (!row_on(r))
+            continue;
         sgrt_accel_type type = rows[r].type;
         if (type == SGRT_ACCEL_BRUTE)
             continue;
@@ -850,6 +882,8 @@ static void test_deepest_tree(void **state)
             assert_non_null(strstr(sgrt_last_error(), "depth"));
             assert_non_null(strstr(sgrt_last_error(), "1000"));
         }
+        if (!full)
+            continue;
         const uint32_t tries[] = {64, 48, 32, 25};
         for (size_t k = 0; k < sizeof tries / sizeof tries[0]; ++k) {
             p.max_depth = tries[k];
@@ -868,7 +902,11 @@ static void test_deepest_tree(void **state)
         assert_int_equal(st, SGRT_OK);
     }
     (void)ctx;
-    run_case_with(&c, NULL, deepest);
+    if (full)
+        run_case_with(&c, NULL, deepest);
+    else
+        print_message("deepest trees with the stack each needs: full tier only (SGRT_TEST_TIER=full; "
+                      "test_sg, test_lsg, test_bvh and test_kd check their deepest trees' stacks)\n");
     run_case(&c, NULL);
     xc_free(&c);
 }
@@ -877,12 +915,15 @@ static void test_deepest_tree(void **state)
  * Each ray set is traced by every row; the oracle's answers and the
  * brute-force kernel's hits are computed once per set. */
 
-/** Build every row over the scene (params NULL: defaults). */
+/** Build every row over the scene (params NULL: defaults); a row left out
+ *  by SGRT_TEST_STRUCTURES stays NULL, except the brute force (row 0, the
+ *  reference of brute_all_rows). */
 static void build_rows(const sgrt_scene *s, sgrt_accel *out[NUM_ROWS])
 {
     for (size_t r = 0; r < NUM_ROWS; ++r) {
         out[r] = NULL;
-        SGRT_ASSERT_OK(sgrt_accel_build(s, rows[r].type, NULL, &out[r]));
+        if (r == 0 || row_on(r))
+            SGRT_ASSERT_OK(sgrt_accel_build(s, rows[r].type, NULL, &out[r]));
     }
 }
 
@@ -904,7 +945,9 @@ static void oracle_all_rows(sgrt_context *ctx, const sgrt_scene *s, sgrt_accel *
 {
     for (int occluded = 0; occluded < 2; ++occluded) {
         sgrt_hit *ref = sgrt_test_oracle_hits(s, rays, n, occluded);
-        for (size_t r = 0; r < NUM_ROWS; ++r)
+        for (size_t r = 0; r < NUM_ROWS; ++r) {
+            if (!row_on(r))
+                continue;
             for (int packet = 0; packet < 2; ++packet) {
                 sgrt_hit *got = sgrt_test_trace(ctx, s, a[r], rays, n, occluded, packet);
                 char what[128];
@@ -912,6 +955,7 @@ static void oracle_all_rows(sgrt_context *ctx, const sgrt_scene *s, sgrt_accel *
                 sgrt_test_check_hits(s, rays, n, occluded, got, ref, max_grazing, what);
                 free(got);
             }
+        }
         free(ref);
     }
 }
@@ -922,7 +966,9 @@ static void brute_all_rows(sgrt_context *ctx, const sgrt_scene *s, sgrt_accel *a
 {
     for (int occluded = 0; occluded < 2; ++occluded) {
         sgrt_hit *ref = sgrt_test_trace(ctx, s, a[0], rays, n, occluded, 0);
-        for (size_t r = 1; r < NUM_ROWS; ++r)
+        for (size_t r = 1; r < NUM_ROWS; ++r) {
+            if (!row_on(r))
+                continue;
             for (int packet = 0; packet < 2; ++packet) {
                 sgrt_hit *got = sgrt_test_trace(ctx, s, a[r], rays, n, occluded, packet);
                 char what[128];
@@ -930,6 +976,7 @@ static void brute_all_rows(sgrt_context *ctx, const sgrt_scene *s, sgrt_accel *a
                 sgrt_test_compare_brute(s, rays, n, occluded, got, ref, rows[r].brute_fallback, what);
                 free(got);
             }
+        }
         free(ref);
     }
 }
@@ -1015,7 +1062,9 @@ static void test_packet_equals_single(void **state)
         const uint32_t counts[2] = {64 * 48, 64 * 48 - 5};
         sgrt_accel *a[NUM_ROWS];
         build_rows(s, a);
-        for (size_t r = 0; r < NUM_ROWS; ++r)
+        for (size_t r = 0; r < NUM_ROWS; ++r) {
+            if (!row_on(r))
+                continue;
             for (int occluded = 0; occluded < 2; ++occluded)
                 for (int set = 0; set < 2; ++set) {
                     uint32_t n = counts[set];
@@ -1034,6 +1083,7 @@ static void test_packet_equals_single(void **state)
                     free(h1);
                     free(h2);
                 }
+        }
         destroy_rows(a);
         free(sets[0]);
         free(sets[1]);
@@ -1175,7 +1225,9 @@ static void test_degenerate_rays(void **state)
                               {0.5f, 0.5f, 0.5f, NAN, 0.0f, 1.0f, 0.0f, INFINITY}};
     sgrt_accel *a[NUM_ROWS];
     build_rows(s, a);
-    for (size_t r = 0; r < NUM_ROWS; ++r)
+    for (size_t r = 0; r < NUM_ROWS; ++r) {
+        if (!row_on(r))
+            continue;
         for (int occluded = 0; occluded < 2; ++occluded)
             for (int packet = 0; packet < 2; ++packet) {
                 sgrt_hit *h = sgrt_test_trace(ctx, s, a[r], rays, 3, occluded, packet);
@@ -1185,6 +1237,7 @@ static void test_degenerate_rays(void **state)
                                  occluded ? " any-hit" : "", i, h[i].prim, (double)h[i].t);
                 free(h);
             }
+    }
     destroy_rows(a);
     sgrt_scene_destroy(s);
 }
@@ -1220,7 +1273,9 @@ static void test_watertight_sphere(void **state)
     }
     sgrt_accel *a[NUM_ROWS];
     build_rows(s, a);
-    for (size_t r = 0; r < NUM_ROWS; ++r)
+    for (size_t r = 0; r < NUM_ROWS; ++r) {
+        if (!row_on(r))
+            continue;
         for (int packet = 0; packet < 2; ++packet) {
             sgrt_hit *h = sgrt_test_trace(ctx, s, a[r], rays, k, 0, packet);
             uint32_t misses = 0;
@@ -1231,6 +1286,7 @@ static void test_watertight_sphere(void **state)
                          misses, k);
             free(h);
         }
+    }
     destroy_rows(a);
     free(rays);
     sgrt_scene_destroy(s);
@@ -1278,7 +1334,9 @@ static void test_real_scene(void **state)
     sgrt_hit *ref = sgrt_test_oracle_hits(s, cam, 32 * 24, 0);
     sgrt_accel *a[NUM_ROWS];
     build_rows(s, a);
-    for (size_t r = 0; r < NUM_ROWS; ++r)
+    for (size_t r = 0; r < NUM_ROWS; ++r) {
+        if (!row_on(r))
+            continue;
         for (int packet = 0; packet < 2; ++packet) {
             sgrt_hit *got = sgrt_test_trace(ctx, s, a[r], cam, 32 * 24, 0, packet);
             char what[96];
@@ -1286,6 +1344,7 @@ static void test_real_scene(void **state)
             sgrt_test_check_hits(s, cam, 32 * 24, 0, got, ref, 4, what);
             free(got);
         }
+    }
     destroy_rows(a);
     free(ref);
     free(cam);
