@@ -241,6 +241,21 @@ if(SGRT_BUILD_TESTS)
       COMMAND ${CMAKE_SOURCE_DIR}/tests/install/check-install.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
     set_tests_properties(install_consumer PROPERTIES LABELS unit TIMEOUT 300)
   endif()
+  # The order of a first `ctest -j` (later runs order by the times CTest
+  # recorded, Testing/Temporary/CTestCostData.txt): the longest first, so
+  # that none of them starts last. COST: wall seconds of a default-tier run
+  # with empty kernel caches, one test at a time, on the shared 2-core
+  # machine under load 6 to 8 (README "Tests").
+  foreach(cost IN ITEMS fault-injection:66 test_conformance:60 kernel_programs_0:60 kernel_programs_1:60
+                        kernel_gpu_compile:51 test_pathtrace:42 python_pytest:35 test_sg:33 test_lsg:30
+                        test_cli:27 test_public_api:22 test_bvh:21 test_kd:20)
+    string(REPLACE ":" ";" cost "${cost}")
+    list(GET cost 0 name)
+    list(GET cost 1 seconds)
+    if(TEST ${name})
+      set_tests_properties(${name} PROPERTIES COST ${seconds})
+    endif()
+  endforeach()
 endif()
 
 if(SGRT_BUILD_FUZZ)
