@@ -139,6 +139,9 @@ set(SGRT_TEST_TIMEOUT 900 CACHE STRING "CTest timeout of each cmocka test, in se
 if(SGRT_BUILD_TESTS)
   enable_testing()
   find_package(cmocka REQUIRED CONFIG)
+  # The kernel tests that trace through the shared programs (fixture
+  # kernel_programs below).
+  set(SGRT_SHARED_PROGRAM_TESTS test_conformance test_exact test_counters test_sg test_lsg test_bvh test_kd)
   foreach(kind unit kernel regression)
     file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${kind}/test_*.c)
     foreach(src ${tests})
@@ -154,7 +157,28 @@ if(SGRT_BUILD_TESTS)
       add_test(NAME ${name} COMMAND ${name})
       set_tests_properties(${name} PROPERTIES LABELS ${kind} TIMEOUT ${SGRT_TEST_TIMEOUT}
         ENVIRONMENT "SGRT_CACHE_DIR=${CMAKE_BINARY_DIR}/kernel-cache")
+      if(name IN_LIST SGRT_SHARED_PROGRAM_TESTS)
+        set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED kernel_programs)
+      endif()
     endforeach()
+  endforeach()
+  # The kernel programs the default tier's kernel tests share (the stack
+  # rounded up, tests/support sgrt_test_device_scene), built first by two
+  # processes into the kernel caches (tests/kernel/programs.c): the tests
+  # that use them find them there instead of each compiling the same ones
+  # at once. CTest adds them to any selection of those tests (-R); in the
+  # full tier they pass at once.
+  add_executable(sgrt_test_programs ${CMAKE_SOURCE_DIR}/tests/kernel/programs.c
+    ${CMAKE_SOURCE_DIR}/tests/support/support.c ${CMAKE_SOURCE_DIR}/tests/support/exact_rays.c)
+  target_include_directories(sgrt_test_programs PRIVATE ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR}/tests/support)
+  target_compile_options(sgrt_test_programs PRIVATE ${SGRT_WARNINGS})
+  target_compile_definitions(sgrt_test_programs PRIVATE CL_TARGET_OPENCL_VERSION=120
+    SGRT_SOURCE_DIR="${CMAKE_SOURCE_DIR}" SGRT_CLI="$<TARGET_FILE:sgrt_cli>")
+  target_link_libraries(sgrt_test_programs PRIVATE sgrt ${CMOCKA_LIBRARIES} cmocka OpenMP::OpenMP_C m)
+  foreach(k 0 1)
+    add_test(NAME kernel_programs_${k} COMMAND sgrt_test_programs ${k} 2)
+    set_tests_properties(kernel_programs_${k} PROPERTIES LABELS kernel TIMEOUT ${SGRT_TEST_TIMEOUT}
+      FIXTURES_SETUP kernel_programs ENVIRONMENT "SGRT_CACHE_DIR=${CMAKE_BINARY_DIR}/kernel-cache")
   endforeach()
   # The exactness measurement (scripts/bench-exactness.sh): every structure
   # and Embree against the host oracle on the ray classes of exact_rays.h.
@@ -176,11 +200,14 @@ if(SGRT_BUILD_TESTS)
     set_tests_properties(kernel_gpu_compile PROPERTIES LABELS kernel TIMEOUT 600 SKIP_RETURN_CODE 77)
   endif()
   # Every fault point of the representative runs failed in turn,
-  # and hostile state on disk (docs/faults.md). Both run the sgrt command;
+  # and hostile state on disk (docs/faults.md). Both run the sgrt command
+  # (skipped, exit 77, without an OpenCL device, failed under
+  # SGRT_REQUIRE_DEVICE=1: tests/support/need-device.sh);
   # in sanitizer builds they run it under ASan/UBSan (a report fails them).
   # fault-injection fails at most SGRT_FAULT_MAX points of each kind per run
   # (evenly spaced; 0: every one): 16 here, 8 under the sanitizers, where a
-  # run costs about twice as much.
+  # run costs about twice as much; 4 in the default test tier (README
+  # "Tests"; SGRT_TEST_TIER=full runs SGRT_FAULT_MAX).
   # (-DSGRT_FAULT_MAX=N overrides.)
   if(NOT DEFINED SGRT_FAULT_MAX)
     if(SGRT_SANITIZE)
@@ -193,8 +220,8 @@ if(SGRT_BUILD_TESTS)
     add_test(NAME ${script}
       COMMAND ${CMAKE_SOURCE_DIR}/tests/regression/${script}.sh $<TARGET_FILE:sgrt_cli>
               ${CMAKE_BINARY_DIR}/test-work/${script})
-    set_tests_properties(${script} PROPERTIES LABELS regression TIMEOUT 1200
-      ENVIRONMENT "SGRT_FAULT_MAX=${SGRT_FAULT_MAX}")
+    set_tests_properties(${script} PROPERTIES LABELS regression TIMEOUT 1200 SKIP_RETURN_CODE 77
+      ENVIRONMENT "SGRT_FAULT_MAX=${SGRT_FAULT_MAX};SGRT_FAULT_MAX_DEFAULT_TIER=4")
   endforeach()
   # The Python package (python/): a virtual environment, pip install, pytest
   # (tests/python/pytest.sh; skipped, exit 77, without python3-venv). Not in
@@ -214,6 +241,21 @@ if(SGRT_BUILD_TESTS)
       COMMAND ${CMAKE_SOURCE_DIR}/tests/install/check-install.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
     set_tests_properties(install_consumer PROPERTIES LABELS unit TIMEOUT 300)
   endif()
+  # The order of a first `ctest -j` (later runs order by the times CTest
+  # recorded, Testing/Temporary/CTestCostData.txt): the longest first, so
+  # that none of them starts last. COST: wall seconds of a default-tier run
+  # with empty kernel caches, one test at a time, on the shared 2-core
+  # machine under load 6 to 8 (README "Tests").
+  foreach(cost IN ITEMS fault-injection:66 test_conformance:60 kernel_programs_0:60 kernel_programs_1:60
+                        kernel_gpu_compile:51 test_pathtrace:42 python_pytest:35 test_sg:33 test_lsg:30
+                        test_cli:27 test_public_api:22 test_bvh:21 test_kd:20)
+    string(REPLACE ":" ";" cost "${cost}")
+    list(GET cost 0 name)
+    list(GET cost 1 seconds)
+    if(TEST ${name})
+      set_tests_properties(${name} PROPERTIES COST ${seconds})
+    endif()
+  endforeach()
 endif()
 
 if(SGRT_BUILD_FUZZ)

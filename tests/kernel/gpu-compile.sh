@@ -20,7 +20,13 @@
 # force .. kD-tree, then the variants beyond the study) with no feature bit
 # at stack depth 24, with SGRT_FEATURE_TRI_ORDER at 32 and with every bit
 # (SGRT_FEATURE_*, include/sgrt/layout.h) at 64 (the generic build's), for
-# both targets; the OpenCL builtins linked from libclc (SGRT_LIBCLC_DIR,
+# both targets (SGRT_TEST_TIER=full, .ci/run: 6 programs a structure, front and back
+# end). The default tier compiles every structure once per target: for PTX
+# with every bit, front and back end; for GCN with none, the front end and
+# optimiser (the diagnostics, the undefined sgrt_ functions and the doubles
+# are seen there), and the back end for the kD-tree only (a traversal stack;
+# gfx900's back end takes 12 to 40 s a program, most of the full tier's
+# time); the OpenCL builtins linked from libclc (SGRT_LIBCLC_DIR,
 # default /usr/lib/clc; Debian's libclc-15, which scripts/test.sh installs)
 # when it is there, as a driver links them, else left unlinked. Exit 0: all
 # built without a diagnostic, an undefined sgrt_ function or a double; 1: one
@@ -73,9 +79,11 @@ ilsg_defs="-DSGRT_ILSG_LEAF=8u -DSGRT_ILSG_CLASSES=4u"
 
 # build_one TARGET(nv|amd) ACCEL MASK STACK [EXTRA...]: IR and assembly of
 # one program; writes $tag.fail with the reason when it does not build clean.
+# TARGET nv-ir or amd-ir: the IR only (front end and optimiser, no back end).
 build_one() {
-    local t=$1 accel=$2 mask=$3 stack=$4
+    local t=$1 accel=$2 mask=$3 stack=$4 stage=asm
     shift 4
+    case $t in *-ir) stage=ir t=${t%-ir} ;; esac
     local tag="${t}_a${accel}_f${mask}_s${stack}" target
     if [ "$t" = nv ]; then target="$nv_target"; else target="$amd_target"; fi
     local opts=(-x cl -cl-std=CL1.2 -Xclang -finclude-default-header -O2 -Werror -I"$src/kernels"
@@ -105,6 +113,7 @@ build_one() {
         } >"$work/$tag.fail"
         return 0
     fi
+    [ "$stage" = ir ] && return 0
     # shellcheck disable=SC2086
     if ! "$clang" -target $target "${opts[@]}" -S -o "$work/$tag.s" "$src/kernels/sgrt.cl" \
         >"$work/$tag.log" 2>&1 || [ -s "$work/$tag.log" ]; then
@@ -141,6 +150,8 @@ if [ "$mode" = check ]; then
     if [ "$have_clc" -eq 1 ]; then
         nv_x="$nv_clc" amd_x="$amd_clc" with="libclc builtins linked"
     fi
+    full=0
+    [ "${SGRT_TEST_TIER:-}" = full ] && full=1
     for t in nv amd; do
         x="$nv_x"
         [ "$t" = amd ] && x="$amd_x"
@@ -149,14 +160,25 @@ if [ "$mode" = check ]; then
             xa="$x"
             [ "$accel" = "$ilsg_id" ] && xa="$ilsg_defs${x:+ $x}"
             # no trailing blank: xargs -L would join the next line to it
-            echo "$t $accel 0x0 24${xa:+ $xa}"
-            echo "$t $accel 0x80 32${xa:+ $xa}"
-            echo "$t $accel 0xff 64${xa:+ $xa}"
+            if [ "$full" -eq 1 ]; then
+                echo "$t $accel 0x0 24${xa:+ $xa}"
+                echo "$t $accel 0x80 32${xa:+ $xa}"
+                echo "$t $accel 0xff 64${xa:+ $xa}"
+            elif [ "$t" = nv ]; then
+                echo "$t $accel 0xff 64${xa:+ $xa}"
+            elif [ "$accel" = 6 ]; then
+                echo "$t $accel 0x0 24${xa:+ $xa}"
+            else
+                echo "$t-ir $accel 0x0 24${xa:+ $xa}"
+            fi
         done
     done >"$work/jobs"
     run_jobs || exit 1
+    tier="full tier"
+    [ "$full" -eq 1 ] ||
+        tier="default tier: $(grep -c -- '-ir ' "$work/jobs") of them without the back end (SGRT_TEST_TIER=full: $((6 * $(echo "$accel_ids" | wc -w))), all of it)"
     echo "gpu-compile: $(wc -l <"$work/jobs") programs built for nvptx64 and amdgcn (gfx900)," \
-        "$with, without a diagnostic, an undefined sgrt_ function or a double"
+        "$with, without a diagnostic, an undefined sgrt_ function or a double; $tier"
     exit 0
 fi
 

@@ -5,8 +5,9 @@
  * push and one per pop, with the entry size of that kernel (single: node +
  * tn + tf = 12 bytes; packet: node + 16 tn + 16 tf = 132 bytes, BVH packet:
  * two node words + lane mask + 16 tn = 136 bytes; ILSG 40 and 164 bytes,
- * kernels/accel_ilsg.h). The hits of a
- * statistics build equal those of a timed build. */
+ * kernels/accel_ilsg.h). The hits of a statistics build equal those of a
+ * timed build. Closest hit in every tier; the any-hit kernels' statistics
+ * in the full tier (SGRT_TEST_TIER=full). */
 #include <stdlib.h>
 #include <string.h>
 
@@ -32,8 +33,8 @@ static void check_set(sgrt_context *ctx, const sgrt_scene *s, const sgrt_accel *
 {
     uint32_t feat = occluded ? SGRT_FEATURE_ANY_HIT : 0u;
     sgrt_device_scene *plain = NULL, *stats = NULL;
-    SGRT_ASSERT_OK(sgrt_device_scene_create(ctx, s, accel, feat, &plain));
-    SGRT_ASSERT_OK(sgrt_device_scene_create(ctx, s, accel, feat | SGRT_FEATURE_STATS, &stats));
+    SGRT_ASSERT_OK(sgrt_test_device_scene(ctx, s, accel, feat, &plain));
+    SGRT_ASSERT_OK(sgrt_test_device_scene(ctx, s, accel, feat | SGRT_FEATURE_STATS, &stats));
     for (int packet = 0; packet < 2; ++packet) {
         sgrt_hit *h0 = calloc(n, sizeof *h0), *h1 = calloc(n, sizeof *h1);
         uint32_t items = packet ? (n + 15) / 16 : n;
@@ -88,8 +89,6 @@ static void test_counters_complete(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    if (!ctx)
-        skip();
     sgrt_scene *s = NULL;
     SGRT_ASSERT_OK(sgrt_scene_builtin("random:2000", &s));
     const uint32_t w = 32, h = 32;
@@ -104,7 +103,8 @@ static void test_counters_complete(void **state)
         SGRT_ASSERT_OK(sgrt_accel_build(s, type, &p, &a));
         check_set(ctx, s, a, cam, w * h, 0);
         check_set(ctx, s, a, rnd, 1024, 0);
-        check_set(ctx, s, a, rnd, 1024, 1);
+        if (sgrt_test_full_tier()) /* the any-hit statistics programs: one more per structure */
+            check_set(ctx, s, a, rnd, 1024, 1);
         sgrt_accel_destroy(a);
         ++tested;
     }
