@@ -225,10 +225,9 @@ static uint32_t ilsg_class_of(double s, double s_ref, double ratio, uint32_t cla
     return k;
 }
 
-sgrt_status sgrt_build_ilsg(const sgrt_scene *scene, const sgrt_accel_params *params, struct sgrt_accel *accel)
+/* The parameters' checks for nt triangles (messages name the option). */
+static sgrt_status ilsg_check_params(const sgrt_accel_params *params, uint32_t nt)
 {
-    if (!scene || !params || !accel)
-        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "ilsg: NULL scene, parameters or accel");
     const uint32_t leaf = params->leaf_size, classes = params->resolution;
     const double ratio = params->big_threshold;
     if (leaf < 1u || leaf > SGRT_ILSG_MAX_LEAF)
@@ -247,32 +246,17 @@ sgrt_status sgrt_build_ilsg(const sgrt_scene *scene, const sgrt_accel_params *pa
                          "ilsg: --depth %u above %u (the tree depth follows from the triangle count and --leaf; "
                          "--depth only bounds it)",
                          params->max_depth, ILSG_MAX_DEPTH);
-    const uint32_t nt = scene->num_triangles;
     if (params->max_depth && sgrt_ilsg_depth(nt, leaf) > params->max_depth)
         return sgrt_fail(SGRT_ERR_LIMIT, "ilsg: %u triangles at --leaf %u need depth %u, above --depth %u", nt, leaf,
                          sgrt_ilsg_depth(nt, leaf), params->max_depth);
-    /* Unless told (--threads), small scenes build on one thread: on a
-     * loaded machine the start of a parallel region alone cost more than the
-     * whole build (head, 17,684 triangles: 30 ms with two threads,
-     * docs/experiments.md). */
-    const int threads = params->threads ? (int)params->threads : (nt < ILSG_PARALLEL_MIN ? 1 : omp_get_num_procs());
-    geom_box *box = sgrt_fault_malloc((size_t)(nt ? nt : 1) * sizeof *box);
-    ilsg_item *items = sgrt_fault_malloc((size_t)(nt ? nt : 1) * sizeof *items);
-    ilsg_item *sorted = sgrt_fault_malloc((size_t)(nt ? nt : 1) * sizeof *sorted);
-    float *size = sgrt_fault_malloc((size_t)(nt ? nt : 1) * sizeof *size);
-    ilsg_data *d = sgrt_fault_calloc(1, sizeof *d);
-    if (d)
-        d->order = sgrt_fault_malloc((size_t)(nt ? nt : 1) * sizeof(uint32_t));
-    sgrt_status st = SGRT_OK;
-    if (!box || !items || !sorted || !size || !d || !d->order) {
-        st = sgrt_fail(SGRT_ERR_OUT_OF_MEMORY, "ilsg: out of memory for %u triangles", nt);
-        goto done;
-    }
-    geom_box root;
-    if ((st = geom_triangle_boxes(scene, "ilsg", threads, box, sizeof *box, &root)) != SGRT_OK)
-        goto done;
+    return SGRT_OK;
+}
 
-    /* 1. midpoints and sizes, from the boxes (a box's lo and hi are the
+/* 1. Each triangle's midpoint (items) and size (its largest reach from
+ * the midpoint, rounded up). */
+static void ilsg_items(const geom_box *box, uint32_t nt, ilsg_item *items, float *size)
+{
+    /* midpoints and sizes, from the boxes (a box's lo and hi are the
      * minimum and maximum of the vertex coordinates, so sgrt_ilsg_mid of
      * (lo, hi, hi) is the midpoint the kernel computes from the vertices) */
     for (uint32_t i = 0; i < nt; ++i) {
@@ -286,7 +270,22 @@ sgrt_status sgrt_build_ilsg(const sgrt_scene *scene, const sgrt_accel_params *pa
         items[i].id = i;
         size[i] = geom_round_up(s);
     }
+}
 
+/* The size classes of a build: the reference size and ratio, each class's
+ * triangle count, its first triangle in the tree order, and the order in
+ * which the classes are laid out and traversed. */
+typedef struct ilsg_classes {
+    double s_ref, ratio;
+    uint32_t count[SGRT_ILSG_MAX_CLASSES], start[SGRT_ILSG_MAX_CLASSES], seq[SGRT_ILSG_MAX_CLASSES];
+} ilsg_classes;
+
+/* 2. Classes from the sizes, and the items sorted into them (sorted). */
+static void ilsg_sort_classes(const ilsg_item *items, const float *size, uint32_t nt, uint32_t classes, double ratio,
+                              ilsg_classes *cl, ilsg_item *sorted)
+{
+    uint32_t *count = cl->count, *start = cl->start, *seq = cl->seq;
+    memset(cl, 0, sizeof *cl);
     /* 2. size classes: s_ref from the exponent histogram's median bin */
     /* (over the triangles of positive size: degenerate ones are class 0) */
     uint32_t hist[300] = {0}, positive = 0;
@@ -315,14 +314,12 @@ sgrt_status sgrt_build_ilsg(const sgrt_scene *scene, const sgrt_accel_params *pa
         double need = pow(s_max / s_ref, 1.0 / (double)(classes - 1u)) * (1.0 + 1e-9);
         R = need > R ? need : R;
     }
-    uint32_t count[SGRT_ILSG_MAX_CLASSES] = {0}, start[SGRT_ILSG_MAX_CLASSES] = {0};
     for (uint32_t i = 0; i < nt; ++i)
         ++count[ilsg_class_of(size[i], s_ref, R, classes)];
     /* traversal order of the classes: the most triangles first (their hits
      * cull the rest; head: 12 % fewer triangle tests than largest
      * triangles first, which SGRT_ILSG_ORDER=size restores for comparison,
      * docs/experiments.md) */
-    uint32_t seq[SGRT_ILSG_MAX_CLASSES];
     for (uint32_t k = 0; k < classes; ++k)
         seq[k] = classes - 1u - k;
     const char *order_env = getenv("SGRT_ILSG_ORDER");
@@ -343,16 +340,20 @@ sgrt_status sgrt_build_ilsg(const sgrt_scene *scene, const sgrt_accel_params *pa
         for (uint32_t i = 0; i < nt; ++i)
             sorted[pos[ilsg_class_of(size[i], s_ref, R, classes)]++] = items[i];
     }
+    cl->s_ref = s_ref;
+    cl->ratio = R;
+}
 
-    /* 3. per class: midpoint box and reach, then the trees (one parallel
-     * region for all of them: on a loaded machine every region start costs
-     * milliseconds) */
-    ilsg_ctx c = {sorted, leaf};
-    uint32_t ncls = 0, max_depth = 0;
-    float rlo[SGRT_ILSG_MAX_CLASSES][3], rhi[SGRT_ILSG_MAX_CLASSES][3];
+/* 3. Each non-empty class's record (midpoint box, reach, range) in
+ * traversal order, its midpoint box also in rlo/rhi for the tree builds;
+ * returns the number of records (at least one) and the deepest tree. */
+static uint32_t ilsg_records(const ilsg_classes *cl, uint32_t classes, const ilsg_item *sorted, const geom_box *box,
+                             uint32_t leaf, ilsg_data *d, float rlo[][3], float rhi[][3], uint32_t *max_depth)
+{
+    uint32_t ncls = 0;
     for (uint32_t q = 0; q < classes; ++q) {
-        uint32_t k = seq[q];
-        if (!count[k] && !(ncls == 0u && q + 1u == classes))
+        uint32_t k = cl->seq[q];
+        if (!cl->count[k] && !(ncls == 0u && q + 1u == classes))
             continue; /* empty classes take no record (but the header keeps at least one) */
         sgrt_ilsg_class *rec = &d->cls[ncls];
         memset(rec, 0, sizeof *rec);
@@ -361,13 +362,13 @@ sgrt_status sgrt_build_ilsg(const sgrt_scene *scene, const sgrt_accel_params *pa
         double reach[3] = {0.0, 0.0, 0.0};
         for (int a = 0; a < 3; ++a)
             lo[a] = hi[a] = 0.0f;
-        for (uint32_t i = start[k]; i < start[k] + count[k]; ++i) {
+        for (uint32_t i = cl->start[k]; i < cl->start[k] + cl->count[k]; ++i) {
             const ilsg_item *it = &sorted[i];
             const geom_box *bx = &box[it->id];
             for (int a = 0; a < 3; ++a) {
-                if (i == start[k] || it->c[a] < lo[a])
+                if (i == cl->start[k] || it->c[a] < lo[a])
                     lo[a] = it->c[a];
-                if (i == start[k] || it->c[a] > hi[a])
+                if (i == cl->start[k] || it->c[a] > hi[a])
                     hi[a] = it->c[a];
                 double r = fmax((double)it->c[a] - (double)bx->lo[a], (double)bx->hi[a] - (double)it->c[a]);
                 reach[a] = r > reach[a] ? r : reach[a];
@@ -381,28 +382,19 @@ sgrt_status sgrt_build_ilsg(const sgrt_scene *scene, const sgrt_accel_params *pa
         rec->lo = (sgrt_float4){lo[0], lo[1], lo[2], 0.0f};
         rec->hi = (sgrt_float4){hi[0], hi[1], hi[2], 0.0f};
         rec->reach = (sgrt_float4){rr[0], rr[1], rr[2], 0.0f};
-        uint32_t depth = sgrt_ilsg_depth(count[k], leaf);
-        rec->range = (sgrt_uint4){start[k], count[k], depth, leaf};
-        max_depth = depth > max_depth ? depth : max_depth;
+        uint32_t depth = sgrt_ilsg_depth(cl->count[k], leaf);
+        rec->range = (sgrt_uint4){cl->start[k], cl->count[k], depth, leaf};
+        *max_depth = depth > *max_depth ? depth : *max_depth;
         d->stats.reach_sum += rr[0] + rr[1] + rr[2];
-        ilsg_shape(count[k], leaf, 0u, &d->stats);
+        ilsg_shape(cl->count[k], leaf, 0u, &d->stats);
     }
-#pragma omp parallel num_threads(threads)
-#pragma omp single
-    for (uint32_t k = 0; k < ncls; ++k) {
-        uint32_t first = d->cls[k].range.x, n = d->cls[k].range.y;
-        float *lo = rlo[k], *hi = rhi[k];
-#pragma omp task firstprivate(first, n, lo, hi)
-        ilsg_build_node(&c, first, n, lo, hi);
-    }
-    for (uint32_t i = 0; i < nt; ++i)
-        d->order[i] = sorted[i].id;
-    d->nclasses = ncls;
-    d->stats.classes = ncls;
-    d->stats.size_ref = s_ref;
-    d->stats.ratio = R;
+    return ncls;
+}
 
-    sgrt_accel_info *info = &accel->info;
+/* The figures of sgrt info: the shape of the class trees, the header as
+ * the whole memory, the stack bound. */
+static void ilsg_info(sgrt_accel_info *info, const ilsg_data *d, uint32_t nt, uint32_t ncls, uint32_t max_depth)
+{
     info->num_nodes = d->stats.nodes;
     info->num_inner = d->stats.inner;
     info->num_leaves = d->stats.leaves;
@@ -418,6 +410,64 @@ sgrt_status sgrt_build_ilsg(const sgrt_scene *scene, const sgrt_accel_params *pa
     /* Stack bound (kernels/accel_ilsg.h): one push per inner level of the
      * deepest class tree; classes are traversed one after the other. */
     info->stack_size = max_depth ? max_depth : 1u;
+}
+
+sgrt_status sgrt_build_ilsg(const sgrt_scene *scene, const sgrt_accel_params *params, struct sgrt_accel *accel)
+{
+    if (!scene || !params || !accel)
+        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "ilsg: NULL scene, parameters or accel");
+    const uint32_t leaf = params->leaf_size, classes = params->resolution;
+    const uint32_t nt = scene->num_triangles;
+    sgrt_status st = ilsg_check_params(params, nt);
+    if (st != SGRT_OK)
+        return st;
+    /* Unless told (--threads), small scenes build on one thread: on a
+     * loaded machine the start of a parallel region alone cost more than the
+     * whole build (head, 17,684 triangles: 30 ms with two threads,
+     * docs/experiments.md). */
+    const int threads = params->threads ? (int)params->threads : (nt < ILSG_PARALLEL_MIN ? 1 : omp_get_num_procs());
+    geom_box *box = sgrt_fault_malloc((size_t)(nt ? nt : 1) * sizeof *box);
+    ilsg_item *items = sgrt_fault_malloc((size_t)(nt ? nt : 1) * sizeof *items);
+    ilsg_item *sorted = sgrt_fault_malloc((size_t)(nt ? nt : 1) * sizeof *sorted);
+    float *size = sgrt_fault_malloc((size_t)(nt ? nt : 1) * sizeof *size);
+    ilsg_data *d = sgrt_fault_calloc(1, sizeof *d);
+    if (d)
+        d->order = sgrt_fault_malloc((size_t)(nt ? nt : 1) * sizeof(uint32_t));
+    if (!box || !items || !sorted || !size || !d || !d->order) {
+        st = sgrt_fail(SGRT_ERR_OUT_OF_MEMORY, "ilsg: out of memory for %u triangles", nt);
+        goto done;
+    }
+    geom_box root;
+    if ((st = geom_triangle_boxes(scene, "ilsg", threads, box, sizeof *box, &root)) != SGRT_OK)
+        goto done;
+
+    ilsg_items(box, nt, items, size);
+    ilsg_classes cl;
+    ilsg_sort_classes(items, size, nt, classes, params->big_threshold, &cl, sorted);
+    /* 3. per class: midpoint box and reach, then the trees (one parallel
+     * region for all of them: on a loaded machine every region start costs
+     * milliseconds) */
+    ilsg_ctx c = {sorted, leaf};
+    uint32_t max_depth = 0;
+    float rlo[SGRT_ILSG_MAX_CLASSES][3], rhi[SGRT_ILSG_MAX_CLASSES][3];
+    uint32_t ncls = ilsg_records(&cl, classes, sorted, box, leaf, d, rlo, rhi, &max_depth);
+#pragma omp parallel num_threads(threads)
+#pragma omp single
+    for (uint32_t k = 0; k < ncls; ++k) {
+        uint32_t first = d->cls[k].range.x, n = d->cls[k].range.y;
+        float *lo = rlo[k], *hi = rhi[k];
+#pragma omp task firstprivate(first, n, lo, hi)
+        ilsg_build_node(&c, first, n, lo, hi);
+    }
+    for (uint32_t i = 0; i < nt; ++i)
+        d->order[i] = sorted[i].id;
+    d->nclasses = ncls;
+    d->stats.classes = ncls;
+    d->stats.size_ref = cl.s_ref;
+    d->stats.ratio = cl.ratio;
+
+    sgrt_accel_info *info = &accel->info;
+    ilsg_info(info, d, nt, ncls, max_depth);
     snprintf(accel->defines, sizeof accel->defines, "-DSGRT_ILSG_LEAF=%uu -DSGRT_ILSG_CLASSES=%uu", leaf, ncls);
     accel->tri_order = d->order;
     accel->data = d;
