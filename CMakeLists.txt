@@ -162,6 +162,17 @@ if(SGRT_BUILD_TESTS)
       endif()
     endforeach()
   endforeach()
+  # test_conformance in two CTest tests that run at once: its built-in
+  # scenes against the oracle (a third of its time in the default tier, half
+  # of it in the full tier, where every tree's own-stack programs took
+  # 345 s of the executable's 11 minutes alone) and every other case.
+  # build/test_conformance by hand runs every case.
+  set_tests_properties(test_conformance PROPERTIES ENVIRONMENT
+    "SGRT_CACHE_DIR=${CMAKE_BINARY_DIR}/kernel-cache;SGRT_TEST_SKIP=test_builtin_oracle")
+  add_test(NAME test_conformance_builtin_oracle COMMAND test_conformance)
+  set_tests_properties(test_conformance_builtin_oracle PROPERTIES LABELS kernel TIMEOUT ${SGRT_TEST_TIMEOUT}
+    FIXTURES_REQUIRED kernel_programs
+    ENVIRONMENT "SGRT_CACHE_DIR=${CMAKE_BINARY_DIR}/kernel-cache;SGRT_TEST_FILTER=test_builtin_oracle")
   # The kernel programs the default tier's kernel tests share (the stack
   # rounded up, tests/support sgrt_test_device_scene), built first by two
   # processes into the kernel caches (tests/kernel/programs.c): the tests
@@ -243,12 +254,12 @@ if(SGRT_BUILD_TESTS)
   endif()
   # The order of a first `ctest -j` (later runs order by the times CTest
   # recorded, Testing/Temporary/CTestCostData.txt): the longest first, so
-  # that none of them starts last. COST: wall seconds of a default-tier run
-  # with empty kernel caches, one test at a time, on the shared 2-core
-  # machine under load 6 to 8 (README "Tests").
-  foreach(cost IN ITEMS fault-injection:66 test_conformance:60 kernel_programs_0:60 kernel_programs_1:60
-                        kernel_gpu_compile:51 test_pathtrace:42 python_pytest:35 test_sg:33 test_lsg:30
-                        test_cli:27 test_public_api:22 test_bvh:21 test_kd:20)
+  # that none of them starts last. COST: wall seconds of each in a fresh
+  # clone's default-tier run (scripts/test.sh, 2 cores, load about 2; the
+  # two test_conformance parts measured apart; README "Tests").
+  foreach(cost IN ITEMS fault-injection:58 python_pytest:35 kernel_programs_0:30 kernel_programs_1:30
+                        kernel_gpu_compile:27 test_pathtrace:26 test_conformance_builtin_oracle:20 test_sg:19
+                        test_lsg:19 test_kd:13 test_conformance:12 test_bvh:12 test_embree:10)
     string(REPLACE ":" ";" cost "${cost}")
     list(GET cost 0 name)
     list(GET cost 1 seconds)

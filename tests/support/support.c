@@ -10,12 +10,17 @@
 
 /* SGRT_TEST_FILTER=PATTERN runs only the cases whose name matches (cmocka's
  * '*' and '?' wildcards), in every test executable: long runs such as
- * scripts/valgrind.sh can be split case by case. */
+ * scripts/valgrind.sh can be split case by case. SGRT_TEST_SKIP=PATTERN
+ * leaves the matching cases out (CMakeLists.txt splits test_conformance
+ * into two CTest tests with the pair). */
 __attribute__((constructor)) static void sgrt_test_filter_from_env(void)
 {
     const char *f = getenv("SGRT_TEST_FILTER");
     if (f && *f)
         cmocka_set_test_filter(f);
+    const char *k = getenv("SGRT_TEST_SKIP");
+    if (k && *k)
+        cmocka_set_skip_filter(k);
 }
 
 static char tmpdir[256];
