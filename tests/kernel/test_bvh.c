@@ -58,19 +58,10 @@ static void test_spatial_splits(void **state)
  *  y + z <= 2), for the hand-made trees below. */
 static sgrt_scene *plane_stack_scene(uint32_t nt)
 {
-    sgrt_scene *s = sgrt_scene_alloc("test:chain");
-    assert_non_null(s);
-    s->num_vertices = 3 * nt;
-    s->num_triangles = nt;
-    s->vertices = malloc(sizeof(float) * 9 * nt);
-    s->indices = malloc(sizeof(uint32_t) * 3 * nt);
-    s->tri_material = calloc(nt, sizeof(uint32_t));
-    assert_true(s->vertices && s->indices && s->tri_material);
+    sgrt_scene *s = sgrt_test_soup("test:chain", nt);
     for (uint32_t k = 0; k < nt; ++k) {
         float x = (float)k, tri[9] = {x, 0.0f, 0.0f, x, 2.0f, 0.0f, x, 0.0f, 2.0f};
         memcpy(s->vertices + 9 * k, tri, sizeof tri);
-        for (uint32_t c = 0; c < 3; ++c)
-            s->indices[3 * k + c] = 3 * k + c;
     }
     return s;
 }

@@ -1316,8 +1316,8 @@ static void test_primitives_on_planes(void **state)
     sgrt_scene_destroy(s);
 }
 
-/* The head of ../shared/scenes, camera rays, closest hit (skipped when the
- * scene is not there). */
+/* The head of ../shared/scenes, camera rays, closest and any hit (skipped
+ * when the scene is not there). */
 static void test_real_scene(void **state)
 {
     (void)state;
@@ -1333,22 +1333,10 @@ static void test_real_scene(void **state)
     sgrt_load_options lo = {0, 1};
     SGRT_ASSERT_OK(sgrt_scene_load(path, &lo, &s));
     sgrt_ray *cam = sgrt_test_camera_rays(s, 32, 24);
-    sgrt_hit *ref = sgrt_test_oracle_hits(s, cam, 32 * 24, 0);
     sgrt_accel *a[NUM_ROWS];
     build_rows(s, a);
-    for (size_t r = 0; r < NUM_ROWS; ++r) {
-        if (!row_on(r))
-            continue;
-        for (int packet = 0; packet < 2; ++packet) {
-            sgrt_hit *got = sgrt_test_trace(ctx, s, a[r], cam, 32 * 24, 0, packet);
-            char what[96];
-            what_name(what, sizeof what, "head camera 32x24", r, 0, packet);
-            sgrt_test_check_hits(s, cam, 32 * 24, 0, got, ref, 4, what);
-            free(got);
-        }
-    }
+    oracle_all_rows(ctx, s, a, "head camera 32x24", cam, 32 * 24, 4);
     destroy_rows(a);
-    free(ref);
     free(cam);
     sgrt_scene_destroy(s);
 }

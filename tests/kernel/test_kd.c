@@ -115,21 +115,12 @@ static void test_rays_from_surfaces(void **state)
  * at the hard limit (64); the stack is sized from it. */
 static sgrt_scene *deep_scene(uint32_t nt)
 {
-    sgrt_scene *s = sgrt_scene_alloc("test:deep");
-    assert_non_null(s);
-    s->num_vertices = 3 * nt;
-    s->num_triangles = nt;
-    s->vertices = calloc(9 * (size_t)nt, sizeof(float));
-    s->indices = calloc(3 * (size_t)nt, sizeof(uint32_t));
-    s->tri_material = calloc(nt, sizeof(uint32_t));
-    assert_non_null(s->vertices);
+    sgrt_scene *s = sgrt_test_soup("test:deep", nt);
     for (uint32_t i = 0; i < nt; ++i) {
         /* Scales 2^(0.8 (nt/2 - i)): the watertight test's cubic terms stay in float range. */
         float x = exp2f(0.8f * (float)((int)(nt / 2) - (int)i)), w = 0.25f * x;
         float v[9] = {x, 0, 0, x + w, 0, x, x, x, 0.5f * x};
         memcpy(&s->vertices[9 * i], v, sizeof v);
-        for (int k = 0; k < 3; ++k)
-            s->indices[3 * i + k] = 3 * i + (uint32_t)k;
     }
     sgrt_scene_frame_camera(s);
     return s;

@@ -70,37 +70,8 @@ static void check_axis_rays(sgrt_context *ctx, const sgrt_scene *s, sgrt_accel_t
         axes[nc] = k, coords[nc++] = box[k];
         axes[nc] = k, coords[nc++] = box[SGRT_LSG_BOX_HI + k];
     }
-    float lo[3], hi[3];
-    sgrt_scene_bounds(s, lo, hi);
-    uint64_t seed = 77;
-    uint32_t cap = nc * 12 + 16, n = 0;
-    sgrt_ray *rays = calloc(cap, sizeof *rays);
-    for (uint32_t i = 0; i < nc; ++i)
-        for (int q = 0; q < 12; ++q) {
-            float o[3], d[3] = {0.0f, 0.0f, 0.0f};
-            for (int k = 0; k < 3; ++k) {
-                const float *v = &s->vertices[3 * (size_t)s->indices[3 * (size_t)((q * 7 + i) % s->num_triangles)]];
-                o[k] = (q & 1) ? v[k] : lo[k] + (hi[k] - lo[k]) * sgrt_test_rand(&seed);
-            }
-            o[axes[i]] = coords[i];
-            int dir_axis = (int)((axes[i] + 1 + (q / 2) % 2) % 3);
-            float sign = (q / 4) % 2 ? -1.0f : 1.0f;
-            d[dir_axis] = sign;
-            for (int k = 0; k < 3; ++k)
-                if (k != dir_axis && (q / 8) % 2)
-                    d[k] = -0.0f;
-            float ext = hi[dir_axis] - lo[dir_axis];
-            if (q % 3 == 0)
-                o[dir_axis] = sign > 0 ? lo[dir_axis] - 0.5f * ext - 1.0f : hi[dir_axis] + 0.5f * ext + 1.0f;
-            rays[n++] = (sgrt_ray){o[0], o[1], o[2], 0.0f, d[0], d[1], d[2], INFINITY};
-        }
-    for (uint32_t i = 0; i < nc && n < cap; ++i) {
-        float o[3] = {0.5f * (lo[0] + hi[0]), 0.5f * (lo[1] + hi[1]), 0.5f * (lo[2] + hi[2])};
-        float d[3] = {-0.0f, 0.0f, -0.0f};
-        o[axes[i]] = coords[i];
-        d[axes[i]] = i % 2 ? 1.0f : -1.0f;
-        rays[n++] = (sgrt_ray){o[0], o[1], o[2], 0.0f, d[0], d[1], d[2], INFINITY};
-    }
+    uint32_t n = 0;
+    sgrt_ray *rays = sgrt_test_plane_rays(s, coords, axes, nc, &n);
     sgrt_test_check_vs_brute(ctx, s, a, rays, n, 0);
     sgrt_accel_destroy(a);
     free(rays);

@@ -76,43 +76,8 @@ static void check_axis_rays(sgrt_context *ctx, const sgrt_scene *s, sgrt_accel_t
     float coords[CAP];
     uint32_t axes[CAP];
     uint32_t nc = collect_planes(a, coords, CAP, axes);
-    float lo[3], hi[3];
-    sgrt_scene_bounds(s, lo, hi);
-    uint64_t seed = 77;
-    uint32_t cap = nc * 12 + 16, n = 0;
-    sgrt_ray *rays = calloc(cap, sizeof *rays);
-    for (uint32_t i = 0; i < nc; ++i) {
-        for (int q = 0; q < 12; ++q) {
-            /* origin: on the plane along axes[i], elsewhere inside the scene box
-             * or on a vertex coordinate */
-            float o[3], d[3] = {0.0f, 0.0f, 0.0f};
-            for (int k = 0; k < 3; ++k) {
-                const float *v = &s->vertices[3 * (size_t)s->indices[3 * (size_t)((q * 7 + i) % s->num_triangles)]];
-                o[k] = (q & 1) ? v[k] : lo[k] + (hi[k] - lo[k]) * sgrt_test_rand(&seed);
-            }
-            o[axes[i]] = coords[i];
-            int dir_axis = (int)((axes[i] + 1 + (q / 2) % 2) % 3);
-            float sign = (q / 4) % 2 ? -1.0f : 1.0f;
-            d[dir_axis] = sign;
-            /* -0.0 in the other components for half of them */
-            for (int k = 0; k < 3; ++k)
-                if (k != dir_axis && (q / 8) % 2)
-                    d[k] = -0.0f;
-            /* start outside the box along the direction */
-            float ext = hi[dir_axis] - lo[dir_axis];
-            if (q % 3 == 0)
-                o[dir_axis] = sign > 0 ? lo[dir_axis] - 0.5f * ext - 1.0f : hi[dir_axis] + 0.5f * ext + 1.0f;
-            rays[n++] = (sgrt_ray){o[0], o[1], o[2], 0.0f, d[0], d[1], d[2], INFINITY};
-        }
-    }
-    /* rays along the split plane's own axis too (perpendicular to planes) */
-    for (uint32_t i = 0; i < nc && n < cap; ++i) {
-        float o[3] = {0.5f * (lo[0] + hi[0]), 0.5f * (lo[1] + hi[1]), 0.5f * (lo[2] + hi[2])};
-        float d[3] = {-0.0f, 0.0f, -0.0f};
-        o[axes[i]] = coords[i];
-        d[axes[i]] = i % 2 ? 1.0f : -1.0f;
-        rays[n++] = (sgrt_ray){o[0], o[1], o[2], 0.0f, d[0], d[1], d[2], INFINITY};
-    }
+    uint32_t n = 0;
+    sgrt_ray *rays = sgrt_test_plane_rays(s, coords, axes, nc, &n);
     sgrt_test_check_modes(ctx, s, a, rays, n, 8);
     sgrt_accel_destroy(a);
     free(rays);
@@ -173,24 +138,7 @@ static void test_deepest_tree(void **state)
     sgrt_context *ctx = sgrt_test_context();
     sgrt_scene *s = sgrt_test_sg_deep_scene();
     uint32_t n = 256;
-    sgrt_ray *rays = calloc(n, sizeof *rays);
-    uint64_t seed = 9;
-    for (uint32_t i = 0; i < n; ++i) {
-        /* aim at a point of one of the triangles at distance 2^-(i % 60)
-         * from the shared vertex (every level of the tree), or at the vertex */
-        const float *v = s->vertices;
-        int t = (int)(i & 1);
-        float b1 = 0.05f + 0.4f * sgrt_test_rand(&seed), b2 = 0.05f + 0.4f * sgrt_test_rand(&seed);
-        float scale = i % 61 == 60 ? 0.0f : ldexpf(1.0f, -(int)(i % 61));
-        float target[3], d[3], o[3];
-        for (int k = 0; k < 3; ++k)
-            target[k] = scale * (b1 * v[3 * (1 + 2 * t) + k] + b2 * v[3 * (2 + 2 * t) + k]);
-        for (int k = 0; k < 3; ++k)
-            d[k] = 2.0f * sgrt_test_rand(&seed) - 1.0f;
-        for (int k = 0; k < 3; ++k)
-            o[k] = target[k] - 2.0f * d[k];
-        rays[i] = (sgrt_ray){o[0], o[1], o[2], 0.0f, d[0], d[1], d[2], INFINITY};
-    }
+    sgrt_ray *rays = sgrt_test_sg_deep_rays(s, n);
     for (int pass = 0; pass < 2; ++pass) {
         const char *only = getenv("SGRT_TEST_SG_DEEP_RES");
         uint32_t res = only ? (uint32_t)atoi(only) : (pass ? 32u : 2u);

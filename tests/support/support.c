@@ -487,6 +487,64 @@ void sgrt_test_packet_equals_single(sgrt_context *ctx, const sgrt_scene *scene, 
     sgrt_device_scene_destroy(ds);
 }
 
+sgrt_scene *sgrt_test_soup(const char *name, uint32_t nt)
+{
+    sgrt_scene *s = sgrt_scene_alloc(name);
+    assert_non_null(s);
+    s->num_vertices = 3 * nt;
+    s->num_triangles = nt;
+    s->vertices = calloc(9 * (size_t)nt + 1, sizeof(float));
+    s->indices = calloc(3 * (size_t)nt + 1, sizeof(uint32_t));
+    s->tri_material = calloc((size_t)nt + 1, sizeof(uint32_t));
+    assert_true(s->vertices && s->indices && s->tri_material);
+    for (uint32_t i = 0; i < 3 * nt; ++i)
+        s->indices[i] = i;
+    return s;
+}
+
+sgrt_scene *sgrt_test_point_scene(uint32_t nt)
+{
+    sgrt_scene *s = sgrt_scene_alloc("test:point");
+    assert_non_null(s);
+    s->num_vertices = 1;
+    s->vertices = calloc(3, sizeof(float));
+    s->num_triangles = nt;
+    s->indices = calloc((size_t)3 * nt + 1, sizeof(uint32_t));
+    s->tri_material = calloc((size_t)nt + 1, sizeof(uint32_t));
+    assert_true(s->vertices && s->indices && s->tri_material);
+    s->vertices[0] = 1e7f;
+    return s;
+}
+
+void sgrt_test_triangle_point(const sgrt_scene *s, uint32_t t, int q, uint64_t *seed, double p[3])
+{
+    const float *v[3];
+    for (int k = 0; k < 3; ++k)
+        v[k] = &s->vertices[3 * (size_t)s->indices[3 * (size_t)t + k]];
+    double b1, b2;
+    if (q < 3) {
+        b1 = q == 1, b2 = q == 2; /* the vertices */
+    } else if (q == 3) {
+        b1 = b2 = 1.0 / 3.0;
+    } else {
+        b1 = sgrt_test_rand(seed), b2 = sgrt_test_rand(seed);
+        if (b1 + b2 > 1.0)
+            b1 = 1.0 - b1, b2 = 1.0 - b2;
+    }
+    for (int k = 0; k < 3; ++k)
+        p[k] = (1.0 - b1 - b2) * v[0][k] + b1 * v[1][k] + b2 * v[2][k];
+}
+
+void sgrt_test_refused(const sgrt_scene *s, sgrt_accel_type type, const sgrt_accel_params *p, const char *what)
+{
+    sgrt_accel *a = NULL;
+    assert_int_equal(sgrt_accel_build(s, type, p, &a), SGRT_ERR_INVALID_ARGUMENT);
+    assert_null(a);
+    if (!strstr(sgrt_last_error(), what))
+        fail_msg("%s refused with '%s', which does not name '%s'", sgrt_accel_type_name(type), sgrt_last_error(),
+                 what);
+}
+
 sgrt_scene *sgrt_test_sg_deep_scene(void)
 {
     sgrt_scene *s = sgrt_scene_alloc("test:deep");
@@ -501,6 +559,74 @@ sgrt_scene *sgrt_test_sg_deep_scene(void)
     memcpy(s->indices, idx, sizeof idx);
     s->tri_material = calloc(2, sizeof(uint32_t));
     return s;
+}
+
+sgrt_ray *sgrt_test_sg_deep_rays(const sgrt_scene *deep, uint32_t n)
+{
+    sgrt_ray *rays = calloc(n ? n : 1, sizeof *rays);
+    assert_non_null(rays);
+    uint64_t seed = 9;
+    for (uint32_t i = 0; i < n; ++i) {
+        /* aim at a point of one of the triangles at distance 2^-(i % 61)
+         * from the shared vertex (every level of the tree), or at the vertex */
+        const float *v = deep->vertices;
+        int t = (int)(i & 1);
+        float b1 = 0.05f + 0.4f * sgrt_test_rand(&seed), b2 = 0.05f + 0.4f * sgrt_test_rand(&seed);
+        float scale = i % 61 == 60 ? 0.0f : ldexpf(1.0f, -(int)(i % 61));
+        float target[3], d[3], o[3];
+        for (int k = 0; k < 3; ++k)
+            target[k] = scale * (b1 * v[3 * (1 + 2 * t) + k] + b2 * v[3 * (2 + 2 * t) + k]);
+        for (int k = 0; k < 3; ++k)
+            d[k] = 2.0f * sgrt_test_rand(&seed) - 1.0f;
+        for (int k = 0; k < 3; ++k)
+            o[k] = target[k] - 2.0f * d[k];
+        rays[i] = (sgrt_ray){o[0], o[1], o[2], 0.0f, d[0], d[1], d[2], INFINITY};
+    }
+    return rays;
+}
+
+sgrt_ray *sgrt_test_plane_rays(const sgrt_scene *s, const float *coords, const uint32_t *axes, uint32_t nc,
+                               uint32_t *count)
+{
+    float lo[3], hi[3];
+    sgrt_scene_bounds(s, lo, hi);
+    uint64_t seed = 77;
+    uint32_t n = 0;
+    sgrt_ray *rays = calloc((size_t)nc * 13 + 1, sizeof *rays);
+    assert_non_null(rays);
+    for (uint32_t i = 0; i < nc && s->num_triangles; ++i)
+        for (int q = 0; q < 12; ++q) {
+            /* origin: on the plane along axes[i], elsewhere inside the
+             * scene box or on a vertex coordinate */
+            float o[3], d[3] = {0.0f, 0.0f, 0.0f};
+            for (int k = 0; k < 3; ++k) {
+                const float *v = &s->vertices[3 * (size_t)s->indices[3 * (size_t)((q * 7 + i) % s->num_triangles)]];
+                o[k] = (q & 1) ? v[k] : lo[k] + (hi[k] - lo[k]) * sgrt_test_rand(&seed);
+            }
+            o[axes[i]] = coords[i];
+            int dir_axis = (int)((axes[i] + 1 + (q / 2) % 2) % 3);
+            float sign = (q / 4) % 2 ? -1.0f : 1.0f;
+            d[dir_axis] = sign;
+            /* -0.0 in the other components for half of them */
+            for (int k = 0; k < 3; ++k)
+                if (k != dir_axis && (q / 8) % 2)
+                    d[k] = -0.0f;
+            /* a third start outside the box along the direction */
+            float ext = hi[dir_axis] - lo[dir_axis];
+            if (q % 3 == 0)
+                o[dir_axis] = sign > 0 ? lo[dir_axis] - 0.5f * ext - 1.0f : hi[dir_axis] + 0.5f * ext + 1.0f;
+            rays[n++] = (sgrt_ray){o[0], o[1], o[2], 0.0f, d[0], d[1], d[2], INFINITY};
+        }
+    /* rays along the plane's own axis too (perpendicular to it) */
+    for (uint32_t i = 0; i < nc; ++i) {
+        float o[3] = {0.5f * (lo[0] + hi[0]), 0.5f * (lo[1] + hi[1]), 0.5f * (lo[2] + hi[2])};
+        float d[3] = {-0.0f, 0.0f, -0.0f};
+        o[axes[i]] = coords[i];
+        d[axes[i]] = i % 2 ? 1.0f : -1.0f;
+        rays[n++] = (sgrt_ray){o[0], o[1], o[2], 0.0f, d[0], d[1], d[2], INFINITY};
+    }
+    *count = n;
+    return rays;
 }
 
 sgrt_scene *sgrt_test_lsg_deep_scene(uint32_t n)

@@ -74,10 +74,27 @@ sgrt_status sgrt_test_program_options(const sgrt_context *ctx, const sgrt_accel 
 /** Uniform random float in [0, 1) from a 64-bit state (splitmix64). */
 float sgrt_test_rand(uint64_t *state);
 
+/** A triangle soup for builder tests: nt triangles of three own vertices
+ *  each (triangle t: vertices 3t .. 3t + 2, all at the origin until the
+ *  caller sets s->vertices[9 t ...]), material 0. Caller destroys. */
+sgrt_scene *sgrt_test_soup(const char *name, uint32_t nt);
+/** nt triangles all in one point (1e7, 0, 0): no axis to split. Caller
+ *  destroys. */
+sgrt_scene *sgrt_test_point_scene(uint32_t nt);
+/** The q-th of 7 test points of triangle t (q 0..2 its vertices, 3 its
+ *  centroid, 4..6 uniform inside from *seed), in double precision. */
+void sgrt_test_triangle_point(const sgrt_scene *scene, uint32_t t, int q, uint64_t *seed, double p[3]);
+/** The build of `type` with p is refused: SGRT_ERR_INVALID_ARGUMENT, no
+ *  accel, and sgrt_last_error() contains `what`. */
+void sgrt_test_refused(const sgrt_scene *scene, sgrt_accel_type type, const sgrt_accel_params *p, const char *what);
 /** Two triangles sharing a vertex at the origin keep a cell around the
  *  vertex full at every level: the deepest Splitted Grid the builder can
  *  make. Caller destroys. */
 sgrt_scene *sgrt_test_sg_deep_scene(void);
+/** n rays at sgrt_test_sg_deep_scene's shared vertex from all sides, aimed
+ *  at points of its triangles 2^-(i % 61) from it (every level of the
+ *  tree) or at the vertex itself (seed 9). Caller frees. */
+sgrt_ray *sgrt_test_sg_deep_rays(const sgrt_scene *deep, uint32_t n);
 /** n triangles at scales 2^-i around the origin: the LSG's midpoint grid
  *  peels one off per level, so the tree reaches the depth limit. */
 sgrt_scene *sgrt_test_lsg_deep_scene(uint32_t n);
@@ -164,6 +181,14 @@ void sgrt_test_check_vs_brute(sgrt_context *ctx, const sgrt_scene *scene, const 
 void sgrt_test_build_vs_brute(sgrt_context *ctx, const sgrt_scene *scene, sgrt_accel_type type,
                               const sgrt_accel_params *params, const sgrt_ray *rays, uint32_t count,
                               unsigned flags);
+/** Axis-parallel rays exactly on planes of a built tree (coordinate
+ *  coords[i] along axis axes[i]: split planes, cell borders, box faces):
+ *  per plane 12 along the other two axes, both ways, from inside the scene
+ *  box, from vertex coordinates and from outside, with +0.0 or -0.0 in the
+ *  other components; then one per plane along its own axis from the scene
+ *  box's centre (seed 77; *count rays, at most 13 nc). Caller frees. */
+sgrt_ray *sgrt_test_plane_rays(const sgrt_scene *scene, const float *coords, const uint32_t *axes, uint32_t nc,
+                               uint32_t *count);
 /** A built-in scene (fails the test when the name is unknown). Caller destroys. */
 sgrt_scene *sgrt_test_builtin(const char *name);
 /** Concatenate two ray sets (frees neither). Caller frees. */

@@ -11,21 +11,6 @@
 #include "accel/bvh_internal.h"
 #include "scene/scene.h"
 
-/** A scene that takes over the malloc'd vertex (nv x 3 floats) and
- *  triangle (nt x 3 ids) arrays; every triangle has material 0. */
-static sgrt_scene *take_scene(float *v, uint32_t nv, uint32_t *idx, uint32_t nt)
-{
-    sgrt_scene *s = sgrt_scene_alloc("test:bvh");
-    assert_non_null(s);
-    s->num_vertices = nv;
-    s->num_triangles = nt;
-    s->vertices = v;
-    s->indices = idx;
-    s->tri_material = calloc(nt ? nt : 1, sizeof(uint32_t));
-    assert_non_null(s->tri_material);
-    return s;
-}
-
 /** n triangles in the planes x = 1.5^k: every level of the SAH peels the
  *  farthest few off, so the tree is a spine deeper than the default limit
  *  (the SAH never builds a pure chain: peeling one primitive off is the
@@ -33,17 +18,13 @@ static sgrt_scene *take_scene(float *v, uint32_t nv, uint32_t *idx, uint32_t nt)
  *  the kernel test of the 64-deep stack uses a hand-made tree). */
 static sgrt_scene *chain_scene(uint32_t n)
 {
-    float *v = malloc(sizeof(float) * 9 * n);
-    uint32_t *idx = malloc(sizeof(uint32_t) * 3 * n);
-    assert_true(v && idx);
+    sgrt_scene *s = sgrt_test_soup("test:bvh", n);
     for (uint32_t k = 0; k < n; ++k) {
         float x = powf(1.5f, (float)k);
         float tri[9] = {x, -1.0f, -1.0f, x, 3.0f, -1.0f, x, -1.0f, 3.0f};
-        memcpy(v + 9 * k, tri, sizeof tri);
-        for (int c = 0; c < 3; ++c)
-            idx[3 * k + c] = 3 * k + (uint32_t)c;
+        memcpy(s->vertices + 9 * k, tri, sizeof tri);
     }
-    return take_scene(v, 3 * n, idx, n);
+    return s;
 }
 
 typedef struct walk {
@@ -258,18 +239,14 @@ static sgrt_accel *build_checked(const sgrt_scene *s, const sgrt_accel_params *p
  *  are for. */
 static sgrt_scene *spokes_scene(uint32_t n)
 {
-    float *v = malloc(sizeof(float) * 9 * n);
-    uint32_t *idx = malloc(sizeof(uint32_t) * 3 * n);
-    assert_true(v && idx);
+    sgrt_scene *s = sgrt_test_soup("test:bvh", n);
     for (uint32_t k = 0; k < n; ++k) {
         float th = 3.14159265f * (float)k / (float)n, c = 5.0f * cosf(th), sn = 5.0f * sinf(th);
         float z = 10.0f * (float)k / (float)n;
         float tri[9] = {5.0f + c, 5.0f + sn, z, 5.0f - c, 5.0f - sn, z, 5.0f - c, 5.0f - sn, z + 0.5f};
-        memcpy(v + 9 * k, tri, sizeof tri);
-        for (int i = 0; i < 3; ++i)
-            idx[3 * k + i] = 3 * k + (uint32_t)i;
+        memcpy(s->vertices + 9 * k, tri, sizeof tri);
     }
-    return take_scene(v, 3 * n, idx, n);
+    return s;
 }
 
 /** A floor of two triangles under n small ones on a regular lattice above
@@ -277,10 +254,8 @@ static sgrt_scene *spokes_scene(uint32_t n)
  *  needs to cut only the floor. */
 static sgrt_scene *floor_scene(uint32_t n)
 {
-    uint32_t nt = n + 2;
-    float *v = malloc(sizeof(float) * 9 * nt);
-    uint32_t *idx = malloc(sizeof(uint32_t) * 3 * nt);
-    assert_true(v && idx);
+    sgrt_scene *s = sgrt_test_soup("test:bvh", n + 2);
+    float *v = s->vertices;
     float fl[18] = {0, 0, 0, 10, 0, 0, 10, 10, 0, 0, 0, 0, 10, 10, 0, 0, 10, 0};
     memcpy(v, fl, sizeof fl);
     for (uint32_t k = 0; k < n; ++k) {
@@ -289,9 +264,7 @@ static sgrt_scene *floor_scene(uint32_t n)
         float tri[9] = {x, y, z, x + 0.2f, y, z, x, y + 0.2f, z + 0.1f};
         memcpy(v + 9 * (k + 2), tri, sizeof tri);
     }
-    for (uint32_t i = 0; i < 3 * nt; ++i)
-        idx[i] = i;
-    return take_scene(v, 3 * nt, idx, nt);
+    return s;
 }
 
 /* Spatial splits: they happen where boxes overlap, stay within the budget,
@@ -320,14 +293,11 @@ static void test_spatial_splits(void **state)
     assert_true(ib.sah_cost < ia.sah_cost);
     sgrt_accel_destroy(a);
     sgrt_accel_destroy(b);
-    sgrt_accel *bad = NULL;
     sgrt_accel_params p = {0};
     p.split_budget = NAN;
-    assert_int_equal(sgrt_accel_build(s, SGRT_ACCEL_BVH, &p, &bad), SGRT_ERR_INVALID_ARGUMENT);
-    assert_null(bad);
-    assert_non_null(strstr(sgrt_last_error(), "spatial split budget"));
+    sgrt_test_refused(s, SGRT_ACCEL_BVH, &p, "spatial split budget");
     p.split_budget = INFINITY;
-    assert_int_equal(sgrt_accel_build(s, SGRT_ACCEL_BVH, &p, &bad), SGRT_ERR_INVALID_ARGUMENT);
+    sgrt_test_refused(s, SGRT_ACCEL_BVH, &p, "");
     sgrt_scene_destroy(s);
     /* the floor: the default budget cuts it */
     s = floor_scene(1024);
@@ -461,23 +431,17 @@ static void test_errors(void **state)
     (void)state;
     sgrt_scene *s = NULL;
     SGRT_ASSERT_OK(sgrt_scene_builtin("cornell", &s));
-    sgrt_accel *a = NULL;
     sgrt_accel_params p = {0};
     p.resolution = SGRT_BVH_MAX_BINS + 1;
-    assert_int_equal(sgrt_accel_build(s, SGRT_ACCEL_BVH, &p, &a), SGRT_ERR_INVALID_ARGUMENT);
-    assert_null(a);
-    assert_non_null(strstr(sgrt_last_error(), "bins"));
+    sgrt_test_refused(s, SGRT_ACCEL_BVH, &p, "bins");
     p.resolution = 0;
     p.max_depth = SGRT_BVH_DEPTH_LIMIT + 1;
-    assert_int_equal(sgrt_accel_build(s, SGRT_ACCEL_BVH, &p, &a), SGRT_ERR_INVALID_ARGUMENT);
-    assert_non_null(strstr(sgrt_last_error(), "depth"));
+    sgrt_test_refused(s, SGRT_ACCEL_BVH, &p, "depth");
     /* Non-finite input is rejected with the triangle named. */
     s->vertices[3 * s->indices[3 * 5 + 1] + 2] = NAN;
-    assert_int_equal(sgrt_accel_build(s, SGRT_ACCEL_BVH, NULL, &a), SGRT_ERR_INVALID_ARGUMENT);
-    assert_non_null(strstr(sgrt_last_error(), "non-finite"));
+    sgrt_test_refused(s, SGRT_ACCEL_BVH, NULL, "non-finite");
     s->vertices[3 * s->indices[3 * 5 + 1] + 2] = INFINITY;
-    assert_int_equal(sgrt_accel_build(s, SGRT_ACCEL_BVH, NULL, &a), SGRT_ERR_INVALID_ARGUMENT);
-    assert_null(a);
+    sgrt_test_refused(s, SGRT_ACCEL_BVH, NULL, "");
     sgrt_scene_destroy(s);
 }
 

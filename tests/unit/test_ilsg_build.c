@@ -193,30 +193,24 @@ static void test_refused_parameters(void **state)
 {
     (void)state;
     sgrt_scene *s = builtin("cornell");
-    sgrt_accel *a = NULL;
     sgrt_accel_params p = {0};
     p.resolution = SGRT_ILSG_MAX_CLASSES + 1;
-    assert_int_equal(sgrt_accel_build(s, SGRT_ACCEL_ILSG, &p, &a), SGRT_ERR_INVALID_ARGUMENT);
-    assert_null(a);
-    assert_non_null(strstr(sgrt_last_error(), "--res"));
+    sgrt_test_refused(s, SGRT_ACCEL_ILSG, &p, "--res");
     p.resolution = 0;
     p.leaf_size = SGRT_ILSG_MAX_LEAF + 1;
-    assert_int_equal(sgrt_accel_build(s, SGRT_ACCEL_ILSG, &p, &a), SGRT_ERR_INVALID_ARGUMENT);
-    assert_non_null(strstr(sgrt_last_error(), "--leaf"));
+    sgrt_test_refused(s, SGRT_ACCEL_ILSG, &p, "--leaf");
     p.leaf_size = 0;
     p.big_threshold = 0.5f;
-    assert_int_equal(sgrt_accel_build(s, SGRT_ACCEL_ILSG, &p, &a), SGRT_ERR_INVALID_ARGUMENT);
-    assert_non_null(strstr(sgrt_last_error(), "--big"));
+    sgrt_test_refused(s, SGRT_ACCEL_ILSG, &p, "--big");
     p.big_threshold = INFINITY;
-    assert_int_equal(sgrt_accel_build(s, SGRT_ACCEL_ILSG, &p, &a), SGRT_ERR_INVALID_ARGUMENT);
+    sgrt_test_refused(s, SGRT_ACCEL_ILSG, &p, "");
     assert_int_equal(sgrt_build_ilsg(NULL, NULL, NULL), SGRT_ERR_INVALID_ARGUMENT);
     assert_true(sgrt_accel_type_available(SGRT_ACCEL_ILSG));
     sgrt_accel_type t;
     SGRT_ASSERT_OK(sgrt_accel_type_parse("ilsg", &t));
     assert_int_equal(t, SGRT_ACCEL_ILSG);
     s->vertices[0] = NAN;
-    assert_int_equal(sgrt_accel_build(s, SGRT_ACCEL_ILSG, NULL, &a), SGRT_ERR_INVALID_ARGUMENT);
-    assert_non_null(strstr(sgrt_last_error(), "non-finite"));
+    sgrt_test_refused(s, SGRT_ACCEL_ILSG, NULL, "non-finite");
     sgrt_scene_destroy(s);
 }
 
@@ -225,14 +219,7 @@ static void test_refused_parameters(void **state)
 static void test_degenerate(void **state)
 {
     (void)state;
-    sgrt_scene *s = sgrt_scene_alloc("test:point");
-    uint32_t n = 40;
-    s->num_vertices = 1;
-    s->vertices = calloc(3, sizeof(float));
-    s->vertices[0] = 1e7f;
-    s->num_triangles = n;
-    s->indices = calloc((size_t)3 * n, sizeof(uint32_t));
-    s->tri_material = calloc(n, sizeof(uint32_t));
+    sgrt_scene *s = sgrt_test_point_scene(40);
     sgrt_accel *a = NULL;
     SGRT_ASSERT_OK(sgrt_accel_build(s, SGRT_ACCEL_ILSG, NULL, &a));
     check_ilsg(s, a);

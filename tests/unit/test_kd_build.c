@@ -200,20 +200,11 @@ static void test_deterministic_threads(void **state)
  * triangle 0 scaled by 2^-i towards the origin, each cut off on its own. */
 static sgrt_scene *kd_deep_scene(uint32_t n)
 {
-    sgrt_scene *s = sgrt_scene_alloc("test:deep");
-    assert_non_null(s);
-    s->num_vertices = 3 * n;
-    s->num_triangles = n;
-    s->vertices = calloc(9 * (size_t)n, sizeof(float));
-    s->indices = calloc(3 * (size_t)n, sizeof(uint32_t));
-    s->tri_material = calloc(n, sizeof(uint32_t));
-    assert_non_null(s->vertices);
+    sgrt_scene *s = sgrt_test_soup("test:deep", n);
     for (uint32_t i = 0; i < n; ++i) {
         float x = ldexpf(1.0f, -(int)i), w = 0.25f * x;
         float v[9] = {x, 0, 0, x + w, 0, x, x, x, 0.5f * x};
         memcpy(&s->vertices[9 * i], v, sizeof v);
-        for (int k = 0; k < 3; ++k)
-            s->indices[3 * i + k] = 3 * i + (uint32_t)k;
     }
     sgrt_scene_frame_camera(s);
     return s;
@@ -236,9 +227,7 @@ static void test_depth_limit(void **state)
     assert_true(a->info.stack_size >= a->info.max_depth);
     sgrt_accel_destroy(a);
     p.max_depth = 65;
-    sgrt_accel *bad = NULL;
-    assert_int_equal(sgrt_accel_build(s, SGRT_ACCEL_KD, &p, &bad), SGRT_ERR_INVALID_ARGUMENT);
-    assert_null(bad);
+    sgrt_test_refused(s, SGRT_ACCEL_KD, &p, "");
     sgrt_scene_destroy(s);
 }
 
@@ -247,12 +236,9 @@ static void test_non_finite_rejected(void **state)
     (void)state;
     sgrt_scene *s = builtin("cornell");
     s->vertices[4] = NAN;
-    sgrt_accel *a = NULL;
-    assert_int_equal(sgrt_accel_build(s, SGRT_ACCEL_KD, NULL, &a), SGRT_ERR_INVALID_ARGUMENT);
-    assert_null(a);
-    assert_non_null(strstr(sgrt_last_error(), "non-finite"));
+    sgrt_test_refused(s, SGRT_ACCEL_KD, NULL, "non-finite");
     s->vertices[4] = INFINITY;
-    assert_int_equal(sgrt_accel_build(s, SGRT_ACCEL_KD, NULL, &a), SGRT_ERR_INVALID_ARGUMENT);
+    sgrt_test_refused(s, SGRT_ACCEL_KD, NULL, "");
     sgrt_scene_destroy(s);
 }
 
@@ -283,25 +269,15 @@ static void test_flat_and_point(void **state)
 static sgrt_scene *kd_lattice_scene(void)
 {
     const uint32_t layers = 65, side = 4, n = layers * side * side * 2;
-    sgrt_scene *s = sgrt_scene_alloc("test:lattice");
-    assert_non_null(s);
-    s->num_vertices = 3 * n;
-    s->num_triangles = n;
-    s->vertices = calloc(9 * (size_t)n, sizeof(float));
-    s->indices = calloc(3 * (size_t)n, sizeof(uint32_t));
-    s->tri_material = calloc(n, sizeof(uint32_t));
-    assert_non_null(s->vertices);
+    sgrt_scene *s = sgrt_test_soup("test:lattice", n);
     uint32_t t = 0;
     for (uint32_t z = 0; z < layers; ++z)
         for (uint32_t y = 0; y < side; ++y)
             for (uint32_t x = 0; x < side; ++x) {
                 float X = (float)x, Y = (float)y, Z = (float)z;
                 float q[2][9] = {{X, Y, Z, X + 1, Y, Z, X + 1, Y + 1, Z}, {X, Y, Z, X + 1, Y + 1, Z, X, Y + 1, Z}};
-                for (int h = 0; h < 2; ++h, ++t) {
+                for (int h = 0; h < 2; ++h, ++t)
                     memcpy(&s->vertices[9 * (size_t)t], q[h], sizeof q[h]);
-                    for (int k = 0; k < 3; ++k)
-                        s->indices[3 * t + k] = 3 * t + (uint32_t)k;
-                }
             }
     sgrt_scene_frame_camera(s);
     return s;

@@ -259,27 +259,23 @@ static void test_refused_parameters(void **state)
 {
     (void)state;
     sgrt_scene *s = builtin("cornell");
-    sgrt_accel *a = NULL;
     sgrt_accel_params p = {0};
     p.resolution = 33;
-    assert_int_equal(sgrt_accel_build(s, SGRT_ACCEL_LSG, &p, &a), SGRT_ERR_INVALID_ARGUMENT);
-    assert_null(a);
+    sgrt_test_refused(s, SGRT_ACCEL_LSG, &p, "");
     p.resolution = 1;
-    assert_int_equal(sgrt_accel_build(s, SGRT_ACCEL_LSG_SAH, &p, &a), SGRT_ERR_INVALID_ARGUMENT);
+    sgrt_test_refused(s, SGRT_ACCEL_LSG_SAH, &p, "");
     p.resolution = 4;
     p.max_depth = SG_MAX_DEPTH + 1;
-    assert_int_equal(sgrt_accel_build(s, SGRT_ACCEL_LSG, &p, &a), SGRT_ERR_INVALID_ARGUMENT);
+    sgrt_test_refused(s, SGRT_ACCEL_LSG, &p, "");
     p.max_depth = 0;
     p.big_threshold = INFINITY;
-    assert_int_equal(sgrt_accel_build(s, SGRT_ACCEL_LSG, &p, &a), SGRT_ERR_INVALID_ARGUMENT);
-    assert_non_null(strstr(sgrt_last_error(), "--big"));
+    sgrt_test_refused(s, SGRT_ACCEL_LSG, &p, "--big");
     assert_int_equal(sgrt_build_lsg(NULL, NULL, NULL), SGRT_ERR_INVALID_ARGUMENT);
     assert_true(sgrt_accel_type_available(SGRT_ACCEL_LSG));
     assert_true(sgrt_accel_type_available(SGRT_ACCEL_LSG_SAH));
     /* non-finite input is rejected with a clear error */
     s->vertices[0] = NAN;
-    assert_int_equal(sgrt_accel_build(s, SGRT_ACCEL_LSG, NULL, &a), SGRT_ERR_INVALID_ARGUMENT);
-    assert_non_null(strstr(sgrt_last_error(), "non-finite"));
+    sgrt_test_refused(s, SGRT_ACCEL_LSG, NULL, "non-finite");
     sgrt_scene_destroy(s);
 }
 
@@ -333,14 +329,7 @@ static void test_deepest_tree(void **state)
 static void test_one_point(void **state)
 {
     (void)state;
-    sgrt_scene *s = sgrt_scene_alloc("test:point");
-    uint32_t n = 40;
-    s->num_vertices = 1;
-    s->vertices = calloc(3, sizeof(float));
-    s->vertices[0] = 1e7f;
-    s->num_triangles = n;
-    s->indices = calloc((size_t)3 * n, sizeof(uint32_t));
-    s->tri_material = calloc(n, sizeof(uint32_t));
+    sgrt_scene *s = sgrt_test_point_scene(40);
     for (int sah = 0; sah < 2; ++sah) {
         sgrt_accel *a = NULL;
         SGRT_ASSERT_OK(sgrt_accel_build(s, sah ? SGRT_ACCEL_LSG_SAH : SGRT_ACCEL_LSG, NULL, &a));

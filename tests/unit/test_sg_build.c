@@ -155,23 +155,9 @@ static void check_tree(const sgrt_scene *s, const sgrt_accel *acc)
     /* every primitive reachable from every cell containing a point of it */
     uint64_t seed = 12345;
     for (uint32_t t = 0; t < s->num_triangles; ++t) {
-        const float *v[3];
-        for (int k = 0; k < 3; ++k)
-            v[k] = &s->vertices[3 * (size_t)s->indices[3 * (size_t)t + k]];
         for (int q = 0; q < 7; ++q) {
-            double b1, b2;
-            if (q < 3) {
-                b1 = q == 1, b2 = q == 2; /* the vertices */
-            } else if (q == 3) {
-                b1 = b2 = 1.0 / 3.0;
-            } else {
-                b1 = sgrt_test_rand(&seed), b2 = sgrt_test_rand(&seed);
-                if (b1 + b2 > 1.0)
-                    b1 = 1.0 - b1, b2 = 1.0 - b2;
-            }
             double p[3];
-            for (int k = 0; k < 3; ++k)
-                p[k] = (1.0 - b1 - b2) * v[0][k] + b1 * v[1][k] + b2 * v[2][k];
+            sgrt_test_triangle_point(s, t, q, &seed, p);
             find_point(&w, 0, p, t);
         }
     }
@@ -262,14 +248,12 @@ static void test_refused(void **state)
     sgrt_accel *a = NULL;
     sgrt_accel_params p = {0};
     p.resolution = 33;
-    assert_int_equal(sgrt_accel_build(s, SGRT_ACCEL_SG, &p, &a), SGRT_ERR_INVALID_ARGUMENT);
-    assert_non_null(strstr(sgrt_last_error(), "resolution"));
+    sgrt_test_refused(s, SGRT_ACCEL_SG, &p, "resolution");
     p.resolution = 1;
-    assert_int_equal(sgrt_accel_build(s, SGRT_ACCEL_SG_SAH, &p, &a), SGRT_ERR_INVALID_ARGUMENT);
+    sgrt_test_refused(s, SGRT_ACCEL_SG_SAH, &p, "");
     p.resolution = 8;
     p.max_depth = 65;
-    assert_int_equal(sgrt_accel_build(s, SGRT_ACCEL_SG, &p, &a), SGRT_ERR_INVALID_ARGUMENT);
-    assert_non_null(strstr(sgrt_last_error(), "depth"));
+    sgrt_test_refused(s, SGRT_ACCEL_SG, &p, "depth");
     assert_null(a);
     assert_int_equal(sgrt_build_sg(NULL, NULL, NULL), SGRT_ERR_INVALID_ARGUMENT);
     assert_true(sgrt_accel_type_available(SGRT_ACCEL_SG));

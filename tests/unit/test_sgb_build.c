@@ -198,23 +198,9 @@ static void check_tree(const sgrt_scene *s, const sgrt_accel *a)
     assert_int_equal(w.max_stack ? w.max_stack : 1, a->info.stack_size);
     uint64_t seed = 4321;
     for (uint32_t t = 0; t < s->num_triangles && !sgrt_sg_is_leaf(w.nodes[0]); ++t) {
-        const float *v[3];
-        for (int k = 0; k < 3; ++k)
-            v[k] = &s->vertices[3 * (size_t)s->indices[3 * (size_t)t + k]];
         for (int q = 0; q < 7; ++q) {
-            double b1, b2;
-            if (q < 3) {
-                b1 = q == 1, b2 = q == 2;
-            } else if (q == 3) {
-                b1 = b2 = 1.0 / 3.0;
-            } else {
-                b1 = sgrt_test_rand(&seed), b2 = sgrt_test_rand(&seed);
-                if (b1 + b2 > 1.0)
-                    b1 = 1.0 - b1, b2 = 1.0 - b2;
-            }
             double p[3];
-            for (int k = 0; k < 3; ++k)
-                p[k] = (1.0 - b1 - b2) * v[0][k] + b1 * v[1][k] + b2 * v[2][k];
+            sgrt_test_triangle_point(s, t, q, &seed, p);
             find_point(&w, 0, p, t);
         }
     }
