@@ -487,6 +487,20 @@ void sgrt_test_packet_equals_single(sgrt_context *ctx, const sgrt_scene *scene, 
     sgrt_device_scene_destroy(ds);
 }
 
+void sgrt_test_load_fails(const char *path, sgrt_status want, const char *a, const char *b)
+{
+    sgrt_scene *s = (sgrt_scene *)1;
+    sgrt_status st = sgrt_scene_load(path, NULL, &s);
+    const char *msg = sgrt_last_error();
+    if (st != want)
+        fail_msg("%s: expected %s, got %s: %s", path, sgrt_status_name(want), sgrt_status_name(st), msg);
+    assert_null(s);
+    if (a && !strstr(msg, a))
+        fail_msg("message '%s' lacks '%s'", msg, a);
+    if (b && !strstr(msg, b))
+        fail_msg("message '%s' lacks '%s'", msg, b);
+}
+
 sgrt_scene *sgrt_test_soup(const char *name, uint32_t nt)
 {
     sgrt_scene *s = sgrt_scene_alloc(name);

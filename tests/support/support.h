@@ -74,6 +74,9 @@ sgrt_status sgrt_test_program_options(const sgrt_context *ctx, const sgrt_accel 
 /** Uniform random float in [0, 1) from a 64-bit state (splitmix64). */
 float sgrt_test_rand(uint64_t *state);
 
+/** Loading path (default options) fails with status want, leaves no
+ *  scene, and the message contains a and b (each may be NULL). */
+void sgrt_test_load_fails(const char *path, sgrt_status want, const char *a, const char *b);
 /** A triangle soup for builder tests: nt triangles of three own vertices
  *  each (triangle t: vertices 3t .. 3t + 2, all at the origin until the
  *  caller sets s->vertices[9 t ...]), material 0. Caller destroys. */

@@ -9,20 +9,6 @@
 #include "support.h"
 #include "scene/scene.h"
 
-static void expect_fail(const char *path, sgrt_status want, const char *a, const char *b)
-{
-    sgrt_scene *s = (sgrt_scene *)1;
-    sgrt_status st = sgrt_scene_load(path, NULL, &s);
-    const char *msg = sgrt_last_error();
-    if (st != want)
-        fail_msg("%s: expected %s, got %s: %s", path, sgrt_status_name(want), sgrt_status_name(st), msg);
-    assert_null(s);
-    if (a && !strstr(msg, a))
-        fail_msg("message '%s' lacks '%s'", msg, a);
-    if (b && !strstr(msg, b))
-        fail_msg("message '%s' lacks '%s'", msg, b);
-}
-
 static const char *tri_obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
 
 static void test_full(void **state)
@@ -87,7 +73,7 @@ static void test_search_path(void **state)
     const char *p = sgrt_test_write_text("scenes/s.json", "{\"mesh\": \"sub/found.obj\"}");
     /* Not found without the search path: message lists the places tried. */
     unsetenv("SGRT_SCENE_PATH");
-    expect_fail(p, SGRT_ERR_IO, "s.json", "sub/found.obj' not found; tried:");
+    sgrt_test_load_fails(p, SGRT_ERR_IO, "s.json", "sub/found.obj' not found; tried:");
     char env[700];
     snprintf(env, sizeof env, "/nonexistent:%s", dir);
     setenv("SGRT_SCENE_PATH", env, 1);
@@ -113,12 +99,12 @@ static void test_search_path(void **state)
 static void test_malformed(void **state)
 {
     (void)state;
-    expect_fail(sgrt_test_write_text("bad1.json", "{\n  \"mesh\": \"tri.obj\",\n  \"width\": 10,,\n}"), SGRT_ERR_PARSE,
+    sgrt_test_load_fails(sgrt_test_write_text("bad1.json", "{\n  \"mesh\": \"tri.obj\",\n  \"width\": 10,,\n}"), SGRT_ERR_PARSE,
                 "bad1.json:3:", "malformed JSON");
-    expect_fail(sgrt_test_write_text("bad2.json", ""), SGRT_ERR_PARSE, "bad2.json:1:1", NULL);
-    expect_fail(sgrt_test_write_text("bad3.json", "{\"mesh\": \"tri.obj\"\n\n  \"x\" }"), SGRT_ERR_PARSE,
+    sgrt_test_load_fails(sgrt_test_write_text("bad2.json", ""), SGRT_ERR_PARSE, "bad2.json:1:1", NULL);
+    sgrt_test_load_fails(sgrt_test_write_text("bad3.json", "{\"mesh\": \"tri.obj\"\n\n  \"x\" }"), SGRT_ERR_PARSE,
                 "bad3.json:3:", NULL);
-    expect_fail(sgrt_test_write_text("bad4.json", "[1, 2]"), SGRT_ERR_PARSE, "bad4.json", "JSON object");
+    sgrt_test_load_fails(sgrt_test_write_text("bad4.json", "[1, 2]"), SGRT_ERR_PARSE, "bad4.json", "JSON object");
 }
 
 static void test_fields(void **state)
@@ -164,11 +150,11 @@ static void test_fields(void **state)
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         char name[32];
         snprintf(name, sizeof name, "f%zu.json", i);
-        expect_fail(sgrt_test_write_text(name, cases[i].json), cases[i].st, name, cases[i].msg);
+        sgrt_test_load_fails(sgrt_test_write_text(name, cases[i].json), cases[i].st, name, cases[i].msg);
     }
     /* A mesh error inside a scene names both files. */
     sgrt_test_write_text("badmesh.obj", "v 0 0 0\nf 1 2 3\n");
-    expect_fail(sgrt_test_write_text("bm.json", "{\"mesh\": \"badmesh.obj\"}"), SGRT_ERR_PARSE, "bm.json",
+    sgrt_test_load_fails(sgrt_test_write_text("bm.json", "{\"mesh\": \"badmesh.obj\"}"), SGRT_ERR_PARSE, "bm.json",
                 "badmesh.obj:2");
 }
 

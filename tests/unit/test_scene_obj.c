@@ -8,21 +8,6 @@
 #include "support.h"
 #include "scene/scene.h"
 
-/* Load path; expect failure with status st and message containing a and b. */
-static void expect_fail(const char *path, sgrt_status want, const char *a, const char *b)
-{
-    sgrt_scene *s = (sgrt_scene *)1;
-    sgrt_status st = sgrt_scene_load(path, NULL, &s);
-    const char *msg = sgrt_last_error();
-    if (st != want)
-        fail_msg("%s: expected %s, got %s: %s", path, sgrt_status_name(want), sgrt_status_name(st), msg);
-    assert_null(s);
-    if (a && !strstr(msg, a))
-        fail_msg("message '%s' lacks '%s'", msg, a);
-    if (b && !strstr(msg, b))
-        fail_msg("message '%s' lacks '%s'", msg, b);
-}
-
 static sgrt_scene *load_ok(const char *path)
 {
     sgrt_scene *s = NULL;
@@ -170,7 +155,7 @@ static void test_gzip(void **state)
     snprintf(cmd, sizeof cmd, "gzip -c '%s' | head -c 20000 > '%s.cut.obj.gz'", bp, bp);
     assert_int_equal(sgrt_test_run(cmd, out, sizeof out), 0);
     snprintf(gz, sizeof gz, "%s.cut.obj.gz", bp);
-    expect_fail(gz, SGRT_ERR_IO, "big.obj.cut.obj.gz", "truncated");
+    sgrt_test_load_fails(gz, SGRT_ERR_IO, "big.obj.cut.obj.gz", "truncated");
 }
 
 static void test_degenerate_legal(void **state)
@@ -188,13 +173,13 @@ static void test_degenerate_legal(void **state)
 static void test_bad_coordinates(void **state)
 {
     (void)state;
-    expect_fail(sgrt_test_write_text("nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n"), SGRT_ERR_PARSE,
+    sgrt_test_load_fails(sgrt_test_write_text("nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n"), SGRT_ERR_PARSE,
                 "nan.obj:2", "not finite");
-    expect_fail(sgrt_test_write_text("inf.obj", "v 0 0 0\nv 0 0 0\nv 0 0 0\nv 1e39 0 0\nf 1 2 3\n"),
+    sgrt_test_load_fails(sgrt_test_write_text("inf.obj", "v 0 0 0\nv 0 0 0\nv 0 0 0\nv 1e39 0 0\nf 1 2 3\n"),
                 SGRT_ERR_PARSE, "inf.obj:4", "not finite");
-    expect_fail(sgrt_test_write_text("inf2.obj", "v 0 -inf 0\n"), SGRT_ERR_PARSE, "inf2.obj:1", "not finite");
-    expect_fail(sgrt_test_write_text("few.obj", "\n\nv 0 0\n"), SGRT_ERR_PARSE, "few.obj:3", "3 coordinates");
-    expect_fail(sgrt_test_write_text("badnum.obj", "v 0 0 0\nv 1.0.0 0 0\n"), SGRT_ERR_PARSE, "badnum.obj:2",
+    sgrt_test_load_fails(sgrt_test_write_text("inf2.obj", "v 0 -inf 0\n"), SGRT_ERR_PARSE, "inf2.obj:1", "not finite");
+    sgrt_test_load_fails(sgrt_test_write_text("few.obj", "\n\nv 0 0\n"), SGRT_ERR_PARSE, "few.obj:3", "3 coordinates");
+    sgrt_test_load_fails(sgrt_test_write_text("badnum.obj", "v 0 0 0\nv 1.0.0 0 0\n"), SGRT_ERR_PARSE, "badnum.obj:2",
                 "bad number");
 }
 
@@ -204,61 +189,61 @@ static void test_bad_indices(void **state)
     const char *v3 = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
     char buf[256];
     snprintf(buf, sizeof buf, "%sf 1 0 2\n", v3);
-    expect_fail(sgrt_test_write_text("zero.obj", buf), SGRT_ERR_PARSE, "zero.obj:4", "index 0");
+    sgrt_test_load_fails(sgrt_test_write_text("zero.obj", buf), SGRT_ERR_PARSE, "zero.obj:4", "index 0");
     snprintf(buf, sizeof buf, "%s# c\nf 1 2 9\n", v3);
-    expect_fail(sgrt_test_write_text("pos.obj", buf), SGRT_ERR_PARSE, "pos.obj:5", "out of range");
+    sgrt_test_load_fails(sgrt_test_write_text("pos.obj", buf), SGRT_ERR_PARSE, "pos.obj:5", "out of range");
     snprintf(buf, sizeof buf, "%sf -1 -2 -4\n", v3);
-    expect_fail(sgrt_test_write_text("neg.obj", buf), SGRT_ERR_PARSE, "neg.obj:4", "-4 out of range");
+    sgrt_test_load_fails(sgrt_test_write_text("neg.obj", buf), SGRT_ERR_PARSE, "neg.obj:4", "-4 out of range");
     snprintf(buf, sizeof buf, "%sf 1 2\n", v3);
-    expect_fail(sgrt_test_write_text("two.obj", buf), SGRT_ERR_PARSE, "two.obj:4", "at least 3");
+    sgrt_test_load_fails(sgrt_test_write_text("two.obj", buf), SGRT_ERR_PARSE, "two.obj:4", "at least 3");
     snprintf(buf, sizeof buf, "%sf 1/1 2/1 3/1\n", v3);
-    expect_fail(sgrt_test_write_text("vt.obj", buf), SGRT_ERR_PARSE, "vt.obj:4", "texture coordinate");
+    sgrt_test_load_fails(sgrt_test_write_text("vt.obj", buf), SGRT_ERR_PARSE, "vt.obj:4", "texture coordinate");
     snprintf(buf, sizeof buf, "%sf 1 2 3x\n", v3);
-    expect_fail(sgrt_test_write_text("junk.obj", buf), SGRT_ERR_PARSE, "junk.obj:4", "malformed");
+    sgrt_test_load_fails(sgrt_test_write_text("junk.obj", buf), SGRT_ERR_PARSE, "junk.obj:4", "malformed");
     snprintf(buf, sizeof buf, "%sf 1 2 99999999999999999999999\n", v3);
-    expect_fail(sgrt_test_write_text("huge.obj", buf), SGRT_ERR_PARSE, "huge.obj:4", NULL);
+    sgrt_test_load_fails(sgrt_test_write_text("huge.obj", buf), SGRT_ERR_PARSE, "huge.obj:4", NULL);
 }
 
 static void test_garbage(void **state)
 {
     (void)state;
     static const char bytes[] = "v 0 0 0\nv 1 0 0\nv 0 1 0\n\x01\x02\xff\xfe garbage\nf 1 2 3\n";
-    expect_fail(sgrt_test_write_file("garb.obj", bytes, sizeof bytes - 1), SGRT_ERR_PARSE, "garb.obj:4", "byte");
+    sgrt_test_load_fails(sgrt_test_write_file("garb.obj", bytes, sizeof bytes - 1), SGRT_ERR_PARSE, "garb.obj:4", "byte");
     static const char bytes2[] = "v 0 0 0\nv 1 0\x00 0\n";
-    expect_fail(sgrt_test_write_file("garb2.obj", bytes2, sizeof bytes2 - 1), SGRT_ERR_PARSE, "garb2.obj:2", NULL);
+    sgrt_test_load_fails(sgrt_test_write_file("garb2.obj", bytes2, sizeof bytes2 - 1), SGRT_ERR_PARSE, "garb2.obj:2", NULL);
     static const char bytes3[] = "v 0 0 0\n\x89PNG\r\n";
-    expect_fail(sgrt_test_write_file("garb3.obj", bytes3, sizeof bytes3 - 1), SGRT_ERR_PARSE, "garb3.obj:2", NULL);
-    expect_fail(sgrt_test_write_text("unk.obj", "v 0 0 0\nfoo 1 2\n"), SGRT_ERR_PARSE, "unk.obj:2", "unknown statement");
+    sgrt_test_load_fails(sgrt_test_write_file("garb3.obj", bytes3, sizeof bytes3 - 1), SGRT_ERR_PARSE, "garb3.obj:2", NULL);
+    sgrt_test_load_fails(sgrt_test_write_text("unk.obj", "v 0 0 0\nfoo 1 2\n"), SGRT_ERR_PARSE, "unk.obj:2", "unknown statement");
 }
 
 static void test_bad_materials(void **state)
 {
     (void)state;
-    expect_fail(sgrt_test_write_text("nomtl.obj", "# x\nmtllib missing.mtl\nv 0 0 0\n"), SGRT_ERR_IO,
+    sgrt_test_load_fails(sgrt_test_write_text("nomtl.obj", "# x\nmtllib missing.mtl\nv 0 0 0\n"), SGRT_ERR_IO,
                 "nomtl.obj:2", "missing.mtl");
     sgrt_test_write_text("ok.mtl", "newmtl a\nKd 1 1 1\n");
-    expect_fail(sgrt_test_write_text("unkm.obj", "mtllib ok.mtl\nv 0 0 0\nusemtl b\n"), SGRT_ERR_PARSE,
+    sgrt_test_load_fails(sgrt_test_write_text("unkm.obj", "mtllib ok.mtl\nv 0 0 0\nusemtl b\n"), SGRT_ERR_PARSE,
                 "unkm.obj:3", "unknown material 'b'");
-    expect_fail(sgrt_test_write_text("nolib.obj", "usemtl b\n"), SGRT_ERR_PARSE, "nolib.obj:1", "unknown material");
+    sgrt_test_load_fails(sgrt_test_write_text("nolib.obj", "usemtl b\n"), SGRT_ERR_PARSE, "nolib.obj:1", "unknown material");
     sgrt_test_write_text("nan.mtl", "newmtl a\n\nKd nan 1 1\n");
-    expect_fail(sgrt_test_write_text("nanm.obj", "mtllib nan.mtl\n"), SGRT_ERR_PARSE, "nan.mtl:3", "non-finite");
+    sgrt_test_load_fails(sgrt_test_write_text("nanm.obj", "mtllib nan.mtl\n"), SGRT_ERR_PARSE, "nan.mtl:3", "non-finite");
     sgrt_test_write_text("early.mtl", "Kd 1 1 1\n");
-    expect_fail(sgrt_test_write_text("early.obj", "mtllib early.mtl\n"), SGRT_ERR_PARSE, "early.mtl:1", "newmtl");
+    sgrt_test_load_fails(sgrt_test_write_text("early.obj", "mtllib early.mtl\n"), SGRT_ERR_PARSE, "early.mtl:1", "newmtl");
     sgrt_test_write_text("two.mtl", "newmtl a\nKe 1 1\n");
-    expect_fail(sgrt_test_write_text("twom.obj", "mtllib two.mtl\n"), SGRT_ERR_PARSE, "two.mtl:2", "Ke");
+    sgrt_test_load_fails(sgrt_test_write_text("twom.obj", "mtllib two.mtl\n"), SGRT_ERR_PARSE, "two.mtl:2", "Ke");
 }
 
 static void test_unreadable(void **state)
 {
     (void)state;
-    expect_fail("/nonexistent/dir/x.obj", SGRT_ERR_IO, "/nonexistent/dir/x.obj", "No such file");
-    expect_fail(sgrt_test_tmpdir(), SGRT_ERR_UNSUPPORTED, NULL, "unknown scene format");
+    sgrt_test_load_fails("/nonexistent/dir/x.obj", SGRT_ERR_IO, "/nonexistent/dir/x.obj", "No such file");
+    sgrt_test_load_fails(sgrt_test_tmpdir(), SGRT_ERR_UNSUPPORTED, NULL, "unknown scene format");
     char dir[600];
     snprintf(dir, sizeof dir, "%s/adir.obj", sgrt_test_tmpdir());
     char cmd[700], out[64];
     snprintf(cmd, sizeof cmd, "mkdir -p '%s'", dir);
     assert_int_equal(sgrt_test_run(cmd, out, sizeof out), 0);
-    expect_fail(dir, SGRT_ERR_IO, "adir.obj", "not a regular file");
+    sgrt_test_load_fails(dir, SGRT_ERR_IO, "adir.obj", "not a regular file");
     sgrt_scene *s = (sgrt_scene *)1;
     assert_int_equal(sgrt_scene_load(NULL, NULL, &s), SGRT_ERR_INVALID_ARGUMENT);
     assert_null(s);

@@ -8,20 +8,6 @@
 #include "support.h"
 #include "scene/scene.h"
 
-static void expect_fail(const char *path, sgrt_status want, const char *a, const char *b)
-{
-    sgrt_scene *s = (sgrt_scene *)1;
-    sgrt_status st = sgrt_scene_load(path, NULL, &s);
-    const char *msg = sgrt_last_error();
-    if (st != want)
-        fail_msg("%s: expected %s, got %s: %s", path, sgrt_status_name(want), sgrt_status_name(st), msg);
-    assert_null(s);
-    if (a && !strstr(msg, a))
-        fail_msg("message '%s' lacks '%s'", msg, a);
-    if (b && !strstr(msg, b))
-        fail_msg("message '%s' lacks '%s'", msg, b);
-}
-
 static void test_ascii(void **state)
 {
     (void)state;
@@ -135,32 +121,32 @@ static void test_binary_bad(void **state)
     /* The bad index is the last 4 bytes. */
     char off[64];
     snprintf(off, sizeof off, "byte offset %zu", b.n - 4);
-    expect_fail(sgrt_test_write_file("bi.ply", b.d, b.n), SGRT_ERR_PARSE, off, "out of range");
+    sgrt_test_load_fails(sgrt_test_write_file("bi.ply", b.d, b.n), SGRT_ERR_PARSE, off, "out of range");
     binary_ply(&b, 0);
     /* Truncated in the middle of the vertices: vertex record is 37 bytes. */
     size_t cut = header + 37 + 20;
-    expect_fail(sgrt_test_write_file("bt.ply", b.d, cut), SGRT_ERR_PARSE, "bt.ply: byte offset", "truncated");
-    expect_fail(sgrt_test_write_file("bt2.ply", b.d, b.n - 1), SGRT_ERR_PARSE, "bt2.ply: byte offset", "truncated");
+    sgrt_test_load_fails(sgrt_test_write_file("bt.ply", b.d, cut), SGRT_ERR_PARSE, "bt.ply: byte offset", "truncated");
+    sgrt_test_load_fails(sgrt_test_write_file("bt2.ply", b.d, b.n - 1), SGRT_ERR_PARSE, "bt2.ply: byte offset", "truncated");
     /* NaN coordinate. */
     binary_ply(&b, 0);
     double nan = strtod("nan", NULL);
     memcpy(b.d + header + 37, &nan, 8);
     snprintf(off, sizeof off, "byte offset %zu", header + 37);
-    expect_fail(sgrt_test_write_file("bn.ply", b.d, b.n), SGRT_ERR_PARSE, off, "not finite");
+    sgrt_test_load_fails(sgrt_test_write_file("bn.ply", b.d, b.n), SGRT_ERR_PARSE, off, "not finite");
 }
 
 static void test_header_errors(void **state)
 {
     (void)state;
-    expect_fail(sgrt_test_write_text("magic.ply", "plx\nformat ascii 1.0\nend_header\n"), SGRT_ERR_PARSE, "magic.ply",
+    sgrt_test_load_fails(sgrt_test_write_text("magic.ply", "plx\nformat ascii 1.0\nend_header\n"), SGRT_ERR_PARSE, "magic.ply",
                 "not a PLY file");
-    expect_fail(sgrt_test_write_text("be.ply", "ply\nformat binary_big_endian 1.0\nelement vertex 0\nend_header\n"),
+    sgrt_test_load_fails(sgrt_test_write_text("be.ply", "ply\nformat binary_big_endian 1.0\nelement vertex 0\nend_header\n"),
                 SGRT_ERR_UNSUPPORTED, "be.ply:2", "big_endian");
-    expect_fail(sgrt_test_write_text("nh.ply", "ply\nformat ascii 1.0\nelement vertex 0\n"), SGRT_ERR_PARSE,
+    sgrt_test_load_fails(sgrt_test_write_text("nh.ply", "ply\nformat ascii 1.0\nelement vertex 0\n"), SGRT_ERR_PARSE,
                 "nh.ply", "end_header");
-    expect_fail(sgrt_test_write_text("ty.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty flt x\nend_header\n"),
+    sgrt_test_load_fails(sgrt_test_write_text("ty.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty flt x\nend_header\n"),
                 SGRT_ERR_PARSE, "ty.ply:4", "unknown property type");
-    expect_fail(sgrt_test_write_text("nz.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
+    sgrt_test_load_fails(sgrt_test_write_text("nz.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
                                                "property float y\nend_header\n0 0\n"),
                 SGRT_ERR_PARSE, "nz.ply:3", "'z'");
 }
@@ -170,19 +156,21 @@ static void test_ascii_errors(void **state)
     (void)state;
     const char *h = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
                     "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+    static const struct {
+        const char *body, *name, *where, *msg;
+    } cases[] = {
+        {"0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n", "ai.ply", "ai.ply:13", "out of range"},
+        {"0 0 0\n1 0 0\n0 1 0\n3 0 1 -1\n", "an.ply", "an.ply:13", "out of range"},
+        {"0 0 0\n1 0 0\n", "at.ply", "at.ply", "file ends"},
+        {"0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n", "anan.ply", "anan.ply:11", "not finite"},
+        {"0 0 0\n1 0 0\n0 1 0\n2 0 1\n", "a2.ply", "a2.ply:13", "at least 3"},
+        {"0 0 0\n1 x 0\n0 1 0\n3 0 1 2\n", "ax.ply", "ax.ply:11", "bad float"},
+    };
     char buf[1024];
-    snprintf(buf, sizeof buf, "%s0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n", h);
-    expect_fail(sgrt_test_write_text("ai.ply", buf), SGRT_ERR_PARSE, "ai.ply:13", "out of range");
-    snprintf(buf, sizeof buf, "%s0 0 0\n1 0 0\n0 1 0\n3 0 1 -1\n", h);
-    expect_fail(sgrt_test_write_text("an.ply", buf), SGRT_ERR_PARSE, "an.ply:13", "out of range");
-    snprintf(buf, sizeof buf, "%s0 0 0\n1 0 0\n", h);
-    expect_fail(sgrt_test_write_text("at.ply", buf), SGRT_ERR_PARSE, "at.ply", "file ends");
-    snprintf(buf, sizeof buf, "%s0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n", h);
-    expect_fail(sgrt_test_write_text("anan.ply", buf), SGRT_ERR_PARSE, "anan.ply:11", "not finite");
-    snprintf(buf, sizeof buf, "%s0 0 0\n1 0 0\n0 1 0\n2 0 1\n", h);
-    expect_fail(sgrt_test_write_text("a2.ply", buf), SGRT_ERR_PARSE, "a2.ply:13", "at least 3");
-    snprintf(buf, sizeof buf, "%s0 0 0\n1 x 0\n0 1 0\n3 0 1 2\n", h);
-    expect_fail(sgrt_test_write_text("ax.ply", buf), SGRT_ERR_PARSE, "ax.ply:11", "bad float");
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; ++i) {
+        snprintf(buf, sizeof buf, "%s%s", h, cases[i].body);
+        sgrt_test_load_fails(sgrt_test_write_text(cases[i].name, buf), SGRT_ERR_PARSE, cases[i].where, cases[i].msg);
+    }
 }
 
 int main(void)
