@@ -16,7 +16,9 @@
  *   void sgrt_accel_closest_packet(sgrt_kpacket *p, tris, num_triangles
  *                                  SGRT_ACCEL_KERNEL_PARAMS, sgrt_kpacket_hit *h SGRT_CTR_PARAM)
  *   void sgrt_accel_any_packet(...same...)   (h->prim != SGRT_NO_HIT: occluded)
- * Ties between equal t keep the first found; tests compare t, not ids, there. */
+ * Ties between equal t keep the first found; tests compare t, not ids, there.
+ * A structure writes the four through SGRT_ACCEL_ENTRY_POINTS (packet.h)
+ * from its two traversals. */
 #ifndef SGRT_K_ACCEL_BRUTE_H
 #define SGRT_K_ACCEL_BRUTE_H
 
@@ -35,20 +37,6 @@ SGRT_DEVICE int sgrt_brute_trace(sgrt_kray *ray, __global const sgrt_triangle *t
             return 1;
     }
     return hit->prim != SGRT_NO_HIT;
-}
-
-SGRT_DEVICE void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                                    uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                                    sgrt_hit *hit SGRT_CTR_PARAM)
-{
-    sgrt_brute_trace(ray, tris, num_triangles, hit, 0 SGRT_CTR_ARG);
-}
-
-SGRT_DEVICE int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                               uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                               sgrt_hit *hit SGRT_CTR_PARAM)
-{
-    return sgrt_brute_trace(ray, tris, num_triangles, hit, 1 SGRT_CTR_ARG);
 }
 
 #define SGRT_ACCEL_HAS_PACKET 1
@@ -70,18 +58,7 @@ SGRT_DEVICE void sgrt_brute_trace16(sgrt_kpacket *p, __global const sgrt_triangl
     }
 }
 
-SGRT_DEVICE void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                           uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                                           sgrt_kpacket_hit *h SGRT_CTR_PARAM)
-{
-    sgrt_brute_trace16(p, tris, num_triangles, h, 0 SGRT_CTR_ARG);
-}
-
-SGRT_DEVICE void sgrt_accel_any_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                       uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                                       sgrt_kpacket_hit *h SGRT_CTR_PARAM)
-{
-    sgrt_brute_trace16(p, tris, num_triangles, h, 1 SGRT_CTR_ARG);
-}
+#define SGRT_BRUTE_ARGS , num_triangles
+SGRT_ACCEL_ENTRY_POINTS(sgrt_brute_trace, sgrt_brute_trace16, SGRT_BRUTE_ARGS)
 
 #endif

@@ -218,18 +218,6 @@ SGRT_DEVICE int sgrt_bvh_trace(sgrt_kray *ray, __global const sgrt_triangle *tri
     }
 }
 
-SGRT_DEVICE void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                                    uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
-{
-    sgrt_bvh_trace(ray, tris, bvh_nodes, SGRT_BVH_INDICES, hit, 0 SGRT_CTR_ARG);
-}
-
-SGRT_DEVICE int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                               uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
-{
-    return sgrt_bvh_trace(ray, tris, bvh_nodes, SGRT_BVH_INDICES, hit, 1 SGRT_CTR_ARG);
-}
-
 /* ---- packets: 16 rays per work-item (docs/design.md §4) ----------------- *
  * One shared stack of (node words, lane mask, the lanes' entry distances);
  * a child is entered by the lanes whose slab test hit it, so a lane never
@@ -506,18 +494,7 @@ SGRT_DEVICE void sgrt_bvh_trace16(sgrt_kpacket *p, __global const sgrt_triangle 
         sgrt_bvh_trace16_signs(p, &q, tris, nodes, indices, h, anyhit, back, 0 SGRT_CTR_ARG);
 }
 
-SGRT_DEVICE void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                           uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                                           sgrt_kpacket_hit *h SGRT_CTR_PARAM)
-{
-    sgrt_bvh_trace16(p, tris, bvh_nodes, SGRT_BVH_INDICES, h, 0 SGRT_CTR_ARG);
-}
-
-SGRT_DEVICE void sgrt_accel_any_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                       uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                                       sgrt_kpacket_hit *h SGRT_CTR_PARAM)
-{
-    sgrt_bvh_trace16(p, tris, bvh_nodes, SGRT_BVH_INDICES, h, 1 SGRT_CTR_ARG);
-}
+#define SGRT_BVH_TRACE_ARGS , bvh_nodes, SGRT_BVH_INDICES
+SGRT_ACCEL_ENTRY_POINTS(sgrt_bvh_trace, sgrt_bvh_trace16, SGRT_BVH_TRACE_ARGS)
 
 #endif

@@ -225,18 +225,6 @@ SGRT_DEVICE int sgrt_ilsg_trace(sgrt_kray *ray, __global const sgrt_triangle *tr
     return found;
 }
 
-SGRT_DEVICE void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                                    uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
-{
-    sgrt_ilsg_trace(ray, tris, ilsg_header, hit, 0 SGRT_CTR_ARG);
-}
-
-SGRT_DEVICE int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                               uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
-{
-    return sgrt_ilsg_trace(ray, tris, ilsg_header, hit, 1 SGRT_CTR_ARG);
-}
-
 /* ---- packets: 16 rays per work-item -------------------------------------- *
  * One shared stack of (node, lane mask, the lanes' entry distances); a child
  * is entered by the lanes whose slab test hit it, both in the order of the
@@ -371,18 +359,7 @@ SGRT_DEVICE void sgrt_ilsg_trace16(sgrt_kpacket *p, __global const sgrt_triangle
     }
 }
 
-SGRT_DEVICE void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                           uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                                           sgrt_kpacket_hit *h SGRT_CTR_PARAM)
-{
-    sgrt_ilsg_trace16(p, tris, ilsg_header, h, 0 SGRT_CTR_ARG);
-}
-
-SGRT_DEVICE void sgrt_accel_any_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                       uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                                       sgrt_kpacket_hit *h SGRT_CTR_PARAM)
-{
-    sgrt_ilsg_trace16(p, tris, ilsg_header, h, 1 SGRT_CTR_ARG);
-}
+#define SGRT_ILSG_TRACE_ARGS , ilsg_header
+SGRT_ACCEL_ENTRY_POINTS(sgrt_ilsg_trace, sgrt_ilsg_trace16, SGRT_ILSG_TRACE_ARGS)
 
 #endif

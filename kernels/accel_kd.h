@@ -174,18 +174,6 @@ SGRT_DEVICE int sgrt_kd_trace(sgrt_kray *ray, __global const sgrt_triangle *tris
     }
 }
 
-SGRT_DEVICE void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                                    uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
-{
-    sgrt_kd_trace(ray, tris, num_triangles SGRT_ACCEL_KERNEL_ARGS, hit, 0 SGRT_CTR_ARG);
-}
-
-SGRT_DEVICE int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                               uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
-{
-    return sgrt_kd_trace(ray, tris, num_triangles SGRT_ACCEL_KERNEL_ARGS, hit, 1 SGRT_CTR_ARG);
-}
-
 /* ---- packets: 16 rays per work-item (packet.h) ---------------------------
  * The same near/far rules lane by lane. A lane takes part in a node when its
  * tn <= tf (lanes outside get an empty interval, which stays empty below);
@@ -335,18 +323,7 @@ SGRT_DEVICE void sgrt_kd_trace_packet(sgrt_kpacket *p, __global const sgrt_trian
     }
 }
 
-SGRT_DEVICE void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                           uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                                           sgrt_kpacket_hit *h SGRT_CTR_PARAM)
-{
-    sgrt_kd_trace_packet(p, tris, num_triangles SGRT_ACCEL_KERNEL_ARGS, h, 0 SGRT_CTR_ARG);
-}
-
-SGRT_DEVICE void sgrt_accel_any_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                       uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                                       sgrt_kpacket_hit *h SGRT_CTR_PARAM)
-{
-    sgrt_kd_trace_packet(p, tris, num_triangles SGRT_ACCEL_KERNEL_ARGS, h, 1 SGRT_CTR_ARG);
-}
+#define SGRT_KD_TRACE_ARGS , num_triangles SGRT_ACCEL_KERNEL_ARGS
+SGRT_ACCEL_ENTRY_POINTS(sgrt_kd_trace, sgrt_kd_trace_packet, SGRT_KD_TRACE_ARGS)
 
 #endif

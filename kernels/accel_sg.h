@@ -183,26 +183,28 @@ SGRT_DEVICE_FORCEINLINE int16 sgrt_sg_cell16(float16 u, uint res)
     return convert_int16_rtz(u);
 }
 
-#ifndef SGRT_SG_BOUNDED
+/** The lanes' cell ranges of an inner node (planes p0, p1 along axis, res
+ *  cells): per lane sgrt_sg_cells' arithmetic (a parallel lane keeps its
+ *  interval and takes the cells around its origin coordinate); clips
+ *  [*tn, *tf] of the crossing lanes. Returns 0 when no live lane enters
+ *  the planes; else fills r with the lanes' coordinates and ranges, the
+ *  valid lanes, and the union of their ranges front to back by the valid
+ *  lanes' majority direction (cfirst .. clast by step). crossing as in
+ *  sgrt_sg_inner_step16_at. */
+typedef struct sgrt_sg_range16 {
+    float16 o, iv;     /**< the lanes' origin and 1/d along the axis */
+    int16 par, valid;  /**< parallel lanes; live lanes that enter the planes */
+    int16 clo, chi;    /**< each lane's cell range */
+    int cfirst, clast, step;
+} sgrt_sg_range16;
 
-/** The packet step below; crossing != 0 (a constant at each call): no
- *  valid lane is parallel to the node's axis (p->crossing), so the
- *  parallel-lane case folds away. The same arithmetic either way. */
-SGRT_DEVICE_FORCEINLINE uint sgrt_sg_inner_step16_at(const sgrt_kpacket *p, __global const uint2 *nodes,
-                                                     __global const float *planes, uint2 nd, float16 *tn, float16 *tf,
-                                                     int16 *live, sgrt_sg_stack16 *s, int *sp,
-                                                     int crossing SGRT_CTR_PARAM)
+SGRT_DEVICE_FORCEINLINE int sgrt_sg_cells16(const sgrt_kpacket *p, uint axis, uint res, float p0, float p1,
+                                            float16 *tn, float16 *tf, int16 live, int crossing, sgrt_sg_range16 *r)
 {
-    const float16 inf = (float16)INFINITY, ninf = (float16)(-INFINITY);
-    uint axis = sgrt_sg_axis(nd.x), res = sgrt_sg_res(nd.x);
-    float2 pl = vload2(0, planes + SGRT_SG_PLANE_HEADER + SGRT_SG_PLANE_STRIDE * sgrt_sg_plane(nd.x));
-    SGRT_COUNT(node_bytes, 4 * SGRT_SG_PLANE_STRIDE); /* the node's two planes */
-    float p0 = pl.x, p1 = pl.y;
     float16 o = sgrt_lanes16(p->ox, p->oy, p->oz, axis);
     float16 d = sgrt_lanes16(p->dx, p->dy, p->dz, axis);
     float16 iv = sgrt_lanes16(p->ix, p->iy, p->iz, axis);
     float inv_w = (float)res / (p1 - p0);
-    float w = sgrt_sg_cell_width(p0, p1, res);
     int16 par = crossing ? (int16)0 : isinf(iv);
     /* parallel lanes */
     int16 inside = (o >= (float16)p0) & (o <= (float16)p1);
@@ -221,17 +223,50 @@ SGRT_DEVICE_FORCEINLINE uint sgrt_sg_inner_step16_at(const sgrt_kpacket *p, __gl
     int16 first = select(sgrt_sg_cell16(ua + du, res), sgrt_sg_cell16(ua - du, res), pos);
     int16 last = select(sgrt_sg_cell16(ub - du, res), sgrt_sg_cell16(ub + du, res), pos);
     int16 pfirst = sgrt_sg_cell16(up_ - dup, res), plast = sgrt_sg_cell16(up_ + dup, res);
-    int16 valid = *live & select(a <= b, inside, par);
+    int16 valid = live & select(a <= b, inside, par);
     *tn = select(a, *tn, par);
     *tf = select(b, *tf, par);
     int16 clo = select(min(first, last), pfirst, par), chi = select(max(first, last), plast, par);
     if (!sgrt_any16(valid))
-        return SGRT_SG_NONE;
+        return 0;
     int cmin = sgrt_hmin16(select((int16)1000, clo, valid));
     int cmax = sgrt_hmax16(select((int16)-1, chi, valid));
     /* front to back by the majority direction of the valid lanes */
     int step = sgrt_ascending16(valid & pos & ~par, valid & ~pos & ~par) ? 1 : -1;
-    int cfirst = step > 0 ? cmin : cmax, clast = step > 0 ? cmax : cmin;
+    r->o = o;
+    r->iv = iv;
+    r->par = par;
+    r->valid = valid;
+    r->clo = clo;
+    r->chi = chi;
+    r->cfirst = step > 0 ? cmin : cmax;
+    r->clast = step > 0 ? cmax : cmin;
+    r->step = step;
+    return 1;
+}
+
+#ifndef SGRT_SG_BOUNDED
+
+/** The packet step below; crossing != 0 (a constant at each call): no
+ *  valid lane is parallel to the node's axis (p->crossing), so the
+ *  parallel-lane case folds away. The same arithmetic either way. */
+SGRT_DEVICE_FORCEINLINE uint sgrt_sg_inner_step16_at(const sgrt_kpacket *p, __global const uint2 *nodes,
+                                                     __global const float *planes, uint2 nd, float16 *tn, float16 *tf,
+                                                     int16 *live, sgrt_sg_stack16 *s, int *sp,
+                                                     int crossing SGRT_CTR_PARAM)
+{
+    const float16 inf = (float16)INFINITY, ninf = (float16)(-INFINITY);
+    uint axis = sgrt_sg_axis(nd.x), res = sgrt_sg_res(nd.x);
+    float2 pl = vload2(0, planes + SGRT_SG_PLANE_HEADER + SGRT_SG_PLANE_STRIDE * sgrt_sg_plane(nd.x));
+    SGRT_COUNT(node_bytes, 4 * SGRT_SG_PLANE_STRIDE); /* the node's two planes */
+    float p0 = pl.x, p1 = pl.y;
+    float w = sgrt_sg_cell_width(p0, p1, res);
+    sgrt_sg_range16 r;
+    if (!sgrt_sg_cells16(p, axis, res, p0, p1, tn, tf, *live, crossing, &r))
+        return SGRT_SG_NONE;
+    const float16 o = r.o, iv = r.iv;
+    const int16 par = r.par, valid = r.valid, clo = r.clo, chi = r.chi;
+    const int step = r.step, cfirst = r.cfirst, clast = r.clast;
     uint child0 = nd.y;
     float16 ftn = inf, ftf = ninf;
     for (int c = clast;; c -= step) {

@@ -50,6 +50,25 @@ SGRT_DEVICE_FORCEINLINE sgrt_sgb_frame sgrt_sgb_frame_load(float4 fr, uint exps)
     return f;
 }
 
+/** Inner node nd's record head decoded (layout.h sgrt_sgb_head): its two planes, the mask of its
+ *  non-empty children, the frame of their boxes, and where the boxes
+ *  start. */
+typedef struct sgrt_sgb_node {
+    float p0, p1;
+    uint mask;
+    sgrt_sgb_frame frame;
+    __global const uchar *boxes;
+} sgrt_sgb_node;
+
+SGRT_DEVICE_FORCEINLINE sgrt_sgb_node sgrt_sgb_node_load(__global const float *planes, uint2 nd)
+{
+    __global const float *rec = planes + sgrt_sgb_record_offset(sgrt_sg_plane(nd.x));
+    float4 h0 = vload4(0, rec), fr = vload4(1, rec);
+    sgrt_sgb_node h = {h0.x, h0.y, as_uint(h0.z), sgrt_sgb_frame_load(fr, as_uint(h0.w)),
+                       (__global const uchar *)(rec + 4 * SGRT_SGB_HEAD_UNITS)};
+    return h;
+}
+
 /** One axis of a box test: bounds ql, qh in the frame (origin fo, scale
  *  s) clip [*cn, *cf]; a ray parallel to the axis (iv = +-inf) is tested
  *  by its origin. Returns 0 when the ray misses the slab. */
@@ -82,13 +101,12 @@ SGRT_DEVICE_FORCEINLINE uint sgrt_sg_inner_step(const sgrt_kray *ray, __global c
 {
     (void)nodes;
     uint axis = sgrt_sg_axis(nd.x), res = sgrt_sg_res(nd.x);
-    __global const float *rec = planes + sgrt_sgb_record_offset(sgrt_sg_plane(nd.x));
-    float4 h0 = vload4(0, rec), fr = vload4(1, rec);
+    sgrt_sgb_node hd = sgrt_sgb_node_load(planes, nd);
     SGRT_COUNT(node_bytes, SGRT_SGB_HEAD_BYTES);
-    float p0 = h0.x, p1 = h0.y;
-    uint mask = as_uint(h0.z);
-    sgrt_sgb_frame fb = sgrt_sgb_frame_load(fr, as_uint(h0.w));
-    __global const uchar *boxes = (__global const uchar *)(rec + 4 * SGRT_SGB_HEAD_UNITS);
+    float p0 = hd.p0, p1 = hd.p1;
+    uint mask = hd.mask;
+    sgrt_sgb_frame fb = hd.frame;
+    __global const uchar *boxes = hd.boxes;
     float o = sgrt_comp(ray->org, (int)axis), d = sgrt_comp(ray->dir, (int)axis);
     float iv = sgrt_comp(ray->inv, (int)axis);
     int first, last, step;
@@ -158,45 +176,20 @@ SGRT_DEVICE_FORCEINLINE uint sgrt_sgb_inner_step16_at(const sgrt_kpacket *p, __g
 {
     const float16 inf = (float16)INFINITY, ninf = (float16)(-INFINITY);
     uint axis = sgrt_sg_axis(nd.x), res = sgrt_sg_res(nd.x);
-    __global const float *rec = planes + sgrt_sgb_record_offset(sgrt_sg_plane(nd.x));
-    float4 h0 = vload4(0, rec), fr = vload4(1, rec);
+    sgrt_sgb_node hd = sgrt_sgb_node_load(planes, nd);
     SGRT_COUNT(node_bytes, SGRT_SGB_HEAD_BYTES);
-    float p0 = h0.x, p1 = h0.y;
-    uint mask = as_uint(h0.z);
-    sgrt_sgb_frame fb = sgrt_sgb_frame_load(fr, as_uint(h0.w));
-    __global const uchar *boxes = (__global const uchar *)(rec + 4 * SGRT_SGB_HEAD_UNITS);
-    float16 o = sgrt_lanes16(p->ox, p->oy, p->oz, axis);
-    float16 d = sgrt_lanes16(p->dx, p->dy, p->dz, axis);
-    float16 iv = sgrt_lanes16(p->ix, p->iy, p->iz, axis);
-    float inv_w = (float)res / (p1 - p0);
+    float p0 = hd.p0, p1 = hd.p1;
+    uint mask = hd.mask;
+    sgrt_sgb_frame fb = hd.frame;
+    __global const uchar *boxes = hd.boxes;
     float w = sgrt_sg_cell_width(p0, p1, res);
-    int16 par = crossing ? (int16)0 : isinf(iv);
     /* the cell ranges: accel_sg.h's packet step, lane by lane */
-    int16 inside = (o >= (float16)p0) & (o <= (float16)p1);
-    float16 up_ = (o - (float16)p0) * (float16)inv_w;
-    float16 dup =
-        (fabs(o) + (float16)fabs(p0)) * (float16)SGRT_SG_EPS_X * (float16)inv_w + (float16)SGRT_SG_EPS_CELL;
-    float16 a, b;
-    sgrt_sg_slab16(o, iv, p0, p1, *tn, *tf, &a, &b);
-    float16 xa = o + d * a, xb = o + d * b;
-    float16 du = (fabs(o) + fabs(d) * sgrt_sg_max16(fabs(a), fabs(b)) + (float16)fabs(p0)) *
-                     (float16)SGRT_SG_EPS_X * (float16)inv_w +
-                 (float16)SGRT_SG_EPS_CELL;
-    float16 ua = (xa - (float16)p0) * (float16)inv_w, ub = (xb - (float16)p0) * (float16)inv_w;
-    int16 pos = d > (float16)0.0f;
-    int16 first = select(sgrt_sg_cell16(ua + du, res), sgrt_sg_cell16(ua - du, res), pos);
-    int16 last = select(sgrt_sg_cell16(ub - du, res), sgrt_sg_cell16(ub + du, res), pos);
-    int16 pfirst = sgrt_sg_cell16(up_ - dup, res), plast = sgrt_sg_cell16(up_ + dup, res);
-    int16 valid = *live & select(a <= b, inside, par);
-    *tn = select(a, *tn, par);
-    *tf = select(b, *tf, par);
-    int16 clo = select(min(first, last), pfirst, par), chi = select(max(first, last), plast, par);
-    if (!sgrt_any16(valid))
+    sgrt_sg_range16 r;
+    if (!sgrt_sg_cells16(p, axis, res, p0, p1, tn, tf, *live, crossing, &r))
         return SGRT_SG_NONE;
-    int cmin = sgrt_hmin16(select((int16)1000, clo, valid));
-    int cmax = sgrt_hmax16(select((int16)-1, chi, valid));
-    int step = sgrt_ascending16(valid & pos & ~par, valid & ~pos & ~par) ? 1 : -1;
-    int cfirst = step > 0 ? cmin : cmax, clast = step > 0 ? cmax : cmin;
+    const float16 o = r.o, iv = r.iv;
+    const int16 par = r.par, valid = r.valid, clo = r.clo, chi = r.chi;
+    const int step = r.step, cfirst = r.cfirst, clast = r.clast;
     uint child0 = nd.y;
     uint near_node = SGRT_SG_NONE;
     float16 near_tn = inf, near_tf = ninf;

@@ -388,4 +388,39 @@ SGRT_DEVICE_FORCEINLINE int16 sgrt_intersect16(const sgrt_kpacket *p, __global c
     return hit;
 }
 
+/** The four entry points of the contract (accel_brute.h), written once
+ *  over a structure's two traversals: trace(ray, tris ARGS, hit, anyhit)
+ *  and trace16(p, tris ARGS, h, anyhit), with ARGS the leading-comma list
+ *  of what they take from the kernel parameters (num_triangles,
+ *  SGRT_ACCEL_KERNEL_PARAMS' names); closest hit is anyhit = 0, any hit
+ *  anyhit = 1. A structure with a packet kernel invokes it once, after
+ *  defining SGRT_ACCEL_HAS_PACKET. */
+#define SGRT_ACCEL_ENTRY_POINTS(trace, trace16, ARGS)                                                          \
+    SGRT_DEVICE void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle *tris,                      \
+                                        uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM) \
+    {                                                                                                          \
+        (void)num_triangles;                                                                                   \
+        trace(ray, tris ARGS, hit, 0 SGRT_CTR_ARG);                                                            \
+    }                                                                                                          \
+    SGRT_DEVICE int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,                           \
+                                   uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)      \
+    {                                                                                                          \
+        (void)num_triangles;                                                                                   \
+        return trace(ray, tris ARGS, hit, 1 SGRT_CTR_ARG);                                                     \
+    }                                                                                                          \
+    SGRT_DEVICE void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,              \
+                                               uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,                      \
+                                               sgrt_kpacket_hit *h SGRT_CTR_PARAM)                               \
+    {                                                                                                          \
+        (void)num_triangles;                                                                                   \
+        trace16(p, tris ARGS, h, 0 SGRT_CTR_ARG);                                                              \
+    }                                                                                                          \
+    SGRT_DEVICE void sgrt_accel_any_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,                  \
+                                           uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,                          \
+                                           sgrt_kpacket_hit *h SGRT_CTR_PARAM)                                   \
+    {                                                                                                          \
+        (void)num_triangles;                                                                                   \
+        trace16(p, tris ARGS, h, 1 SGRT_CTR_ARG);                                                              \
+    }
+
 #endif

@@ -350,30 +350,6 @@ SGRT_DEVICE void sgrt_sg_traverse16(sgrt_kpacket *p, __global const sgrt_triangl
 /* ---- the contract of accel_brute.h, single-ray and packet kernels */
 #define SGRT_ACCEL_HAS_PACKET 1
 
-SGRT_DEVICE void sgrt_accel_closest(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                                    uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
-{
-    sgrt_sg_traverse(ray, tris SGRT_SG_TRAVERSE_ARGS, hit, 0 SGRT_CTR_ARG);
-}
-
-SGRT_DEVICE int sgrt_accel_any(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                               uint num_triangles SGRT_ACCEL_KERNEL_PARAMS, sgrt_hit *hit SGRT_CTR_PARAM)
-{
-    return sgrt_sg_traverse(ray, tris SGRT_SG_TRAVERSE_ARGS, hit, 1 SGRT_CTR_ARG);
-}
-
-SGRT_DEVICE void sgrt_accel_closest_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                           uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                                           sgrt_kpacket_hit *h SGRT_CTR_PARAM)
-{
-    sgrt_sg_traverse16(p, tris SGRT_SG_TRAVERSE_ARGS, h, 0 SGRT_CTR_ARG);
-}
-
-SGRT_DEVICE void sgrt_accel_any_packet(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                       uint num_triangles SGRT_ACCEL_KERNEL_PARAMS,
-                                       sgrt_kpacket_hit *h SGRT_CTR_PARAM)
-{
-    sgrt_sg_traverse16(p, tris SGRT_SG_TRAVERSE_ARGS, h, 1 SGRT_CTR_ARG);
-}
+SGRT_ACCEL_ENTRY_POINTS(sgrt_sg_traverse, sgrt_sg_traverse16, SGRT_SG_TRAVERSE_ARGS)
 
 #endif
