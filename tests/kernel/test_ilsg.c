@@ -22,20 +22,9 @@
 static void test_parameters(void **state)
 {
     (void)state;
-    sgrt_context *ctx = sgrt_test_context();
-    sgrt_scene *s = sgrt_test_builtin("random:2000");
-    sgrt_ray *rnd = sgrt_test_random_rays(s, 512, 5);
     sgrt_accel_params ps[4] = {{1, 0, 1, 0, 0, 4.0f, 0, 0}, {8, 0, 2, 0, 0, 1.25f, 0, 0},
                                {4, 0, 64, 0, 0, 2.0f, 0, 0}, {3, 0, 5, 0, 0, 100.0f, 0, 0}};
-    for (int i = 0; i < 4; ++i) {
-        sgrt_accel *a = NULL;
-        SGRT_ASSERT_OK(sgrt_accel_build(s, SGRT_ACCEL_ILSG, &ps[i], &a));
-        sgrt_test_check_modes(ctx, s, a, rnd, 512, 4);
-        sgrt_test_check_vs_brute(ctx, s, a, rnd, 512, 0);
-        sgrt_accel_destroy(a);
-    }
-    free(rnd);
-    sgrt_scene_destroy(s);
+    sgrt_test_check_params(SGRT_ACCEL_ILSG, ps, 4, 1);
 }
 
 /* The recovered planes of the implicit tree, in host floats as the kernel

@@ -18,31 +18,14 @@
 #include "scene/scene.h"
 #include "support.h"
 
-/* Both variants with the same parameters, every mode, against the oracle. */
-static void check_all(sgrt_context *ctx, const sgrt_scene *s, const sgrt_accel_params *p, const sgrt_ray *rays,
-                      uint32_t n)
-{
-    for (int sah = 0; sah < 2; ++sah) {
-        sgrt_accel *a = NULL;
-        SGRT_ASSERT_OK(sgrt_accel_build(s, sah ? SGRT_ACCEL_LSG_SAH : SGRT_ACCEL_LSG, p, &a));
-        sgrt_test_check_modes(ctx, s, a, rays, n, 4);
-        sgrt_accel_destroy(a);
-    }
-}
-
 /* Big thresholds (many inner-node primitives / none), resolutions, SAH costs. */
 static void test_parameters(void **state)
 {
     (void)state;
-    sgrt_context *ctx = sgrt_test_context();
-    sgrt_scene *s = sgrt_test_builtin("random:2000");
-    sgrt_ray *rnd = sgrt_test_random_rays(s, 512, 5);
     sgrt_accel_params ps[4] = {{2, 40, 1, 0, 0, 0.05f, 0, 0}, {32, 4, 2, 0, 0, 1e6f, 0, 0},
                                {5, 12, 3, 0.25f, 2.0f, 2.0f, 0, 0}, {4, 25, 4, 0, 0, 0.01f, 0, 0}};
-    for (int i = 0; i < 4; ++i)
-        check_all(ctx, s, &ps[i], rnd, 512);
-    free(rnd);
-    sgrt_scene_destroy(s);
+    sgrt_test_check_params(SGRT_ACCEL_LSG, ps, 4, 0);
+    sgrt_test_check_params(SGRT_ACCEL_LSG_SAH, ps, 4, 0);
 }
 
 /* Rays along the axes lying exactly on loose box faces and on vertex

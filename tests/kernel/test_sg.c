@@ -17,30 +17,13 @@
 #include "scene/scene.h"
 #include "support.h"
 
-/* Both variants with the same parameters, every mode, against the oracle. */
-static void check_all(sgrt_context *ctx, const sgrt_scene *s, const sgrt_accel_params *p, const sgrt_ray *rays,
-                      uint32_t n)
-{
-    for (int sah = 0; sah < 2; ++sah) {
-        sgrt_accel *a = NULL;
-        SGRT_ASSERT_OK(sgrt_accel_build(s, sah ? SGRT_ACCEL_SG_SAH : SGRT_ACCEL_SG, p, &a));
-        sgrt_test_check_modes(ctx, s, a, rays, n, 4);
-        sgrt_accel_destroy(a);
-    }
-}
-
 /* Other parameters: small and large resolutions, deep trees, SAH costs. */
 static void test_parameters(void **state)
 {
     (void)state;
-    sgrt_context *ctx = sgrt_test_context();
-    sgrt_scene *s = sgrt_test_builtin("random:2000");
-    sgrt_ray *rnd = sgrt_test_random_rays(s, 512, 5);
     sgrt_accel_params ps[3] = {{2, 24, 1, 0, 0, 0, 0, 0}, {32, 4, 2, 0, 0, 0, 0, 0}, {5, 12, 3, 0.25f, 2.0f, 0, 0, 0}};
-    for (int i = 0; i < 3; ++i)
-        check_all(ctx, s, &ps[i], rnd, 512);
-    free(rnd);
-    sgrt_scene_destroy(s);
+    sgrt_test_check_params(SGRT_ACCEL_SG, ps, 3, 0);
+    sgrt_test_check_params(SGRT_ACCEL_SG_SAH, ps, 3, 0);
 }
 
 /* The planes and cell boundaries of the built tree, as coordinates. */

@@ -29,13 +29,35 @@
 #include "support.h"
 #include "util/rayfile.h"
 
-/** The one-triangle scene, brute force, uploaded with `features`. */
-static void one_triangle_brute(sgrt_context *ctx, uint32_t features, sgrt_scene **s, sgrt_accel **a,
-                               sgrt_device_scene **ds)
+/** The one-triangle scene, brute force, uploaded with `features`, and
+ *  100 random rays (seed) with room for their hits. */
+typedef struct fixture {
+    sgrt_scene *s;
+    sgrt_accel *a;
+    sgrt_device_scene *ds;
+    sgrt_ray *rays;
+    sgrt_hit *hits;
+} fixture;
+
+static fixture one_triangle_brute(sgrt_context *ctx, uint32_t features, uint64_t seed)
 {
-    SGRT_ASSERT_OK(sgrt_scene_builtin("one-triangle", s));
-    SGRT_ASSERT_OK(sgrt_accel_build(*s, SGRT_ACCEL_BRUTE, NULL, a));
-    SGRT_ASSERT_OK(sgrt_device_scene_create(ctx, *s, *a, features, ds));
+    fixture f = {0};
+    SGRT_ASSERT_OK(sgrt_scene_builtin("one-triangle", &f.s));
+    SGRT_ASSERT_OK(sgrt_accel_build(f.s, SGRT_ACCEL_BRUTE, NULL, &f.a));
+    SGRT_ASSERT_OK(sgrt_device_scene_create(ctx, f.s, f.a, features, &f.ds));
+    f.rays = sgrt_test_random_rays(f.s, 100, seed);
+    f.hits = calloc(100, sizeof *f.hits);
+    assert_non_null(f.hits);
+    return f;
+}
+
+static void fixture_free(fixture *f)
+{
+    free(f->rays);
+    free(f->hits);
+    sgrt_device_scene_destroy(f->ds);
+    sgrt_accel_destroy(f->a);
+    sgrt_scene_destroy(f->s);
 }
 
 static void test_structure_buffer_over_limit(void **state)
@@ -91,12 +113,10 @@ static void test_ray_batch_over_limit(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    sgrt_scene *s = NULL;
-    sgrt_accel *a = NULL;
-    sgrt_device_scene *ds = NULL;
-    one_triangle_brute(ctx, 0, &s, &a, &ds);
-    sgrt_ray *rays = sgrt_test_random_rays(s, 100, 1);
-    sgrt_hit *hits = calloc(100, sizeof *hits);
+    fixture f = one_triangle_brute(ctx, 0, 1);
+    sgrt_device_scene *ds = f.ds;
+    sgrt_ray *rays = f.rays;
+    sgrt_hit *hits = f.hits;
     cl_ulong saved = ctx->max_alloc;
     ctx->max_alloc = 1000;
     sgrt_status st = sgrt_trace_device(ds, rays, 100, 0, hits, NULL, NULL);
@@ -107,11 +127,7 @@ static void test_ray_batch_over_limit(void **state)
     assert_non_null(strstr(sgrt_last_error(), "maximum allocation of 1000 bytes"));
     /* And the same batch goes through with the real limit. */
     SGRT_ASSERT_OK(sgrt_trace_device(ds, rays, 100, 0, hits, NULL, NULL));
-    free(rays);
-    free(hits);
-    sgrt_device_scene_destroy(ds);
-    sgrt_accel_destroy(a);
-    sgrt_scene_destroy(s);
+    fixture_free(&f);
 }
 
 /* The per-launch output buffers: hits and traversal counters are checked
@@ -121,12 +137,10 @@ static void test_hits_and_counters_over_limit(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    sgrt_scene *s = NULL;
-    sgrt_accel *a = NULL;
-    sgrt_device_scene *ds = NULL;
-    one_triangle_brute(ctx, SGRT_FEATURE_STATS, &s, &a, &ds);
-    sgrt_ray *rays = sgrt_test_random_rays(s, 100, 2);
-    sgrt_hit *hits = calloc(100, sizeof *hits);
+    fixture f = one_triangle_brute(ctx, SGRT_FEATURE_STATS, 2);
+    sgrt_device_scene *ds = f.ds;
+    sgrt_ray *rays = f.rays;
+    sgrt_hit *hits = f.hits;
     sgrt_counters *counters = calloc(100, sizeof *counters);
     cl_ulong saved = ctx->max_alloc;
     /* 100 rays: rays 3200 bytes, hits 1600, counters 3200. */
@@ -146,11 +160,7 @@ static void test_hits_and_counters_over_limit(void **state)
     ctx->max_alloc = saved;
     SGRT_ASSERT_OK(sgrt_trace_device(ds, rays, 100, 0, hits, counters, NULL));
     free(counters);
-    free(rays);
-    free(hits);
-    sgrt_device_scene_destroy(ds);
-    sgrt_accel_destroy(a);
-    sgrt_scene_destroy(s);
+    fixture_free(&f);
 }
 
 /* The image of raycast mode and the accumulation buffer of path tracing:
@@ -218,10 +228,9 @@ static void test_cl_errors_name_the_step(void **state)
 {
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
-    sgrt_scene *s = NULL;
-    sgrt_accel *a = NULL;
-    sgrt_device_scene *ds = NULL;
-    one_triangle_brute(ctx, 0, &s, &a, &ds);
+    fixture f = one_triangle_brute(ctx, 0, 3);
+    sgrt_scene *s = f.s;
+    sgrt_device_scene *ds = f.ds;
     cl_int err = CL_SUCCESS;
     cl_kernel k = clCreateKernel(ds->program, "sgrt_trace", &err);
     assert_int_equal(err, CL_SUCCESS);
@@ -244,10 +253,8 @@ static void test_cl_errors_name_the_step(void **state)
     cl_command_queue foreign = clCreateCommandQueue(other, ctx->device, CL_QUEUE_PROFILING_ENABLE, &err);
     assert_int_equal(err, CL_SUCCESS);
     cl_command_queue own = ctx->queue;
-    sgrt_ray *rays = sgrt_test_random_rays(s, 100, 3);
-    sgrt_hit hits[100];
     ctx->queue = foreign;
-    st = sgrt_trace_device(ds, rays, 100, 0, hits, NULL, NULL);
+    st = sgrt_trace_device(ds, f.rays, 100, 0, f.hits, NULL, NULL);
     ctx->queue = own;
     assert_int_equal(st, SGRT_ERR_OPENCL);
     print_message("%s\n", sgrt_last_error());
@@ -258,14 +265,13 @@ static void test_cl_errors_name_the_step(void **state)
     sgrt_render_options opt = {0};
     sgrt_image *img = NULL;
     ctx->queue = foreign;
-    st = sgrt_render(ctx, s, a, &opt, &img);
+    st = sgrt_render(ctx, s, f.a, &opt, &img);
     ctx->queue = own;
     assert_int_equal(st, SGRT_ERR_OPENCL);
     assert_null(img);
     print_message("%s\n", sgrt_last_error());
     assert_true(starts_with(sgrt_last_error(), "raycast kernel launch (brute, rows 0 to 7 of 16x8): kernel sgrt_raycast "
                                                "over 16 x 8 work-items, work-groups of 8 x 8: "));
-    free(rays);
     clReleaseCommandQueue(foreign);
     clReleaseContext(other);
     /* A read the runtime refuses. */
@@ -277,9 +283,7 @@ static void test_cl_errors_name_the_step(void **state)
     assert_non_null(strstr(sgrt_last_error(), "CL_INVALID_VALUE"));
     clReleaseMemObject(mem);
     clReleaseKernel(k);
-    sgrt_device_scene_destroy(ds);
-    sgrt_accel_destroy(a);
-    sgrt_scene_destroy(s);
+    fixture_free(&f);
 }
 
 /* Parameters no node field or stack could hold: refused with the name of

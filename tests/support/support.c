@@ -438,6 +438,24 @@ void sgrt_test_check_vs_brute(sgrt_context *ctx, const sgrt_scene *scene, const 
     sgrt_accel_destroy(b);
 }
 
+void sgrt_test_check_params(sgrt_accel_type type, const sgrt_accel_params *ps, uint32_t np, int vs_brute)
+{
+    sgrt_context *ctx = sgrt_test_context();
+    sgrt_scene *scene = sgrt_test_builtin("random:2000");
+    const uint32_t count = 512;
+    sgrt_ray *rays = sgrt_test_random_rays(scene, count, 5);
+    for (uint32_t i = 0; i < np; ++i) {
+        sgrt_accel *a = NULL;
+        SGRT_ASSERT_OK(sgrt_accel_build(scene, type, &ps[i], &a));
+        sgrt_test_check_modes(ctx, scene, a, rays, count, 4);
+        if (vs_brute)
+            sgrt_test_check_vs_brute(ctx, scene, a, rays, count, 0);
+        sgrt_accel_destroy(a);
+    }
+    free(rays);
+    sgrt_scene_destroy(scene);
+}
+
 void sgrt_test_build_vs_brute(sgrt_context *ctx, const sgrt_scene *scene, sgrt_accel_type type,
                               const sgrt_accel_params *params, const sgrt_ray *rays, uint32_t count,
                               unsigned flags)

@@ -180,6 +180,12 @@ void sgrt_test_compare_brute(const sgrt_scene *scene, const sgrt_ray *rays, uint
  *  (sgrt_test_compare_brute). */
 void sgrt_test_check_vs_brute(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
                               const sgrt_ray *rays, uint32_t count, unsigned flags);
+/** The parameter case of a structure's own test: over random:2000, build
+ *  `type` with each of the np parameter sets ps and check 512 random rays
+ *  (seed 5) in every mode against the oracle (sgrt_test_check_modes, 4
+ *  grazing rays), and with vs_brute against the brute-force kernel
+ *  (sgrt_test_check_vs_brute). */
+void sgrt_test_check_params(sgrt_accel_type type, const sgrt_accel_params *ps, uint32_t np, int vs_brute);
 /** Build `type` with params and run sgrt_test_check_vs_brute. */
 void sgrt_test_build_vs_brute(sgrt_context *ctx, const sgrt_scene *scene, sgrt_accel_type type,
                               const sgrt_accel_params *params, const sgrt_ray *rays, uint32_t count,
