@@ -257,38 +257,65 @@ SGRT_DEVICE_NOINLINE int sgrt_intersect_exact(float3 o, float3 d, int kx, int ky
     return 1;
 }
 
-/** Test one triangle against the ray's current interval [tmin, tmax).
- *  Returns 1 and sets *t, *u, *v (barycentrics of v1, v2) on a hit. */
-SGRT_DEVICE int sgrt_intersect(const sgrt_kray *r, float3 v0, float3 v1, float3 v2, float *t, float *u,
-                               float *v SGRT_CTR_PARAM)
+/** A triangle's vertices relative to the ray's origin and sheared
+ *  (header comment): a* = A - O in the permuted axes, the shear products
+ *  p*, and the sheared 2-D coordinates *x, *y. */
+typedef struct sgrt_ksheared {
+    float ax0, ay0, bx0, by0, cx0, cy0; /**< A[kx] - O[kx], A[ky] - O[ky], ... (before the shear) */
+    float az, bz, cz;                   /**< A[kz] - O[kz], ... */
+    float pax, pay, pbx, pby, pcx, pcy; /**< Sx az, Sy az, ... */
+    float ax, ay, bx, by, cx, cy;       /**< sheared coordinates */
+    float eu, ev, ew;                   /**< edge functions */
+} sgrt_ksheared;
+
+SGRT_DEVICE_FORCEINLINE sgrt_ksheared sgrt_shear(const sgrt_kray *r, float3 v0, float3 v1, float3 v2)
 {
+    sgrt_ksheared s;
     float3 a = v0 - r->org, b = v1 - r->org, c = v2 - r->org;
-    float az = sgrt_comp(a, r->kz), bz = sgrt_comp(b, r->kz), cz = sgrt_comp(c, r->kz);
-    float pax = r->sx * az, pay = r->sy * az, pbx = r->sx * bz, pby = r->sy * bz, pcx = r->sx * cz,
-          pcy = r->sy * cz;
-    float ax = sgrt_comp(a, r->kx) - pax;
-    float ay = sgrt_comp(a, r->ky) - pay;
-    float bx = sgrt_comp(b, r->kx) - pbx;
-    float by = sgrt_comp(b, r->ky) - pby;
-    float cx = sgrt_comp(c, r->kx) - pcx;
-    float cy = sgrt_comp(c, r->ky) - pcy;
-    float eu = cx * by - cy * bx;
-    float ev = ax * cy - ay * cx;
-    float ew = bx * ay - by * ax;
-    /* Early out (header comment): m > 0 when the signs differ. fmin and
-     * fmax skip a NaN as the comparisons of the paper do. */
-    float m = fmin(-fmin(fmin(eu, ev), ew), fmax(fmax(eu, ev), ew));
-    if (m > r->eps_loose)
-        return 0;
-    if (m > 0.0f) {
-        float n = ((fabs(ax) + fabs(ay)) + (fabs(bx) + fabs(by))) + (fabs(cx) + fabs(cy));
-        if (m > r->eps_n * n + r->eps_0)
-            return 0;
-    }
+    s.az = sgrt_comp(a, r->kz);
+    s.bz = sgrt_comp(b, r->kz);
+    s.cz = sgrt_comp(c, r->kz);
+    s.ax0 = sgrt_comp(a, r->kx);
+    s.ay0 = sgrt_comp(a, r->ky);
+    s.bx0 = sgrt_comp(b, r->kx);
+    s.by0 = sgrt_comp(b, r->ky);
+    s.cx0 = sgrt_comp(c, r->kx);
+    s.cy0 = sgrt_comp(c, r->ky);
+    s.pax = r->sx * s.az;
+    s.pay = r->sy * s.az;
+    s.pbx = r->sx * s.bz;
+    s.pby = r->sy * s.bz;
+    s.pcx = r->sx * s.cz;
+    s.pcy = r->sy * s.cz;
+    s.ax = s.ax0 - s.pax;
+    s.ay = s.ay0 - s.pay;
+    s.bx = s.bx0 - s.pbx;
+    s.by = s.by0 - s.pby;
+    s.cx = s.cx0 - s.pcx;
+    s.cy = s.cy0 - s.pcy;
+    s.eu = s.cx * s.by - s.cy * s.bx;
+    s.ev = s.ax * s.cy - s.ay * s.cx;
+    s.ew = s.bx * s.ay - s.by * s.ax;
+    return s;
+}
+
+/** The test of a triangle that the early out keeps (sgrt_intersect): the
+ *  per-edge bounds, t and its error bound, the exact re-evaluation where
+ *  they leave it undecided. Out of line and from the vertices again (the
+ *  same operations, so the same values): the early out, which rejects
+ *  nearly every triangle a traversal tests, then keeps its few values in
+ *  registers instead of spilling those this part needs (docs/exactness.md
+ *  "Cost"). */
+SGRT_DEVICE_NOINLINE int sgrt_intersect_candidate(const sgrt_kray *r, float3 v0, float3 v1, float3 v2, float *t,
+                                                  float *u, float *v SGRT_CTR_PARAM)
+{
+    sgrt_ksheared s = sgrt_shear(r, v0, v1, v2);
+    float ax = s.ax, ay = s.ay, bx = s.bx, by = s.by, cx = s.cx, cy = s.cy, az = s.az, bz = s.bz, cz = s.cz;
+    float eu = s.eu, ev = s.ev, ew = s.ew;
     /* Per-edge bounds from each vertex's magnitudes. */
-    float max_ = fabs(sgrt_comp(a, r->kx)) + fabs(pax), may = fabs(sgrt_comp(a, r->ky)) + fabs(pay);
-    float mbx = fabs(sgrt_comp(b, r->kx)) + fabs(pbx), mby = fabs(sgrt_comp(b, r->ky)) + fabs(pby);
-    float mcx = fabs(sgrt_comp(c, r->kx)) + fabs(pcx), mcy = fabs(sgrt_comp(c, r->ky)) + fabs(pcy);
+    float max_ = fabs(s.ax0) + fabs(s.pax), may = fabs(s.ay0) + fabs(s.pay);
+    float mbx = fabs(s.bx0) + fabs(s.pbx), mby = fabs(s.by0) + fabs(s.pby);
+    float mcx = fabs(s.cx0) + fabs(s.pcx), mcy = fabs(s.cy0) + fabs(s.pcy);
     float tu = 0x1p-21f * (((fabs(cx) * mby + fabs(by) * mcx) + fabs(cy) * mbx) + fabs(bx) * mcy) + r->eps_0;
     float tv = 0x1p-21f * (((fabs(ax) * mcy + fabs(cy) * max_) + fabs(ay) * mcx) + fabs(cx) * may) + r->eps_0;
     float tw = 0x1p-21f * (((fabs(bx) * may + fabs(ay) * mbx) + fabs(by) * max_) + fabs(ax) * mby) + r->eps_0;
@@ -343,6 +370,30 @@ SGRT_DEVICE int sgrt_intersect(const sgrt_kray *r, float3 v0, float3 v1, float3 
     *u = ev * rcp;
     *v = ew * rcp;
     return 1;
+}
+
+/** Test one triangle against the ray's current interval [tmin, tmax).
+ *  Returns 1 and sets *t, *u, *v (barycentrics of v1, v2) on a hit. The
+ *  early out (header comment) here, the rest in sgrt_intersect_candidate. */
+SGRT_DEVICE int sgrt_intersect(const sgrt_kray *r, float3 v0, float3 v1, float3 v2, float *t, float *u,
+                               float *v SGRT_CTR_PARAM)
+{
+    sgrt_ksheared s = sgrt_shear(r, v0, v1, v2);
+    /* Outside when the smallest edge function is below -bound and the
+     * largest above it: first the ray's loose bound, then, for signs that
+     * differ (smallest < 0 < largest), the bound from the triangle's own
+     * coordinates. fmin and fmax skip a NaN as the comparisons of the
+     * paper do. */
+    float mn = fmin(fmin(s.eu, s.ev), s.ew), mx = fmax(fmax(s.eu, s.ev), s.ew);
+    if (mn < -r->eps_loose && mx > r->eps_loose)
+        return 0;
+    if (mn < 0.0f && mx > 0.0f) {
+        float n = ((fabs(s.ax) + fabs(s.ay)) + (fabs(s.bx) + fabs(s.by))) + (fabs(s.cx) + fabs(s.cy));
+        float bound = r->eps_n * n + r->eps_0;
+        if (mn < -bound && mx > bound)
+            return 0;
+    }
+    return sgrt_intersect_candidate(r, v0, v1, v2, t, u, v SGRT_CTR_ARG);
 }
 
 /** Load triangle `id` from the triangle buffer and test it. */
