@@ -271,16 +271,21 @@ typedef struct sgrt_ksheared {
 SGRT_DEVICE_FORCEINLINE sgrt_ksheared sgrt_shear(const sgrt_kray *r, float3 v0, float3 v1, float3 v2)
 {
     sgrt_ksheared s;
-    float3 a = v0 - r->org, b = v1 - r->org, c = v2 - r->org;
-    s.az = sgrt_comp(a, r->kz);
-    s.bz = sgrt_comp(b, r->kz);
-    s.cz = sgrt_comp(c, r->kz);
-    s.ax0 = sgrt_comp(a, r->kx);
-    s.ay0 = sgrt_comp(a, r->ky);
-    s.bx0 = sgrt_comp(b, r->kx);
-    s.by0 = sgrt_comp(b, r->ky);
-    s.cx0 = sgrt_comp(c, r->kx);
-    s.cy0 = sgrt_comp(c, r->ky);
+    /* The permutation by shuffle() with the ray's axes as the mask: the
+     * same components as sgrt_comp, without its two selects each (on the
+     * CPU one store and indexed loads; docs/exactness.md "Cost"). */
+    uint4 perm = (uint4)((uint)r->kx, (uint)r->ky, (uint)r->kz, 3u);
+    float4 a = shuffle((float4)(v0 - r->org, 0.0f), perm), b = shuffle((float4)(v1 - r->org, 0.0f), perm),
+           c = shuffle((float4)(v2 - r->org, 0.0f), perm);
+    s.az = a.z;
+    s.bz = b.z;
+    s.cz = c.z;
+    s.ax0 = a.x;
+    s.ay0 = a.y;
+    s.bx0 = b.x;
+    s.by0 = b.y;
+    s.cx0 = c.x;
+    s.cy0 = c.y;
     s.pax = r->sx * s.az;
     s.pay = r->sy * s.az;
     s.pbx = r->sx * s.bz;
