@@ -36,12 +36,7 @@ sgrt_status sgrt_image_write_exr_ex(const sgrt_image *image, const char *path,
 sgrt_status sgrt_image_write_png_ex(const sgrt_image *image, const char *path,
                                     uint64_t *nonfinite);
 
-/** Root mean square error over pixels and RGB: sqrt(mean((a - b)^2)); -1 on a size mismatch. */
-double sgrt_image_rmse(const sgrt_image *a, const sgrt_image *b);
-
-/** Relative MSE against a reference: mean over pixels and RGB of
- *  (x - r)^2 / (r^2 + 0.01); -1 on a size mismatch. */
-double sgrt_image_rel_mse(const sgrt_image *a, const sgrt_image *ref);
+/* sgrt_image_rmse and sgrt_image_rel_mse: public (sgrt.h). */
 
 /** Largest |a - b| over pixels and RGB; NaN if any difference is NaN; -1 on a size mismatch. */
 float sgrt_image_max_abs_diff(const sgrt_image *a, const sgrt_image *b);

@@ -115,20 +115,30 @@ static void resolve(const float *acc, uint32_t samples, sgrt_image *image, uint6
         *dropped = bad;
 }
 
-/** One path-traced render in progress: its inputs, device objects and the
- *  running totals of the pass loop. pt_release frees what it holds. */
-typedef struct pt_render {
+/** A path tracing session (the public sgrt_pathtracer): the scene on the
+ *  device, the kernel with every argument but the frame, and the device
+ *  accumulation buffer. sgrt_pathtracer_destroy frees what it holds. */
+struct sgrt_pathtracer {
     sgrt_context *ctx;
     const sgrt_scene *scene;
     const sgrt_accel *accel;
-    const sgrt_render_options *opt;
+    uint32_t seed, bounces;
     sgrt_device_scene *ds;
     cl_kernel kernel;
     cl_mem acc_mem, em_ids, em_cdf;
     pt_emitters em;
     sgrt_frame frame;
-    cl_uint frame_arg; /**< the frame's kernel argument index (set per pass) */
+    cl_uint frame_arg; /**< the frame's kernel argument index (set per launch) */
     size_t acc_bytes;
+};
+
+/** One path-traced render in progress (sgrt_render): its session, the host
+ *  copy of the sums and the running totals of the pass loop. pt_release
+ *  frees what it holds. */
+typedef struct pt_render {
+    sgrt_pathtracer *pt;
+    const sgrt_scene *scene;
+    const sgrt_render_options *opt;
     float *host_acc;
     sgrt_image *image;
     sgrt_atomic_file logf;
@@ -153,7 +163,7 @@ static sgrt_status pt_check_options(const sgrt_scene *scene, const sgrt_render_o
 
 /** The emitter list (SGRT_FEATURE_EMITTERS): built, uploaded, and set as the
  *  four kernel arguments from *arg on. */
-static sgrt_status pt_emitter_args(pt_render *r, cl_uint *arg)
+static sgrt_status pt_emitter_args(sgrt_pathtracer *r, cl_uint *arg)
 {
     sgrt_status st;
     const sgrt_scene *scene = r->scene;
@@ -187,17 +197,16 @@ done:
 
 /** Device scene, accumulation buffer, kernel and every argument but the
  *  frame (set per pass at r->frame_arg). */
-static sgrt_status pt_setup(pt_render *r)
+static sgrt_status pt_setup(sgrt_pathtracer *r)
 {
     sgrt_status st = SGRT_OK;
     cl_int err = CL_SUCCESS;
     const sgrt_scene *scene = r->scene;
-    const sgrt_render_options *opt = r->opt;
     uint32_t features = sgrt_scene_shading_features(scene);
     if ((st = sgrt_device_scene_create(r->ctx, scene, r->accel, features, &r->ds)) != SGRT_OK)
         return st;
-    if ((st = sgrt_create_buffer(r->ctx, "accumulation", CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, r->acc_bytes,
-                                 r->host_acc, &r->acc_mem)) != SGRT_OK) {
+    if ((st = sgrt_create_buffer(r->ctx, "accumulation", CL_MEM_READ_WRITE, r->acc_bytes, NULL,
+                                 &r->acc_mem)) != SGRT_OK) {
         sgrt_error_prefix("path tracing render (%ux%u)", scene->width, scene->height);
         return st;
     }
@@ -211,8 +220,8 @@ static sgrt_status pt_setup(pt_render *r)
     frame->height = scene->height;
     frame->num_lights = scene->num_lights;
     frame->num_triangles = scene->num_triangles;
-    frame->seed = opt->seed;
-    frame->max_bounces = opt->bounces;
+    frame->seed = r->seed;
+    frame->max_bounces = r->bounces;
     if (scene->num_triangles)
         frame->kd0 = scene->materials[scene->tri_material[0]].kd;
     cl_uint arg = 0;
@@ -224,13 +233,14 @@ static sgrt_status pt_setup(pt_render *r)
     if ((r->ds->features & SGRT_FEATURE_EMITTERS) && (st = pt_emitter_args(r, &arg)) != SGRT_OK)
         return st;
     SGRT_CL_TRY(clSetKernelArg(r->kernel, arg++, sizeof(cl_mem), &r->acc_mem), st, done);
+    st = sgrt_pathtracer_clear(r);
 done:
     return st;
 }
 
 /** One launch of frame->spp samples from frame->sample_offset; *seconds
  *  (may be NULL) gets the kernel's time. */
-static sgrt_status pt_launch(pt_render *r, double *seconds)
+static sgrt_status pt_launch(sgrt_pathtracer *r, double *seconds)
 {
     sgrt_status st = SGRT_OK;
     size_t global[2] = {r->scene->width, r->scene->height}, local[2] = {SGRT_PT_LOCAL_X, SGRT_PT_LOCAL_Y};
@@ -240,15 +250,121 @@ done:
     return st;
 }
 
+void sgrt_pathtracer_destroy(sgrt_pathtracer *r)
+{
+    if (!r)
+        return;
+    if (r->kernel)
+        clReleaseKernel(r->kernel);
+    if (r->acc_mem)
+        clReleaseMemObject(r->acc_mem);
+    if (r->em_ids)
+        clReleaseMemObject(r->em_ids);
+    if (r->em_cdf)
+        clReleaseMemObject(r->em_cdf);
+    free(r->em.ids);
+    free(r->em.cdf);
+    sgrt_device_scene_destroy(r->ds);
+    free(r);
+}
+
+sgrt_status sgrt_pathtracer_create(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
+                                   const sgrt_render_options *options, sgrt_pathtracer **out)
+{
+    if (!out)
+        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "sgrt_pathtracer_create: NULL out");
+    *out = NULL;
+    if (!ctx || !scene || !accel)
+        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "sgrt_pathtracer_create: NULL context, scene or accel");
+    if (accel->type >= SGRT_ACCEL_COUNT)
+        return sgrt_fail(SGRT_ERR_UNSUPPORTED,
+                         "accel '%s' traces rays on the host only: use it with sgrt trace or sgrt bench",
+                         sgrt_accel_type_name(accel->type));
+    size_t pixels = (size_t)scene->width * scene->height;
+    /* The accumulation buffer is refused before anything is allocated. */
+    sgrt_buffer_request req = {"accumulation", (uint64_t)pixels * 4 * sizeof(float)};
+    sgrt_status st = sgrt_check_buffers(ctx, &req, 1);
+    if (st != SGRT_OK) {
+        sgrt_error_prefix("path tracing render (%ux%u)", scene->width, scene->height);
+        return st;
+    }
+    sgrt_pathtracer *r = sgrt_calloc(1, sizeof *r, "path tracing session");
+    if (!r)
+        return SGRT_ERR_OUT_OF_MEMORY;
+    r->ctx = ctx;
+    r->scene = scene;
+    r->accel = accel;
+    r->seed = options ? options->seed : 0;
+    r->bounces = options ? options->bounces : 4;
+    r->acc_bytes = pixels * 4 * sizeof(float);
+    if ((st = pt_setup(r)) != SGRT_OK) {
+        sgrt_pathtracer_destroy(r);
+        return st;
+    }
+    *out = r;
+    return SGRT_OK;
+}
+
+sgrt_status sgrt_pathtracer_add(sgrt_pathtracer *r, uint32_t first_sample, uint32_t count, double *kernel_seconds)
+{
+    if (kernel_seconds)
+        *kernel_seconds = 0.0;
+    if (!r)
+        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "sgrt_pathtracer_add: NULL session");
+    if (count > UINT32_MAX - first_sample)
+        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "sgrt_pathtracer_add: samples %u + %u pass the 32-bit sample index",
+                         first_sample, count);
+    r->frame.sample_offset = first_sample;
+    r->frame.spp = count;
+    sgrt_status st = pt_launch(r, kernel_seconds);
+    if (st != SGRT_OK)
+        sgrt_error_prefix("path tracing kernel launch (%s, %ux%u, samples %u to %u)",
+                          sgrt_accel_type_name(r->accel->type), r->scene->width, r->scene->height, first_sample,
+                          first_sample + count - (count > 0));
+    return st;
+}
+
+sgrt_status sgrt_pathtracer_read(sgrt_pathtracer *r, float *sums)
+{
+    sgrt_status st = SGRT_OK;
+    if (!r || !sums)
+        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "sgrt_pathtracer_read: NULL session or output");
+    SGRT_CL_TRY_STEP(clEnqueueReadBuffer(r->ctx->queue, r->acc_mem, CL_TRUE, 0, r->acc_bytes, sums, 0, NULL, NULL),
+                     st, done, "reading the %ux%u accumulation buffer back", r->scene->width, r->scene->height);
+done:
+    return st;
+}
+
+sgrt_status sgrt_pathtracer_clear(sgrt_pathtracer *r)
+{
+    sgrt_status st = SGRT_OK;
+    if (!r)
+        return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "sgrt_pathtracer_clear: NULL session");
+    const cl_float zero = 0.0f;
+    SGRT_CL_TRY(clEnqueueFillBuffer(r->ctx->queue, r->acc_mem, &zero, sizeof zero, 0, r->acc_bytes, 0, NULL, NULL),
+                st, done);
+    SGRT_CL_TRY(clFinish(r->ctx->queue), st, done);
+done:
+    if (st != SGRT_OK)
+        sgrt_error_prefix("clearing the %ux%u accumulation buffer", r->scene->width, r->scene->height);
+    return st;
+}
+
+void sgrt_accumulation_resolve(const float *sums, uint32_t samples, sgrt_image *image, uint64_t *dropped)
+{
+    resolve(sums, samples, image, dropped);
+}
+
 /** After a pass with a reference: the image so far, its error row (kept
  *  and logged), or the final line on stderr. */
 static sgrt_status pt_error_row(pt_render *r)
 {
-    sgrt_status st = SGRT_OK;
+    sgrt_status st;
     const sgrt_render_options *opt = r->opt;
-    SGRT_CL_TRY_STEP(clEnqueueReadBuffer(r->ctx->queue, r->acc_mem, CL_TRUE, 0, r->acc_bytes, r->host_acc, 0, NULL,
-                                         NULL),
-                     st, done, "reading the accumulation buffer back after pass %u", r->pass);
+    if ((st = sgrt_pathtracer_read(r->pt, r->host_acc)) != SGRT_OK) {
+        sgrt_error_prefix("after pass %u", r->pass);
+        return st;
+    }
     r->have_acc = 1;
     resolve(r->host_acc, r->done_spp, r->image, NULL);
     double rmse = sgrt_image_rmse(r->image, opt->reference);
@@ -263,8 +379,7 @@ static sgrt_status pt_error_row(pt_render *r)
         fprintf(stderr, "sgrt: %u spp: RMSE %.6g, relative MSE %.6g against the reference\n", r->done_spp, rmse,
                 rel);
     }
-done:
-    return st;
+    return SGRT_OK;
 }
 
 /** The passes until opt->spp samples are done or the cancel flag is set. */
@@ -277,10 +392,8 @@ static sgrt_status pt_passes(pt_render *r)
      * (0.1 to 0.3 s, docs/design.md §4), which would otherwise land in the first
      * pass's time and bend the error curve's start. */
     if (!(opt->cancel && *opt->cancel)) {
-        r->frame.spp = 0;
-        if ((st = pt_launch(r, NULL)) != SGRT_OK) {
-            sgrt_error_prefix("path tracing warm-up launch (%s, %ux%u)", sgrt_accel_type_name(r->accel->type),
-                              r->scene->width, r->scene->height);
+        if ((st = sgrt_pathtracer_add(r->pt, 0, 0, NULL)) != SGRT_OK) {
+            sgrt_error_prefix("path tracing warm-up launch");
             return st;
         }
     }
@@ -289,18 +402,15 @@ static sgrt_status pt_passes(pt_render *r)
     while (r->done_spp < opt->spp) {
         if (opt->cancel && *opt->cancel)
             break;
-        r->frame.sample_offset = r->done_spp;
-        r->frame.spp = opt->spp - r->done_spp < pass_spp ? opt->spp - r->done_spp : pass_spp;
+        uint32_t n = opt->spp - r->done_spp < pass_spp ? opt->spp - r->done_spp : pass_spp;
         double seconds = 0.0, t0 = sgrt_clock_seconds();
-        if ((st = pt_launch(r, &seconds)) != SGRT_OK) {
-            sgrt_error_prefix("path tracing kernel launch, pass %u (%s, %ux%u, samples %u to %u)", r->pass + 1,
-                              sgrt_accel_type_name(r->accel->type), r->scene->width, r->scene->height, r->done_spp,
-                              r->done_spp + r->frame.spp - 1);
+        if ((st = sgrt_pathtracer_add(r->pt, r->done_spp, n, &seconds)) != SGRT_OK) {
+            sgrt_error_prefix("pass %u", r->pass + 1);
             break;
         }
         r->wall += sgrt_clock_seconds() - t0;
         r->kernel_total += seconds;
-        r->done_spp += r->frame.spp;
+        r->done_spp += n;
         ++r->pass;
         r->have_acc = 0;
         if (opt->reference && (st = pt_error_row(r)) != SGRT_OK)
@@ -318,10 +428,10 @@ static sgrt_status pt_finish(pt_render *r)
 {
     sgrt_status st = SGRT_OK;
     const sgrt_render_options *opt = r->opt;
-    if (!r->have_acc)
-        SGRT_CL_TRY_STEP(clEnqueueReadBuffer(r->ctx->queue, r->acc_mem, CL_TRUE, 0, r->acc_bytes, r->host_acc, 0,
-                                             NULL, NULL),
-                         st, done, "reading the accumulation buffer back (%u spp)", r->done_spp);
+    if (!r->have_acc && (st = sgrt_pathtracer_read(r->pt, r->host_acc)) != SGRT_OK) {
+        sgrt_error_prefix("%u spp", r->done_spp);
+        return st;
+    }
     uint64_t dropped = 0;
     resolve(r->host_acc, r->done_spp, r->image, &dropped);
     if (dropped)
@@ -334,26 +444,14 @@ static sgrt_status pt_finish(pt_render *r)
     if (opt->nonfinite_samples)
         *opt->nonfinite_samples = dropped;
     /* The log takes its name only when the render succeeded. */
-    st = sgrt_atomic_close(&r->logf, 1, "the error log");
-done:
-    return st;
+    return sgrt_atomic_close(&r->logf, 1, "the error log");
 }
 
 static void pt_release(pt_render *r)
 {
     sgrt_atomic_close(&r->logf, 0, "the error log");
-    if (r->kernel)
-        clReleaseKernel(r->kernel);
-    if (r->acc_mem)
-        clReleaseMemObject(r->acc_mem);
-    if (r->em_ids)
-        clReleaseMemObject(r->em_ids);
-    if (r->em_cdf)
-        clReleaseMemObject(r->em_cdf);
-    free(r->em.ids);
-    free(r->em.cdf);
+    sgrt_pathtracer_destroy(r->pt);
     free(r->host_acc);
-    sgrt_device_scene_destroy(r->ds);
     sgrt_image_destroy(r->image);
 }
 
@@ -366,11 +464,10 @@ sgrt_status sgrt_render_pathtrace(sgrt_context *ctx, const sgrt_scene *scene, co
         *opt->error_rows_done = 0;
     if ((st = pt_check_options(scene, opt)) != SGRT_OK)
         return st;
-    pt_render r = {.ctx = ctx, .scene = scene, .accel = accel, .opt = opt};
+    pt_render r = {.scene = scene, .opt = opt};
     size_t pixels = (size_t)scene->width * scene->height;
-    r.acc_bytes = pixels * 4 * sizeof(float);
     /* The accumulation buffer is refused before anything is allocated. */
-    sgrt_buffer_request req = {"accumulation", (uint64_t)r.acc_bytes};
+    sgrt_buffer_request req = {"accumulation", (uint64_t)pixels * 4 * sizeof(float)};
     if ((st = sgrt_check_buffers(ctx, &req, 1)) != SGRT_OK) {
         sgrt_error_prefix("path tracing render (%ux%u)", scene->width, scene->height);
         return st;
@@ -386,7 +483,8 @@ sgrt_status sgrt_render_pathtrace(sgrt_context *ctx, const sgrt_scene *scene, co
             r.log = r.logf.f;
             fprintf(r.log, "pass,spp,elapsed_s,kernel_s,rmse,rel_mse\n");
         }
-        if ((st = pt_setup(&r)) == SGRT_OK && (st = pt_passes(&r)) == SGRT_OK && (st = pt_finish(&r)) == SGRT_OK) {
+        if ((st = sgrt_pathtracer_create(ctx, scene, accel, opt, &r.pt)) == SGRT_OK &&
+            (st = pt_passes(&r)) == SGRT_OK && (st = pt_finish(&r)) == SGRT_OK) {
             *out = r.image;
             r.image = NULL;
         }

@@ -328,6 +328,53 @@ sgrt_status sgrt_image_write_png(const sgrt_image *image, const char *path);
 sgrt_status sgrt_render(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
                         const sgrt_render_options *options, sgrt_image **out);
 
+/** Root mean square error over pixels and RGB: sqrt(mean((a - b)^2)); -1 on a size mismatch. */
+double sgrt_image_rmse(const sgrt_image *a, const sgrt_image *b);
+/** Relative MSE against a reference: mean over pixels and RGB of
+ *  (x - r)^2 / (r^2 + 0.01); -1 on a size mismatch. */
+double sgrt_image_rel_mse(const sgrt_image *a, const sgrt_image *ref);
+
+/* ---- pieces of a render, for drivers that split one across processes ---- */
+/** A rectangle of pixels: columns x .. x + width - 1, rows y .. y + height - 1. */
+typedef struct sgrt_tile {
+    uint32_t x, y, width, height;
+} sgrt_tile;
+
+/** Raycast (options->mode must be SGRT_MODE_RAYCAST) only the given tiles,
+ *  each inside the image, into a new image of the scene's size whose other
+ *  pixels are 0. A pixel's value does not depend on the tiles: the tiles of
+ *  several calls that cover the image make sgrt_render's image. */
+sgrt_status sgrt_render_tiles(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
+                              const sgrt_render_options *options, const sgrt_tile *tiles, uint32_t num_tiles,
+                              sgrt_image **out);
+
+/** A path tracing session: the scene on the device, the kernel and a device
+ *  accumulation buffer of width x height float4 (xyz: sum of the sample
+ *  radiances, w: samples dropped as NaN or Inf), zero at creation. It is
+ *  what sgrt_render's path tracing runs on: that render adds passes of
+ *  pass_spp samples (samples 0 .. P-1, then P .. 2P-1, ...) to the buffer,
+ *  and its image is sgrt_accumulation_resolve of the sums. */
+typedef struct sgrt_pathtracer sgrt_pathtracer;
+/** Upload the scene and build the kernel; options gives seed and bounces
+ *  (NULL: seed 0, 4 bounces; spp and pass_spp are not read). */
+sgrt_status sgrt_pathtracer_create(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
+                                   const sgrt_render_options *options, sgrt_pathtracer **out);
+/** One launch: add samples first .. first + count - 1 of every pixel to the
+ *  buffer (each work-item sums its samples in order, then adds the sum to
+ *  its float4). count 0 is an empty launch (PoCL's first-launch work-group
+ *  compile). kernel_seconds (may be NULL) gets the device time. */
+sgrt_status sgrt_pathtracer_add(sgrt_pathtracer *pt, uint32_t first, uint32_t count, double *kernel_seconds);
+/** Copy the buffer to sums (width * height * 4 floats). */
+sgrt_status sgrt_pathtracer_read(sgrt_pathtracer *pt, float *sums);
+/** Set the buffer to 0. */
+sgrt_status sgrt_pathtracer_clear(sgrt_pathtracer *pt);
+/** Free the session; NULL is a no-op. */
+void sgrt_pathtracer_destroy(sgrt_pathtracer *pt);
+/** sums (image->width * image->height * 4 floats, as sgrt_pathtracer_read
+ *  gives) to the image: rgb = sum * (1.0f / samples) (0 when samples is 0),
+ *  alpha 1; *dropped (may be NULL) gets the sum of the w channels. */
+void sgrt_accumulation_resolve(const float *sums, uint32_t samples, sgrt_image *image, uint64_t *dropped);
+
 #ifdef __cplusplus
 }
 #endif
