@@ -2,6 +2,7 @@
 #ifndef SGRT_CLI_H
 #define SGRT_CLI_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "sgrt/sgrt.h"
@@ -29,6 +30,7 @@ typedef struct sgrt_cli_options {
     const char *reference;    /**< --reference REF.exr (error against it after each pass) */
     const char *error_log;    /**< --error-log LOG.csv (one row per pass) */
     uint32_t pass_spp;        /**< --pass-spp N (samples per pixel per pass) */
+    float checkpoint;         /**< --checkpoint SECONDS (MPI runs: merged image written that often; 0: off) */
     int bounces_given;        /**< --bounces was given (0 is a valid count: direct lighting) */
     const char *rays, *hits;  /**< --rays --hits */
     int occluded;             /**< --occluded */
@@ -72,9 +74,30 @@ sgrt_accel *sgrt_cli_build_accel(const sgrt_cli_options *o, const sgrt_scene *sc
 /** Print "sgrt: <message>" for the last error. */
 void sgrt_cli_error(const char *what);
 
+/** The help text of sgrt render. */
+extern const char *sgrt_cli_render_usage;
+
+/** The PNG path: png_opt (--png) when given, else out with its extension
+ *  replaced by .png; into png (cap bytes). */
+void sgrt_cli_png_name(const char *out, const char *png_opt, char *png, size_t cap);
+
+/** Write the EXR (half when half) and the PNG, each to OUT.stage-PID and
+ *  both renamed into place only when both are complete, then log_stage
+ *  (when not NULL) renamed to log; prints the problem and returns 0 on
+ *  failure (no new file left), 1 on success. */
+int sgrt_cli_write_images(const sgrt_image *image, const char *out, const char *png, int half, const char *log_stage,
+                          const char *log);
+
 int sgrt_cmd_render(int argc, char **argv);
 int sgrt_cmd_trace(int argc, char **argv);
 int sgrt_cmd_info(int argc, char **argv);
 int sgrt_cmd_bench(int argc, char **argv);
+
+#if SGRT_HAVE_MPI
+/** Started by mpirun or srun (the launcher's rank variables are set). */
+int sgrt_mpi_launched(void);
+/** sgrt render with every rank of MPI_COMM_WORLD (mpi_render.c): returns the exit status. */
+int sgrt_mpi_render(int argc, char **argv);
+#endif
 
 #endif

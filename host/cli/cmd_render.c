@@ -12,8 +12,8 @@
  * the target, and both renamed into place only when both are complete (the
  * error log, written by the render to its own staging name, last): a
  * failure leaves none of the new files (and the previous ones as they were). */
-static int write_images(const sgrt_image *image, const char *out, const char *png, int half, const char *log_stage,
-                        const char *log)
+int sgrt_cli_write_images(const sgrt_image *image, const char *out, const char *png, int half, const char *log_stage,
+                          const char *log)
 {
     size_t ne = strlen(out) + 40, np = strlen(png) + 40;
     char *se = malloc(ne), *sp = malloc(np);
@@ -55,7 +55,7 @@ done:
     return ok;
 }
 
-static const char *usage =
+const char *sgrt_cli_render_usage =
     "usage: sgrt render (SCENE.json | MESH | --builtin NAME) [options]\n"
     "\n"
     "  -o OUT.exr         output image (default out.exr); a PNG preview is written beside it\n"
@@ -70,6 +70,8 @@ static const char *usage =
     "                     after the current pass and writes what has accumulated\n"
     "  --reference REF.exr  path tracing: RMSE and relative MSE against REF after each pass\n"
     "  --error-log LOG.csv  one row per pass: pass,spp,elapsed_s,kernel_s,rmse,rel_mse\n"
+    "                     (under mpirun one row per round, with ranks,wall_s added)\n"
+    "  --checkpoint S     under mpirun: write the merged image every S seconds as well\n"
     "  --width N --height N           override the scene's image size\n"
     "  --eye X,Y,Z --look X,Y,Z --up X,Y,Z --fov DEG\n"
     "                     override the camera of the scene file or bare mesh\n"
@@ -77,7 +79,24 @@ static const char *usage =
     "  --device D         OpenCL device index or name substring (sgrt info --devices)\n"
     "  --no-cache         do not use the kernel binary cache\n"
     "  --generic         build every shading feature and upload its buffers (no specialisation)\n"
-    "  --verbose          print device, build options and buffers\n";
+    "  --verbose          print device, build options and buffers\n"
+    "\n"
+    "Under mpirun or srun (sgrt built with MPI) every rank renders a share: path\n"
+    "tracing by passes, raycast by tiles; rank 0 writes the images (README \"MPI\").\n";
+
+void sgrt_cli_png_name(const char *out, const char *png_opt, char *png, size_t cap)
+{
+    if (png_opt) {
+        snprintf(png, cap, "%s", png_opt);
+        return;
+    }
+    snprintf(png, cap, "%s", out);
+    char *dot = strrchr(png, '.');
+    char *slash = strrchr(png, '/');
+    if (dot && (!slash || dot > slash))
+        *dot = '\0';
+    strncat(png, ".png", cap - strlen(png) - 1);
+}
 
 /* Ctrl-C: the path tracer polls this flag between passes (sgrt_render_options.cancel). */
 _Static_assert(_Generic((sig_atomic_t)0, int: 1, default: 0), "sig_atomic_t must be int for the cancel flag");
@@ -93,7 +112,7 @@ int sgrt_cmd_render(int argc, char **argv)
 {
     sgrt_cli_options o;
     int rc = sgrt_cli_parse(argc, argv, 2, SGRT_CLI_SCENE | SGRT_CLI_ACCEL | SGRT_CLI_DEVICE | SGRT_CLI_RENDER,
-                            usage, &o);
+                            sgrt_cli_render_usage, &o);
     if (rc)
         return rc == 1 ? 0 : 2;
     sgrt_render_options ro = {.mode = SGRT_MODE_RAYCAST, .spp = o.spp ? o.spp : 4, .bounces = o.bounces_given ? o.bounces : 4, .seed = o.seed, .progress = 1};
@@ -120,18 +139,14 @@ int sgrt_cmd_render(int argc, char **argv)
         fprintf(stderr, "sgrt: --error-log needs --reference REF.exr\n");
         return 2;
     }
+    if (o.checkpoint > 0.0f) {
+        fprintf(stderr, "sgrt: --checkpoint: only under mpirun or srun (sgrt built with MPI); a plain run writes "
+                        "at the end, and what has accumulated on Ctrl-C\n");
+        return 2;
+    }
     const char *out = o.output ? o.output : "out.exr";
     char png[4096];
-    if (o.png) {
-        snprintf(png, sizeof png, "%s", o.png);
-    } else {
-        snprintf(png, sizeof png, "%s", out);
-        char *dot = strrchr(png, '.');
-        char *slash = strrchr(png, '/');
-        if (dot && (!slash || dot > slash))
-            *dot = '\0';
-        strncat(png, ".png", sizeof png - strlen(png) - 1);
-    }
+    sgrt_cli_png_name(out, o.png, png, sizeof png);
     sgrt_scene *scene = sgrt_cli_load_scene(&o);
     sgrt_context *ctx = NULL;
     sgrt_accel *accel = NULL;
@@ -168,7 +183,7 @@ int sgrt_cmd_render(int argc, char **argv)
     if (render_interrupted)
         fprintf(stderr, "sgrt: interrupted: writing the %u of %u samples per pixel accumulated so far\n",
                 samples_done, ro.spp);
-    if (!write_images(image, out, png, o.half, log_stage[0] ? log_stage : NULL, o.error_log))
+    if (!sgrt_cli_write_images(image, out, png, o.half, log_stage[0] ? log_stage : NULL, o.error_log))
         goto done;
     fprintf(stderr, "sgrt: wrote %s and %s (%ux%u)\n", out, png, image->width, image->height);
     /* An interrupted render wrote a valid image of what accumulated, but it

@@ -30,8 +30,13 @@ int main(int argc, char **argv)
         printf("sgrt %d.%d.%d\n", SGRT_VERSION_MAJOR, SGRT_VERSION_MINOR, SGRT_VERSION_PATCH);
         return 0;
     }
-    if (!strcmp(cmd, "render"))
+    if (!strcmp(cmd, "render")) {
+#if SGRT_HAVE_MPI
+        if (sgrt_mpi_launched())
+            return sgrt_mpi_render(argc, argv);
+#endif
         return sgrt_cmd_render(argc, argv);
+    }
     if (!strcmp(cmd, "trace"))
         return sgrt_cmd_trace(argc, argv);
     if (!strcmp(cmd, "info"))

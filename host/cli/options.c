@@ -122,6 +122,7 @@ static const opt_spec specs[] = {
     OPT("--reference", SGRT_CLI_RENDER, OPT_STRING, reference),
     OPT("--error-log", SGRT_CLI_RENDER, OPT_STRING, error_log),
     OPT("--pass-spp", SGRT_CLI_RENDER, OPT_U32, pass_spp),
+    OPT("--checkpoint", SGRT_CLI_RENDER, OPT_POSITIVE, checkpoint),
     OPT("--rays", SGRT_CLI_TRACE, OPT_STRING, rays),
     OPT("--hits", SGRT_CLI_TRACE, OPT_STRING, hits),
     OPT("--occluded", SGRT_CLI_TRACE, OPT_FLAG, occluded),
