@@ -253,6 +253,17 @@ if(SGRT_BUILD_TESTS)
     set_tests_properties(${script} PROPERTIES LABELS regression TIMEOUT 1200 SKIP_RETURN_CODE 77
       ENVIRONMENT "SGRT_FAULT_MAX=${SGRT_FAULT_MAX};SGRT_FAULT_MAX_DEFAULT_TIER=4")
   endforeach()
+  # sgrt render under mpirun (docs/mpi.md): 2 and 3 ranks bit-identical to
+  # one process, error log, checkpoints, SIGUSR1, and a fault on one rank
+  # (refused option, differing options, unreadable scene, allocation, launch,
+  # killed rank): a non-zero exit within the limit and no output.
+  if(SGRT_HAVE_MPI AND SGRT_MPIEXEC)
+    add_test(NAME mpi
+      COMMAND ${CMAKE_SOURCE_DIR}/tests/regression/mpi.sh $<TARGET_FILE:sgrt_cli> ${SGRT_MPIEXEC}
+              ${CMAKE_BINARY_DIR}/test-work/mpi)
+    set_tests_properties(mpi PROPERTIES LABELS regression TIMEOUT 600 SKIP_RETURN_CODE 77
+      ENVIRONMENT "SGRT_CACHE_DIR=${CMAKE_BINARY_DIR}/kernel-cache")
+  endif()
   # The Python package (python/): a virtual environment, pip install, pytest
   # (tests/python/pytest.sh; skipped, exit 77, without python3-venv). Not in
   # sanitizer builds: the package builds its own libsgrt.so.

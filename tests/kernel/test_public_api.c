@@ -2,6 +2,8 @@
  * scenes from arrays, the mesh copied out, camera overrides, the default
  * structure, devices by index, the tracer (in place and copied arrays,
  * counters, any hit) against sgrt_trace, sgrt_rays_pack, and error rows;
+ * the pieces a driver splits a render into (sgrt_pathtracer_* passes merged
+ * in pass order and sgrt_render_tiles, each against sgrt_render's image);
  * and the benchmark harness of include/sgrt/bench.h that `sgrt bench` and
  * `sgrt info` use (ray sets, targets, records, ray files, LSG figures). */
 #define _POSIX_C_SOURCE 200809L
@@ -178,6 +180,134 @@ static void test_error_rows(void **state)
     }
     sgrt_image_destroy(img);
     sgrt_image_destroy(ref);
+    sgrt_accel_destroy(a);
+    sgrt_scene_destroy(s);
+}
+
+/* The path tracing session: passes run separately (cleared between, as the
+ * ranks of `sgrt render` under mpirun run them) and added on the host in
+ * pass order give sgrt_render's image bit for bit; one launch of every
+ * sample, or the passes added in another order, differ from it only in the
+ * float rounding of the sums. */
+static void test_pathtracer_passes(void **state)
+{
+    (void)state;
+    sgrt_context *ctx = sgrt_test_context();
+    sgrt_scene *s = NULL;
+    sgrt_accel *a = NULL;
+    SGRT_ASSERT_OK(sgrt_scene_builtin("cornell", &s));
+    SGRT_ASSERT_OK(sgrt_scene_set_size(s, 24, 16));
+    SGRT_ASSERT_OK(sgrt_accel_build(s, SGRT_ACCEL_BVH, NULL, &a));
+    sgrt_render_options ro = {.mode = SGRT_MODE_PATHTRACE, .spp = 7, .pass_spp = 2, .bounces = 3, .seed = 11};
+    sgrt_image *want = NULL, *got = NULL, *reversed = NULL;
+    SGRT_ASSERT_OK(sgrt_render(ctx, s, a, &ro, &want));
+    size_t floats = 24u * 16u * 4u;
+    float *acc = calloc(floats, sizeof *acc), *rev = calloc(floats, sizeof *rev);
+    float *pass[4];
+    sgrt_pathtracer *pt = NULL;
+    SGRT_ASSERT_OK(sgrt_pathtracer_create(ctx, s, a, &ro, &pt));
+    for (uint32_t k = 0; k < 4; ++k) {
+        uint32_t first = 2 * k, count = k < 3 ? 2 : 1;
+        pass[k] = malloc(floats * sizeof(float));
+        double seconds = -1.0;
+        SGRT_ASSERT_OK(sgrt_pathtracer_clear(pt));
+        SGRT_ASSERT_OK(sgrt_pathtracer_add(pt, first, count, &seconds));
+        assert_true(seconds >= 0.0);
+        SGRT_ASSERT_OK(sgrt_pathtracer_read(pt, pass[k]));
+        for (size_t i = 0; i < floats; ++i)
+            acc[i] += pass[k][i];
+    }
+    for (int k = 3; k >= 0; --k)
+        for (size_t i = 0; i < floats; ++i)
+            rev[i] += pass[k][i];
+    SGRT_ASSERT_OK(sgrt_image_create(24, 16, &got));
+    SGRT_ASSERT_OK(sgrt_image_create(24, 16, &reversed));
+    uint64_t dropped = 99;
+    sgrt_accumulation_resolve(acc, 7, got, &dropped);
+    assert_int_equal(dropped, 0);
+    sgrt_accumulation_resolve(rev, 7, reversed, NULL);
+    assert_memory_equal(got->rgba, want->rgba, floats * sizeof(float));
+    /* Another order: equal within the bound of docs/mpi.md (all terms are
+     * non-negative: |difference| <= 2 (K - 1) 2^-24 of the pixel, K = 4). */
+    for (size_t i = 0; i < floats; ++i)
+        assert_true(fabsf(reversed->rgba[i] - want->rgba[i]) <= 6.0f * 0x1p-24f * want->rgba[i] + 1e-30f);
+    /* The session's buffer accumulates without a clear: all 7 samples in one
+     * launch are the same samples, summed in one run per work-item. */
+    SGRT_ASSERT_OK(sgrt_pathtracer_clear(pt));
+    SGRT_ASSERT_OK(sgrt_pathtracer_add(pt, 0, 0, NULL));
+    SGRT_ASSERT_OK(sgrt_pathtracer_add(pt, 0, 7, NULL));
+    SGRT_ASSERT_OK(sgrt_pathtracer_read(pt, acc));
+    sgrt_accumulation_resolve(acc, 7, got, NULL);
+    double mean = 0.0;
+    for (size_t i = 0; i < floats; ++i) {
+        assert_true(fabsf(got->rgba[i] - want->rgba[i]) <= 1e-5f * (want->rgba[i] + 1.0f));
+        mean += want->rgba[i];
+    }
+    assert_true(mean > 0.0);
+    /* The 32-bit sample index is refused past its end; NULLs are refused. */
+    assert_int_equal(sgrt_pathtracer_add(pt, UINT32_MAX, 2, NULL), SGRT_ERR_INVALID_ARGUMENT);
+    assert_int_equal(sgrt_pathtracer_read(pt, NULL), SGRT_ERR_INVALID_ARGUMENT);
+    assert_int_equal(sgrt_pathtracer_create(ctx, s, a, &ro, NULL), SGRT_ERR_INVALID_ARGUMENT);
+    sgrt_pathtracer_destroy(pt);
+    sgrt_pathtracer_destroy(NULL);
+    for (int k = 0; k < 4; ++k)
+        free(pass[k]);
+    free(acc);
+    free(rev);
+    sgrt_image_destroy(got);
+    sgrt_image_destroy(reversed);
+    sgrt_image_destroy(want);
+    sgrt_accel_destroy(a);
+    sgrt_scene_destroy(s);
+}
+
+/* Raycast tiles: two calls whose tiles cover the image (not multiples of
+ * the 8x8 work-group, some at the image edge) make sgrt_render's image;
+ * pixels outside a call's tiles are 0; tiles outside the image and path
+ * tracing are refused. */
+static void test_render_tiles(void **state)
+{
+    (void)state;
+    sgrt_context *ctx = sgrt_test_context();
+    sgrt_scene *s = NULL;
+    sgrt_accel *a = NULL;
+    SGRT_ASSERT_OK(sgrt_scene_builtin("cornell", &s));
+    SGRT_ASSERT_OK(sgrt_scene_set_size(s, 37, 21));
+    SGRT_ASSERT_OK(sgrt_accel_build(s, SGRT_ACCEL_BVH, NULL, &a));
+    sgrt_render_options ro = {.mode = SGRT_MODE_RAYCAST};
+    sgrt_image *want = NULL, *part[2] = {NULL, NULL};
+    SGRT_ASSERT_OK(sgrt_render(ctx, s, a, &ro, &want));
+    const sgrt_tile t0[] = {{0, 0, 20, 10}, {20, 10, 17, 11}};
+    const sgrt_tile t1[] = {{20, 0, 17, 10}, {0, 10, 20, 11}};
+    SGRT_ASSERT_OK(sgrt_render_tiles(ctx, s, a, &ro, t0, 2, &part[0]));
+    SGRT_ASSERT_OK(sgrt_render_tiles(ctx, s, a, &ro, t1, 2, &part[1]));
+    size_t nonzero = 0;
+    for (uint32_t y = 0; y < 21; ++y)
+        for (uint32_t x = 0; x < 37; ++x) {
+            int first = (x < 20) == (y < 10);
+            size_t i = ((size_t)y * 37 + x) * 4;
+            for (int c = 0; c < 4; ++c) {
+                assert_true(part[first ? 0 : 1]->rgba[i + c] == want->rgba[i + c]);
+                assert_true(part[first ? 1 : 0]->rgba[i + c] == 0.0f);
+                nonzero += want->rgba[i + c] != 0.0f;
+            }
+        }
+    assert_true(nonzero > 37 * 21);
+    sgrt_image *img = NULL;
+    const sgrt_tile outside = {30, 0, 8, 8};
+    assert_int_equal(sgrt_render_tiles(ctx, s, a, &ro, &outside, 1, &img), SGRT_ERR_INVALID_ARGUMENT);
+    assert_non_null(strstr(sgrt_last_error(), "tile 0 (8x8 at 30,0) is outside the 37x21 image"));
+    assert_null(img);
+    ro.mode = SGRT_MODE_PATHTRACE;
+    assert_int_equal(sgrt_render_tiles(ctx, s, a, &ro, t0, 2, &img), SGRT_ERR_UNSUPPORTED);
+    ro.mode = SGRT_MODE_RAYCAST;
+    SGRT_ASSERT_OK(sgrt_render_tiles(ctx, s, a, &ro, NULL, 0, &img));
+    for (size_t i = 0; i < 37u * 21u * 4u; ++i)
+        assert_true(img->rgba[i] == 0.0f);
+    sgrt_image_destroy(img);
+    sgrt_image_destroy(part[0]);
+    sgrt_image_destroy(part[1]);
+    sgrt_image_destroy(want);
     sgrt_accel_destroy(a);
     sgrt_scene_destroy(s);
 }
@@ -377,7 +507,8 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_scene_from_arrays), cmocka_unit_test(test_rays_pack), cmocka_unit_test(test_devices),
-        cmocka_unit_test(test_tracer), cmocka_unit_test(test_error_rows), cmocka_unit_test(test_bench_api),
+        cmocka_unit_test(test_tracer), cmocka_unit_test(test_error_rows), cmocka_unit_test(test_pathtracer_passes),
+        cmocka_unit_test(test_render_tiles), cmocka_unit_test(test_bench_api),
         cmocka_unit_test(test_bench_record), cmocka_unit_test(test_bench_files),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
