@@ -13,9 +13,11 @@ SGRT_BUILD_TYPE="${SGRT_BUILD_TYPE:-Release}"
 
 # Debian packages: compiler and build tools, OpenCL (PoCL on the CPU and the
 # ICD loader), OpenEXR 3 (C API), libpng, zlib, cJSON, cmocka; Embree 3 is
-# the optional comparison and oracle.
+# the optional comparison and oracle; Open MPI (library and mpirun) the
+# optional MPI front end of sgrt render and its test (docs/mpi.md).
 SGRT_PACKAGES=(build-essential cmake pkg-config ocl-icd-opencl-dev opencl-c-headers pocl-opencl-icd
-               libopenexr-dev libpng-dev zlib1g-dev libcjson-dev libcmocka-dev libembree-dev)
+               libopenexr-dev libpng-dev zlib1g-dev libcjson-dev libcmocka-dev libembree-dev
+               libopenmpi-dev openmpi-bin)
 
 sgrt_missing_packages() {
     local missing=()

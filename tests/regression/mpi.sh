@@ -8,7 +8,8 @@
 #     wall_s; --checkpoint writes while rendering and leaves the final image
 #     as without it;
 #   - SIGUSR1 to one rank: every rank stops after its round, the image of
-#     what accumulated is written, exit 130;
+#     what accumulated is written, exit 130; Ctrl-C on mpirun: nothing is
+#     written and no staging file is left;
 #   - faults on one rank of two (a refused option, render options that
 #     differ from rank 0's, an unreadable scene, an allocation that fails, a
 #     kernel launch that fails mid-render, the rank killed): mpirun exits
@@ -102,6 +103,24 @@ if [ "$rc" = 130 ] && grep -q "interrupted: writing the" "$WORK/stop.log" && [ -
     ok "SIGUSR1 to one rank: every rank stopped, image written, exit 130"
 else
     fail "SIGUSR1 to one rank (ranks '$ranks'): exit $rc"; tail -5 "$WORK/stop.log"
+fi
+
+# ---- Ctrl-C on mpirun (SIGINT to it): it ends the ranks (SIGTERM); nothing is
+# written, and rank 0's staging files (the error log's from the start) are removed.
+mpi -n 2 "$SGRT" render $PT --spp 100000 --reference "$WORK/ref.exr" --error-log "$WORK/int.csv" \
+    -o "$WORK/int.exr" >"$WORK/interrupt.log" 2>&1 &
+job=$!
+for _ in $(seq 1 $((LIMIT * 10))); do [ -n "$(ls "$WORK" | grep "^int\.csv\.stage-")" ] && break; sleep 0.1; done
+sleep 1
+launcher=$(pgrep -P "$(pgrep -n -P $job)" | head -1) # job: subshell; its child: timeout; then mpirun
+[ -n "$launcher" ] && kill -INT "$launcher"
+wait $job
+rc=$?
+left=$(ls "$WORK" | grep -E "^int\." | tr '\n' ' ')
+if [ -n "$launcher" ] && [ "$rc" != 0 ] && [ "$rc" != 124 ] && [ -z "$left" ]; then
+    ok "Ctrl-C on mpirun: exit $rc, nothing written, no staging file"
+else
+    fail "Ctrl-C on mpirun: exit $rc, left '$left'"; tail -5 "$WORK/interrupt.log"
 fi
 
 # ---- faults on one rank of two ----------------------------------------------------
