@@ -30,6 +30,16 @@ if "$MPIEXEC" --version 2>&1 | grep -q "Open MPI"; then
     MPI+=(--oversubscribe)
     [ "$(id -u)" = 0 ] && MPI+=(--allow-run-as-root)
 fi
+# Under the sanitizers (.ci/run exports LSAN_OPTIONS): Open MPI's own
+# allocations are not ours to report (.ci/lsan-mpi.supp joins the given
+# suppressions; the ranks inherit the environment of mpirun).
+if [ -n "${LSAN_OPTIONS:-}" ]; then
+    supp=$(echo "$LSAN_OPTIONS" | tr ':' '\n' | sed -n 's/^suppressions=//p' | head -1)
+    { [ -n "$supp" ] && cat "$supp"; cat "$(dirname "${BASH_SOURCE[0]}")/../../.ci/lsan-mpi.supp"; } >"$WORK/lsan.supp"
+    LSAN_OPTIONS="$(echo "$LSAN_OPTIONS" | tr ':' '\n' | grep -v '^suppressions=' | paste -sd:)"
+    export LSAN_OPTIONS="${LSAN_OPTIONS:+$LSAN_OPTIONS:}suppressions=$WORK/lsan.supp:fast_unwind_on_malloc=0"
+    export OMPI_MCA_mca_base_component_disable_dlclose=1
+fi
 LIMIT=${SGRT_MPI_TEST_LIMIT:-60} # seconds for one mpirun; a hang fails
 fails=0
 fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
@@ -182,6 +192,9 @@ else
     fail "rank killed (ranks '$ranks'): exit $rc, left '$left'"; tail -5 "$WORK/killed.log"
 fi
 
+# A sanitizer report in any run (fault cases included, where any non-zero exit passed above).
+reports=$(grep -l -E "ERROR: (AddressSanitizer|LeakSanitizer)|runtime error:" "$WORK"/*.log 2>/dev/null | tr '\n' ' ')
+[ -z "$reports" ] && ok "no sanitizer report" || fail "sanitizer reports in $reports"
 stages=$(ls "$WORK" | grep -c "\.stage-" || true)
 [ "$stages" = 0 ] && ok "no staging file left" || fail "staging files left: $(ls "$WORK" | grep "\.stage-")"
 echo "$fails failure(s)"
