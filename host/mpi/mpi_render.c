@@ -241,7 +241,8 @@ typedef struct job_render {
 typedef struct pt_figures {
     uint32_t passes, rounds, spp;
     double compute_s; /**< rank 0's own passes (clear, launch, read-back) */
-    double merge_s;   /**< rank 0: status word, receives and adds */
+    double wait_s;    /**< rank 0: the round's status word (waiting for its slowest rank) */
+    double merge_s;   /**< rank 0: after the status word, the receives and adds */
     double add_s;     /**< rank 0: the float additions alone */
     double elapsed_s; /**< rounds, compute and merge (no error rows, no checkpoints) */
     double kernel_s;  /**< device time summed over the ranks */
@@ -323,6 +324,7 @@ static int job_pathtrace(mpi_job *j, job_render *jr)
         cancel = job_cancel;
         if (!job_agree(j, ok, &cancel))
             goto done;
+        double t1m = MPI_Wtime();
         /* The merge: rank 0 adds the round's passes in pass order, its own
          * first; the next rank's sums arrive while it adds. */
         double ksum = 0.0;
@@ -356,7 +358,8 @@ static int job_pathtrace(mpi_job *j, job_render *jr)
         if (j->rank != 0)
             continue;
         fig.compute_s += t1 - t0;
-        fig.merge_s += t2 - t1;
+        fig.wait_s += t1m - t1;
+        fig.merge_s += t2 - t1m;
         fig.elapsed_s += t2 - t0;
         fig.kernel_s += ksum;
         if (jr->reference) {
@@ -393,9 +396,11 @@ static int job_pathtrace(mpi_job *j, job_render *jr)
         goto done;
     if (j->rank == 0) {
         fprintf(stderr,
-                "sgrt: %d ranks: %u passes of %u spp in %u rounds; rank 0: passes %.3f s, merges %.3f s "
-                "(additions %.3f s), %.0f bytes received per full round\n",
-                j->size, fig.passes, pass_spp, fig.rounds, fig.compute_s, fig.merge_s, fig.add_s, fig.bytes_per_merge);
+                "sgrt: %d ranks: %u passes of %u spp in %u rounds; rank 0: passes %.3f s, waiting for the "
+                "rounds' last ranks %.3f s, merges %.3f s (additions %.3f s), %.0f bytes received per full "
+                "round\n",
+                j->size, fig.passes, pass_spp, fig.rounds, fig.compute_s, fig.wait_s, fig.merge_s, fig.add_s,
+                fig.bytes_per_merge);
         if (cancel)
             fprintf(stderr, "sgrt: interrupted: writing the %u of %u samples per pixel accumulated so far\n",
                     fig.spp, ro->spp);
