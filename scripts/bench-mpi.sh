@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# scripts/bench-mpi.sh [--rounds N] — sgrt render on 1 rank against 2 ranks
+# scripts/bench-mpi.sh [--rounds N] [--sections 1,2,3] — sgrt render on 1 rank against 2 ranks
 # under mpirun, one PoCL thread per rank (POCL_MAX_PTHREAD_COUNT=1, threads
 # not pinned: POCL_AFFINITY=1 would put both ranks' one thread on core 0),
 # on the machine's cores (docs/mpi.md "Measured"):
@@ -19,10 +19,12 @@ SGRT=${SGRT:-$root/build/sgrt}
 MPIEXEC=${MPIEXEC:-mpirun}
 OUT=${OUT:-$root/out/mpi}
 ROUNDS=3
+SECTIONS=1,2,3
 while [ $# -gt 0 ]; do
     case "$1" in
     --rounds) ROUNDS=$2; shift 2 ;;
-    *) echo "usage: bench-mpi.sh [--rounds N]" >&2; exit 2 ;;
+    --sections) SECTIONS=$2; shift 2 ;;
+    *) echo "usage: bench-mpi.sh [--rounds N] [--sections 1,2,3]" >&2; exit 2 ;;
     esac
 done
 mkdir -p "$OUT"
@@ -63,6 +65,9 @@ render() {
 }
 median() { sort -g | awk '{a[NR] = $1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}'; }
 
+want() { case ",$SECTIONS," in *",$1,"*) return 0 ;; *) return 1 ;; esac; }
+
+if want 1; then
 say ""
 say "== 1. time to the same spp, 512x384 ($ROUNDS rounds, alternating)"
 for s in cornell dabrovic-sponza; do
@@ -89,6 +94,9 @@ for s in cornell dabrovic-sponza; do
         "(runs: 1 rank $(cut -d' ' -f1 "$OUT/same-$s-1.txt" | tr '\n' ' ')/ 2 ranks $(cut -d' ' -f1 "$OUT/same-$s-2.txt" | tr '\n' ' '))"
 done
 
+fi
+
+if want 2; then
 say ""
 say "== 2. time to relative MSE 0.01, 512x384, $CURVE_SPP spp, one pass per sample"
 for s in cornell dabrovic-sponza; do
@@ -110,6 +118,9 @@ for s in cornell dabrovic-sponza; do
         "1-rank=$OUT/curve-$s-1.csv" "2-ranks=$OUT/curve-$s-2.csv" 2>&1 | tee -a "$summary" || true
 done
 
+fi
+
+if want 3; then
 say ""
 say "== 3. merge against pass, 1024x768, 2 ranks, 4 passes of 1 spp"
 for s in cornell dabrovic-sponza; do
@@ -118,3 +129,4 @@ for s in cornell dabrovic-sponza; do
         >/dev/null
     say "$s: $(grep "rank 0: passes" "$OUT/merge-$s.log" | sed 's/^sgrt: //')"
 done
+fi

@@ -36,6 +36,10 @@
 
 /** Raycast tile edge in pixels (a multiple of the kernel's 8x8 work-group). */
 #define JOB_TILE 32
+/** The tag of a pass's sums: one message per rank and round, and MPI keeps
+ *  the order of messages between two ranks, so one tag serves every round
+ *  (a pass index could pass MPI_TAG_UB, which may be as small as 32767). */
+#define JOB_TAG_SUMS 1
 
 /** Where this process stands in the job. */
 typedef struct mpi_job {
@@ -250,7 +254,7 @@ typedef struct pt_figures {
 } pt_figures;
 
 /** Rank 0: the sums to an image, written under the output names (a checkpoint or the end). */
-static int write_sums(const job_render *jr, const float *acc, uint32_t spp, sgrt_image *image, const char *log_stage)
+static int write_sums(job_render *jr, const float *acc, uint32_t spp, sgrt_image *image, const char *log_stage)
 {
     uint64_t dropped = 0;
     sgrt_accumulation_resolve(acc, spp, image, &dropped);
@@ -258,8 +262,8 @@ static int write_sums(const job_render *jr, const float *acc, uint32_t spp, sgrt
         fprintf(stderr, "sgrt: warning: %llu path samples were NaN or Inf and were dropped\n",
                 (unsigned long long)dropped);
     if (log_stage && jr->log) {
-        fclose(((job_render *)jr)->log);
-        ((job_render *)jr)->log = NULL;
+        fclose(jr->log);
+        jr->log = NULL;
     }
     return sgrt_cli_write_images(image, jr->out, jr->png, jr->o.half, log_stage, jr->o.error_log);
 }
@@ -332,15 +336,14 @@ static int job_pathtrace(mpi_job *j, job_render *jr)
         if (j->rank == 0) {
             MPI_Request req = MPI_REQUEST_NULL;
             if (in_round > 1)
-                MPI_Irecv(recv[0], (int)floats, MPI_FLOAT, 1, (int)(base + 1), MPI_COMM_WORLD, &req);
+                MPI_Irecv(recv[0], (int)floats, MPI_FLOAT, 1, JOB_TAG_SUMS, MPI_COMM_WORLD, &req);
             double ta = MPI_Wtime();
             add_sums(acc, sums, floats);
             fig.add_s += MPI_Wtime() - ta;
             for (uint32_t r = 1; r < in_round; ++r) {
                 MPI_Wait(&req, MPI_STATUS_IGNORE);
                 if (r + 1 < in_round)
-                    MPI_Irecv(recv[r & 1], (int)floats, MPI_FLOAT, (int)r + 1, (int)(base + r + 1), MPI_COMM_WORLD,
-                              &req);
+                    MPI_Irecv(recv[r & 1], (int)floats, MPI_FLOAT, (int)r + 1, JOB_TAG_SUMS, MPI_COMM_WORLD, &req);
                 ta = MPI_Wtime();
                 add_sums(acc, recv[(r - 1) & 1], floats);
                 fig.add_s += MPI_Wtime() - ta;
@@ -350,7 +353,7 @@ static int job_pathtrace(mpi_job *j, job_render *jr)
             if (in_round == (uint32_t)j->size)
                 fig.bytes_per_merge = (double)(in_round - 1) * (double)floats * sizeof(float);
         } else if ((uint32_t)j->rank < in_round) {
-            MPI_Send(sums, (int)floats, MPI_FLOAT, 0, (int)(base + (uint32_t)j->rank), MPI_COMM_WORLD);
+            MPI_Send(sums, (int)floats, MPI_FLOAT, 0, JOB_TAG_SUMS, MPI_COMM_WORLD);
         }
         double t2 = MPI_Wtime();
         fig.passes += in_round;

@@ -42,6 +42,8 @@ static void test_help(void **state)
     expect("render --frob", 2, "unknown option '--frob'");
     expect("render --builtin cornell --width -5", 2, "--width: '-5'");
     expect("render --builtin cornell --accel nope", 1, "unknown accel 'nope'");
+    /* --checkpoint belongs to MPI runs (docs/mpi.md); a plain run refuses it. */
+    expect("render --builtin cornell --mode pathtrace --checkpoint 5", 2, "--checkpoint: only under mpirun");
 }
 
 static void test_render_writes_images(void **state)
