@@ -399,10 +399,11 @@ static int job_pathtrace(mpi_job *j, job_render *jr)
         goto done;
     if (j->rank == 0) {
         fprintf(stderr,
-                "sgrt: %d ranks: %u passes of %u spp in %u rounds; rank 0: passes %.3f s, waiting for the "
+                "sgrt: %d rank%s: %u passes of %u spp in %u rounds; rank 0: passes %.3f s, waiting for the "
                 "rounds' last ranks %.3f s, merges %.3f s (additions %.3f s), %.0f bytes received per full "
                 "round\n",
-                j->size, fig.passes, pass_spp, fig.rounds, fig.compute_s, fig.wait_s, fig.merge_s, fig.add_s,
+                j->size, j->size == 1 ? "" : "s", fig.passes, pass_spp, fig.rounds, fig.compute_s, fig.wait_s,
+                fig.merge_s, fig.add_s,
                 fig.bytes_per_merge);
         if (cancel)
             fprintf(stderr, "sgrt: interrupted: writing the %u of %u samples per pixel accumulated so far\n",
