@@ -274,155 +274,215 @@ static void add_sums(float *acc, const float *s, size_t n)
         acc[i] += s[i];
 }
 
+/** A path traced render across the ranks in progress: its buffers (rank 0
+ *  alone has acc, recv and image), the running figures and clocks. */
+typedef struct pt_job {
+    mpi_job *j;
+    job_render *jr;
+    size_t floats;             /**< width * height * 4 */
+    uint32_t pass_spp, passes; /**< passes of the one-process render */
+    sgrt_pathtracer *pt;
+    float *sums;    /**< this rank's pass */
+    float *acc;     /**< rank 0: the merged sums */
+    float *recv[2]; /**< rank 0: receive buffers */
+    sgrt_image *image;
+    pt_figures fig;
+    double t_start, last_checkpoint, last_progress;
+    int tty, ok, cancel;
+} pt_job;
+
+/** Samples in pass k. */
+static uint32_t pass_count(const pt_job *p, uint32_t k)
+{
+    uint32_t first = k * p->pass_spp, spp = p->jr->ro.spp;
+    return spp - first < p->pass_spp ? spp - first : p->pass_spp;
+}
+
+/** Buffers and the session (with its empty first launch); 0 with the cause in j->why. */
+static int pt_setup(pt_job *p)
+{
+    mpi_job *j = p->j;
+    sgrt_scene_info si;
+    sgrt_scene_get_info(p->jr->scene, &si);
+    p->floats = (size_t)si.width * si.height * 4;
+    if (p->floats > (size_t)INT_MAX) {
+        snprintf(j->why, sizeof j->why, "the %ux%u image has %zu floats, more than one MPI message holds (%d)",
+                 si.width, si.height, p->floats, INT_MAX);
+        return 0;
+    }
+    size_t bytes = p->floats * sizeof(float);
+    if (!(p->sums = malloc(bytes)) ||
+        (j->rank == 0 && (!(p->acc = calloc(p->floats, sizeof(float))) || !(p->recv[0] = malloc(bytes)) ||
+                          !(p->recv[1] = malloc(bytes)) ||
+                          sgrt_image_create(si.width, si.height, &p->image) != SGRT_OK))) {
+        snprintf(j->why, sizeof j->why, "out of memory for the %ux%u accumulation buffers (%zu bytes each)",
+                 si.width, si.height, bytes);
+        return 0;
+    }
+    if (sgrt_pathtracer_create(p->jr->ctx, p->jr->scene, p->jr->accel, &p->jr->ro, &p->pt) != SGRT_OK ||
+        sgrt_pathtracer_add(p->pt, 0, 0, NULL) != SGRT_OK) {
+        job_fail(j, "setting up path tracing", sgrt_last_error());
+        return 0;
+    }
+    return 1;
+}
+
+/** This rank's pass k into p->sums (a cleared buffer); *kernel its device time. */
+static void pt_pass(pt_job *p, uint32_t k, double *kernel)
+{
+    uint32_t first = k * p->pass_spp, count = pass_count(p, k);
+    if (sgrt_pathtracer_clear(p->pt) != SGRT_OK || sgrt_pathtracer_add(p->pt, first, count, kernel) != SGRT_OK ||
+        sgrt_pathtracer_read(p->pt, p->sums) != SGRT_OK) {
+        char step[96];
+        snprintf(step, sizeof step, "pass %u (samples %u to %u)", k + 1, first, first + count - 1);
+        job_fail(p->j, step, sgrt_last_error());
+        p->ok = 0;
+    }
+}
+
+/** The merge of a round of in_round passes: rank 0 adds them in pass
+ *  order, its own first, the next rank's sums arriving while it adds. */
+static void pt_merge(pt_job *p, uint32_t in_round)
+{
+    mpi_job *j = p->j;
+    if (j->rank != 0) {
+        if ((uint32_t)j->rank < in_round)
+            MPI_Send(p->sums, (int)p->floats, MPI_FLOAT, 0, JOB_TAG_SUMS, MPI_COMM_WORLD);
+        return;
+    }
+    MPI_Request req = MPI_REQUEST_NULL;
+    if (in_round > 1)
+        MPI_Irecv(p->recv[0], (int)p->floats, MPI_FLOAT, 1, JOB_TAG_SUMS, MPI_COMM_WORLD, &req);
+    double ta = MPI_Wtime();
+    add_sums(p->acc, p->sums, p->floats);
+    p->fig.add_s += MPI_Wtime() - ta;
+    for (uint32_t r = 1; r < in_round; ++r) {
+        MPI_Wait(&req, MPI_STATUS_IGNORE);
+        if (r + 1 < in_round)
+            MPI_Irecv(p->recv[r & 1], (int)p->floats, MPI_FLOAT, (int)r + 1, JOB_TAG_SUMS, MPI_COMM_WORLD, &req);
+        ta = MPI_Wtime();
+        add_sums(p->acc, p->recv[(r - 1) & 1], p->floats);
+        p->fig.add_s += MPI_Wtime() - ta;
+    }
+    if (in_round == (uint32_t)j->size)
+        p->fig.bytes_per_merge = (double)(in_round - 1) * (double)p->floats * sizeof(float);
+}
+
+/** Rank 0 after a round: the error row, a checkpoint when due, the progress line. */
+static void pt_after_round(pt_job *p)
+{
+    job_render *jr = p->jr;
+    pt_figures *fig = &p->fig;
+    uint32_t spp = jr->ro.spp;
+    if (jr->reference) {
+        sgrt_accumulation_resolve(p->acc, fig->spp, p->image, NULL);
+        double rmse = sgrt_image_rmse(p->image, jr->reference), rel = sgrt_image_rel_mse(p->image, jr->reference);
+        if (jr->log) {
+            fprintf(jr->log, "%u,%u,%.6f,%.6f,%.9g,%.9g,%d,%.6f\n", fig->passes, fig->spp, fig->elapsed_s,
+                    fig->kernel_s, rmse, rel, p->j->size, MPI_Wtime() - p->t_start);
+            fflush(jr->log);
+        } else if (fig->passes == p->passes || p->cancel) {
+            fprintf(stderr, "sgrt: %u spp: RMSE %.6g, relative MSE %.6g against the reference\n", fig->spp, rmse,
+                    rel);
+        }
+    }
+    double now = MPI_Wtime();
+    if (jr->o.checkpoint > 0.0f && now - p->last_checkpoint >= jr->o.checkpoint && fig->passes < p->passes &&
+        !p->cancel) {
+        if (!write_sums(jr, p->acc, fig->spp, p->image, NULL))
+            p->ok = 0, job_fail(p->j, "writing a checkpoint", "(the message above)");
+        else
+            fprintf(stderr, "sgrt: checkpoint: %u of %u spp in %s\n", fig->spp, spp, jr->out);
+        p->last_checkpoint = MPI_Wtime();
+    }
+    if (now - p->last_progress >= (p->tty ? 1.0 : 10.0) && fig->passes < p->passes) {
+        double eta = (now - p->t_start) * (double)(spp - fig->spp) / (double)fig->spp;
+        fprintf(stderr, "%ssgrt: pathtrace on %d ranks: %u/%u spp, %.1f s, ETA %.1f s%s", p->tty ? "\r" : "",
+                p->j->size, fig->spp, spp, now - p->t_start, eta, p->tty ? "   " : "\n");
+        p->last_progress = now;
+    }
+}
+
+/** The rounds until every pass is merged, a rank fails or a stop signal;
+ *  returns 0 when a rank failed (every rank knows). */
+static int pt_rounds(pt_job *p)
+{
+    mpi_job *j = p->j;
+    p->t_start = p->last_checkpoint = p->last_progress = MPI_Wtime();
+    p->tty = isatty(2);
+    for (uint32_t base = 0; base < p->passes && !p->cancel; base += (uint32_t)j->size) {
+        uint32_t in_round = p->passes - base < (uint32_t)j->size ? p->passes - base : (uint32_t)j->size;
+        double t0 = MPI_Wtime(), kernel = 0.0, ksum = 0.0;
+        if ((uint32_t)j->rank < in_round && p->ok)
+            pt_pass(p, base + (uint32_t)j->rank, &kernel);
+        double t1 = MPI_Wtime();
+        p->cancel = job_cancel;
+        if (!job_agree(j, p->ok, &p->cancel))
+            return 0;
+        double t1m = MPI_Wtime();
+        MPI_Reduce(&kernel, &ksum, 1, MPI_DOUBLE, MPI_SUM, 0, MPI_COMM_WORLD);
+        pt_merge(p, in_round);
+        double t2 = MPI_Wtime();
+        pt_figures *fig = &p->fig;
+        for (uint32_t k = base; k < base + in_round; ++k)
+            fig->spp += pass_count(p, k);
+        fig->passes += in_round;
+        ++fig->rounds;
+        if (j->rank != 0)
+            continue;
+        fig->compute_s += t1 - t0;
+        fig->wait_s += t1m - t1;
+        fig->merge_s += t2 - t1m;
+        fig->elapsed_s += t2 - t0;
+        fig->kernel_s += ksum;
+        pt_after_round(p);
+    }
+    if (j->rank == 0 && p->tty && p->last_progress > p->t_start)
+        fputc('\n', stderr);
+    /* A failed checkpoint on rank 0 after the last round. */
+    return job_agree(j, p->ok, NULL);
+}
+
+/** Rank 0: the summary line and the final image (with the error log renamed into place). */
+static void pt_write(pt_job *p)
+{
+    const pt_figures *fig = &p->fig;
+    mpi_job *j = p->j;
+    fprintf(stderr,
+            "sgrt: %d rank%s: %u passes of %u spp in %u rounds; rank 0: passes %.3f s, waiting for the "
+            "rounds' last ranks %.3f s, merges %.3f s (additions %.3f s), %.0f bytes received per full round\n",
+            j->size, j->size == 1 ? "" : "s", fig->passes, p->pass_spp, fig->rounds, fig->compute_s, fig->wait_s,
+            fig->merge_s, fig->add_s, fig->bytes_per_merge);
+    if (p->cancel)
+        fprintf(stderr, "sgrt: interrupted: writing the %u of %u samples per pixel accumulated so far\n", fig->spp,
+                p->jr->ro.spp);
+    if (!write_sums(p->jr, p->acc, fig->spp, p->image, job_stage[2][0] ? job_stage[2] : NULL))
+        p->ok = 0, job_fail(j, "writing the image", "(the message above)");
+    else
+        fprintf(stderr, "sgrt: wrote %s and %s (%ux%u)\n", p->jr->out, p->jr->png, p->image->width,
+                p->image->height);
+}
+
 /** The passes across the ranks; rank 0 merges, logs, checkpoints and
  *  writes. Returns the exit status. */
 static int job_pathtrace(mpi_job *j, job_render *jr)
 {
-    const sgrt_render_options *ro = &jr->ro;
-    sgrt_scene_info si;
-    sgrt_scene_get_info(jr->scene, &si);
-    size_t floats = (size_t)si.width * si.height * 4;
-    uint32_t pass_spp = ro->pass_spp ? ro->pass_spp : 1;
-    uint32_t passes = ro->spp / pass_spp + (ro->spp % pass_spp != 0);
-    sgrt_pathtracer *pt = NULL;
-    float *sums = NULL, *acc = NULL, *recv[2] = {NULL, NULL};
-    sgrt_image *image = NULL;
-    int status = 1, ok = 1;
-    if (floats > (size_t)INT_MAX) {
-        snprintf(j->why, sizeof j->why, "the %ux%u image has %zu floats, more than one MPI message holds (%d)",
-                 si.width, si.height, floats, INT_MAX);
-        ok = 0;
-    } else if (!(sums = malloc(floats * sizeof *sums)) ||
-               (j->rank == 0 && (!(acc = calloc(floats, sizeof *acc)) || !(recv[0] = malloc(floats * sizeof(float))) ||
-                                 !(recv[1] = malloc(floats * sizeof(float))) ||
-                                 sgrt_image_create(si.width, si.height, &image) != SGRT_OK))) {
-        snprintf(j->why, sizeof j->why, "out of memory for the %ux%u accumulation buffers (%zu bytes each)",
-                 si.width, si.height, floats * sizeof(float));
-        ok = 0;
-    } else if (sgrt_pathtracer_create(jr->ctx, jr->scene, jr->accel, ro, &pt) != SGRT_OK ||
-               sgrt_pathtracer_add(pt, 0, 0, NULL) != SGRT_OK) {
-        job_fail(j, "setting up path tracing", sgrt_last_error());
-        ok = 0;
+    pt_job p = {.j = j, .jr = jr, .ok = 1};
+    p.pass_spp = jr->ro.pass_spp ? jr->ro.pass_spp : 1;
+    p.passes = jr->ro.spp / p.pass_spp + (jr->ro.spp % p.pass_spp != 0);
+    int status = 1;
+    if (job_agree(j, pt_setup(&p), NULL) && pt_rounds(&p)) {
+        if (j->rank == 0)
+            pt_write(&p);
+        if (job_agree(j, p.ok, NULL))
+            status = p.cancel ? 130 : 0;
     }
-    if (!job_agree(j, ok, NULL))
-        goto done;
-    pt_figures fig = {0};
-    int cancel = 0;
-    double t_start = MPI_Wtime(), last_checkpoint = t_start, last_progress = t_start;
-    int tty = isatty(2);
-    for (uint32_t base = 0; base < passes && !cancel; base += (uint32_t)j->size) {
-        uint32_t in_round = passes - base < (uint32_t)j->size ? passes - base : (uint32_t)j->size;
-        double t0 = MPI_Wtime(), kernel = 0.0;
-        if ((uint32_t)j->rank < in_round && ok) {
-            uint32_t k = base + (uint32_t)j->rank, first = k * pass_spp;
-            uint32_t count = ro->spp - first < pass_spp ? ro->spp - first : pass_spp;
-            if (sgrt_pathtracer_clear(pt) != SGRT_OK || sgrt_pathtracer_add(pt, first, count, &kernel) != SGRT_OK ||
-                sgrt_pathtracer_read(pt, sums) != SGRT_OK) {
-                char step[96];
-                snprintf(step, sizeof step, "pass %u (samples %u to %u)", k + 1, first, first + count - 1);
-                job_fail(j, step, sgrt_last_error());
-                ok = 0;
-            }
-        }
-        double t1 = MPI_Wtime();
-        cancel = job_cancel;
-        if (!job_agree(j, ok, &cancel))
-            goto done;
-        double t1m = MPI_Wtime();
-        /* The merge: rank 0 adds the round's passes in pass order, its own
-         * first; the next rank's sums arrive while it adds. */
-        double ksum = 0.0;
-        MPI_Reduce(&kernel, &ksum, 1, MPI_DOUBLE, MPI_SUM, 0, MPI_COMM_WORLD);
-        if (j->rank == 0) {
-            MPI_Request req = MPI_REQUEST_NULL;
-            if (in_round > 1)
-                MPI_Irecv(recv[0], (int)floats, MPI_FLOAT, 1, JOB_TAG_SUMS, MPI_COMM_WORLD, &req);
-            double ta = MPI_Wtime();
-            add_sums(acc, sums, floats);
-            fig.add_s += MPI_Wtime() - ta;
-            for (uint32_t r = 1; r < in_round; ++r) {
-                MPI_Wait(&req, MPI_STATUS_IGNORE);
-                if (r + 1 < in_round)
-                    MPI_Irecv(recv[r & 1], (int)floats, MPI_FLOAT, (int)r + 1, JOB_TAG_SUMS, MPI_COMM_WORLD, &req);
-                ta = MPI_Wtime();
-                add_sums(acc, recv[(r - 1) & 1], floats);
-                fig.add_s += MPI_Wtime() - ta;
-            }
-            for (uint32_t k = base; k < base + in_round; ++k)
-                fig.spp += ro->spp - k * pass_spp < pass_spp ? ro->spp - k * pass_spp : pass_spp;
-            if (in_round == (uint32_t)j->size)
-                fig.bytes_per_merge = (double)(in_round - 1) * (double)floats * sizeof(float);
-        } else if ((uint32_t)j->rank < in_round) {
-            MPI_Send(sums, (int)floats, MPI_FLOAT, 0, JOB_TAG_SUMS, MPI_COMM_WORLD);
-        }
-        double t2 = MPI_Wtime();
-        fig.passes += in_round;
-        ++fig.rounds;
-        if (j->rank != 0)
-            continue;
-        fig.compute_s += t1 - t0;
-        fig.wait_s += t1m - t1;
-        fig.merge_s += t2 - t1m;
-        fig.elapsed_s += t2 - t0;
-        fig.kernel_s += ksum;
-        if (jr->reference) {
-            sgrt_accumulation_resolve(acc, fig.spp, image, NULL);
-            double rmse = sgrt_image_rmse(image, jr->reference), rel = sgrt_image_rel_mse(image, jr->reference);
-            if (jr->log) {
-                fprintf(jr->log, "%u,%u,%.6f,%.6f,%.9g,%.9g,%d,%.6f\n", fig.passes, fig.spp, fig.elapsed_s,
-                        fig.kernel_s, rmse, rel, j->size, MPI_Wtime() - t_start);
-                fflush(jr->log);
-            } else if (fig.passes == passes || cancel) {
-                fprintf(stderr, "sgrt: %u spp: RMSE %.6g, relative MSE %.6g against the reference\n", fig.spp, rmse,
-                        rel);
-            }
-        }
-        double now = MPI_Wtime();
-        if (jr->o.checkpoint > 0.0f && now - last_checkpoint >= jr->o.checkpoint && fig.passes < passes && !cancel) {
-            if (!write_sums(jr, acc, fig.spp, image, NULL))
-                ok = 0, job_fail(j, "writing a checkpoint", "(the message above)");
-            else
-                fprintf(stderr, "sgrt: checkpoint: %u of %u spp in %s\n", fig.spp, ro->spp, jr->out);
-            last_checkpoint = MPI_Wtime();
-        }
-        if (now - last_progress >= (tty ? 1.0 : 10.0) && fig.passes < passes) {
-            double eta = (now - t_start) * (double)(ro->spp - fig.spp) / (double)fig.spp;
-            fprintf(stderr, "%ssgrt: pathtrace on %d ranks: %u/%u spp, %.1f s, ETA %.1f s%s", tty ? "\r" : "",
-                    j->size, fig.spp, ro->spp, now - t_start, eta, tty ? "   " : "\n");
-            last_progress = now;
-        }
-    }
-    if (j->rank == 0 && tty && last_progress > t_start)
-        fputc('\n', stderr);
-    /* A failed checkpoint on rank 0 after the last round. */
-    if (!job_agree(j, ok, NULL))
-        goto done;
-    if (j->rank == 0) {
-        fprintf(stderr,
-                "sgrt: %d rank%s: %u passes of %u spp in %u rounds; rank 0: passes %.3f s, waiting for the "
-                "rounds' last ranks %.3f s, merges %.3f s (additions %.3f s), %.0f bytes received per full "
-                "round\n",
-                j->size, j->size == 1 ? "" : "s", fig.passes, pass_spp, fig.rounds, fig.compute_s, fig.wait_s,
-                fig.merge_s, fig.add_s,
-                fig.bytes_per_merge);
-        if (cancel)
-            fprintf(stderr, "sgrt: interrupted: writing the %u of %u samples per pixel accumulated so far\n",
-                    fig.spp, ro->spp);
-        if (!write_sums(jr, acc, fig.spp, image, job_stage[2][0] ? job_stage[2] : NULL))
-            ok = 0, job_fail(j, "writing the image", "(the message above)");
-        else
-            fprintf(stderr, "sgrt: wrote %s and %s (%ux%u)\n", jr->out, jr->png, si.width, si.height);
-    }
-    if (!job_agree(j, ok, NULL))
-        goto done;
-    status = cancel ? 130 : 0;
-done:
-    sgrt_pathtracer_destroy(pt);
-    sgrt_image_destroy(image);
-    free(sums);
-    free(acc);
-    free(recv[0]);
-    free(recv[1]);
+    sgrt_pathtracer_destroy(p.pt);
+    sgrt_image_destroy(p.image);
+    free(p.sums);
+    free(p.acc);
+    free(p.recv[0]);
+    free(p.recv[1]);
     return status;
 }
 
