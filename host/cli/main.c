@@ -1,5 +1,6 @@
 /* main.c — the sgrt command: subcommand dispatch and the top-level help. */
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "cli.h"
@@ -34,6 +35,12 @@ int main(int argc, char **argv)
 #if SGRT_HAVE_MPI
         if (sgrt_mpi_launched())
             return sgrt_mpi_render(argc, argv);
+#else
+        const char *ranks = getenv("OMPI_COMM_WORLD_SIZE") ? getenv("OMPI_COMM_WORLD_SIZE") : getenv("PMI_SIZE");
+        if (ranks && strcmp(ranks, "1"))
+            fprintf(stderr, "sgrt: warning: started by an MPI launcher (%s processes) but built without MPI "
+                            "(SGRT_MPI): every process renders the whole image\n",
+                    ranks);
 #endif
         return sgrt_cmd_render(argc, argv);
     }
