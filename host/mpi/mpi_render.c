@@ -127,8 +127,8 @@ static int job_agree(mpi_job *j, int ok, int *cancel)
         char others[64] = "";
         if (count > 1)
             snprintf(others, sizeof others, " (and %d other rank%s)", count - 1, count > 2 ? "s" : "");
-        fprintf(stderr, "sgrt: rank %d of %d (%s) failed%s: %s; every rank stops, no image written\n", r[0],
-                j->size, msg, others, msg + sizeof j->host);
+        fprintf(stderr, "sgrt: rank %d of %d (%s) failed%s: %s; every rank stops without writing the image\n",
+                r[0], j->size, msg, others, msg + sizeof j->host);
     }
     return 0;
 }

@@ -102,9 +102,10 @@ static sgrt_status rc_check_tiles(const sgrt_scene *scene, const rc_tiles *tl)
         const sgrt_tile *t = &tl->tiles[i];
         if (!t->width || !t->height || t->x >= scene->width || t->y >= scene->height ||
             t->width > scene->width - t->x || t->height > scene->height - t->y)
-            return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT, "sgrt_render_tiles: tile %u (%ux%u at %u,%u) is %s the %ux%u image",
-                             i, t->width, t->height, t->x, t->y, !t->width || !t->height ? "empty in" : "outside",
-                             scene->width, scene->height);
+            return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT,
+                             "sgrt_render_tiles: tile %u (%ux%u at %u,%u) is %s the %ux%u image", i, t->width,
+                             t->height, t->x, t->y, !t->width || !t->height ? "empty in" : "outside", scene->width,
+                             scene->height);
     }
     return SGRT_OK;
 }
