@@ -11,6 +11,7 @@ endif()
 option(SGRT_WERROR "Treat host warnings as errors" OFF)
 set(SGRT_SANITIZE "" CACHE STRING "Sanitizers for host code, e.g. address,undefined")
 option(SGRT_WITH_EMBREE "Use Embree 3 as an optional comparison when found" ON)
+option(SGRT_MPI "Build the MPI front end of sgrt render (host/mpi/) when MPI is found" ON)
 option(SGRT_BUILD_TESTS "Build the cmocka tests" ON)
 option(SGRT_BUILD_FUZZ "Build the fuzzing harnesses of tests/fuzz (clang/libFuzzer or AFL++)" OFF)
 
@@ -31,6 +32,17 @@ if(SGRT_WITH_EMBREE)
   endif()
 endif()
 message(STATUS "sgrt: Embree comparison ${SGRT_HAVE_EMBREE}")
+# MPI, like Embree: optional, used when found (SGRT_MPI=OFF: never). Only
+# the sgrt command links it (host/mpi/); the library stays MPI-free.
+set(SGRT_HAVE_MPI 0)
+if(SGRT_MPI AND NOT SGRT_PYTHON)
+  find_package(MPI QUIET COMPONENTS C)
+  if(MPI_C_FOUND)
+    set(SGRT_HAVE_MPI 1)
+    find_program(SGRT_MPIEXEC NAMES mpirun mpiexec HINTS ${MPIEXEC_EXECUTABLE})
+  endif()
+endif()
+message(STATUS "sgrt: MPI front end ${SGRT_HAVE_MPI}")
 
 set(SGRT_WARNINGS -Wall -Wextra -Wshadow -Wno-unused-parameter -Wvla)
 if(SGRT_WERROR)
@@ -107,11 +119,18 @@ endif()
 # ---- the sgrt command: a client of the public API only (include/sgrt/,
 # through the sgrt target's public include directory; no host/ headers)
 file(GLOB SGRT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/cli/*.c)
+if(SGRT_HAVE_MPI)
+  file(GLOB SGRT_MPI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/mpi/*.c)
+  list(APPEND SGRT_CLI_SOURCES ${SGRT_MPI_SOURCES})
+endif()
 add_executable(sgrt_cli ${SGRT_CLI_SOURCES})
 set_target_properties(sgrt_cli PROPERTIES OUTPUT_NAME sgrt)
 target_compile_options(sgrt_cli PRIVATE ${SGRT_WARNINGS})
-target_compile_definitions(sgrt_cli PRIVATE CL_TARGET_OPENCL_VERSION=120)
+target_compile_definitions(sgrt_cli PRIVATE CL_TARGET_OPENCL_VERSION=120 SGRT_HAVE_MPI=${SGRT_HAVE_MPI})
 target_link_libraries(sgrt_cli PRIVATE sgrt m)
+if(SGRT_HAVE_MPI)
+  target_link_libraries(sgrt_cli PRIVATE MPI::MPI_C)
+endif()
 
 # ---- install: library, headers, CMake package config, pkg-config
 install(TARGETS sgrt sgrt_cli EXPORT sgrtTargets
@@ -234,6 +253,17 @@ if(SGRT_BUILD_TESTS)
     set_tests_properties(${script} PROPERTIES LABELS regression TIMEOUT 1200 SKIP_RETURN_CODE 77
       ENVIRONMENT "SGRT_FAULT_MAX=${SGRT_FAULT_MAX};SGRT_FAULT_MAX_DEFAULT_TIER=4")
   endforeach()
+  # sgrt render under mpirun (docs/mpi.md): 2 and 3 ranks bit-identical to
+  # one process, error log, checkpoints, SIGUSR1, and a fault on one rank
+  # (refused option, differing options, unreadable scene, allocation, launch,
+  # killed rank): a non-zero exit within the limit and no output.
+  if(SGRT_HAVE_MPI AND SGRT_MPIEXEC)
+    add_test(NAME mpi
+      COMMAND ${CMAKE_SOURCE_DIR}/tests/regression/mpi.sh $<TARGET_FILE:sgrt_cli> ${SGRT_MPIEXEC}
+              ${CMAKE_BINARY_DIR}/test-work/mpi)
+    set_tests_properties(mpi PROPERTIES LABELS regression TIMEOUT 600 SKIP_RETURN_CODE 77
+      ENVIRONMENT "SGRT_CACHE_DIR=${CMAKE_BINARY_DIR}/kernel-cache")
+  endif()
   # The Python package (python/): a virtual environment, pip install, pytest
   # (tests/python/pytest.sh; skipped, exit 77, without python3-venv). Not in
   # sanitizer builds: the package builds its own libsgrt.so.
@@ -257,7 +287,7 @@ if(SGRT_BUILD_TESTS)
   # that none of them starts last. COST: wall seconds of each in a fresh
   # clone's default-tier run (scripts/test.sh, 2 cores, load about 2; the
   # two test_conformance parts measured apart; README "Tests").
-  foreach(cost IN ITEMS fault-injection:58 python_pytest:35 kernel_programs_0:30 kernel_programs_1:30
+  foreach(cost IN ITEMS fault-injection:58 python_pytest:35 mpi:28 kernel_programs_0:30 kernel_programs_1:30
                         kernel_gpu_compile:27 test_pathtrace:26 test_conformance_builtin_oracle:20 test_sg:19
                         test_lsg:19 test_kd:13 test_conformance:12 test_bvh:12 test_embree:10)
     string(REPLACE ":" ";" cost "${cost}")
