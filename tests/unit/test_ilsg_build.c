@@ -19,13 +19,6 @@
 #include "scene/scene.h"
 #include "support.h"
 
-static sgrt_scene *builtin(const char *name)
-{
-    sgrt_scene *s = NULL;
-    SGRT_ASSERT_OK(sgrt_scene_builtin(name, &s));
-    return s;
-}
-
 static const float *vertex(const sgrt_scene *s, uint32_t prim, int v)
 {
     return &s->vertices[3 * (size_t)s->indices[3 * (size_t)prim + (size_t)v]];
@@ -142,7 +135,7 @@ static void test_builtin_invariants(void **state)
     (void)state;
     static const char *names[] = {"cornell", "teapot-in-stadium", "random:2000", "plane-grid", "random:20000"};
     for (size_t i = 0; i < sizeof names / sizeof *names; ++i) {
-        sgrt_scene *s = builtin(names[i]);
+        sgrt_scene *s = sgrt_test_builtin(names[i]);
         for (uint32_t leaf = 1; leaf <= 16; leaf *= 4) {
             sgrt_accel_params p = {0};
             p.leaf_size = leaf;
@@ -173,7 +166,7 @@ static void test_builtin_invariants(void **state)
 static void test_deterministic(void **state)
 {
     (void)state;
-    sgrt_scene *s = builtin("random:20000");
+    sgrt_scene *s = sgrt_test_builtin("random:20000");
     sgrt_accel_params p1 = {0}, p2 = {0};
     p1.threads = 1;
     p2.threads = 2;
@@ -192,7 +185,7 @@ static void test_deterministic(void **state)
 static void test_refused_parameters(void **state)
 {
     (void)state;
-    sgrt_scene *s = builtin("cornell");
+    sgrt_scene *s = sgrt_test_builtin("cornell");
     sgrt_accel_params p = {0};
     p.resolution = SGRT_ILSG_MAX_CLASSES + 1;
     sgrt_test_refused(s, SGRT_ACCEL_ILSG, &p, "--res");
@@ -238,7 +231,7 @@ static void test_degenerate(void **state)
 static void test_far_coordinates(void **state)
 {
     (void)state;
-    sgrt_scene *s = builtin("random:2000");
+    sgrt_scene *s = sgrt_test_builtin("random:2000");
     for (uint32_t i = 0; i < 3 * s->num_vertices; ++i)
         s->vertices[i] = s->vertices[i] * 1e-3f + 3.0e7f;
     sgrt_accel *a = NULL;

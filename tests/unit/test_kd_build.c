@@ -11,13 +11,6 @@
 #include "scene/scene.h"
 #include "support.h"
 
-static sgrt_scene *builtin(const char *name)
-{
-    sgrt_scene *s = NULL;
-    SGRT_ASSERT_OK(sgrt_scene_builtin(name, &s));
-    return s;
-}
-
 static sgrt_accel *build(const sgrt_scene *s, const sgrt_accel_params *p)
 {
     sgrt_accel *a = NULL;
@@ -147,7 +140,7 @@ static void test_invariants_builtin(void **state)
     const char *names[] = {"cornell", "random:2000", "teapot-in-stadium", "sphere:3", "one-triangle", "empty",
                            "plane-grid", "cube", "point", "needles", "huge", "tiny"};
     for (size_t i = 0; i < sizeof names / sizeof names[0]; ++i) {
-        sgrt_scene *s = builtin(names[i]);
+        sgrt_scene *s = sgrt_test_builtin(names[i]);
         sgrt_accel *a = build(s, NULL);
         check_tree(s, a);
         if (s->num_triangles > 100)
@@ -160,7 +153,7 @@ static void test_invariants_builtin(void **state)
 static void test_figures(void **state)
 {
     (void)state;
-    sgrt_scene *s = builtin("random:2000");
+    sgrt_scene *s = sgrt_test_builtin("random:2000");
     sgrt_accel *a = build(s, NULL);
     sgrt_accel_info info;
     sgrt_accel_get_info(a, &info);
@@ -180,7 +173,7 @@ static void test_deterministic_threads(void **state)
     (void)state;
     const char *names[] = {"random:2000", "teapot-in-stadium", "sphere:4"};
     for (size_t i = 0; i < sizeof names / sizeof names[0]; ++i) {
-        sgrt_scene *s = builtin(names[i]);
+        sgrt_scene *s = sgrt_test_builtin(names[i]);
         sgrt_accel_params p1 = {0}, p2 = {0};
         p1.threads = 1;
         p2.threads = 2;
@@ -234,7 +227,7 @@ static void test_depth_limit(void **state)
 static void test_non_finite_rejected(void **state)
 {
     (void)state;
-    sgrt_scene *s = builtin("cornell");
+    sgrt_scene *s = sgrt_test_builtin("cornell");
     s->vertices[4] = NAN;
     sgrt_test_refused(s, SGRT_ACCEL_KD, NULL, "non-finite");
     s->vertices[4] = INFINITY;
@@ -246,7 +239,7 @@ static void test_non_finite_rejected(void **state)
 static void test_flat_and_point(void **state)
 {
     (void)state;
-    sgrt_scene *s = builtin("plane-grid");
+    sgrt_scene *s = sgrt_test_builtin("plane-grid");
     sgrt_accel *a = build(s, NULL);
     check_tree(s, a);
     for (uint64_t i = 0; i < a->info.num_nodes; ++i)
@@ -254,7 +247,7 @@ static void test_flat_and_point(void **state)
             assert_int_not_equal(sgrt_kd_axis(nodes_of(a)[i].word1), 2);
     sgrt_accel_destroy(a);
     sgrt_scene_destroy(s);
-    s = builtin("point");
+    s = sgrt_test_builtin("point");
     a = build(s, NULL);
     assert_int_equal(a->info.num_nodes, 1);
     assert_int_equal(a->info.num_references, s->num_triangles);

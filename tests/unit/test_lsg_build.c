@@ -164,13 +164,6 @@ static void check_tree(const sgrt_scene *s, const sgrt_accel *acc)
     free(w.prim_seen);
 }
 
-static sgrt_scene *builtin(const char *name)
-{
-    sgrt_scene *s = NULL;
-    SGRT_ASSERT_OK(sgrt_scene_builtin(name, &s));
-    return s;
-}
-
 static void build_check(const sgrt_scene *s, sgrt_accel_type t, const sgrt_accel_params *p)
 {
     sgrt_accel *a = NULL;
@@ -186,7 +179,7 @@ static void test_builtin_invariants(void **state)
                                   "one-triangle", "empty"};
     static const float bigs[] = {0.0f, 0.05f, 1e6f}; /* default (2), many big, none big */
     for (size_t i = 0; i < sizeof names / sizeof *names; ++i) {
-        sgrt_scene *s = builtin(names[i]);
+        sgrt_scene *s = sgrt_test_builtin(names[i]);
         for (int sah = 0; sah < 2; ++sah)
             for (size_t b = 0; b < 3; ++b) {
                 sgrt_accel_params p = {0};
@@ -205,7 +198,7 @@ static void test_builtin_invariants(void **state)
 static void test_teapot_in_stadium(void **state)
 {
     (void)state;
-    sgrt_scene *s = builtin("teapot-in-stadium");
+    sgrt_scene *s = sgrt_test_builtin("teapot-in-stadium");
     for (int sah = 0; sah < 2; ++sah) {
         sgrt_accel *a = NULL;
         SGRT_ASSERT_OK(sgrt_accel_build(s, sah ? SGRT_ACCEL_LSG_SAH : SGRT_ACCEL_LSG, NULL, &a));
@@ -230,7 +223,7 @@ static void test_teapot_in_stadium(void **state)
 static void test_deterministic(void **state)
 {
     (void)state;
-    sgrt_scene *s = builtin("random:20000");
+    sgrt_scene *s = sgrt_test_builtin("random:20000");
     for (int sah = 0; sah < 2; ++sah) {
         sgrt_accel_params p1 = {0}, p2 = {0};
         p1.threads = 1;
@@ -258,7 +251,7 @@ static void test_deterministic(void **state)
 static void test_refused_parameters(void **state)
 {
     (void)state;
-    sgrt_scene *s = builtin("cornell");
+    sgrt_scene *s = sgrt_test_builtin("cornell");
     sgrt_accel_params p = {0};
     p.resolution = 33;
     sgrt_test_refused(s, SGRT_ACCEL_LSG, &p, "");
@@ -286,7 +279,7 @@ static void test_per_node_mode(void **state)
     setenv("SGRT_LSG_LOOSE", "node", 1);
     static const char *names[] = {"teapot-in-stadium", "random:2000", "plane-grid"};
     for (size_t i = 0; i < 3; ++i) {
-        sgrt_scene *s = builtin(names[i]);
+        sgrt_scene *s = sgrt_test_builtin(names[i]);
         for (int sah = 0; sah < 2; ++sah) {
             sgrt_accel *a = NULL;
             SGRT_ASSERT_OK(sgrt_accel_build(s, sah ? SGRT_ACCEL_LSG_SAH : SGRT_ACCEL_LSG, NULL, &a));

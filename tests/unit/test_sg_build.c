@@ -165,13 +165,6 @@ static void check_tree(const sgrt_scene *s, const sgrt_accel *acc)
     free(w.plane_seen);
 }
 
-static sgrt_scene *builtin(const char *name)
-{
-    sgrt_scene *s = NULL;
-    SGRT_ASSERT_OK(sgrt_scene_builtin(name, &s));
-    return s;
-}
-
 static void build_check(const sgrt_scene *s, sgrt_accel_type type, const sgrt_accel_params *p)
 {
     sgrt_accel *a = NULL;
@@ -186,7 +179,7 @@ static void test_invariants_builtin(void **state)
     const char *names[] = {"cornell", "random:2000", "one-triangle", "empty",  "plane-grid", "teapot-in-stadium",
                            "sphere:3", "point",      "needles",      "huge",   "tiny",       "cube"};
     for (size_t i = 0; i < sizeof names / sizeof names[0]; ++i) {
-        sgrt_scene *s = builtin(names[i]);
+        sgrt_scene *s = sgrt_test_builtin(names[i]);
         build_check(s, SGRT_ACCEL_SG, NULL);
         build_check(s, SGRT_ACCEL_SG_SAH, NULL);
         sgrt_scene_destroy(s);
@@ -196,7 +189,7 @@ static void test_invariants_builtin(void **state)
 static void test_invariants_params(void **state)
 {
     (void)state;
-    sgrt_scene *s = builtin("random:2000");
+    sgrt_scene *s = sgrt_test_builtin("random:2000");
     sgrt_accel_params p = {0};
     p.resolution = 2, p.max_depth = 20, p.leaf_size = 1;
     build_check(s, SGRT_ACCEL_SG, &p);
@@ -216,7 +209,7 @@ static void test_invariants_params(void **state)
 static void test_deterministic(void **state)
 {
     (void)state;
-    sgrt_scene *s = builtin("random:20000");
+    sgrt_scene *s = sgrt_test_builtin("random:20000");
     for (int sah = 0; sah < 2; ++sah) {
         sgrt_accel *a = NULL, *b = NULL;
         sgrt_accel_params p1 = {0}, p2 = {0};
@@ -244,7 +237,7 @@ static void test_deterministic(void **state)
 static void test_refused(void **state)
 {
     (void)state;
-    sgrt_scene *s = builtin("cornell");
+    sgrt_scene *s = sgrt_test_builtin("cornell");
     sgrt_accel *a = NULL;
     sgrt_accel_params p = {0};
     p.resolution = 33;
@@ -267,7 +260,7 @@ static void test_refused(void **state)
 static void test_limit_refused(void **state)
 {
     (void)state;
-    sgrt_scene *s = builtin("random:2000");
+    sgrt_scene *s = sgrt_test_builtin("random:2000");
     sgrt_accel *a = NULL;
     sg_set_inner_limit_for_tests(100);
     sgrt_status st = sgrt_accel_build(s, SGRT_ACCEL_SG, NULL, &a);
