@@ -240,38 +240,96 @@ SGRT_DEVICE_FORCEINLINE void sgrt_kpacket_load(sgrt_kpacket *p, __global const s
                       vload16(0, c[5]), vload16(0, c[6]), vload16(0, c[7]), lo, hi);
 }
 
-/** The float part of the test of intersect.h on 16 lanes, from the vertices
- *  relative to the lanes' origins, already permuted (a_x = A[kx] - O[kx],
- *  ..., c_z = C[kz] - O[kz]), with the same arithmetic as sgrt_intersect
- *  lane by lane; returns the active lanes that hit in [tmin, tmax) and
- *  writes their t, u, v (other lanes untouched). *exact receives the lanes
- *  the float bounds leave undecided or whose t they cannot vouch for: the
- *  caller re-evaluates those with sgrt_intersect_exact. */
-SGRT_DEVICE_FORCEINLINE int16 sgrt_intersect16_permuted(const sgrt_kpacket *p, float16 a_x, float16 a_y, float16 a_z,
-                                                        float16 b_x, float16 b_y, float16 b_z, float16 c_x,
-                                                        float16 c_y, float16 c_z, float16 *t, float16 *u, float16 *v,
-                                                        int16 *exact)
+/** A triangle's vertices relative to the 16 lanes' origins, permuted
+ *  (a_x = A[kx] - O[kx], ..., c_z = C[kz] - O[kz]). With one permutation
+ *  for the packet (kuniform) the vertices are permuted as scalars, each
+ *  component read from the triangle's record at its permuted offset (one
+ *  broadcast load; selecting it from the loaded vertex took three masked
+ *  moves); otherwise lane by lane. The same values either way. */
+typedef struct sgrt_kverts16 {
+    float16 a_x, a_y, a_z, b_x, b_y, b_z, c_x, c_y, c_z;
+} sgrt_kverts16;
+
+SGRT_DEVICE_FORCEINLINE sgrt_kverts16 sgrt_vertices16(const sgrt_kpacket *p, __global const sgrt_triangle *tri,
+                                                       int uniform)
 {
-    float16 pax = p->sx * a_z, pay = p->sy * a_z, pbx = p->sx * b_z, pby = p->sy * b_z, pcx = p->sx * c_z,
-            pcy = p->sy * c_z;
-    float16 ax = a_x - pax, ay = a_y - pay;
-    float16 bx = b_x - pbx, by = b_y - pby;
-    float16 cx = c_x - pcx, cy = c_y - pcy;
-    float16 eu = cx * by - cy * bx;
-    float16 ev = ax * cy - ay * cx;
-    float16 ew = bx * ay - by * ax;
-    *exact = (int16)0;
-    /* Early out: most triangles of a leaf lie outside every lane by far
-     * more than the ray's loose bound, and the rest of the test is the
-     * larger half of the work. */
-    float16 m = fmin(-fmin(fmin(eu, ev), ew), fmax(fmax(eu, ev), ew));
-    int16 cand = p->active & ~(m > p->eps_loose);
-    if (!sgrt_any16(cand))
-        return (int16)0;
-    float16 n = ((fabs(ax) + fabs(ay)) + (fabs(bx) + fabs(by))) + (fabs(cx) + fabs(cy));
-    cand &= ~((m > (float16)0.0f) & (m > p->eps_n * n + p->eps_0));
-    if (!sgrt_any16(cand))
-        return (int16)0;
+    sgrt_kverts16 q;
+    if (uniform) {
+        __global const float *f = (__global const float *)tri; /* v0 at 0..2, v1 at 4..6, v2 at 8..10 */
+        int kx = p->ukx, ky = p->uky, kz = p->ukz;
+        q.a_x = (float16)f[kx] - p->okx;
+        q.a_y = (float16)f[ky] - p->oky;
+        q.a_z = (float16)f[kz] - p->okz;
+        q.b_x = (float16)f[4 + kx] - p->okx;
+        q.b_y = (float16)f[4 + ky] - p->oky;
+        q.b_z = (float16)f[4 + kz] - p->okz;
+        q.c_x = (float16)f[8 + kx] - p->okx;
+        q.c_y = (float16)f[8 + ky] - p->oky;
+        q.c_z = (float16)f[8 + kz] - p->okz;
+    } else {
+        sgrt_triangle tv = *tri;
+        float3 v0 = tv.v0.xyz, v1 = tv.v1.xyz, v2 = tv.v2.xyz;
+        float16 a_x = (float16)v0.x - p->ox, a_y = (float16)v0.y - p->oy, a_z = (float16)v0.z - p->oz;
+        float16 b_x = (float16)v1.x - p->ox, b_y = (float16)v1.y - p->oy, b_z = (float16)v1.z - p->oz;
+        float16 c_x = (float16)v2.x - p->ox, c_y = (float16)v2.y - p->oy, c_z = (float16)v2.z - p->oz;
+        q.a_x = sgrt_comp16(a_x, a_y, a_z, p->kx);
+        q.a_y = sgrt_comp16(a_x, a_y, a_z, p->ky);
+        q.a_z = sgrt_comp16(a_x, a_y, a_z, p->kz);
+        q.b_x = sgrt_comp16(b_x, b_y, b_z, p->kx);
+        q.b_y = sgrt_comp16(b_x, b_y, b_z, p->ky);
+        q.b_z = sgrt_comp16(b_x, b_y, b_z, p->kz);
+        q.c_x = sgrt_comp16(c_x, c_y, c_z, p->kx);
+        q.c_y = sgrt_comp16(c_x, c_y, c_z, p->ky);
+        q.c_z = sgrt_comp16(c_x, c_y, c_z, p->kz);
+    }
+    return q;
+}
+
+/** The sheared coordinates and edge functions of sgrt_shear, lane by lane. */
+typedef struct sgrt_ksheared16 {
+    float16 pax, pay, pbx, pby, pcx, pcy; /**< Sx a_z, Sy a_z, ... */
+    float16 ax, ay, bx, by, cx, cy;       /**< sheared coordinates */
+    float16 eu, ev, ew;                   /**< edge functions */
+} sgrt_ksheared16;
+
+SGRT_DEVICE_FORCEINLINE sgrt_ksheared16 sgrt_shear16(const sgrt_kpacket *p, const sgrt_kverts16 *q)
+{
+    sgrt_ksheared16 s;
+    s.pax = p->sx * q->a_z;
+    s.pay = p->sy * q->a_z;
+    s.pbx = p->sx * q->b_z;
+    s.pby = p->sy * q->b_z;
+    s.pcx = p->sx * q->c_z;
+    s.pcy = p->sy * q->c_z;
+    s.ax = q->a_x - s.pax;
+    s.ay = q->a_y - s.pay;
+    s.bx = q->b_x - s.pbx;
+    s.by = q->b_y - s.pby;
+    s.cx = q->c_x - s.pcx;
+    s.cy = q->c_y - s.pcy;
+    s.eu = s.cx * s.by - s.cy * s.bx;
+    s.ev = s.ax * s.cy - s.ay * s.cx;
+    s.ew = s.bx * s.ay - s.by * s.ax;
+    return s;
+}
+
+/** The test of sgrt_intersect_candidate for the lanes of `cand` (those the
+ *  early out of sgrt_intersect16 keeps), with the same arithmetic lane by
+ *  lane; returns the lanes that hit in [tmin, tmax) and their t, u, v in
+ *  *t, *u, *v (other lanes undefined). *exact receives the lanes the float
+ *  bounds leave undecided or whose t they cannot vouch for: the caller
+ *  re-evaluates those with sgrt_intersect_exact. Out of line and from the
+ *  vertices again, with outputs of its own, as the single-ray test: the
+ *  early out keeps its vectors in registers. */
+SGRT_DEVICE_FORCEINLINE int16 sgrt_intersect16_candidate_q(const sgrt_kpacket *p, sgrt_kverts16 q, int16 cand,
+                                                            float16 *t, float16 *u, float16 *v, int16 *exact)
+{
+    sgrt_ksheared16 s = sgrt_shear16(p, &q);
+    float16 a_x = q.a_x, a_y = q.a_y, a_z = q.a_z, b_x = q.b_x, b_y = q.b_y, b_z = q.b_z, c_x = q.c_x,
+            c_y = q.c_y, c_z = q.c_z;
+    float16 pax = s.pax, pay = s.pay, pbx = s.pbx, pby = s.pby, pcx = s.pcx, pcy = s.pcy;
+    float16 ax = s.ax, ay = s.ay, bx = s.bx, by = s.by, cx = s.cx, cy = s.cy;
+    float16 eu = s.eu, ev = s.ev, ew = s.ew;
     float16 max_ = fabs(a_x) + fabs(pax), may = fabs(a_y) + fabs(pay);
     float16 mbx = fabs(b_x) + fabs(pbx), mby = fabs(b_y) + fabs(pby);
     float16 mcx = fabs(c_x) + fabs(pcx), mcy = fabs(c_y) + fabs(pcy);
@@ -305,12 +363,24 @@ SGRT_DEVICE_FORCEINLINE int16 sgrt_intersect16_permuted(const sgrt_kpacket *p, f
     int16 away = small & ((hi < p->tmin) | (lo >= p->tmax));
     int16 tok = small & (terr <= (float16)0x1p-17f * fabs(th)) & (lo >= p->tmin);
     *exact = undecided | (decided & ~tok & ~away);
-    int16 hit = decided & tok & (th < p->tmax);
-    *t = select(*t, th, hit);
-    *u = select(*u, ev * rcp, hit);
-    *v = select(*v, ew * rcp, hit);
-    return hit;
+    *t = th;
+    *u = ev * rcp;
+    *v = ew * rcp;
+    return decided & tok & (th < p->tmax);
 }
+
+/* Both permutation paths written out (sgrt_vertices16 with a constant
+ * flag), as in sgrt_intersect16: one merged path would keep nine 16-lane
+ * vertex vectors live across the test, more than AMD GCN's back end can
+ * allocate. */
+SGRT_DEVICE_CPU_NOINLINE int16 sgrt_intersect16_candidate(const sgrt_kpacket *p, __global const sgrt_triangle *tri,
+                                                      int16 cand, float16 *t, float16 *u, float16 *v, int16 *exact)
+{
+    if (p->kuniform)
+        return sgrt_intersect16_candidate_q(p, sgrt_vertices16(p, tri, 1), cand, t, u, v, exact);
+    return sgrt_intersect16_candidate_q(p, sgrt_vertices16(p, tri, 0), cand, t, u, v, exact);
+}
+
 
 /** Lane l of a float16 / int16 (private vectors). */
 #define SGRT_LANE_F(x, l) (((const float *)&(x))[l])
@@ -347,35 +417,31 @@ SGRT_DEVICE_NOINLINE int16 sgrt_intersect16_exact(const sgrt_kpacket *p, __globa
 
 /** Test triangle `tri` against all active lanes; returns the lanes that
  *  hit in [tmin, tmax) and writes their t, u, v (other lanes untouched).
- *  With one permutation for the packet (kuniform) the vertices are
- *  permuted as scalars, each component read from the triangle's record at
- *  its permuted offset (one broadcast load; selecting it from the loaded
- *  vertex took three masked moves); otherwise lane by lane. The same
- *  values either way, so the same hits. */
-SGRT_DEVICE_FORCEINLINE int16 sgrt_intersect16(const sgrt_kpacket *p, __global const sgrt_triangle *tri, float16 *t,
-                                               float16 *u, float16 *v SGRT_CTR_PARAM)
+ *  The early out of sgrt_intersect here, the rest in
+ *  sgrt_intersect16_candidate, the exact re-evaluations in
+ *  sgrt_intersect16_exact: the same hits as sgrt_intersect lane by lane. */
+SGRT_DEVICE_FORCEINLINE int16 sgrt_intersect16_q(const sgrt_kpacket *p, __global const sgrt_triangle *tri,
+                                                 sgrt_kverts16 q, float16 *t, float16 *u, float16 *v SGRT_CTR_PARAM)
 {
-    int16 hit, exact;
-    if (p->kuniform) {
-        __global const float *f = (__global const float *)tri; /* v0 at 0..2, v1 at 4..6, v2 at 8..10 */
-        int kx = p->ukx, ky = p->uky, kz = p->ukz;
-        hit = sgrt_intersect16_permuted(p, (float16)f[kx] - p->okx, (float16)f[ky] - p->oky,
-                                        (float16)f[kz] - p->okz, (float16)f[4 + kx] - p->okx,
-                                        (float16)f[4 + ky] - p->oky, (float16)f[4 + kz] - p->okz,
-                                        (float16)f[8 + kx] - p->okx, (float16)f[8 + ky] - p->oky,
-                                        (float16)f[8 + kz] - p->okz, t, u, v, &exact);
-    } else {
-        sgrt_triangle tv = *tri;
-        float3 v0 = tv.v0.xyz, v1 = tv.v1.xyz, v2 = tv.v2.xyz;
-        float16 a_x = (float16)v0.x - p->ox, a_y = (float16)v0.y - p->oy, a_z = (float16)v0.z - p->oz;
-        float16 b_x = (float16)v1.x - p->ox, b_y = (float16)v1.y - p->oy, b_z = (float16)v1.z - p->oz;
-        float16 c_x = (float16)v2.x - p->ox, c_y = (float16)v2.y - p->oy, c_z = (float16)v2.z - p->oz;
-        hit = sgrt_intersect16_permuted(
-            p, sgrt_comp16(a_x, a_y, a_z, p->kx), sgrt_comp16(a_x, a_y, a_z, p->ky),
-            sgrt_comp16(a_x, a_y, a_z, p->kz), sgrt_comp16(b_x, b_y, b_z, p->kx), sgrt_comp16(b_x, b_y, b_z, p->ky),
-            sgrt_comp16(b_x, b_y, b_z, p->kz), sgrt_comp16(c_x, c_y, c_z, p->kx), sgrt_comp16(c_x, c_y, c_z, p->ky),
-            sgrt_comp16(c_x, c_y, c_z, p->kz), t, u, v, &exact);
-    }
+    sgrt_ksheared16 s = sgrt_shear16(p, &q);
+    /* Early out: most triangles of a leaf lie outside every lane by far
+     * more than the ray's loose bound, and the rest of the test is the
+     * larger half of the work. */
+    float16 mn = fmin(fmin(s.eu, s.ev), s.ew), mx = fmax(fmax(s.eu, s.ev), s.ew);
+    int16 cand = p->active & ~((mn < -p->eps_loose) & (mx > p->eps_loose));
+    if (!sgrt_any16(cand))
+        return (int16)0;
+    float16 n = ((fabs(s.ax) + fabs(s.ay)) + (fabs(s.bx) + fabs(s.by))) + (fabs(s.cx) + fabs(s.cy));
+    float16 bound = p->eps_n * n + p->eps_0;
+    cand &= ~((mn < -bound) & (mx > bound));
+    if (!sgrt_any16(cand))
+        return (int16)0;
+    float16 tc, uc, vc;
+    int16 exact;
+    int16 hit = sgrt_intersect16_candidate(p, tri, cand, &tc, &uc, &vc, &exact);
+    *t = select(*t, tc, hit);
+    *u = select(*u, uc, hit);
+    *v = select(*v, vc, hit);
     if (sgrt_any16(exact)) {
         float16 te, ue, ve;
         int16 he = sgrt_intersect16_exact(p, tri, exact, &te, &ue, &ve);
@@ -386,6 +452,14 @@ SGRT_DEVICE_FORCEINLINE int16 sgrt_intersect16(const sgrt_kpacket *p, __global c
         SGRT_COUNT(exact, (uint)-sgrt_hsum16(exact));
     }
     return hit;
+}
+
+SGRT_DEVICE_FORCEINLINE int16 sgrt_intersect16(const sgrt_kpacket *p, __global const sgrt_triangle *tri, float16 *t,
+                                               float16 *u, float16 *v SGRT_CTR_PARAM)
+{
+    if (p->kuniform)
+        return sgrt_intersect16_q(p, tri, sgrt_vertices16(p, tri, 1), t, u, v SGRT_CTR_ARG);
+    return sgrt_intersect16_q(p, tri, sgrt_vertices16(p, tri, 0), t, u, v SGRT_CTR_ARG);
 }
 
 /** The four entry points of the contract (accel_brute.h), written once

@@ -58,6 +58,8 @@ typedef struct sgrt_uint4 { _Alignas(16) uint32_t x; uint32_t y, z, w; } sgrt_ui
  *                            kernels/intersect.h), so that their code and the
  *                            memory they need for lane-indexed accesses stay
  *                            out of the loop
+ *   SGRT_DEVICE_CPU_NOINLINE SGRT_DEVICE_NOINLINE on CPU targets, forced
+ *                            inline on GPU targets (below)
  *
  * OpenCL C: `extern inline`, never plain `inline`. OpenCL C takes C99's
  * inline rules, under which a plain inline function is only an inline
@@ -103,6 +105,18 @@ typedef struct sgrt_uint4 { _Alignas(16) uint32_t x; uint32_t y, z, w; } sgrt_ui
 #endif
 #define SGRT_DEVICE_FORCEINLINE SGRT_DEVICE SGRT_ATTR_ALWAYS_INLINE_
 #define SGRT_DEVICE_NOINLINE SGRT_DEVICE SGRT_ATTR_NOINLINE_
+/* SGRT_DEVICE_CPU_NOINLINE: out of line on the CPU targets (clang for
+ * x86-64 or AArch64, PoCL's), where a call is cheap and keeps the caller's
+ * vectors in registers; forced inline elsewhere: on GPU targets a call
+ * with 16-lane vector arguments costs registers, and AMD GCN's back end
+ * (gfx900) fails to allocate them for the packet test's candidate part
+ * (docs/experiments.md "Exact triangle test: where the single-ray cost
+ * went"). */
+#if defined(__OPENCL_C_VERSION__) && (defined(__x86_64__) || defined(__aarch64__))
+#define SGRT_DEVICE_CPU_NOINLINE SGRT_DEVICE_NOINLINE
+#else
+#define SGRT_DEVICE_CPU_NOINLINE SGRT_DEVICE_FORCEINLINE
+#endif
 
 /* ---- accel identifiers (SGRT_ACCEL build option) ----------------------- */
 #define SGRT_ACCEL_BRUTE 0u  /**< every ray against every triangle (oracle) */
