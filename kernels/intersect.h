@@ -35,9 +35,12 @@
  *     and rounding is monotonic, so |fl(Q[k] - O[k])| is at most the larger
  *     of the rounded distances to the box's two faces and |fl(Sx a)| <= |a|
  *     (|Sx| <= 1).
- *   - Otherwise each edge gets its own bound from its vertices' Mx, My.
- *     All three beyond their bounds with one sign: inside, decided. One
- *     beyond on each side: outside. Else undecided.
+ *   - A triangle the early out keeps is inside, decided, when all three
+ *     have one sign beyond that second bound, 2^-21 M N + (1.4375 2^-22
+ *     M)^2 (it bounds every edge's error, as above). Otherwise each edge
+ *     gets its own bound from its vertices' Mx, My: all three beyond their
+ *     bounds with one sign: inside, decided; one beyond on each side:
+ *     outside; else undecided.
  *   - Inside and decided, t = T / det in float is kept when the bounds sum
  *     to less than a quarter of |det| and t's error bound (sgrt_intersect)
  *     is at most 2^-17 of t, else t is recomputed exactly.
@@ -73,6 +76,7 @@ typedef struct sgrt_kray {
     float tmax;  /**< end of the interval; closest-hit search shrinks it */
     int kx, ky, kz; /**< axis permutation of the watertight test */
     float sx, sy, sz; /**< shear constants */
+    float okx, oky, okz; /**< the origin's components kx, ky, kz */
     /** Error scales of the triangle test from the ray's M over the scene's
      *  box (header comment): 2^-19 M^2, 2^-21 M, (1.4375 2^-22 M)^2. */
     float eps_loose, eps_n, eps_0;
@@ -124,6 +128,10 @@ SGRT_DEVICE int sgrt_kray_init(sgrt_kray *r, float3 o, float tmin, float3 d, flo
     r->sx = sgrt_comp(d, kx) / dz;
     r->sy = sgrt_comp(d, ky) / dz;
     r->sz = 1.0f / dz;
+    float4 op = shuffle((float4)(o, 0.0f), (uint4)((uint)kx, (uint)ky, (uint)kz, 3u));
+    r->okx = op.x;
+    r->oky = op.y;
+    r->okz = op.z;
     float3 s = sgrt_kray_scales(o, kx, ky, kz, lo, hi);
     r->eps_loose = s.x;
     r->eps_n = s.y;
@@ -257,6 +265,18 @@ SGRT_DEVICE_NOINLINE int sgrt_intersect_exact(float3 o, float3 d, int kx, int ky
     return 1;
 }
 
+/** Maximum and minimum by comparison, for operands that cannot be NaN
+ *  (one instruction each on the CPU, where fmax and fmin pay for their NaN
+ *  rule). In sgrt_intersect_candidate's decided branch no operand is NaN:
+ *  a NaN coordinate makes an edge function NaN, which no bound decides. */
+SGRT_DEVICE float sgrt_max2(float a, float b) { return a > b ? a : b; }
+SGRT_DEVICE float sgrt_max3(float a, float b, float c) { return sgrt_max2(sgrt_max2(a, b), c); }
+SGRT_DEVICE float sgrt_min3(float a, float b, float c)
+{
+    float m = a < b ? a : b;
+    return m < c ? m : c;
+}
+
 /** A triangle's vertices relative to the ray's origin and sheared
  *  (header comment): a* = A - O in the permuted axes, the shear products
  *  p*, and the sheared 2-D coordinates *x, *y. */
@@ -268,24 +288,23 @@ typedef struct sgrt_ksheared {
     float eu, ev, ew;                   /**< edge functions */
 } sgrt_ksheared;
 
-SGRT_DEVICE_FORCEINLINE sgrt_ksheared sgrt_shear(const sgrt_kray *r, float3 v0, float3 v1, float3 v2)
+SGRT_DEVICE_FORCEINLINE sgrt_ksheared sgrt_shear(const sgrt_kray *r, __global const float *q)
 {
     sgrt_ksheared s;
-    /* The permutation by shuffle() with the ray's axes as the mask: the
-     * same components as sgrt_comp, without its two selects each (on the
-     * CPU one store and indexed loads; docs/exactness.md "Cost"). */
-    uint4 perm = (uint4)((uint)r->kx, (uint)r->ky, (uint)r->kz, 3u);
-    float4 a = shuffle((float4)(v0 - r->org, 0.0f), perm), b = shuffle((float4)(v1 - r->org, 0.0f), perm),
-           c = shuffle((float4)(v2 - r->org, 0.0f), perm);
-    s.az = a.z;
-    s.bz = b.z;
-    s.cz = c.z;
-    s.ax0 = a.x;
-    s.ay0 = a.y;
-    s.bx0 = b.x;
-    s.by0 = b.y;
-    s.cx0 = c.x;
-    s.cy0 = c.y;
+    /* The permutation folded into the loads: component k of vertex i is
+     * q[4 i + k] (sgrt_triangle), and the origin is permuted once per ray
+     * (sgrt_kray_init): no vertex is permuted in registers, the same
+     * differences as (V - O)[k] (docs/exactness.md "Cost"). */
+    int kx = r->kx, ky = r->ky, kz = r->kz;
+    s.az = q[kz] - r->okz;
+    s.bz = q[4 + kz] - r->okz;
+    s.cz = q[8 + kz] - r->okz;
+    s.ax0 = q[kx] - r->okx;
+    s.ay0 = q[ky] - r->oky;
+    s.bx0 = q[4 + kx] - r->okx;
+    s.by0 = q[4 + ky] - r->oky;
+    s.cx0 = q[8 + kx] - r->okx;
+    s.cy0 = q[8 + ky] - r->oky;
     s.pax = r->sx * s.az;
     s.pay = r->sy * s.az;
     s.pbx = r->sx * s.bz;
@@ -311,26 +330,38 @@ SGRT_DEVICE_FORCEINLINE sgrt_ksheared sgrt_shear(const sgrt_kray *r, float3 v0, 
  *  nearly every triangle a traversal tests, then keeps its few values in
  *  registers instead of spilling those this part needs (docs/exactness.md
  *  "Cost"). */
-SGRT_DEVICE_NOINLINE int sgrt_intersect_candidate(const sgrt_kray *r, float3 v0, float3 v1, float3 v2, float *t,
-                                                  float *u, float *v SGRT_CTR_PARAM)
+SGRT_DEVICE_NOINLINE int sgrt_intersect_candidate(const sgrt_kray *r, __global const float *q, float *t, float *u,
+                                                  float *v SGRT_CTR_PARAM)
 {
-    sgrt_ksheared s = sgrt_shear(r, v0, v1, v2);
+    sgrt_ksheared s = sgrt_shear(r, q);
+    float3 v0 = vload3(0, q), v1 = vload3(0, q + 4), v2 = vload3(0, q + 8);
     float ax = s.ax, ay = s.ay, bx = s.bx, by = s.by, cx = s.cx, cy = s.cy, az = s.az, bz = s.bz, cz = s.cz;
     float eu = s.eu, ev = s.ev, ew = s.ew;
     /* Per-edge bounds from each vertex's magnitudes. */
     float max_ = fabs(s.ax0) + fabs(s.pax), may = fabs(s.ay0) + fabs(s.pay);
     float mbx = fabs(s.bx0) + fabs(s.pbx), mby = fabs(s.by0) + fabs(s.pby);
     float mcx = fabs(s.cx0) + fabs(s.pcx), mcy = fabs(s.cy0) + fabs(s.pcy);
-    float tu = 0x1p-21f * (((fabs(cx) * mby + fabs(by) * mcx) + fabs(cy) * mbx) + fabs(bx) * mcy) + r->eps_0;
-    float tv = 0x1p-21f * (((fabs(ax) * mcy + fabs(cy) * max_) + fabs(ay) * mcx) + fabs(cx) * may) + r->eps_0;
-    float tw = 0x1p-21f * (((fabs(bx) * may + fabs(ay) * mbx) + fabs(by) * max_) + fabs(ax) * mby) + r->eps_0;
-    int pos = eu > tu && ev > tv && ew > tw, neg = eu < -tu && ev < -tv && ew < -tw;
-    if (!pos && !neg) {
-        int out = (eu < -tu || ev < -tv || ew < -tw) && (eu > tu || ev > tv || ew > tw);
-        if (out)
-            return 0;
-        SGRT_COUNT(exact, 1);
-        return sgrt_intersect_exact(r->org, r->dir, r->kx, r->ky, r->kz, r->tmin, r->tmax, v0, v1, v2, t, u, v);
+    float mm = sgrt_max3(sgrt_max2(max_, may), sgrt_max2(mbx, mby), sgrt_max2(mcx, mcy));
+    float nn = ((fabs(ax) + fabs(ay)) + (fabs(bx) + fabs(by))) + (fabs(cx) + fabs(cy));
+    float bn = r->eps_n * nn + r->eps_0;
+    float se; /* an upper bound of the three edges' bounds' sum */
+    if ((eu > bn && ev > bn && ew > bn) || (eu < -bn && ev < -bn && ew < -bn)) {
+        /* Inside, decided by the early out's bound of this triangle, which
+         * bounds every edge (header comment): no per-edge bound needed. */
+        se = 3.0f * bn;
+    } else {
+        float tu = 0x1p-21f * (((fabs(cx) * mby + fabs(by) * mcx) + fabs(cy) * mbx) + fabs(bx) * mcy) + r->eps_0;
+        float tv = 0x1p-21f * (((fabs(ax) * mcy + fabs(cy) * max_) + fabs(ay) * mcx) + fabs(cx) * may) + r->eps_0;
+        float tw = 0x1p-21f * (((fabs(bx) * may + fabs(ay) * mbx) + fabs(by) * max_) + fabs(ax) * mby) + r->eps_0;
+        int pos = eu > tu && ev > tv && ew > tw, neg = eu < -tu && ev < -tv && ew < -tw;
+        if (!pos && !neg) {
+            int out = (eu < -tu || ev < -tv || ew < -tw) && (eu > tu || ev > tv || ew > tw);
+            if (out)
+                return 0;
+            SGRT_COUNT(exact, 1);
+            return sgrt_intersect_exact(r->org, r->dir, r->kx, r->ky, r->kz, r->tmin, r->tmax, v0, v1, v2, t, u, v);
+        }
+        se = (tu + tv) + tw;
     }
     float det = eu + ev + ew;
     float tt = (eu * az + ev * bz + ew * cz) * r->sz;
@@ -355,12 +386,11 @@ SGRT_DEVICE_NOINLINE int sgrt_intersect_candidate(const sgrt_kray *r, float3 v0,
      * th, which must not count as nearer. */
     float gx = (az * (by - cy) + bz * (cy - ay)) + cz * (ay - by);
     float gy = (az * (cx - bx) + bz * (ax - cx)) + cz * (bx - ax);
-    float mm = fmax(fmax(fmax(max_, may), fmax(mbx, mby)), fmax(mcx, mcy));
     float rho = 0x1.1p-23f * (((fabs(cx * by) + fabs(cy * bx)) + (fabs(ax * cy) + fabs(ay * cx))) +
                               (fabs(bx * ay) + fabs(by * ax)));
-    float zs = fmax(fmax(az, bz), cz) - fmin(fmin(az, bz), cz);
-    float zm = fmax(fmax(fabs(az), fabs(bz)), fabs(cz));
-    float se = (tu + tv) + tw, adet = fabs(det);
+    float zs = sgrt_max3(az, bz, cz) - sgrt_min3(az, bz, cz);
+    float zm = sgrt_max3(fabs(az), fabs(bz), fabs(cz));
+    float adet = fabs(det);
     float err = (2.0f * (fabs(gx) + fabs(gy)) * (0x1.1p-22f * mm) + 2.5f * rho * zs) / adet + 0x1p-20f * zm;
     float terr = err * fabs(r->sz) + 0x1p-22f * fabs(th), lo = th - terr, hi = th + terr;
     if (se < 0.25f * adet && (hi < r->tmin || lo >= r->tmax))
@@ -380,10 +410,10 @@ SGRT_DEVICE_NOINLINE int sgrt_intersect_candidate(const sgrt_kray *r, float3 v0,
 /** Test one triangle against the ray's current interval [tmin, tmax).
  *  Returns 1 and sets *t, *u, *v (barycentrics of v1, v2) on a hit. The
  *  early out (header comment) here, the rest in sgrt_intersect_candidate. */
-SGRT_DEVICE int sgrt_intersect(const sgrt_kray *r, float3 v0, float3 v1, float3 v2, float *t, float *u,
+SGRT_DEVICE int sgrt_intersect(const sgrt_kray *r, __global const float *q, float *t, float *u,
                                float *v SGRT_CTR_PARAM)
 {
-    sgrt_ksheared s = sgrt_shear(r, v0, v1, v2);
+    sgrt_ksheared s = sgrt_shear(r, q);
     /* Outside when the smallest edge function is below -bound and the
      * largest above it: first the ray's loose bound, then, for signs that
      * differ (smallest < 0 < largest), the bound from the triangle's own
@@ -398,15 +428,14 @@ SGRT_DEVICE int sgrt_intersect(const sgrt_kray *r, float3 v0, float3 v1, float3 
         if (mn < -bound && mx > bound)
             return 0;
     }
-    return sgrt_intersect_candidate(r, v0, v1, v2, t, u, v SGRT_CTR_ARG);
+    return sgrt_intersect_candidate(r, q, t, u, v SGRT_CTR_ARG);
 }
 
 /** Load triangle `id` from the triangle buffer and test it. */
 SGRT_DEVICE int sgrt_intersect_id(const sgrt_kray *r, __global const sgrt_triangle *tris, uint id,
                                   float *t, float *u, float *v SGRT_CTR_PARAM)
 {
-    sgrt_triangle tri = tris[id];
-    return sgrt_intersect(r, tri.v0.xyz, tri.v1.xyz, tri.v2.xyz, t, u, v SGRT_CTR_ARG);
+    return sgrt_intersect(r, (__global const float *)(tris + id), t, u, v SGRT_CTR_ARG);
 }
 
 /** Test triangle `id` and, on a hit nearer than the ray's tmax, record it:

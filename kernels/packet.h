@@ -285,6 +285,16 @@ SGRT_DEVICE_FORCEINLINE sgrt_kverts16 sgrt_vertices16(const sgrt_kpacket *p, __g
     return q;
 }
 
+/** sgrt_max2, sgrt_max3 and sgrt_min3 lane by lane (no lane that the
+ *  result decides is NaN). */
+SGRT_DEVICE float16 sgrt_max2_16(float16 a, float16 b) { return select(b, a, a > b); }
+SGRT_DEVICE float16 sgrt_max3_16(float16 a, float16 b, float16 c) { return sgrt_max2_16(sgrt_max2_16(a, b), c); }
+SGRT_DEVICE float16 sgrt_min3_16(float16 a, float16 b, float16 c)
+{
+    float16 m = select(b, a, a < b);
+    return select(c, m, m < c);
+}
+
 /** The sheared coordinates and edge functions of sgrt_shear, lane by lane. */
 typedef struct sgrt_ksheared16 {
     float16 pax, pay, pbx, pby, pcx, pcy; /**< Sx a_z, Sy a_z, ... */
@@ -337,10 +347,13 @@ SGRT_DEVICE_FORCEINLINE int16 sgrt_intersect16_candidate_q(const sgrt_kpacket *p
     float16 tu = k21 * (((fabs(cx) * mby + fabs(by) * mcx) + fabs(cy) * mbx) + fabs(bx) * mcy) + p->eps_0;
     float16 tv = k21 * (((fabs(ax) * mcy + fabs(cy) * max_) + fabs(ay) * mcx) + fabs(cx) * may) + p->eps_0;
     float16 tw = k21 * (((fabs(bx) * may + fabs(ay) * mbx) + fabs(by) * max_) + fabs(ax) * mby) + p->eps_0;
+    float16 nn = ((fabs(ax) + fabs(ay)) + (fabs(bx) + fabs(by))) + (fabs(cx) + fabs(cy));
+    float16 bn = p->eps_n * nn + p->eps_0;
+    int16 fast = ((eu > bn) & (ev > bn) & (ew > bn)) | ((eu < -bn) & (ev < -bn) & (ew < -bn));
     int16 pos = (eu > tu) & (ev > tv) & (ew > tw), neg = (eu < -tu) & (ev < -tv) & (ew < -tw);
     int16 out = ((eu < -tu) | (ev < -tv) | (ew < -tw)) & ((eu > tu) | (ev > tv) | (ew > tw));
-    int16 decided = cand & (pos | neg);
-    int16 undecided = cand & ~(pos | neg) & ~out;
+    int16 decided = cand & (fast | pos | neg);
+    int16 undecided = cand & ~(fast | pos | neg) & ~out;
     float16 det = eu + ev + ew;
     float16 tt = (eu * a_z + ev * b_z + ew * c_z) * p->sz;
     float16 rcp = (float16)1.0f / det;
@@ -348,13 +361,13 @@ SGRT_DEVICE_FORCEINLINE int16 sgrt_intersect16_candidate_q(const sgrt_kpacket *p
     /* The error bound of t of sgrt_intersect, lane by lane. */
     float16 gx = (a_z * (by - cy) + b_z * (cy - ay)) + c_z * (ay - by);
     float16 gy = (a_z * (cx - bx) + b_z * (ax - cx)) + c_z * (bx - ax);
-    float16 mm = fmax(fmax(fmax(max_, may), fmax(mbx, mby)), fmax(mcx, mcy));
+    float16 mm = sgrt_max3_16(sgrt_max2_16(max_, may), sgrt_max2_16(mbx, mby), sgrt_max2_16(mcx, mcy));
     float16 rho =
         (float16)0x1.1p-23f *
         (((fabs(cx * by) + fabs(cy * bx)) + (fabs(ax * cy) + fabs(ay * cx))) + (fabs(bx * ay) + fabs(by * ax)));
-    float16 zs = fmax(fmax(a_z, b_z), c_z) - fmin(fmin(a_z, b_z), c_z);
-    float16 zm = fmax(fmax(fabs(a_z), fabs(b_z)), fabs(c_z));
-    float16 se = (tu + tv) + tw, adet = fabs(det);
+    float16 zs = sgrt_max3_16(a_z, b_z, c_z) - sgrt_min3_16(a_z, b_z, c_z);
+    float16 zm = sgrt_max3_16(fabs(a_z), fabs(b_z), fabs(c_z));
+    float16 se = select((tu + tv) + tw, (float16)3.0f * bn, fast), adet = fabs(det);
     float16 err = ((float16)2.0f * (fabs(gx) + fabs(gy)) * ((float16)0x1.1p-22f * mm) + (float16)2.5f * rho * zs) /
                       adet +
                   (float16)0x1p-20f * zm;
