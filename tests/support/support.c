@@ -345,14 +345,20 @@ sgrt_hit *sgrt_test_oracle_hits(const sgrt_scene *scene, const sgrt_ray *rays, u
     return ref;
 }
 
+/* The kernel a failure message is about: "sg-sah packet any-hit". */
+static void kernel_name(char *what, size_t cap, const sgrt_accel *accel, int occluded, int packet)
+{
+    snprintf(what, cap, "%s%s%s", sgrt_accel_type_name(accel->type), packet ? " packet" : "",
+             occluded ? " any-hit" : "");
+}
+
 void sgrt_test_check_built(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
                            const sgrt_ray *rays, uint32_t count, int occluded, int packet, uint32_t max_grazing)
 {
     sgrt_hit *hits = sgrt_test_trace(ctx, scene, accel, rays, count, occluded, packet);
     sgrt_hit *ref = sgrt_test_oracle_hits(scene, rays, count, occluded);
     char what[64];
-    snprintf(what, sizeof what, "%s%s%s", sgrt_accel_type_name(accel->type), packet ? " packet" : "",
-             occluded ? " any-hit" : "");
+    kernel_name(what, sizeof what, accel, occluded, packet);
     sgrt_test_check_hits(scene, rays, count, occluded, hits, ref, max_grazing, what);
     free(ref);
     free(hits);
@@ -428,8 +434,7 @@ void sgrt_test_check_vs_brute(sgrt_context *ctx, const sgrt_scene *scene, const 
         for (int packet = 0; packet < 2; ++packet) {
             sgrt_hit *got = trace_rays(ctx, scene, accel, rays, count, occluded, packet, exact);
             char what[64];
-            snprintf(what, sizeof what, "%s%s%s", sgrt_accel_type_name(accel->type), packet ? " packet" : "",
-                     occluded ? " any-hit" : "");
+            kernel_name(what, sizeof what, accel, occluded, packet);
             sgrt_test_compare_brute(scene, rays, count, occluded, got, ref, oracle_fallback, what);
             free(got);
         }
