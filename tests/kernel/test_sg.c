@@ -118,25 +118,11 @@ static void test_primitives_on_planes(void **state)
 static void test_deepest_tree(void **state)
 {
     (void)state;
-    sgrt_context *ctx = sgrt_test_context();
-    sgrt_scene *s = sgrt_test_sg_deep_scene();
-    uint32_t n = 256;
-    sgrt_ray *rays = sgrt_test_sg_deep_rays(s, n);
+    const char *only = getenv("SGRT_TEST_SG_DEEP_RES");
     for (int pass = 0; pass < 2; ++pass) {
-        const char *only = getenv("SGRT_TEST_SG_DEEP_RES");
-        uint32_t res = only ? (uint32_t)atoi(only) : (pass ? 32u : 2u);
-        sgrt_accel_params p = {res, 64, 1, 0, 0, 0, 0, 0};
-        sgrt_accel *a = NULL;
-        SGRT_ASSERT_OK(sgrt_accel_build(s, SGRT_ACCEL_SG, &p, &a));
-        print_message("deep tree r = %u: depth %u, stack %u entries\n", res, a->info.max_depth, a->info.stack_size);
-        assert_true(a->info.max_depth >= 32);
-        assert_int_equal(a->info.stack_size, a->info.max_depth * (res - 1));
-        /* the stack the tree needs: this is the check of the bound */
-        sgrt_test_check_vs_brute(ctx, s, a, rays, n, SGRT_TEST_EXACT_STACK);
-        sgrt_accel_destroy(a);
+        sgrt_accel_params p = {only ? (uint32_t)atoi(only) : (pass ? 32u : 2u), 64, 1, 0, 0, 0, 0, 0};
+        sgrt_test_sg_deepest(SGRT_ACCEL_SG, &p, 1);
     }
-    free(rays);
-    sgrt_scene_destroy(s);
 }
 
 int main(void)

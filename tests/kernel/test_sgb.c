@@ -125,25 +125,11 @@ static void test_far_rays_on_grid(void **state)
 static void test_deepest_tree(void **state)
 {
     (void)state;
-    sgrt_context *ctx = sgrt_test_context();
-    sgrt_scene *s = sgrt_test_sg_deep_scene();
-    uint32_t n = 256;
-    sgrt_ray *rays = sgrt_test_sg_deep_rays(s, n);
     for (uint32_t res = 2; res <= 32; res += 30) {
         /* a traversal cost near zero: the SAH splits wherever it can */
         sgrt_accel_params p = {res, 64, 1, 1e-6f, 1.0f, 0, 0, 0};
-        sgrt_accel *a = NULL;
-        SGRT_ASSERT_OK(sgrt_accel_build(s, SGRT_ACCEL_SG_SAH_B, &p, &a));
-        print_message("sg-sah-b deep tree r <= %u: depth %u, stack %u entries\n", res, a->info.max_depth,
-                      a->info.stack_size);
-        assert_true(a->info.max_depth >= 32);
-        assert_true(a->info.stack_size <= a->info.max_depth * (res - 1));
-        /* the stack the tree needs: this is the check of the bound */
-        sgrt_test_check_vs_brute(ctx, s, a, rays, n, SGRT_TEST_EXACT_STACK);
-        sgrt_accel_destroy(a);
+        sgrt_test_sg_deepest(SGRT_ACCEL_SG_SAH_B, &p, 0);
     }
-    free(rays);
-    sgrt_scene_destroy(s);
 }
 
 int main(void)

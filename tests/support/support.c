@@ -622,6 +622,28 @@ sgrt_ray *sgrt_test_sg_deep_rays(const sgrt_scene *deep, uint32_t n)
     return rays;
 }
 
+void sgrt_test_sg_deepest(sgrt_accel_type type, const sgrt_accel_params *p, int stack_exact)
+{
+    sgrt_context *ctx = sgrt_test_context();
+    sgrt_scene *s = sgrt_test_sg_deep_scene();
+    const uint32_t n = 256;
+    sgrt_ray *rays = sgrt_test_sg_deep_rays(s, n);
+    sgrt_accel *a = NULL;
+    SGRT_ASSERT_OK(sgrt_accel_build(s, type, p, &a));
+    print_message("%s deep tree r = %u: depth %u, stack %u entries\n", sgrt_accel_type_name(type), p->resolution,
+                  a->info.max_depth, a->info.stack_size);
+    assert_true(a->info.max_depth >= 32);
+    uint32_t bound = a->info.max_depth * (p->resolution - 1);
+    if (stack_exact)
+        assert_int_equal(a->info.stack_size, bound);
+    else
+        assert_true(a->info.stack_size <= bound);
+    sgrt_test_check_vs_brute(ctx, s, a, rays, n, SGRT_TEST_EXACT_STACK);
+    sgrt_accel_destroy(a);
+    free(rays);
+    sgrt_scene_destroy(s);
+}
+
 sgrt_ray *sgrt_test_plane_rays(const sgrt_scene *s, const float *coords, const uint32_t *axes, uint32_t nc,
                                uint32_t *count)
 {

@@ -98,6 +98,12 @@ sgrt_scene *sgrt_test_sg_deep_scene(void);
  *  at points of its triangles 2^-(i % 61) from it (every level of the
  *  tree) or at the vertex itself (seed 9). Caller frees. */
 sgrt_ray *sgrt_test_sg_deep_rays(const sgrt_scene *deep, uint32_t n);
+/** The deepest tree of the SG family: `type` built with p over
+ *  sgrt_test_sg_deep_scene reaches depth 32 or more, its stack has at most
+ *  max_depth * (resolution - 1) entries (exactly that with stack_exact),
+ *  and 256 sgrt_test_sg_deep_rays agree hit for hit with the brute-force
+ *  kernel on exactly the stack the tree needs (the check of the bound). */
+void sgrt_test_sg_deepest(sgrt_accel_type type, const sgrt_accel_params *p, int stack_exact);
 /** n triangles at scales 2^-i around the origin: the LSG's midpoint grid
  *  peels one off per level, so the tree reaches the depth limit. */
 sgrt_scene *sgrt_test_lsg_deep_scene(uint32_t n);
