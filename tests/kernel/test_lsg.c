@@ -60,20 +60,19 @@ static void check_axis_rays(sgrt_context *ctx, const sgrt_scene *s, sgrt_accel_t
     free(rays);
 }
 
+static void check_variants(sgrt_context *ctx, const sgrt_scene *s)
+{
+    sgrt_accel_params many_big = {0};
+    many_big.big_threshold = 0.05f;
+    check_axis_rays(ctx, s, SGRT_ACCEL_LSG, NULL);
+    check_axis_rays(ctx, s, SGRT_ACCEL_LSG_SAH, NULL);
+    check_axis_rays(ctx, s, SGRT_ACCEL_LSG, &many_big);
+}
+
 static void test_axis_parallel_on_planes(void **state)
 {
     (void)state;
-    sgrt_context *ctx = sgrt_test_context();
-    const char *names[] = {"cornell", "plane-grid", "cube", "random:1000", "teapot-in-stadium"};
-    sgrt_accel_params many_big = {0};
-    many_big.big_threshold = 0.05f;
-    for (size_t i = 0; i < sizeof names / sizeof names[0]; ++i) {
-        sgrt_scene *s = sgrt_test_builtin(names[i]);
-        check_axis_rays(ctx, s, SGRT_ACCEL_LSG, NULL);
-        check_axis_rays(ctx, s, SGRT_ACCEL_LSG_SAH, NULL);
-        check_axis_rays(ctx, s, SGRT_ACCEL_LSG, &many_big);
-        sgrt_scene_destroy(s);
-    }
+    sgrt_test_each_plane_scene(check_variants);
 }
 
 /* Teapot in a stadium (docs/design.md §7): camera and random rays, both

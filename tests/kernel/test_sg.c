@@ -66,17 +66,16 @@ static void check_axis_rays(sgrt_context *ctx, const sgrt_scene *s, sgrt_accel_t
     free(rays);
 }
 
+static void check_both(sgrt_context *ctx, const sgrt_scene *s)
+{
+    check_axis_rays(ctx, s, SGRT_ACCEL_SG);
+    check_axis_rays(ctx, s, SGRT_ACCEL_SG_SAH);
+}
+
 static void test_axis_parallel_on_planes(void **state)
 {
     (void)state;
-    sgrt_context *ctx = sgrt_test_context();
-    const char *names[] = {"cornell", "plane-grid", "cube", "random:1000", "teapot-in-stadium"};
-    for (size_t i = 0; i < sizeof names / sizeof names[0]; ++i) {
-        sgrt_scene *s = sgrt_test_builtin(names[i]);
-        check_axis_rays(ctx, s, SGRT_ACCEL_SG);
-        check_axis_rays(ctx, s, SGRT_ACCEL_SG_SAH);
-        sgrt_scene_destroy(s);
-    }
+    sgrt_test_each_plane_scene(check_both);
 }
 
 /* Primitives on every cell border of a uniform r = 8 grid

@@ -688,6 +688,17 @@ sgrt_ray *sgrt_test_plane_rays(const sgrt_scene *s, const float *coords, const u
     return rays;
 }
 
+void sgrt_test_each_plane_scene(void (*check)(sgrt_context *ctx, const sgrt_scene *scene))
+{
+    sgrt_context *ctx = sgrt_test_context();
+    const char *names[] = {"cornell", "plane-grid", "cube", "random:1000", "teapot-in-stadium"};
+    for (size_t i = 0; i < sizeof names / sizeof names[0]; ++i) {
+        sgrt_scene *s = sgrt_test_builtin(names[i]);
+        check(ctx, s);
+        sgrt_scene_destroy(s);
+    }
+}
+
 sgrt_scene *sgrt_test_lsg_deep_scene(uint32_t n)
 {
     sgrt_scene *s = sgrt_scene_alloc("test:lsg-deep");

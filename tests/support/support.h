@@ -204,6 +204,9 @@ void sgrt_test_build_vs_brute(sgrt_context *ctx, const sgrt_scene *scene, sgrt_a
  *  box's centre (seed 77; *count rays, at most 13 nc). Caller frees. */
 sgrt_ray *sgrt_test_plane_rays(const sgrt_scene *scene, const float *coords, const uint32_t *axes, uint32_t nc,
                                uint32_t *count);
+/** check(ctx, scene) on each built-in scene of the rays on a tree's planes
+ *  (cornell, plane-grid, cube, random:1000, teapot-in-stadium). */
+void sgrt_test_each_plane_scene(void (*check)(sgrt_context *ctx, const sgrt_scene *scene));
 /** A built-in scene (fails the test when the name is unknown). Caller destroys. */
 sgrt_scene *sgrt_test_builtin(const char *name);
 /** Concatenate two ray sets (frees neither). Caller frees. */
