@@ -164,12 +164,23 @@ static void check_tree(const sgrt_scene *s, const sgrt_accel *acc)
     free(w.prim_seen);
 }
 
-static void build_check(const sgrt_scene *s, sgrt_accel_type t, const sgrt_accel_params *p)
+/* A build of type t with p whose tree passes check_tree. */
+static sgrt_accel *build_tree(const sgrt_scene *s, sgrt_accel_type t, const sgrt_accel_params *p)
 {
     sgrt_accel *a = NULL;
     SGRT_ASSERT_OK(sgrt_accel_build(s, t, p, &a));
     check_tree(s, a);
-    sgrt_accel_destroy(a);
+    return a;
+}
+
+static void build_check(const sgrt_scene *s, sgrt_accel_type t, const sgrt_accel_params *p)
+{
+    sgrt_accel_destroy(build_tree(s, t, p));
+}
+
+static sgrt_accel_type variant(int sah)
+{
+    return sah ? SGRT_ACCEL_LSG_SAH : SGRT_ACCEL_LSG;
 }
 
 static void test_builtin_invariants(void **state)
@@ -184,10 +195,10 @@ static void test_builtin_invariants(void **state)
             for (size_t b = 0; b < 3; ++b) {
                 sgrt_accel_params p = {0};
                 p.big_threshold = bigs[b];
-                build_check(s, sah ? SGRT_ACCEL_LSG_SAH : SGRT_ACCEL_LSG, &p);
+                build_check(s, variant(sah), &p);
                 p.resolution = 2;
                 p.leaf_size = 1;
-                build_check(s, sah ? SGRT_ACCEL_LSG_SAH : SGRT_ACCEL_LSG, &p);
+                build_check(s, variant(sah), &p);
             }
         sgrt_scene_destroy(s);
     }
@@ -200,9 +211,7 @@ static void test_teapot_in_stadium(void **state)
     (void)state;
     sgrt_scene *s = sgrt_test_builtin("teapot-in-stadium");
     for (int sah = 0; sah < 2; ++sah) {
-        sgrt_accel *a = NULL;
-        SGRT_ASSERT_OK(sgrt_accel_build(s, sah ? SGRT_ACCEL_LSG_SAH : SGRT_ACCEL_LSG, NULL, &a));
-        check_tree(s, a);
+        sgrt_accel *a = build_tree(s, variant(sah), NULL);
         lsg_stats x;
         assert_true(lsg_get_stats(a, &x));
         print_message("%s: %llu inner prims in %llu nodes, loose mean %.3f max %.3f, depth %u, stack %u\n",
@@ -281,9 +290,7 @@ static void test_per_node_mode(void **state)
     for (size_t i = 0; i < 3; ++i) {
         sgrt_scene *s = sgrt_test_builtin(names[i]);
         for (int sah = 0; sah < 2; ++sah) {
-            sgrt_accel *a = NULL;
-            SGRT_ASSERT_OK(sgrt_accel_build(s, sah ? SGRT_ACCEL_LSG_SAH : SGRT_ACCEL_LSG, NULL, &a));
-            check_tree(s, a);
+            sgrt_accel *a = build_tree(s, variant(sah), NULL);
             lsg_stats x;
             assert_true(lsg_get_stats(a, &x));
             assert_int_equal(x.mode, LSG_LOOSE_PER_NODE);
@@ -304,9 +311,7 @@ static void test_deepest_tree(void **state)
         p.max_depth = SG_MAX_DEPTH;
         p.leaf_size = 1;
         p.big_threshold = 1e30f;
-        sgrt_accel *a = NULL;
-        SGRT_ASSERT_OK(sgrt_accel_build(s, SGRT_ACCEL_LSG, &p, &a));
-        check_tree(s, a);
+        sgrt_accel *a = build_tree(s, SGRT_ACCEL_LSG, &p);
         print_message("deep lsg r = %u: depth %u, stack %u\n", p.resolution, a->info.max_depth, a->info.stack_size);
         /* r = 2 peels one triangle per level up to the depth limit; r = 32
          * five per level (cells of 1/32 of the largest); every level on the
@@ -324,9 +329,7 @@ static void test_one_point(void **state)
     (void)state;
     sgrt_scene *s = sgrt_test_point_scene(40);
     for (int sah = 0; sah < 2; ++sah) {
-        sgrt_accel *a = NULL;
-        SGRT_ASSERT_OK(sgrt_accel_build(s, sah ? SGRT_ACCEL_LSG_SAH : SGRT_ACCEL_LSG, NULL, &a));
-        check_tree(s, a);
+        sgrt_accel *a = build_tree(s, variant(sah), NULL);
         assert_int_equal(a->info.num_nodes, 1);
         sgrt_accel_destroy(a);
     }
