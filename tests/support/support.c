@@ -553,7 +553,9 @@ sgrt_scene *sgrt_test_point_scene(uint32_t nt)
     return s;
 }
 
-void sgrt_test_triangle_point(const sgrt_scene *s, uint32_t t, int q, uint64_t *seed, double p[3])
+/* The q-th of a triangle's 7 test points (q 0..2 its vertices, 3 its
+ * centroid, 4..6 uniform inside from *seed). */
+static void triangle_point(const sgrt_scene *s, uint32_t t, int q, uint64_t *seed, double p[3])
 {
     const float *v[3];
     for (int k = 0; k < 3; ++k)
@@ -570,6 +572,39 @@ void sgrt_test_triangle_point(const sgrt_scene *s, uint32_t t, int q, uint64_t *
     }
     for (int k = 0; k < 3; ++k)
         p[k] = (1.0 - b1 - b2) * v[0][k] + b1 * v[1][k] + b2 * v[2][k];
+}
+
+void sgrt_test_each_triangle_point(const sgrt_scene *s, uint64_t seed,
+                                   void (*fn)(const void *arg, uint32_t t, const double p[3]), const void *arg)
+{
+    for (uint32_t t = 0; t < s->num_triangles; ++t) {
+        for (int q = 0; q < 7; ++q) {
+            double p[3];
+            triangle_point(s, t, q, &seed, p);
+            fn(arg, t, p);
+        }
+    }
+}
+
+void sgrt_test_visit(uint8_t *seen, uint64_t num, uint64_t node)
+{
+    assert_true(node < num);
+    assert_false(seen[node]);
+    seen[node] = 1;
+}
+
+void sgrt_test_same_arrays(const sgrt_accel *a, const sgrt_accel *b)
+{
+    assert_int_equal(a->num_buffers, b->num_buffers);
+    for (uint32_t k = 0; k < a->num_buffers; ++k) {
+        assert_int_equal(a->buffers[k].bytes, b->buffers[k].bytes);
+        assert_memory_equal(a->buffers[k].data, b->buffers[k].data, a->buffers[k].bytes);
+    }
+    assert_int_equal(a->tri_count, b->tri_count);
+    assert_int_equal(a->tri_order == NULL, b->tri_order == NULL);
+    if (a->tri_order)
+        assert_memory_equal(a->tri_order, b->tri_order, (size_t)a->tri_count * sizeof(uint32_t));
+    assert_string_equal(a->defines, b->defines);
 }
 
 void sgrt_test_refused(const sgrt_scene *s, sgrt_accel_type type, const sgrt_accel_params *p, const char *what)

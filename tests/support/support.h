@@ -84,9 +84,17 @@ sgrt_scene *sgrt_test_soup(const char *name, uint32_t nt);
 /** nt triangles all in one point (1e7, 0, 0): no axis to split. Caller
  *  destroys. */
 sgrt_scene *sgrt_test_point_scene(uint32_t nt);
-/** The q-th of 7 test points of triangle t (q 0..2 its vertices, 3 its
- *  centroid, 4..6 uniform inside from *seed), in double precision. */
-void sgrt_test_triangle_point(const sgrt_scene *scene, uint32_t t, int q, uint64_t *seed, double p[3]);
+/** fn(arg, t, p) for 7 test points p of every triangle t, in double
+ *  precision: its vertices, its centroid and 3 points uniform inside
+ *  (drawn from seed, triangle after triangle). */
+void sgrt_test_each_triangle_point(const sgrt_scene *scene, uint64_t seed,
+                                   void (*fn)(const void *arg, uint32_t t, const double p[3]), const void *arg);
+/** A tree walk reaches node: one of num nodes, not reached before (seen
+ *  marks the nodes reached). */
+void sgrt_test_visit(uint8_t *seen, uint64_t num, uint64_t node);
+/** Two builds of one scene made the same arrays: every buffer byte for
+ *  byte, the device triangle order and the build options. */
+void sgrt_test_same_arrays(const sgrt_accel *a, const sgrt_accel *b);
 /** The build of `type` with p is refused: SGRT_ERR_INVALID_ARGUMENT, no
  *  accel, and sgrt_last_error() contains `what`. */
 void sgrt_test_refused(const sgrt_scene *scene, sgrt_accel_type type, const sgrt_accel_params *p, const char *what);

@@ -364,15 +364,8 @@ static void test_deterministic(void **state)
             p.resolution = mode ? SGRT_BVH_SWEEP : 0;
             a[t] = build_checked(s, &p);
         }
-        for (uint32_t t = 1; t < 3; ++t) {
-            assert_int_equal(a[0]->num_buffers, a[t]->num_buffers);
-            for (uint32_t b = 0; b < a[0]->num_buffers; ++b) {
-                assert_int_equal(a[0]->buffers[b].bytes, a[t]->buffers[b].bytes);
-                assert_memory_equal(a[0]->buffers[b].data, a[t]->buffers[b].data, a[0]->buffers[b].bytes);
-            }
-            assert_int_equal(a[0]->tri_count, a[t]->tri_count);
-            assert_memory_equal(a[0]->tri_order, a[t]->tri_order, (size_t)a[0]->tri_count * sizeof(uint32_t));
-        }
+        for (uint32_t t = 1; t < 3; ++t)
+            sgrt_test_same_arrays(a[0], a[t]);
         for (uint32_t t = 0; t < 3; ++t)
             sgrt_accel_destroy(a[t]);
     }

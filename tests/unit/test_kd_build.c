@@ -178,11 +178,7 @@ static void test_deterministic_threads(void **state)
         p1.threads = 1;
         p2.threads = 2;
         sgrt_accel *a = build(s, &p1), *b = build(s, &p2);
-        assert_int_equal(a->num_buffers, b->num_buffers);
-        for (uint32_t k = 0; k < a->num_buffers; ++k) {
-            assert_int_equal(a->buffers[k].bytes, b->buffers[k].bytes);
-            assert_memory_equal(a->buffers[k].data, b->buffers[k].data, a->buffers[k].bytes);
-        }
+        sgrt_test_same_arrays(a, b);
         sgrt_accel_destroy(a);
         sgrt_accel_destroy(b);
         sgrt_scene_destroy(s);
@@ -288,10 +284,7 @@ static void test_binned_lattice(void **state)
     sgrt_accel *a = build(s, &p1), *b = build(s, &p2);
     check_tree(s, a);
     assert_true(a->info.sah_cost > 0.0 && a->info.sah_cost < 0.1 * 1.5 * s->num_triangles);
-    for (uint32_t k = 0; k < a->num_buffers; ++k) {
-        assert_int_equal(a->buffers[k].bytes, b->buffers[k].bytes);
-        assert_memory_equal(a->buffers[k].data, b->buffers[k].data, a->buffers[k].bytes);
-    }
+    sgrt_test_same_arrays(a, b);
     /* The root splits the 64-unit axis: the other two are only 4 wide. */
     assert_int_equal(sgrt_kd_axis(nodes_of(a)[0].word1), 2);
     sgrt_accel_destroy(a);

@@ -71,9 +71,7 @@ static void check_leaf_prims(walk *w, uint32_t count, uint32_t off)
 
 static void walk_node(walk *w, uint32_t node, uint32_t depth, uint32_t path)
 {
-    assert_true(node < w->num_nodes);
-    assert_false(w->seen[node]);
-    w->seen[node] = 1;
+    sgrt_test_visit(w->seen, w->num_nodes, node);
     uint32_t w0 = w->nodes[2 * node], w1 = w->nodes[2 * node + 1];
     if (sgrt_sg_is_leaf(w0)) {
         uint32_t n = sgrt_sg_count(w0);
@@ -238,15 +236,10 @@ static void test_deterministic(void **state)
         p1.threads = 1;
         p2.threads = 2;
         sgrt_accel *a = NULL, *b = NULL;
-        sgrt_accel_type t = sah ? SGRT_ACCEL_LSG_SAH : SGRT_ACCEL_LSG;
+        sgrt_accel_type t = variant(sah);
         SGRT_ASSERT_OK(sgrt_accel_build(s, t, &p1, &a));
         SGRT_ASSERT_OK(sgrt_accel_build(s, t, &p2, &b));
-        assert_int_equal(a->num_buffers, b->num_buffers);
-        for (uint32_t i = 0; i < a->num_buffers; ++i) {
-            assert_int_equal(a->buffers[i].bytes, b->buffers[i].bytes);
-            assert_memory_equal(a->buffers[i].data, b->buffers[i].data, a->buffers[i].bytes);
-        }
-        assert_memory_equal(a->tri_order, b->tri_order, (size_t)s->num_triangles * sizeof(uint32_t));
+        sgrt_test_same_arrays(a, b);
         assert_int_equal(a->info.stack_size, b->info.stack_size);
         assert_true(a->info.sah_cost == b->info.sah_cost);
         assert_true(a->info.surface_area == b->info.surface_area);

@@ -46,9 +46,7 @@ static float boundary(float p0, float p1, uint32_t r, uint32_t i)
 
 static void walk_node(walk *w, uint32_t node, uint32_t depth, uint32_t path, float lo[3], float hi[3])
 {
-    assert_true(node < w->num_nodes);
-    assert_false(w->seen[node]);
-    w->seen[node] = 1;
+    sgrt_test_visit(w->seen, w->num_nodes, node);
     w->area += box_area(lo, hi);
     uint32_t w0 = w->nodes[2 * node], w1 = w->nodes[2 * node + 1];
     if (sgrt_sg_is_leaf(w0)) {
@@ -64,9 +62,7 @@ static void walk_node(walk *w, uint32_t node, uint32_t depth, uint32_t path, flo
     uint32_t a = sgrt_sg_axis(w0), r = sgrt_sg_res(w0), pl = sgrt_sg_plane(w0);
     assert_true(a < 3);
     assert_true(r >= 2 && r <= SGRT_SG_MAX_RES);
-    assert_true(pl < w->num_inner);
-    assert_false(w->plane_seen[pl]);
-    w->plane_seen[pl] = 1;
+    sgrt_test_visit(w->plane_seen, w->num_inner, pl);
     assert_true((uint64_t)w1 + r <= w->num_nodes);
     assert_true(w1 > node);
     w->inner++;
@@ -117,6 +113,11 @@ static int find_point(const walk *w, uint32_t node, const double p[3], uint32_t 
     return found;
 }
 
+static void find_from_root(const void *w, uint32_t t, const double p[3])
+{
+    find_point(w, 0, p, t);
+}
+
 static void check_tree(const sgrt_scene *s, const sgrt_accel *acc)
 {
     const struct sgrt_accel *a = acc;
@@ -153,14 +154,7 @@ static void check_tree(const sgrt_scene *s, const sgrt_accel *acc)
     assert_true(a->info.sah_cost >= 0.0);
     assert_true(a->info.num_references >= s->num_triangles);
     /* every primitive reachable from every cell containing a point of it */
-    uint64_t seed = 12345;
-    for (uint32_t t = 0; t < s->num_triangles; ++t) {
-        for (int q = 0; q < 7; ++q) {
-            double p[3];
-            sgrt_test_triangle_point(s, t, q, &seed, p);
-            find_point(&w, 0, p, t);
-        }
-    }
+    sgrt_test_each_triangle_point(s, 12345, find_from_root, &w);
     free(w.seen);
     free(w.plane_seen);
 }
@@ -219,11 +213,7 @@ static void test_deterministic(void **state)
         SGRT_ASSERT_OK(sgrt_accel_build(s, type, &p1, &a));
         SGRT_ASSERT_OK(sgrt_accel_build(s, type, &p2, &b));
         assert_true(a->info.num_nodes > 1000); /* big enough to use tasks */
-        assert_int_equal(a->num_buffers, b->num_buffers);
-        for (uint32_t i = 0; i < a->num_buffers; ++i) {
-            assert_int_equal(a->buffers[i].bytes, b->buffers[i].bytes);
-            assert_memory_equal(a->buffers[i].data, b->buffers[i].data, a->buffers[i].bytes);
-        }
+        sgrt_test_same_arrays(a, b);
         assert_true(a->info.surface_area == b->info.surface_area);
         assert_true(a->info.sah_cost == b->info.sah_cost);
         assert_int_equal(a->info.num_references, b->info.num_references);

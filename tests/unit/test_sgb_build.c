@@ -105,9 +105,7 @@ static void child_box(const walk *w, uint32_t plane, uint32_t c, geom_box *out)
 
 static void walk_node(walk *w, uint32_t node, uint32_t depth, uint32_t path)
 {
-    assert_true(node < w->num_nodes);
-    assert_false(w->seen[node]);
-    w->seen[node] = 1;
+    sgrt_test_visit(w->seen, w->num_nodes, node);
     uint32_t w0 = w->nodes[2 * node], w1 = w->nodes[2 * node + 1];
     if (sgrt_sg_is_leaf(w0)) {
         w->leaves++;
@@ -120,10 +118,8 @@ static void walk_node(walk *w, uint32_t node, uint32_t depth, uint32_t path)
     const sgrt_sgb_head *h = head_of(w, pl);
     uint32_t k = (uint32_t)__builtin_popcount(h->mask), units = sgrt_sgb_record_units(k);
     assert_true(pl + units <= w->num_units);
-    for (uint32_t u = pl; u < pl + units; ++u) {
-        assert_false(w->unit_seen[u]); /* records do not overlap */
-        w->unit_seen[u] = 1;
-    }
+    for (uint32_t u = pl; u < pl + units; ++u)
+        sgrt_test_visit(w->unit_seen, w->num_units, u); /* records do not overlap */
     assert_true(h->p0 < h->p1);
     assert_int_equal(h->pad, 0);
     assert_true(r == 32 || (h->mask >> r) == 0);
@@ -172,6 +168,11 @@ static int find_point(const walk *w, uint32_t node, const double p[3], uint32_t 
     return found;
 }
 
+static void find_from_root(const void *w, uint32_t t, const double p[3])
+{
+    find_point(w, 0, p, t);
+}
+
 static void check_tree(const sgrt_scene *s, const sgrt_accel *a)
 {
     assert_int_equal(a->num_buffers, 3);
@@ -196,14 +197,8 @@ static void check_tree(const sgrt_scene *s, const sgrt_accel *a)
     assert_int_equal(w.refs, a->info.num_references);
     assert_int_equal(w.max_depth, a->info.max_depth);
     assert_int_equal(w.max_stack ? w.max_stack : 1, a->info.stack_size);
-    uint64_t seed = 4321;
-    for (uint32_t t = 0; t < s->num_triangles && !sgrt_sg_is_leaf(w.nodes[0]); ++t) {
-        for (int q = 0; q < 7; ++q) {
-            double p[3];
-            sgrt_test_triangle_point(s, t, q, &seed, p);
-            find_point(&w, 0, p, t);
-        }
-    }
+    if (!sgrt_sg_is_leaf(w.nodes[0]))
+        sgrt_test_each_triangle_point(s, 4321, find_from_root, &w);
     free(w.seen);
     free(w.unit_seen);
 }
@@ -238,11 +233,7 @@ static void test_threads_deterministic(void **state)
         p.threads = (uint32_t)(t + 1);
         SGRT_ASSERT_OK(sgrt_accel_build(s, SGRT_ACCEL_SG_SAH_B, &p, &a[t]));
     }
-    assert_int_equal(a[0]->num_buffers, a[1]->num_buffers);
-    for (uint32_t b = 0; b < a[0]->num_buffers; ++b) {
-        assert_int_equal(a[0]->buffers[b].bytes, a[1]->buffers[b].bytes);
-        assert_memory_equal(a[0]->buffers[b].data, a[1]->buffers[b].data, a[0]->buffers[b].bytes);
-    }
+    sgrt_test_same_arrays(a[0], a[1]);
     assert_true(a[0]->info.num_inner > 0);
     sgrt_accel_destroy(a[0]);
     sgrt_accel_destroy(a[1]);
