@@ -293,11 +293,8 @@ static void test_spatial_splits(void **state)
     assert_true(ib.sah_cost < ia.sah_cost);
     sgrt_accel_destroy(a);
     sgrt_accel_destroy(b);
-    sgrt_accel_params p = {0};
-    p.split_budget = NAN;
-    sgrt_test_refused(s, SGRT_ACCEL_BVH, &p, "spatial split budget");
-    p.split_budget = INFINITY;
-    sgrt_test_refused(s, SGRT_ACCEL_BVH, &p, "");
+    sgrt_test_refused(s, SGRT_ACCEL_BVH, &(sgrt_accel_params){.split_budget = NAN}, "spatial split budget");
+    sgrt_test_refused(s, SGRT_ACCEL_BVH, &(sgrt_accel_params){.split_budget = INFINITY}, "");
     sgrt_scene_destroy(s);
     /* the floor: the default budget cuts it */
     s = floor_scene(1024);
@@ -422,14 +419,9 @@ static void test_depth_limit(void **state)
 static void test_errors(void **state)
 {
     (void)state;
-    sgrt_scene *s = NULL;
-    SGRT_ASSERT_OK(sgrt_scene_builtin("cornell", &s));
-    sgrt_accel_params p = {0};
-    p.resolution = SGRT_BVH_MAX_BINS + 1;
-    sgrt_test_refused(s, SGRT_ACCEL_BVH, &p, "bins");
-    p.resolution = 0;
-    p.max_depth = SGRT_BVH_DEPTH_LIMIT + 1;
-    sgrt_test_refused(s, SGRT_ACCEL_BVH, &p, "depth");
+    sgrt_scene *s = sgrt_test_builtin("cornell");
+    sgrt_test_refused(s, SGRT_ACCEL_BVH, &(sgrt_accel_params){.resolution = SGRT_BVH_MAX_BINS + 1}, "bins");
+    sgrt_test_refused(s, SGRT_ACCEL_BVH, &(sgrt_accel_params){.max_depth = SGRT_BVH_DEPTH_LIMIT + 1}, "depth");
     /* Non-finite input is rejected with the triangle named. */
     s->vertices[3 * s->indices[3 * 5 + 1] + 2] = NAN;
     sgrt_test_refused(s, SGRT_ACCEL_BVH, NULL, "non-finite");

@@ -254,17 +254,10 @@ static void test_refused_parameters(void **state)
 {
     (void)state;
     sgrt_scene *s = sgrt_test_builtin("cornell");
-    sgrt_accel_params p = {0};
-    p.resolution = 33;
-    sgrt_test_refused(s, SGRT_ACCEL_LSG, &p, "");
-    p.resolution = 1;
-    sgrt_test_refused(s, SGRT_ACCEL_LSG_SAH, &p, "");
-    p.resolution = 4;
-    p.max_depth = SG_MAX_DEPTH + 1;
-    sgrt_test_refused(s, SGRT_ACCEL_LSG, &p, "");
-    p.max_depth = 0;
-    p.big_threshold = INFINITY;
-    sgrt_test_refused(s, SGRT_ACCEL_LSG, &p, "--big");
+    sgrt_test_refused(s, SGRT_ACCEL_LSG, &(sgrt_accel_params){.resolution = 33}, "");
+    sgrt_test_refused(s, SGRT_ACCEL_LSG_SAH, &(sgrt_accel_params){.resolution = 1}, "");
+    sgrt_test_refused(s, SGRT_ACCEL_LSG, &(sgrt_accel_params){.resolution = 4, .max_depth = SG_MAX_DEPTH + 1}, "");
+    sgrt_test_refused(s, SGRT_ACCEL_LSG, &(sgrt_accel_params){.resolution = 4, .big_threshold = INFINITY}, "--big");
     assert_int_equal(sgrt_build_lsg(NULL, NULL, NULL), SGRT_ERR_INVALID_ARGUMENT);
     assert_true(sgrt_accel_type_available(SGRT_ACCEL_LSG));
     assert_true(sgrt_accel_type_available(SGRT_ACCEL_LSG_SAH));

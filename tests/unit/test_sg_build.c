@@ -229,14 +229,9 @@ static void test_refused(void **state)
     (void)state;
     sgrt_scene *s = sgrt_test_builtin("cornell");
     sgrt_accel *a = NULL;
-    sgrt_accel_params p = {0};
-    p.resolution = 33;
-    sgrt_test_refused(s, SGRT_ACCEL_SG, &p, "resolution");
-    p.resolution = 1;
-    sgrt_test_refused(s, SGRT_ACCEL_SG_SAH, &p, "");
-    p.resolution = 8;
-    p.max_depth = 65;
-    sgrt_test_refused(s, SGRT_ACCEL_SG, &p, "depth");
+    sgrt_test_refused(s, SGRT_ACCEL_SG, &(sgrt_accel_params){.resolution = 33}, "resolution");
+    sgrt_test_refused(s, SGRT_ACCEL_SG_SAH, &(sgrt_accel_params){.resolution = 1}, "");
+    sgrt_test_refused(s, SGRT_ACCEL_SG, &(sgrt_accel_params){.resolution = 8, .max_depth = 65}, "depth");
     assert_null(a);
     assert_int_equal(sgrt_build_sg(NULL, NULL, NULL), SGRT_ERR_INVALID_ARGUMENT);
     assert_true(sgrt_accel_type_available(SGRT_ACCEL_SG));
