@@ -101,13 +101,9 @@ static sgrt_status mtl_color(const char *path, uint32_t line, const char *key, c
     return SGRT_OK;
 }
 
-sgrt_status sgrt_load_mtl(sgrt_scene *s, const char *path)
+static sgrt_status parse_mtl(sgrt_scene *s, const char *path, const char *buf, size_t len)
 {
-    char *buf = NULL;
-    size_t len = 0;
-    sgrt_status st = sgrt_read_file(path, &buf, &len);
-    if (st != SGRT_OK)
-        return st;
+    sgrt_status st = SGRT_OK;
     const char *p = buf, *end = buf + len;
     uint32_t line = 0;
     int64_t cur = -1; /* material being defined */
@@ -185,8 +181,12 @@ sgrt_status sgrt_load_mtl(sgrt_scene *s, const char *path)
         dst->z = rgb[2];
         dst->w = 0.0f;
     }
-    free(buf);
     return st;
+}
+
+sgrt_status sgrt_load_mtl(sgrt_scene *s, const char *path)
+{
+    return sgrt_load_with(s, path, parse_mtl);
 }
 
 /* ---- OBJ ----------------------------------------------------------------- */
@@ -374,13 +374,9 @@ static sgrt_status obj_usemtl(obj_state *o, uint32_t line, const char *p, const 
                      name, s->num_materials - 1);
 }
 
-sgrt_status sgrt_load_obj(sgrt_scene *s, const char *path)
+static sgrt_status parse_obj(sgrt_scene *s, const char *path, const char *buf, size_t len)
 {
-    char *buf = NULL;
-    size_t len = 0;
-    sgrt_status st = sgrt_read_file(path, &buf, &len);
-    if (st != SGRT_OK)
-        return st;
+    sgrt_status st = SGRT_OK;
     obj_state o;
     memset(&o, 0, sizeof o);
     o.s = s;
@@ -390,10 +386,8 @@ sgrt_status sgrt_load_obj(sgrt_scene *s, const char *path)
      * faces per vertex in closed meshes. Doubling handles the rest. */
     size_t est_v = len / 64 + 16;
     size_t c3 = 0;
-    if (!sgrt_grow((void **)&s->vertices, &c3, est_v * 3, sizeof(float), "vertices")) {
-        free(buf);
+    if (!sgrt_grow((void **)&s->vertices, &c3, est_v * 3, sizeof(float), "vertices"))
         return SGRT_ERR_OUT_OF_MEMORY;
-    }
     o.vcap = c3 / 3;
     const char *p = buf, *end = buf + len;
     uint32_t line = 0;
@@ -451,7 +445,6 @@ sgrt_status sgrt_load_obj(sgrt_scene *s, const char *path)
         if (st != SGRT_OK)
             break;
     }
-    free(buf);
     free(o.poly);
     if (st != SGRT_OK)
         return st;
@@ -470,4 +463,9 @@ sgrt_status sgrt_load_obj(sgrt_scene *s, const char *path)
             s->tri_material = m;
     }
     return SGRT_OK;
+}
+
+sgrt_status sgrt_load_obj(sgrt_scene *s, const char *path)
+{
+    return sgrt_load_with(s, path, parse_obj);
 }

@@ -130,6 +130,17 @@ sgrt_status sgrt_read_file(const char *path, char **data, size_t *len)
     return st;
 }
 
+sgrt_status sgrt_load_with(sgrt_scene *s, const char *path, sgrt_file_parser parse)
+{
+    char *buf = NULL;
+    size_t len = 0;
+    sgrt_status st = sgrt_read_file(path, &buf, &len);
+    if (st == SGRT_OK)
+        st = parse(s, path, buf, len);
+    free(buf);
+    return st;
+}
+
 static const double pow10_exact[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
                                        1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
                                        1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};

@@ -13,6 +13,13 @@
  *  frees *data. Errors name the path and the reason (strerror or zlib's). */
 sgrt_status sgrt_read_file(const char *path, char **data, size_t *len);
 
+/** A loader's parser of a whole file: buf holds its len bytes and a NUL. */
+typedef sgrt_status (*sgrt_file_parser)(sgrt_scene *s, const char *path, const char *buf, size_t len);
+
+/** Read the file at path whole (sgrt_read_file), parse it into s and free
+ *  the bytes: the frame of the OBJ, MTL and PLY loaders. */
+sgrt_status sgrt_load_with(sgrt_scene *s, const char *path, sgrt_file_parser parse);
+
 /** Parse a decimal floating-point number starting at *p (no leading blanks
  *  skipped) and not going beyond end. On success advances *p and stores the
  *  value; returns 0 when no number starts at *p. The result is correctly

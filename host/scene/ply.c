@@ -546,18 +546,12 @@ static sgrt_status ply_faces(sgrt_scene *s, ply_cursor *c, const ply_element *el
     return st;
 }
 
-sgrt_status sgrt_load_ply(sgrt_scene *s, const char *path)
+static sgrt_status parse_ply(sgrt_scene *s, const char *path, const char *buf, size_t len)
 {
-    char *buf = NULL;
-    size_t len = 0;
-    sgrt_status st = sgrt_read_file(path, &buf, &len);
-    if (st != SGRT_OK)
-        return st;
+    sgrt_status st = SGRT_OK;
     ply_file *f = sgrt_calloc(1, sizeof *f, "PLY header");
-    if (!f) {
-        free(buf);
+    if (!f)
         return SGRT_ERR_OUT_OF_MEMORY;
-    }
     f->path = path;
     f->buf = buf;
     f->len = len;
@@ -598,6 +592,10 @@ sgrt_status sgrt_load_ply(sgrt_scene *s, const char *path)
     }
 done:
     free(f);
-    free(buf);
     return st;
+}
+
+sgrt_status sgrt_load_ply(sgrt_scene *s, const char *path)
+{
+    return sgrt_load_with(s, path, parse_ply);
 }
