@@ -68,6 +68,26 @@ const char *sgrt_test_write_text(const char *name, const char *text)
     return sgrt_test_write_file(name, text, strlen(text));
 }
 
+void sgrt_test_rays_file_holds(const char *path, const sgrt_ray *rays, uint32_t n)
+{
+    sgrt_ray *back = NULL;
+    uint32_t count = 0;
+    SGRT_ASSERT_OK(sgrt_rays_read(path, &back, &count));
+    assert_int_equal(count, n);
+    assert_memory_equal(back, rays, (size_t)n * sizeof *rays);
+    free(back);
+}
+
+void sgrt_test_hits_file_holds(const char *path, const sgrt_hit *hits, uint32_t n)
+{
+    sgrt_hit *back = NULL;
+    uint32_t count = 0;
+    SGRT_ASSERT_OK(sgrt_hits_read(path, &back, &count));
+    assert_int_equal(count, n);
+    assert_memory_equal(back, hits, (size_t)n * sizeof *hits);
+    free(back);
+}
+
 int sgrt_test_run(const char *cmd, char *out, size_t cap)
 {
     char full[4096];

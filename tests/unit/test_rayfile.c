@@ -24,6 +24,14 @@ static void putf(unsigned char *p, float f)
     put32(p, u);
 }
 
+/* The 16-byte header: the 8-byte magic with its NUL, the count, flags 0. */
+static void put_header(unsigned char *p, const char magic[8], uint32_t count)
+{
+    memcpy(p, magic, 8);
+    put32(p + 8, count);
+    put32(p + 12, 0);
+}
+
 /* The file at path holds exactly the n bytes of expect. */
 static void expect_bytes(const char *path, const unsigned char *expect, size_t n)
 {
@@ -44,20 +52,13 @@ static void test_rays_exact_bytes(void **state)
     const char *path = sgrt_test_write_text("a.rays", "");
     SGRT_ASSERT_OK(sgrt_rays_write(path, rays, 2));
     unsigned char expect[16 + 64];
-    memcpy(expect, "SGRAYS1\0", 8);
-    put32(expect + 8, 2);
-    put32(expect + 12, 0);
+    put_header(expect, "SGRAYS1", 2);
     const float *f = (const float *)rays;
     for (int i = 0; i < 16; ++i)
         putf(expect + 16 + 4 * i, f[i]);
     expect_bytes(path, expect, sizeof expect);
-    sgrt_ray *back = NULL;
-    uint32_t count = 0;
-    SGRT_ASSERT_OK(sgrt_rays_read(path, &back, &count));
-    assert_int_equal(count, 2);
-    assert_memory_equal(back, rays, sizeof rays);
-    assert_true(signbit(back[0].dx)); /* -0.0 survives */
-    free(back);
+    assert_true(signbit(rays[0].dx));
+    sgrt_test_rays_file_holds(path, rays, 2); /* bit for bit: -0.0 survives */
 }
 
 static void test_hits_exact_bytes(void **state)
@@ -67,9 +68,7 @@ static void test_hits_exact_bytes(void **state)
     const char *path = sgrt_test_write_text("a.hits", "");
     SGRT_ASSERT_OK(sgrt_hits_write(path, hits, 2));
     unsigned char expect[16 + 32];
-    memcpy(expect, "SGHITS1\0", 8);
-    put32(expect + 8, 2);
-    put32(expect + 12, 0);
+    put_header(expect, "SGHITS1", 2);
     putf(expect + 16, 2.5f);
     put32(expect + 20, 7);
     putf(expect + 24, 0.25f);
@@ -79,12 +78,7 @@ static void test_hits_exact_bytes(void **state)
     putf(expect + 40, 0.0f);
     putf(expect + 44, 0.0f);
     expect_bytes(path, expect, sizeof expect);
-    sgrt_hit *back = NULL;
-    uint32_t count = 0;
-    SGRT_ASSERT_OK(sgrt_hits_read(path, &back, &count));
-    assert_int_equal(count, 2);
-    assert_memory_equal(back, hits, sizeof hits);
-    free(back);
+    sgrt_test_hits_file_holds(path, hits, 2);
 }
 
 static void expect_parse_error(const unsigned char *data, size_t bytes, const char *needle)
@@ -103,9 +97,7 @@ static void test_rays_bad_input(void **state)
 {
     (void)state;
     unsigned char buf[16 + 64];
-    memset(buf, 0, sizeof buf);
-    memcpy(buf, "SGRAYS1\0", 8);
-    put32(buf + 8, 2);
+    put_header(buf, "SGRAYS1", 2);
     for (int i = 0; i < 16; ++i)
         putf(buf + 16 + 4 * i, 1.0f);
     expect_parse_error(buf, 10, "shorter than the 16-byte header");
