@@ -114,19 +114,16 @@ static void test_ray_batch_over_limit(void **state)
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
     fixture f = one_triangle_brute(ctx, 0, 1);
-    sgrt_device_scene *ds = f.ds;
-    sgrt_ray *rays = f.rays;
-    sgrt_hit *hits = f.hits;
     cl_ulong saved = ctx->max_alloc;
     ctx->max_alloc = 1000;
-    sgrt_status st = sgrt_trace_device(ds, rays, 100, 0, hits, NULL, NULL);
+    sgrt_status st = sgrt_trace_device(f.ds, f.rays, 100, 0, f.hits, NULL, NULL);
     ctx->max_alloc = saved;
     assert_int_equal(st, SGRT_ERR_LIMIT);
     assert_non_null(strstr(sgrt_last_error(), "tracing 100 rays"));
     assert_non_null(strstr(sgrt_last_error(), "buffer 'rays' needs 3200 bytes"));
     assert_non_null(strstr(sgrt_last_error(), "maximum allocation of 1000 bytes"));
     /* And the same batch goes through with the real limit. */
-    SGRT_ASSERT_OK(sgrt_trace_device(ds, rays, 100, 0, hits, NULL, NULL));
+    SGRT_ASSERT_OK(sgrt_trace_device(f.ds, f.rays, 100, 0, f.hits, NULL, NULL));
     fixture_free(&f);
 }
 
@@ -138,27 +135,24 @@ static void test_hits_and_counters_over_limit(void **state)
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
     fixture f = one_triangle_brute(ctx, SGRT_FEATURE_STATS, 2);
-    sgrt_device_scene *ds = f.ds;
-    sgrt_ray *rays = f.rays;
-    sgrt_hit *hits = f.hits;
     sgrt_counters *counters = calloc(100, sizeof *counters);
     cl_ulong saved = ctx->max_alloc;
     /* 100 rays: rays 3200 bytes, hits 1600, counters 3200. */
     ctx->max_alloc = 1000;
-    sgrt_status st = sgrt_trace_device(ds, rays, 100, 0, hits, counters, NULL);
+    sgrt_status st = sgrt_trace_device(f.ds, f.rays, 100, 0, f.hits, counters, NULL);
     assert_int_equal(st, SGRT_ERR_LIMIT);
     print_message("%s\n", sgrt_last_error());
     assert_non_null(strstr(sgrt_last_error(), "buffer 'hits' needs 1600 bytes (by 600 bytes)"));
     assert_non_null(strstr(sgrt_last_error(), "buffer 'counters' needs 3200 bytes (by 2200 bytes)"));
     /* Under a limit of 2000 the hits fit: only rays and counters are named. */
     ctx->max_alloc = 2000;
-    st = sgrt_trace_device(ds, rays, 100, 0, hits, counters, NULL);
+    st = sgrt_trace_device(f.ds, f.rays, 100, 0, f.hits, counters, NULL);
     assert_int_equal(st, SGRT_ERR_LIMIT);
     assert_null(strstr(sgrt_last_error(), "'hits'"));
     assert_non_null(strstr(sgrt_last_error(), "buffer 'rays' needs 3200 bytes"));
     assert_non_null(strstr(sgrt_last_error(), "buffer 'counters' needs 3200 bytes (by 1200 bytes)"));
     ctx->max_alloc = saved;
-    SGRT_ASSERT_OK(sgrt_trace_device(ds, rays, 100, 0, hits, counters, NULL));
+    SGRT_ASSERT_OK(sgrt_trace_device(f.ds, f.rays, 100, 0, f.hits, counters, NULL));
     free(counters);
     fixture_free(&f);
 }
@@ -229,10 +223,8 @@ static void test_cl_errors_name_the_step(void **state)
     (void)state;
     sgrt_context *ctx = sgrt_test_context();
     fixture f = one_triangle_brute(ctx, 0, 3);
-    sgrt_scene *s = f.s;
-    sgrt_device_scene *ds = f.ds;
     cl_int err = CL_SUCCESS;
-    cl_kernel k = clCreateKernel(ds->program, "sgrt_trace", &err);
+    cl_kernel k = clCreateKernel(f.ds->program, "sgrt_trace", &err);
     assert_int_equal(err, CL_SUCCESS);
     cl_mem mem = clCreateBuffer(ctx->context, CL_MEM_READ_WRITE, 4096, NULL, &err);
     assert_int_equal(err, CL_SUCCESS);
@@ -254,18 +246,18 @@ static void test_cl_errors_name_the_step(void **state)
     assert_int_equal(err, CL_SUCCESS);
     cl_command_queue own = ctx->queue;
     ctx->queue = foreign;
-    st = sgrt_trace_device(ds, f.rays, 100, 0, f.hits, NULL, NULL);
+    st = sgrt_trace_device(f.ds, f.rays, 100, 0, f.hits, NULL, NULL);
     ctx->queue = own;
     assert_int_equal(st, SGRT_ERR_OPENCL);
     print_message("%s\n", sgrt_last_error());
     assert_true(starts_with(sgrt_last_error(), "trace kernel launch (brute, 100 rays): kernel sgrt_trace over 128 "
                                                "work-items, work-groups of 64: clEnqueueNDRangeKernel"));
-    s->width = 16;
-    s->height = 8;
+    f.s->width = 16;
+    f.s->height = 8;
     sgrt_render_options opt = {0};
     sgrt_image *img = NULL;
     ctx->queue = foreign;
-    st = sgrt_render(ctx, s, f.a, &opt, &img);
+    st = sgrt_render(ctx, f.s, f.a, &opt, &img);
     ctx->queue = own;
     assert_int_equal(st, SGRT_ERR_OPENCL);
     assert_null(img);
