@@ -479,12 +479,12 @@ static void test_bench_files(void **state)
     assert_string_equal(sgrt_bench_rays_mode(frays, 0), "file");
     assert_int_equal(sgrt_bench_rays_count(frays, 0), 2);
     sgrt_bench_rays_destroy(frays);
-    sgrt_test_rays_file_holds(path, r2, 2);
+    sgrt_test_file_holds(path, r2, NULL, 2);
     remove(path);
     sgrt_hit h2[2] = {{1.5f, 3, 0.25f, 0.5f}, {INFINITY, SGRT_NO_HIT, 0, 0}};
     snprintf(path, sizeof path, "%s/h.hits", dir);
     SGRT_ASSERT_OK(sgrt_hits_write(path, h2, 2));
-    sgrt_test_hits_file_holds(path, h2, 2);
+    sgrt_test_file_holds(path, NULL, h2, 2);
     remove(path);
     rmdir(dir);
     sgrt_scene_info si;

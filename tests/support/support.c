@@ -68,24 +68,19 @@ const char *sgrt_test_write_text(const char *name, const char *text)
     return sgrt_test_write_file(name, text, strlen(text));
 }
 
-void sgrt_test_rays_file_holds(const char *path, const sgrt_ray *rays, uint32_t n)
+void sgrt_test_file_holds(const char *path, const sgrt_ray *rays, const sgrt_hit *hits, uint32_t n)
 {
-    sgrt_ray *back = NULL;
+    sgrt_ray *rays_back = NULL;
+    sgrt_hit *hits_back = NULL;
     uint32_t count = 0;
-    SGRT_ASSERT_OK(sgrt_rays_read(path, &back, &count));
+    SGRT_ASSERT_OK(rays ? sgrt_rays_read(path, &rays_back, &count) : sgrt_hits_read(path, &hits_back, &count));
     assert_int_equal(count, n);
-    assert_memory_equal(back, rays, (size_t)n * sizeof *rays);
-    free(back);
-}
-
-void sgrt_test_hits_file_holds(const char *path, const sgrt_hit *hits, uint32_t n)
-{
-    sgrt_hit *back = NULL;
-    uint32_t count = 0;
-    SGRT_ASSERT_OK(sgrt_hits_read(path, &back, &count));
-    assert_int_equal(count, n);
-    assert_memory_equal(back, hits, (size_t)n * sizeof *hits);
-    free(back);
+    if (rays)
+        assert_memory_equal(rays_back, rays, (size_t)n * sizeof *rays);
+    else
+        assert_memory_equal(hits_back, hits, (size_t)n * sizeof *hits);
+    free(rays_back);
+    free(hits_back);
 }
 
 int sgrt_test_run(const char *cmd, char *out, size_t cap)

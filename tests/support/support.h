@@ -18,10 +18,9 @@ const char *sgrt_test_tmpdir(void);
 const char *sgrt_test_write_file(const char *name, const void *data, size_t bytes);
 /** Same for a NUL-terminated text. */
 const char *sgrt_test_write_text(const char *name, const char *text);
-/** The .rays file at path reads back as exactly these n rays, bit for bit. */
-void sgrt_test_rays_file_holds(const char *path, const sgrt_ray *rays, uint32_t n);
-/** The .hits file at path reads back as exactly these n hits, bit for bit. */
-void sgrt_test_hits_file_holds(const char *path, const sgrt_hit *hits, uint32_t n);
+/** The file at path reads back as exactly these n rays (a .rays file) or,
+ *  with rays NULL, these n hits (a .hits file), bit for bit. */
+void sgrt_test_file_holds(const char *path, const sgrt_ray *rays, const sgrt_hit *hits, uint32_t n);
 /** Run a shell command, capture stdout+stderr into out (cap bytes); returns exit status. */
 int sgrt_test_run(const char *cmd, char *out, size_t cap);
 /** Fail the test with sgrt_last_error() when st != SGRT_OK. */

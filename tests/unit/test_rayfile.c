@@ -58,7 +58,7 @@ static void test_rays_exact_bytes(void **state)
         putf(expect + 16 + 4 * i, f[i]);
     expect_bytes(path, expect, sizeof expect);
     assert_true(signbit(rays[0].dx));
-    sgrt_test_rays_file_holds(path, rays, 2); /* bit for bit: -0.0 survives */
+    sgrt_test_file_holds(path, rays, NULL, 2); /* bit for bit: -0.0 survives */
 }
 
 static void test_hits_exact_bytes(void **state)
@@ -78,7 +78,7 @@ static void test_hits_exact_bytes(void **state)
     putf(expect + 40, 0.0f);
     putf(expect + 44, 0.0f);
     expect_bytes(path, expect, sizeof expect);
-    sgrt_test_hits_file_holds(path, hits, 2);
+    sgrt_test_file_holds(path, NULL, hits, 2);
 }
 
 static void expect_parse_error(const unsigned char *data, size_t bytes, const char *needle)
