@@ -525,6 +525,14 @@ void sgrt_test_packet_equals_single(sgrt_context *ctx, const sgrt_scene *scene, 
     sgrt_device_scene_destroy(ds);
 }
 
+sgrt_scene *sgrt_test_load(const char *path)
+{
+    sgrt_scene *s = NULL;
+    SGRT_ASSERT_OK(sgrt_scene_load(path, NULL, &s));
+    assert_non_null(s);
+    return s;
+}
+
 void sgrt_test_load_fails(const char *path, sgrt_status want, const char *a, const char *b)
 {
     sgrt_scene *s = (sgrt_scene *)1;

@@ -77,6 +77,9 @@ sgrt_status sgrt_test_program_options(const sgrt_context *ctx, const sgrt_accel 
 /** Uniform random float in [0, 1) from a 64-bit state (splitmix64). */
 float sgrt_test_rand(uint64_t *state);
 
+/** The scene file at path, loaded with the default options (the test fails
+ *  otherwise). Caller destroys. */
+sgrt_scene *sgrt_test_load(const char *path);
 /** Loading path (default options) fails with status want, leaves no
  *  scene, and the message contains a and b (each may be NULL). */
 void sgrt_test_load_fails(const char *path, sgrt_status want, const char *a, const char *b);

@@ -302,8 +302,7 @@ static void test_dragon(void **state)
         print_message("%s not found: dragon test skipped\n", path);
         skip();
     }
-    sgrt_scene *s = NULL;
-    SGRT_ASSERT_OK(sgrt_scene_load(path, NULL, &s));
+    sgrt_scene *s = sgrt_test_load(path);
     sgrt_scene_info info;
     sgrt_scene_get_info(s, &info);
     assert_int_equal(info.num_triangles, 871414);
@@ -313,7 +312,7 @@ static void test_dragon(void **state)
     print_message("dragon: %u triangles loaded in %.3f s\n", info.num_triangles, info.load_seconds);
     sgrt_scene_destroy(s);
     snprintf(path, sizeof path, "%s/scenes/stanford-dragon.json", SGRT_SOURCE_DIR);
-    SGRT_ASSERT_OK(sgrt_scene_load(path, NULL, &s));
+    s = sgrt_test_load(path);
     assert_int_equal(s->num_triangles, 871414);
     assert_int_equal(s->num_lights, 3);
     sgrt_scene_destroy(s);

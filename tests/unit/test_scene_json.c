@@ -21,8 +21,7 @@ static void test_full(void **state)
                      " \"lights\": [{\"position\": [1, 2, 3], \"intensity\": [4, 5, 6]},\n"
                      "            {\"position\": [0, 0, 1], \"intensity\": 2}],\n"
                      " \"width\": 640, \"height\": 480}\n");
-    sgrt_scene *s = NULL;
-    SGRT_ASSERT_OK(sgrt_scene_load(p, NULL, &s));
+    sgrt_scene *s = sgrt_test_load(p);
     assert_int_equal(s->num_triangles, 1);
     assert_int_equal(s->width, 640);
     assert_int_equal(s->height, 480);
@@ -40,18 +39,16 @@ static void test_defaults(void **state)
 {
     (void)state;
     sgrt_test_write_text("tri.obj", tri_obj);
-    sgrt_scene *s = NULL;
-    SGRT_ASSERT_OK(sgrt_scene_load(sgrt_test_write_text("min.json", "{\"mesh\": \"tri.obj\"}"), NULL, &s));
+    sgrt_scene *s = sgrt_test_load(sgrt_test_write_text("min.json", "{\"mesh\": \"tri.obj\"}"));
     assert_int_equal(s->width, SGRT_DEFAULT_WIDTH);
     assert_int_equal(s->height, SGRT_DEFAULT_HEIGHT);
     assert_int_equal(s->num_lights, 1);
     sgrt_scene_destroy(s);
-    SGRT_ASSERT_OK(sgrt_scene_load(sgrt_test_write_text("nol.json", "{\"mesh\": \"tri.obj\", \"lights\": []}"), NULL, &s));
+    s = sgrt_test_load(sgrt_test_write_text("nol.json", "{\"mesh\": \"tri.obj\", \"lights\": []}"));
     assert_int_equal(s->num_lights, 0);
     sgrt_scene_destroy(s);
-    SGRT_ASSERT_OK(sgrt_scene_load(
-        sgrt_test_write_text("cam.json", "{\"mesh\": \"tri.obj\", \"camera\": {\"eye\": [0,0,3], \"look_at\": [0,0,0]}}"),
-        NULL, &s));
+    s = sgrt_test_load(
+        sgrt_test_write_text("cam.json", "{\"mesh\": \"tri.obj\", \"camera\": {\"eye\": [0,0,3], \"look_at\": [0,0,0]}}"));
     assert_int_equal(s->num_lights, 1);
     assert_true(s->camera.eye[2] == 3.0f && s->camera.up[1] == 1.0f && s->camera.fov_deg == 45.0f);
     sgrt_scene_destroy(s);
@@ -77,20 +74,19 @@ static void test_search_path(void **state)
     char env[700];
     snprintf(env, sizeof env, "/nonexistent:%s", dir);
     setenv("SGRT_SCENE_PATH", env, 1);
-    sgrt_scene *s = NULL;
-    SGRT_ASSERT_OK(sgrt_scene_load(p, NULL, &s));
+    sgrt_scene *s = sgrt_test_load(p);
     assert_int_equal(s->num_triangles, 1);
     assert_non_null(strstr(s->path, "s.json"));
     sgrt_scene_destroy(s);
     unsetenv("SGRT_SCENE_PATH");
     /* Relative to the JSON file's own directory. */
     sgrt_test_write_text("scenes/near.obj", tri_obj);
-    SGRT_ASSERT_OK(sgrt_scene_load(sgrt_test_write_text("scenes/n.json", "{\"mesh\": \"near.obj\"}"), NULL, &s));
+    s = sgrt_test_load(sgrt_test_write_text("scenes/n.json", "{\"mesh\": \"near.obj\"}"));
     sgrt_scene_destroy(s);
     /* Absolute path. */
     char abs_json[1400];
     snprintf(abs_json, sizeof abs_json, "{\"mesh\": \"%s/scenes/near.obj\"}", sgrt_test_tmpdir());
-    SGRT_ASSERT_OK(sgrt_scene_load(sgrt_test_write_text("abs.json", abs_json), NULL, &s));
+    s = sgrt_test_load(sgrt_test_write_text("abs.json", abs_json));
     sgrt_scene_destroy(s);
     char resolved[1024];
     assert_int_equal(sgrt_scene_resolve_path("/nonexistent/x.obj", ".", resolved, sizeof resolved), SGRT_ERR_IO);
@@ -175,8 +171,7 @@ static void test_repo_scene_files(void **state)
         snprintf(path, sizeof path, "%s/scenes/%s.json", SGRT_SOURCE_DIR, files[i]);
         if (strcmp(files[i], "stanford-dragon") == 0)
             continue; /* loaded in test_scene_builtin's dragon test */
-        sgrt_scene *s = NULL;
-        SGRT_ASSERT_OK(sgrt_scene_load(path, NULL, &s));
+        sgrt_scene *s = sgrt_test_load(path);
         assert_true(s->num_triangles > 10000);
         assert_int_equal(s->width, 1024);
         assert_int_equal(s->height, 768);

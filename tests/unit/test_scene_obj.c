@@ -8,14 +8,6 @@
 #include "support.h"
 #include "scene/scene.h"
 
-static sgrt_scene *load_ok(const char *path)
-{
-    sgrt_scene *s = NULL;
-    SGRT_ASSERT_OK(sgrt_scene_load(path, NULL, &s));
-    assert_non_null(s);
-    return s;
-}
-
 static void assert_tri(const sgrt_scene *s, uint32_t t, uint32_t a, uint32_t b, uint32_t c)
 {
     assert_int_equal(s->indices[3 * t], a);
@@ -39,7 +31,7 @@ static void test_index_forms(void **state)
                                          "f -5/-3/-1 -4/-2/-1 -1/-1/-1\r\n"
                                          "f\t1 2 3 # trailing comment\n"
                                          "l 1 2\np 1\n");
-    sgrt_scene *s = load_ok(p);
+    sgrt_scene *s = sgrt_test_load(p);
     assert_int_equal(s->num_vertices, 5);
     assert_int_equal(s->num_triangles, 7);
     for (uint32_t t = 0; t < 5; t++)
@@ -56,7 +48,7 @@ static void test_fan_order(void **state)
     (void)state;
     const char *p = sgrt_test_write_text("fan.obj", "v 0 0 0\nv 1 0 0\nv 2 1 0\nv 1 2 0\nv 0 1 0\nv 5 5 5\n"
                                                     "f 1 2 3 4 5\nf 6 1 2\nf 2 3 4 5\n");
-    sgrt_scene *s = load_ok(p);
+    sgrt_scene *s = sgrt_test_load(p);
     assert_int_equal(s->num_triangles, 3 + 1 + 2);
     assert_tri(s, 0, 0, 1, 2);
     assert_tri(s, 1, 0, 2, 3);
@@ -77,7 +69,7 @@ static void test_numbers(void **state)
     (void)state;
     const char *p = sgrt_test_write_text("num.obj", "v 0.1 -2.5e3 +3E-2\nv 1e-45 123456789 0.30000001192092896\n"
                                                     "v 3.4028234e38 -0 .5\nf 1 2 3\n");
-    sgrt_scene *s = load_ok(p);
+    sgrt_scene *s = sgrt_test_load(p);
     assert_true(s->vertices[0] == 0.1f);
     assert_true(s->vertices[1] == -2500.0f);
     assert_true(s->vertices[2] == 0.03f);
@@ -94,7 +86,7 @@ static void test_numbers(void **state)
         int e = (int)(sgrt_test_rand(&rng) * 20) - 10;
         snprintf(line, sizeof line, "v %.*fe%d 0 0\nf 1 1 1\n", 1 + i % 9, mant, e);
         const char *q = sgrt_test_write_text("numr.obj", line);
-        sgrt_scene *r = load_ok(q);
+        sgrt_scene *r = sgrt_test_load(q);
         float want = strtof(line + 2, NULL);
         if (r->vertices[0] != want)
             fail_msg("parse of '%.30s': got %.9g want %.9g", line + 2, (double)r->vertices[0], (double)want);
@@ -112,7 +104,7 @@ static void test_materials(void **state)
     const char *p = sgrt_test_write_text("mat.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"
                                                     "f 1 2 3\nusemtl red\nf 1 2 3\nusemtl lamp\nf 1 2 3 \n"
                                                     "usemtl mirror\nf 1 2 3\n");
-    sgrt_scene *s = load_ok(p);
+    sgrt_scene *s = sgrt_test_load(p);
     assert_int_equal(s->num_materials, 4);
     assert_int_equal(s->tri_material[0], 0);
     assert_int_equal(s->tri_material[1], 1);
@@ -139,7 +131,7 @@ static void test_gzip(void **state)
     assert_int_equal(sgrt_test_run(cmd, out, sizeof out), 0);
     char gz[600];
     snprintf(gz, sizeof gz, "%s.gz", p);
-    sgrt_scene *s = load_ok(gz);
+    sgrt_scene *s = sgrt_test_load(gz);
     assert_int_equal(s->num_triangles, 2);
     assert_tri(s, 1, 1, 3, 2);
     sgrt_scene_destroy(s);
@@ -162,7 +154,7 @@ static void test_degenerate_legal(void **state)
 {
     (void)state;
     const char *p = sgrt_test_write_text("deg.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nf 1 2 3\nf 1 1 1\nf 1 2 4\n");
-    sgrt_scene *s = load_ok(p);
+    sgrt_scene *s = sgrt_test_load(p);
     sgrt_scene_info info;
     sgrt_scene_get_info(s, &info);
     assert_int_equal(info.num_triangles, 3);
@@ -252,10 +244,10 @@ static void test_unreadable(void **state)
 static void test_empty_obj(void **state)
 {
     (void)state;
-    sgrt_scene *s = load_ok(sgrt_test_write_text("empty.obj", ""));
+    sgrt_scene *s = sgrt_test_load(sgrt_test_write_text("empty.obj", ""));
     assert_int_equal(s->num_triangles, 0);
     sgrt_scene_destroy(s);
-    s = load_ok(sgrt_test_write_text("vonly.obj", "v 1 2 3\n"));
+    s = sgrt_test_load(sgrt_test_write_text("vonly.obj", "v 1 2 3\n"));
     assert_int_equal(s->num_vertices, 1);
     sgrt_scene_destroy(s);
 }

@@ -20,8 +20,7 @@ static void test_ascii(void **state)
                                                   "end_header\n"
                                                   "0 0 0 255\n1 0 0 0\n1 1 0 0\n0 1 0 0\n0.5 0.5 1.5 7\n"
                                                   "4 0 1 2 3 9\n3 4 0 1 0\n0 1\n");
-    sgrt_scene *s = NULL;
-    SGRT_ASSERT_OK(sgrt_scene_load(p, NULL, &s));
+    sgrt_scene *s = sgrt_test_load(p);
     assert_int_equal(s->num_vertices, 5);
     assert_int_equal(s->num_triangles, 3);
     uint32_t want[9] = {0, 1, 2, 0, 2, 3, 4, 0, 1};
@@ -93,8 +92,7 @@ static void test_binary(void **state)
     bytes b;
     binary_ply(&b, 0);
     const char *p = sgrt_test_write_file("b.ply", b.d, b.n);
-    sgrt_scene *s = NULL;
-    SGRT_ASSERT_OK(sgrt_scene_load(p, NULL, &s));
+    sgrt_scene *s = sgrt_test_load(p);
     assert_int_equal(s->num_vertices, 4);
     assert_int_equal(s->num_triangles, 2);
     assert_int_equal(s->indices[5], 3);
@@ -108,7 +106,7 @@ static void test_binary(void **state)
     assert_int_equal(sgrt_test_run(cmd, out, sizeof out), 0);
     char gz[600];
     snprintf(gz, sizeof gz, "%s.gz", p);
-    SGRT_ASSERT_OK(sgrt_scene_load(gz, NULL, &s));
+    s = sgrt_test_load(gz);
     assert_int_equal(s->num_triangles, 2);
     sgrt_scene_destroy(s);
 }
