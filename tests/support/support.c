@@ -576,9 +576,7 @@ sgrt_scene *sgrt_test_point_scene(uint32_t nt)
     return s;
 }
 
-/* The q-th of a triangle's 7 test points (q 0..2 its vertices, 3 its
- * centroid, 4..6 uniform inside from *seed). */
-static void triangle_point(const sgrt_scene *s, uint32_t t, int q, uint64_t *seed, double p[3])
+void sgrt_test_triangle_point(const sgrt_scene *s, uint32_t t, int q, uint64_t *seed, double p[3])
 {
     const float *v[3];
     for (int k = 0; k < 3; ++k)
@@ -603,7 +601,7 @@ void sgrt_test_each_triangle_point(const sgrt_scene *s, uint64_t seed,
     for (uint32_t t = 0; t < s->num_triangles; ++t) {
         for (int q = 0; q < 7; ++q) {
             double p[3];
-            triangle_point(s, t, q, &seed, p);
+            sgrt_test_triangle_point(s, t, q, &seed, p);
             fn(arg, t, p);
         }
     }

@@ -90,9 +90,11 @@ sgrt_scene *sgrt_test_soup(const char *name, uint32_t nt);
 /** nt triangles all in one point (1e7, 0, 0): no axis to split. Caller
  *  destroys. */
 sgrt_scene *sgrt_test_point_scene(uint32_t nt);
-/** fn(arg, t, p) for 7 test points p of every triangle t, in double
- *  precision: its vertices, its centroid and 3 points uniform inside
- *  (drawn from seed, triangle after triangle). */
+/** The q-th of 7 test points of triangle t (q 0..2 its vertices, 3 its
+ *  centroid, 4..6 uniform inside from *seed), in double precision. */
+void sgrt_test_triangle_point(const sgrt_scene *scene, uint32_t t, int q, uint64_t *seed, double p[3]);
+/** fn(arg, t, p) for the 7 test points p of every triangle t in turn
+ *  (sgrt_test_triangle_point, *seed starting at seed). */
 void sgrt_test_each_triangle_point(const sgrt_scene *scene, uint64_t seed,
                                    void (*fn)(const void *arg, uint32_t t, const double p[3]), const void *arg);
 /** A tree walk reaches node: one of num nodes, not reached before (seen
