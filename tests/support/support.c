@@ -68,6 +68,21 @@ const char *sgrt_test_write_text(const char *name, const char *text)
     return sgrt_test_write_file(name, text, strlen(text));
 }
 
+void sgrt_test_file_holds(const char *path, const sgrt_ray *rays, const sgrt_hit *hits, uint32_t n)
+{
+    sgrt_ray *rays_back = NULL;
+    sgrt_hit *hits_back = NULL;
+    uint32_t count = 0;
+    SGRT_ASSERT_OK(rays ? sgrt_rays_read(path, &rays_back, &count) : sgrt_hits_read(path, &hits_back, &count));
+    assert_int_equal(count, n);
+    if (rays)
+        assert_memory_equal(rays_back, rays, (size_t)n * sizeof *rays);
+    else
+        assert_memory_equal(hits_back, hits, (size_t)n * sizeof *hits);
+    free(rays_back);
+    free(hits_back);
+}
+
 int sgrt_test_run(const char *cmd, char *out, size_t cap)
 {
     char full[4096];
@@ -345,14 +360,20 @@ sgrt_hit *sgrt_test_oracle_hits(const sgrt_scene *scene, const sgrt_ray *rays, u
     return ref;
 }
 
+/* The kernel a failure message is about: "sg-sah packet any-hit". */
+static void kernel_name(char *what, size_t cap, const sgrt_accel *accel, int occluded, int packet)
+{
+    snprintf(what, cap, "%s%s%s", sgrt_accel_type_name(accel->type), packet ? " packet" : "",
+             occluded ? " any-hit" : "");
+}
+
 void sgrt_test_check_built(sgrt_context *ctx, const sgrt_scene *scene, const sgrt_accel *accel,
                            const sgrt_ray *rays, uint32_t count, int occluded, int packet, uint32_t max_grazing)
 {
     sgrt_hit *hits = sgrt_test_trace(ctx, scene, accel, rays, count, occluded, packet);
     sgrt_hit *ref = sgrt_test_oracle_hits(scene, rays, count, occluded);
     char what[64];
-    snprintf(what, sizeof what, "%s%s%s", sgrt_accel_type_name(accel->type), packet ? " packet" : "",
-             occluded ? " any-hit" : "");
+    kernel_name(what, sizeof what, accel, occluded, packet);
     sgrt_test_check_hits(scene, rays, count, occluded, hits, ref, max_grazing, what);
     free(ref);
     free(hits);
@@ -428,8 +449,7 @@ void sgrt_test_check_vs_brute(sgrt_context *ctx, const sgrt_scene *scene, const 
         for (int packet = 0; packet < 2; ++packet) {
             sgrt_hit *got = trace_rays(ctx, scene, accel, rays, count, occluded, packet, exact);
             char what[64];
-            snprintf(what, sizeof what, "%s%s%s", sgrt_accel_type_name(accel->type), packet ? " packet" : "",
-                     occluded ? " any-hit" : "");
+            kernel_name(what, sizeof what, accel, occluded, packet);
             sgrt_test_compare_brute(scene, rays, count, occluded, got, ref, oracle_fallback, what);
             free(got);
         }
@@ -505,6 +525,14 @@ void sgrt_test_packet_equals_single(sgrt_context *ctx, const sgrt_scene *scene, 
     sgrt_device_scene_destroy(ds);
 }
 
+sgrt_scene *sgrt_test_load(const char *path)
+{
+    sgrt_scene *s = NULL;
+    SGRT_ASSERT_OK(sgrt_scene_load(path, NULL, &s));
+    assert_non_null(s);
+    return s;
+}
+
 void sgrt_test_load_fails(const char *path, sgrt_status want, const char *a, const char *b)
 {
     sgrt_scene *s = (sgrt_scene *)1;
@@ -567,6 +595,39 @@ void sgrt_test_triangle_point(const sgrt_scene *s, uint32_t t, int q, uint64_t *
         p[k] = (1.0 - b1 - b2) * v[0][k] + b1 * v[1][k] + b2 * v[2][k];
 }
 
+void sgrt_test_each_triangle_point(const sgrt_scene *s, uint64_t seed,
+                                   void (*fn)(const void *arg, uint32_t t, const double p[3]), const void *arg)
+{
+    for (uint32_t t = 0; t < s->num_triangles; ++t) {
+        for (int q = 0; q < 7; ++q) {
+            double p[3];
+            sgrt_test_triangle_point(s, t, q, &seed, p);
+            fn(arg, t, p);
+        }
+    }
+}
+
+void sgrt_test_visit(uint8_t *seen, uint64_t num, uint64_t node)
+{
+    assert_true(node < num);
+    assert_false(seen[node]);
+    seen[node] = 1;
+}
+
+void sgrt_test_same_arrays(const sgrt_accel *a, const sgrt_accel *b)
+{
+    assert_int_equal(a->num_buffers, b->num_buffers);
+    for (uint32_t k = 0; k < a->num_buffers; ++k) {
+        assert_int_equal(a->buffers[k].bytes, b->buffers[k].bytes);
+        assert_memory_equal(a->buffers[k].data, b->buffers[k].data, a->buffers[k].bytes);
+    }
+    assert_int_equal(a->tri_count, b->tri_count);
+    assert_int_equal(a->tri_order == NULL, b->tri_order == NULL);
+    if (a->tri_order)
+        assert_memory_equal(a->tri_order, b->tri_order, (size_t)a->tri_count * sizeof(uint32_t));
+    assert_string_equal(a->defines, b->defines);
+}
+
 void sgrt_test_refused(const sgrt_scene *s, sgrt_accel_type type, const sgrt_accel_params *p, const char *what)
 {
     sgrt_accel *a = NULL;
@@ -617,6 +678,28 @@ sgrt_ray *sgrt_test_sg_deep_rays(const sgrt_scene *deep, uint32_t n)
     return rays;
 }
 
+void sgrt_test_sg_deepest(sgrt_accel_type type, const sgrt_accel_params *p, int stack_exact)
+{
+    sgrt_context *ctx = sgrt_test_context();
+    sgrt_scene *s = sgrt_test_sg_deep_scene();
+    const uint32_t n = 256;
+    sgrt_ray *rays = sgrt_test_sg_deep_rays(s, n);
+    sgrt_accel *a = NULL;
+    SGRT_ASSERT_OK(sgrt_accel_build(s, type, p, &a));
+    print_message("%s deep tree r = %u: depth %u, stack %u entries\n", sgrt_accel_type_name(type), p->resolution,
+                  a->info.max_depth, a->info.stack_size);
+    assert_true(a->info.max_depth >= 32);
+    uint32_t bound = a->info.max_depth * (p->resolution - 1);
+    if (stack_exact)
+        assert_int_equal(a->info.stack_size, bound);
+    else
+        assert_true(a->info.stack_size <= bound);
+    sgrt_test_check_vs_brute(ctx, s, a, rays, n, SGRT_TEST_EXACT_STACK);
+    sgrt_accel_destroy(a);
+    free(rays);
+    sgrt_scene_destroy(s);
+}
+
 sgrt_ray *sgrt_test_plane_rays(const sgrt_scene *s, const float *coords, const uint32_t *axes, uint32_t nc,
                                uint32_t *count)
 {
@@ -659,6 +742,17 @@ sgrt_ray *sgrt_test_plane_rays(const sgrt_scene *s, const float *coords, const u
     }
     *count = n;
     return rays;
+}
+
+void sgrt_test_each_plane_scene(void (*check)(sgrt_context *ctx, const sgrt_scene *scene))
+{
+    sgrt_context *ctx = sgrt_test_context();
+    const char *names[] = {"cornell", "plane-grid", "cube", "random:1000", "teapot-in-stadium"};
+    for (size_t i = 0; i < sizeof names / sizeof names[0]; ++i) {
+        sgrt_scene *s = sgrt_test_builtin(names[i]);
+        check(ctx, s);
+        sgrt_scene_destroy(s);
+    }
 }
 
 sgrt_scene *sgrt_test_lsg_deep_scene(uint32_t n)

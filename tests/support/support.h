@@ -18,6 +18,9 @@ const char *sgrt_test_tmpdir(void);
 const char *sgrt_test_write_file(const char *name, const void *data, size_t bytes);
 /** Same for a NUL-terminated text. */
 const char *sgrt_test_write_text(const char *name, const char *text);
+/** The file at path reads back as exactly these n rays (a .rays file) or,
+ *  with rays NULL, these n hits (a .hits file), bit for bit. */
+void sgrt_test_file_holds(const char *path, const sgrt_ray *rays, const sgrt_hit *hits, uint32_t n);
 /** Run a shell command, capture stdout+stderr into out (cap bytes); returns exit status. */
 int sgrt_test_run(const char *cmd, char *out, size_t cap);
 /** Fail the test with sgrt_last_error() when st != SGRT_OK. */
@@ -74,6 +77,9 @@ sgrt_status sgrt_test_program_options(const sgrt_context *ctx, const sgrt_accel 
 /** Uniform random float in [0, 1) from a 64-bit state (splitmix64). */
 float sgrt_test_rand(uint64_t *state);
 
+/** The scene file at path, loaded with the default options (the test fails
+ *  otherwise). Caller destroys. */
+sgrt_scene *sgrt_test_load(const char *path);
 /** Loading path (default options) fails with status want, leaves no
  *  scene, and the message contains a and b (each may be NULL). */
 void sgrt_test_load_fails(const char *path, sgrt_status want, const char *a, const char *b);
@@ -87,6 +93,16 @@ sgrt_scene *sgrt_test_point_scene(uint32_t nt);
 /** The q-th of 7 test points of triangle t (q 0..2 its vertices, 3 its
  *  centroid, 4..6 uniform inside from *seed), in double precision. */
 void sgrt_test_triangle_point(const sgrt_scene *scene, uint32_t t, int q, uint64_t *seed, double p[3]);
+/** fn(arg, t, p) for the 7 test points p of every triangle t in turn
+ *  (sgrt_test_triangle_point, *seed starting at seed). */
+void sgrt_test_each_triangle_point(const sgrt_scene *scene, uint64_t seed,
+                                   void (*fn)(const void *arg, uint32_t t, const double p[3]), const void *arg);
+/** A tree walk reaches node: one of num nodes, not reached before (seen
+ *  marks the nodes reached). */
+void sgrt_test_visit(uint8_t *seen, uint64_t num, uint64_t node);
+/** Two builds of one scene made the same arrays: every buffer byte for
+ *  byte, the device triangle order and the build options. */
+void sgrt_test_same_arrays(const sgrt_accel *a, const sgrt_accel *b);
 /** The build of `type` with p is refused: SGRT_ERR_INVALID_ARGUMENT, no
  *  accel, and sgrt_last_error() contains `what`. */
 void sgrt_test_refused(const sgrt_scene *scene, sgrt_accel_type type, const sgrt_accel_params *p, const char *what);
@@ -98,6 +114,12 @@ sgrt_scene *sgrt_test_sg_deep_scene(void);
  *  at points of its triangles 2^-(i % 61) from it (every level of the
  *  tree) or at the vertex itself (seed 9). Caller frees. */
 sgrt_ray *sgrt_test_sg_deep_rays(const sgrt_scene *deep, uint32_t n);
+/** The deepest tree of the SG family: `type` built with p over
+ *  sgrt_test_sg_deep_scene reaches depth 32 or more, its stack has at most
+ *  max_depth * (resolution - 1) entries (exactly that with stack_exact),
+ *  and 256 sgrt_test_sg_deep_rays agree hit for hit with the brute-force
+ *  kernel on exactly the stack the tree needs (the check of the bound). */
+void sgrt_test_sg_deepest(sgrt_accel_type type, const sgrt_accel_params *p, int stack_exact);
 /** n triangles at scales 2^-i around the origin: the LSG's midpoint grid
  *  peels one off per level, so the tree reaches the depth limit. */
 sgrt_scene *sgrt_test_lsg_deep_scene(uint32_t n);
@@ -198,6 +220,9 @@ void sgrt_test_build_vs_brute(sgrt_context *ctx, const sgrt_scene *scene, sgrt_a
  *  box's centre (seed 77; *count rays, at most 13 nc). Caller frees. */
 sgrt_ray *sgrt_test_plane_rays(const sgrt_scene *scene, const float *coords, const uint32_t *axes, uint32_t nc,
                                uint32_t *count);
+/** check(ctx, scene) on each built-in scene of the rays on a tree's planes
+ *  (cornell, plane-grid, cube, random:1000, teapot-in-stadium). */
+void sgrt_test_each_plane_scene(void (*check)(sgrt_context *ctx, const sgrt_scene *scene));
 /** A built-in scene (fails the test when the name is unknown). Caller destroys. */
 sgrt_scene *sgrt_test_builtin(const char *name);
 /** Concatenate two ray sets (frees neither). Caller frees. */

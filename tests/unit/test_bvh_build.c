@@ -293,11 +293,8 @@ static void test_spatial_splits(void **state)
     assert_true(ib.sah_cost < ia.sah_cost);
     sgrt_accel_destroy(a);
     sgrt_accel_destroy(b);
-    sgrt_accel_params p = {0};
-    p.split_budget = NAN;
-    sgrt_test_refused(s, SGRT_ACCEL_BVH, &p, "spatial split budget");
-    p.split_budget = INFINITY;
-    sgrt_test_refused(s, SGRT_ACCEL_BVH, &p, "");
+    sgrt_test_refused(s, SGRT_ACCEL_BVH, &(sgrt_accel_params){.split_budget = NAN}, "spatial split budget");
+    sgrt_test_refused(s, SGRT_ACCEL_BVH, &(sgrt_accel_params){.split_budget = INFINITY}, "");
     sgrt_scene_destroy(s);
     /* the floor: the default budget cuts it */
     s = floor_scene(1024);
@@ -364,15 +361,8 @@ static void test_deterministic(void **state)
             p.resolution = mode ? SGRT_BVH_SWEEP : 0;
             a[t] = build_checked(s, &p);
         }
-        for (uint32_t t = 1; t < 3; ++t) {
-            assert_int_equal(a[0]->num_buffers, a[t]->num_buffers);
-            for (uint32_t b = 0; b < a[0]->num_buffers; ++b) {
-                assert_int_equal(a[0]->buffers[b].bytes, a[t]->buffers[b].bytes);
-                assert_memory_equal(a[0]->buffers[b].data, a[t]->buffers[b].data, a[0]->buffers[b].bytes);
-            }
-            assert_int_equal(a[0]->tri_count, a[t]->tri_count);
-            assert_memory_equal(a[0]->tri_order, a[t]->tri_order, (size_t)a[0]->tri_count * sizeof(uint32_t));
-        }
+        for (uint32_t t = 1; t < 3; ++t)
+            sgrt_test_same_arrays(a[0], a[t]);
         for (uint32_t t = 0; t < 3; ++t)
             sgrt_accel_destroy(a[t]);
     }
@@ -429,14 +419,9 @@ static void test_depth_limit(void **state)
 static void test_errors(void **state)
 {
     (void)state;
-    sgrt_scene *s = NULL;
-    SGRT_ASSERT_OK(sgrt_scene_builtin("cornell", &s));
-    sgrt_accel_params p = {0};
-    p.resolution = SGRT_BVH_MAX_BINS + 1;
-    sgrt_test_refused(s, SGRT_ACCEL_BVH, &p, "bins");
-    p.resolution = 0;
-    p.max_depth = SGRT_BVH_DEPTH_LIMIT + 1;
-    sgrt_test_refused(s, SGRT_ACCEL_BVH, &p, "depth");
+    sgrt_scene *s = sgrt_test_builtin("cornell");
+    sgrt_test_refused(s, SGRT_ACCEL_BVH, &(sgrt_accel_params){.resolution = SGRT_BVH_MAX_BINS + 1}, "bins");
+    sgrt_test_refused(s, SGRT_ACCEL_BVH, &(sgrt_accel_params){.max_depth = SGRT_BVH_DEPTH_LIMIT + 1}, "depth");
     /* Non-finite input is rejected with the triangle named. */
     s->vertices[3 * s->indices[3 * 5 + 1] + 2] = NAN;
     sgrt_test_refused(s, SGRT_ACCEL_BVH, NULL, "non-finite");

@@ -71,9 +71,7 @@ static void check_leaf_prims(walk *w, uint32_t count, uint32_t off)
 
 static void walk_node(walk *w, uint32_t node, uint32_t depth, uint32_t path)
 {
-    assert_true(node < w->num_nodes);
-    assert_false(w->seen[node]);
-    w->seen[node] = 1;
+    sgrt_test_visit(w->seen, w->num_nodes, node);
     uint32_t w0 = w->nodes[2 * node], w1 = w->nodes[2 * node + 1];
     if (sgrt_sg_is_leaf(w0)) {
         uint32_t n = sgrt_sg_count(w0);
@@ -164,12 +162,23 @@ static void check_tree(const sgrt_scene *s, const sgrt_accel *acc)
     free(w.prim_seen);
 }
 
-static void build_check(const sgrt_scene *s, sgrt_accel_type t, const sgrt_accel_params *p)
+/* A build of type t with p whose tree passes check_tree. */
+static sgrt_accel *build_tree(const sgrt_scene *s, sgrt_accel_type t, const sgrt_accel_params *p)
 {
     sgrt_accel *a = NULL;
     SGRT_ASSERT_OK(sgrt_accel_build(s, t, p, &a));
     check_tree(s, a);
-    sgrt_accel_destroy(a);
+    return a;
+}
+
+static void build_check(const sgrt_scene *s, sgrt_accel_type t, const sgrt_accel_params *p)
+{
+    sgrt_accel_destroy(build_tree(s, t, p));
+}
+
+static sgrt_accel_type variant(int sah)
+{
+    return sah ? SGRT_ACCEL_LSG_SAH : SGRT_ACCEL_LSG;
 }
 
 static void test_builtin_invariants(void **state)
@@ -184,10 +193,10 @@ static void test_builtin_invariants(void **state)
             for (size_t b = 0; b < 3; ++b) {
                 sgrt_accel_params p = {0};
                 p.big_threshold = bigs[b];
-                build_check(s, sah ? SGRT_ACCEL_LSG_SAH : SGRT_ACCEL_LSG, &p);
+                build_check(s, variant(sah), &p);
                 p.resolution = 2;
                 p.leaf_size = 1;
-                build_check(s, sah ? SGRT_ACCEL_LSG_SAH : SGRT_ACCEL_LSG, &p);
+                build_check(s, variant(sah), &p);
             }
         sgrt_scene_destroy(s);
     }
@@ -200,9 +209,7 @@ static void test_teapot_in_stadium(void **state)
     (void)state;
     sgrt_scene *s = sgrt_test_builtin("teapot-in-stadium");
     for (int sah = 0; sah < 2; ++sah) {
-        sgrt_accel *a = NULL;
-        SGRT_ASSERT_OK(sgrt_accel_build(s, sah ? SGRT_ACCEL_LSG_SAH : SGRT_ACCEL_LSG, NULL, &a));
-        check_tree(s, a);
+        sgrt_accel *a = build_tree(s, variant(sah), NULL);
         lsg_stats x;
         assert_true(lsg_get_stats(a, &x));
         print_message("%s: %llu inner prims in %llu nodes, loose mean %.3f max %.3f, depth %u, stack %u\n",
@@ -229,15 +236,10 @@ static void test_deterministic(void **state)
         p1.threads = 1;
         p2.threads = 2;
         sgrt_accel *a = NULL, *b = NULL;
-        sgrt_accel_type t = sah ? SGRT_ACCEL_LSG_SAH : SGRT_ACCEL_LSG;
+        sgrt_accel_type t = variant(sah);
         SGRT_ASSERT_OK(sgrt_accel_build(s, t, &p1, &a));
         SGRT_ASSERT_OK(sgrt_accel_build(s, t, &p2, &b));
-        assert_int_equal(a->num_buffers, b->num_buffers);
-        for (uint32_t i = 0; i < a->num_buffers; ++i) {
-            assert_int_equal(a->buffers[i].bytes, b->buffers[i].bytes);
-            assert_memory_equal(a->buffers[i].data, b->buffers[i].data, a->buffers[i].bytes);
-        }
-        assert_memory_equal(a->tri_order, b->tri_order, (size_t)s->num_triangles * sizeof(uint32_t));
+        sgrt_test_same_arrays(a, b);
         assert_int_equal(a->info.stack_size, b->info.stack_size);
         assert_true(a->info.sah_cost == b->info.sah_cost);
         assert_true(a->info.surface_area == b->info.surface_area);
@@ -252,17 +254,10 @@ static void test_refused_parameters(void **state)
 {
     (void)state;
     sgrt_scene *s = sgrt_test_builtin("cornell");
-    sgrt_accel_params p = {0};
-    p.resolution = 33;
-    sgrt_test_refused(s, SGRT_ACCEL_LSG, &p, "");
-    p.resolution = 1;
-    sgrt_test_refused(s, SGRT_ACCEL_LSG_SAH, &p, "");
-    p.resolution = 4;
-    p.max_depth = SG_MAX_DEPTH + 1;
-    sgrt_test_refused(s, SGRT_ACCEL_LSG, &p, "");
-    p.max_depth = 0;
-    p.big_threshold = INFINITY;
-    sgrt_test_refused(s, SGRT_ACCEL_LSG, &p, "--big");
+    sgrt_test_refused(s, SGRT_ACCEL_LSG, &(sgrt_accel_params){.resolution = 33}, "");
+    sgrt_test_refused(s, SGRT_ACCEL_LSG_SAH, &(sgrt_accel_params){.resolution = 1}, "");
+    sgrt_test_refused(s, SGRT_ACCEL_LSG, &(sgrt_accel_params){.resolution = 4, .max_depth = SG_MAX_DEPTH + 1}, "");
+    sgrt_test_refused(s, SGRT_ACCEL_LSG, &(sgrt_accel_params){.resolution = 4, .big_threshold = INFINITY}, "--big");
     assert_int_equal(sgrt_build_lsg(NULL, NULL, NULL), SGRT_ERR_INVALID_ARGUMENT);
     assert_true(sgrt_accel_type_available(SGRT_ACCEL_LSG));
     assert_true(sgrt_accel_type_available(SGRT_ACCEL_LSG_SAH));
@@ -281,9 +276,7 @@ static void test_per_node_mode(void **state)
     for (size_t i = 0; i < 3; ++i) {
         sgrt_scene *s = sgrt_test_builtin(names[i]);
         for (int sah = 0; sah < 2; ++sah) {
-            sgrt_accel *a = NULL;
-            SGRT_ASSERT_OK(sgrt_accel_build(s, sah ? SGRT_ACCEL_LSG_SAH : SGRT_ACCEL_LSG, NULL, &a));
-            check_tree(s, a);
+            sgrt_accel *a = build_tree(s, variant(sah), NULL);
             lsg_stats x;
             assert_true(lsg_get_stats(a, &x));
             assert_int_equal(x.mode, LSG_LOOSE_PER_NODE);
@@ -304,9 +297,7 @@ static void test_deepest_tree(void **state)
         p.max_depth = SG_MAX_DEPTH;
         p.leaf_size = 1;
         p.big_threshold = 1e30f;
-        sgrt_accel *a = NULL;
-        SGRT_ASSERT_OK(sgrt_accel_build(s, SGRT_ACCEL_LSG, &p, &a));
-        check_tree(s, a);
+        sgrt_accel *a = build_tree(s, SGRT_ACCEL_LSG, &p);
         print_message("deep lsg r = %u: depth %u, stack %u\n", p.resolution, a->info.max_depth, a->info.stack_size);
         /* r = 2 peels one triangle per level up to the depth limit; r = 32
          * five per level (cells of 1/32 of the largest); every level on the
@@ -324,9 +315,7 @@ static void test_one_point(void **state)
     (void)state;
     sgrt_scene *s = sgrt_test_point_scene(40);
     for (int sah = 0; sah < 2; ++sah) {
-        sgrt_accel *a = NULL;
-        SGRT_ASSERT_OK(sgrt_accel_build(s, sah ? SGRT_ACCEL_LSG_SAH : SGRT_ACCEL_LSG, NULL, &a));
-        check_tree(s, a);
+        sgrt_accel *a = build_tree(s, variant(sah), NULL);
         assert_int_equal(a->info.num_nodes, 1);
         sgrt_accel_destroy(a);
     }
