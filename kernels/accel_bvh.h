@@ -105,14 +105,10 @@ SGRT_DEVICE void sgrt_bvh_pair_ray_init(sgrt_bvh_pair_ray *q, const sgrt_kray *r
 SGRT_DEVICE_FORCEINLINE int2 sgrt_bvh_pair_test(const sgrt_box_ray *b, const sgrt_bvh_pair_ray *q,
                                                 __global const float *f, float tmin, float tmax, float2 *tn)
 {
-    float2 tnx = (vload2(0, f + q->nx) - (float2)b->ox) * b->ix;
-    float2 tny = (vload2(0, f + q->ny) - (float2)b->oy) * b->iy;
-    float2 tnz = (vload2(0, f + q->nz) - (float2)b->oz) * b->iz;
-    float2 tfx = (vload2(0, f + q->fx) - (float2)b->ox) * b->px;
-    float2 tfy = (vload2(0, f + q->fy) - (float2)b->oy) * b->py;
-    float2 tfz = (vload2(0, f + q->fz) - (float2)b->oz) * b->pz;
     float2 n = (float2)tmin, x = (float2)tmax;
-    SGRT_SLAB_CLIP(n, x, tnx, tny, tnz, tfx, tfy, tfz);
+    SGRT_SLAB_INTERVAL(float2, n, x, vload2(0, f + q->nx), vload2(0, f + q->ny), vload2(0, f + q->nz),
+                       vload2(0, f + q->fx), vload2(0, f + q->fy), vload2(0, f + q->fz), (float2)b->ox, (float2)b->oy,
+                       (float2)b->oz, b->ix, b->iy, b->iz, b->px, b->py, b->pz);
     *tn = n;
     return n <= x;
 }

@@ -103,25 +103,22 @@ SGRT_DEVICE_FORCEINLINE uint sgrt_sg_inner_step(const sgrt_kray *ray, __global c
     uint axis = sgrt_sg_axis(nd.x), res = sgrt_sg_res(nd.x);
     sgrt_sgb_node hd = sgrt_sgb_node_load(planes, nd);
     SGRT_COUNT(node_bytes, SGRT_SGB_HEAD_BYTES);
-    float p0 = hd.p0, p1 = hd.p1;
-    uint mask = hd.mask;
-    sgrt_sgb_frame fb = hd.frame;
-    __global const uchar *boxes = hd.boxes;
     float o = sgrt_comp(ray->org, (int)axis), d = sgrt_comp(ray->dir, (int)axis);
     float iv = sgrt_comp(ray->inv, (int)axis);
     int first, last, step;
-    if (!sgrt_sg_cells(o, d, iv, p0, p1, res, tn, tf, &first, &last, &step))
+    if (!sgrt_sg_cells(o, d, iv, hd.p0, hd.p1, res, tn, tf, &first, &last, &step))
         return SGRT_SG_NONE;
-    float w = sgrt_sg_cell_width(p0, p1, res);
+    float w = sgrt_sg_cell_width(hd.p0, hd.p1, res);
     uint child0 = nd.y;
     uint near_node = SGRT_SG_NONE;
     float near_tn = 0.0f, near_tf = 0.0f;
     for (int c = last;; c -= step) {
         float cn, cf;
-        if (((mask >> (uint)c) & 1u) && sgrt_sg_cell_interval(o, iv, p0, p1, w, res, c, *tn, *tf, &cn, &cf)) {
-            uint b = popcount(mask & ((1u << (uint)c) - 1u));
+        if (((hd.mask >> (uint)c) & 1u) &&
+            sgrt_sg_cell_interval(o, iv, hd.p0, hd.p1, w, res, c, *tn, *tf, &cn, &cf)) {
+            uint b = popcount(hd.mask & ((1u << (uint)c) - 1u));
             SGRT_COUNT(node_bytes, SGRT_SGB_BOX_BYTES);
-            if (sgrt_sgb_box(ray, boxes + SGRT_QBOX_BYTES * b, &fb, &cn, &cf)) {
+            if (sgrt_sgb_box(ray, hd.boxes + SGRT_QBOX_BYTES * b, &hd.frame, &cn, &cf)) {
                 if (near_node != SGRT_SG_NONE)
                     sgrt_sg_push(stack, sp, near_node, near_tn, near_tf SGRT_CTR_ARG);
                 near_node = child0 + (uint)c;
@@ -178,14 +175,10 @@ SGRT_DEVICE_FORCEINLINE uint sgrt_sgb_inner_step16_at(const sgrt_kpacket *p, __g
     uint axis = sgrt_sg_axis(nd.x), res = sgrt_sg_res(nd.x);
     sgrt_sgb_node hd = sgrt_sgb_node_load(planes, nd);
     SGRT_COUNT(node_bytes, SGRT_SGB_HEAD_BYTES);
-    float p0 = hd.p0, p1 = hd.p1;
-    uint mask = hd.mask;
-    sgrt_sgb_frame fb = hd.frame;
-    __global const uchar *boxes = hd.boxes;
-    float w = sgrt_sg_cell_width(p0, p1, res);
+    float w = sgrt_sg_cell_width(hd.p0, hd.p1, res);
     /* the cell ranges: accel_sg.h's packet step, lane by lane */
     sgrt_sg_range16 r;
-    if (!sgrt_sg_cells16(p, axis, res, p0, p1, tn, tf, *live, crossing, &r))
+    if (!sgrt_sg_cells16(p, axis, res, hd.p0, hd.p1, tn, tf, *live, crossing, &r))
         return SGRT_SG_NONE;
     const float16 o = r.o, iv = r.iv;
     const int16 par = r.par, valid = r.valid, clo = r.clo, chi = r.chi;
@@ -194,17 +187,17 @@ SGRT_DEVICE_FORCEINLINE uint sgrt_sgb_inner_step16_at(const sgrt_kpacket *p, __g
     uint near_node = SGRT_SG_NONE;
     float16 near_tn = inf, near_tf = ninf;
     for (int c = clast;; c -= step) {
-        if ((mask >> (uint)c) & 1u) {
+        if ((hd.mask >> (uint)c) & 1u) {
             float16 cn, cf;
-            sgrt_sg_slab16(o, iv, sgrt_sg_boundary(p0, p1, w, c, res), sgrt_sg_boundary(p0, p1, w, c + 1, res),
-                           *tn, *tf, &cn, &cf);
+            sgrt_sg_slab16(o, iv, sgrt_sg_boundary(hd.p0, hd.p1, w, c, res),
+                           sgrt_sg_boundary(hd.p0, hd.p1, w, c + 1, res), *tn, *tf, &cn, &cf);
             cn = select(cn, *tn, par);
             cf = select(cf, *tf, par);
             int16 m = valid & ((int16)c >= clo) & ((int16)c <= chi) & (cn <= cf);
             if (sgrt_any16(m)) {
-                uint bi = popcount(mask & ((1u << (uint)c) - 1u));
+                uint bi = popcount(hd.mask & ((1u << (uint)c) - 1u));
                 SGRT_COUNT(node_bytes, SGRT_SGB_BOX_BYTES);
-                m = sgrt_sgb_box16(p, boxes + SGRT_QBOX_BYTES * bi, &fb, m, &cn, &cf, crossing);
+                m = sgrt_sgb_box16(p, hd.boxes + SGRT_QBOX_BYTES * bi, &hd.frame, m, &cn, &cf, crossing);
                 if (sgrt_any16(m)) {
                     if (near_node != SGRT_SG_NONE)
                         sgrt_sg_push16(s, sp, near_node, near_tn, near_tf SGRT_CTR_ARG);

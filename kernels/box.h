@@ -99,6 +99,18 @@ typedef struct sgrt_box_ray {
         x = select(x, tfz, tfz < x);                                                                                   \
     } while (0)
 
+/* The robust slab test's interval, written once for every width (the
+ * single ray's float, the BVH pair test's float2, the packets' float16):
+ * distances to the near planes (nx, ny, nz) with the reciprocals (ix, iy,
+ * iz) and to the far planes (fx, fy, fz) with the padded ones (px, py, pz),
+ * from the origin (ox, oy, oz), clip the interval [n, x] of type T. */
+#define SGRT_SLAB_INTERVAL(T, n, x, nx, ny, nz, fx, fy, fz, ox, oy, oz, ix, iy, iz, px, py, pz)                    \
+    do {                                                                                                               \
+        T tnx_ = ((nx) - (ox)) * (ix), tny_ = ((ny) - (oy)) * (iy), tnz_ = ((nz) - (oz)) * (iz);                       \
+        T tfx_ = ((fx) - (ox)) * (px), tfy_ = ((fy) - (oy)) * (py), tfz_ = ((fz) - (oz)) * (pz);                       \
+        SGRT_SLAB_CLIP(n, x, tnx_, tny_, tnz_, tfx_, tfy_, tfz_);                                                      \
+    } while (0)
+
 /** Constants of ray r for boxes that keep hi.x `hi` floats after lo.x. */
 SGRT_DEVICE void sgrt_box_ray_init(sgrt_box_ray *b, const sgrt_kray *r, uint hi)
 {
@@ -129,19 +141,9 @@ SGRT_DEVICE void sgrt_box_ray_init(sgrt_box_ray *b, const sgrt_kray *r, uint hi)
 SGRT_DEVICE_FORCEINLINE int sgrt_box_slabs(const sgrt_box_ray *b, float nx, float ny, float nz, float fx, float fy,
                                            float fz, float tmin, float tmax, float *tn, float *tf)
 {
-    float tnx = (nx - b->ox) * b->ix;
-    float tny = (ny - b->oy) * b->iy;
-    float tnz = (nz - b->oz) * b->iz;
-    float tfx = (fx - b->ox) * b->px;
-    float tfy = (fy - b->oy) * b->py;
-    float tfz = (fz - b->oz) * b->pz;
     float n = tmin, x = tmax;
-    n = tnx > n ? tnx : n;
-    n = tny > n ? tny : n;
-    n = tnz > n ? tnz : n;
-    x = tfx < x ? tfx : x;
-    x = tfy < x ? tfy : x;
-    x = tfz < x ? tfz : x;
+    SGRT_SLAB_INTERVAL(float, n, x, nx, ny, nz, fx, fy, fz, b->ox, b->oy, b->oz, b->ix, b->iy, b->iz, b->px, b->py,
+                       b->pz);
     *tn = n;
     *tf = x;
     return n <= x;
@@ -188,14 +190,9 @@ SGRT_DEVICE_FORCEINLINE int16 sgrt_box_slabs16(const sgrt_kpacket *p, const sgrt
                                                float16 nz, float16 fx, float16 fy, float16 fz, float16 tmin,
                                                float16 tmax, int16 mask, float16 *tn, float16 *tf)
 {
-    float16 tnx = (nx - p->ox) * p->ix;
-    float16 tny = (ny - p->oy) * p->iy;
-    float16 tnz = (nz - p->oz) * p->iz;
-    float16 tfx = (fx - p->ox) * q->px;
-    float16 tfy = (fy - p->oy) * q->py;
-    float16 tfz = (fz - p->oz) * q->pz;
     float16 n = tmin, x = tmax;
-    SGRT_SLAB_CLIP(n, x, tnx, tny, tnz, tfx, tfy, tfz);
+    SGRT_SLAB_INTERVAL(float16, n, x, nx, ny, nz, fx, fy, fz, p->ox, p->oy, p->oz, p->ix, p->iy, p->iz, q->px, q->py,
+                       q->pz);
     *tn = n;
     *tf = x;
     return mask & (n <= x);
