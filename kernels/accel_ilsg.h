@@ -37,11 +37,23 @@
  * stack is empty when a class is done. The packet traversal pushes under
  * the same rule (a child some lane enters, the other one descended into).
  *
+ * ILSG-Q (SGRT_ACCEL == SGRT_ACCEL_ILSG_Q, SGRT_ILSG_QBOX = 1; layout
+ * "ILSG-Q" of sgrt/layout.h, records: host/accel/ilsg_q.c): the same
+ * traversal over the same trees, with a second buffer of one 16-byte
+ * record per inner node, found by the node's heap number h (carried with
+ * the node; children 2h + 1, 2h + 2). The children's boxes tested are
+ * their records' quantised tight boxes, decoded inside the node's own
+ * loose box (sgrt_ilsgq_bounds), instead of their own loose boxes; the
+ * split is still recovered from the pivot, since the children's midpoint
+ * boxes are the frames of their own records. Why no triangle is missed:
+ * the proof at the top of host/accel/ilsg_q.c (every decoded box holds
+ * every vertex below its child).
+ *
  * Counters: tin per inner node, tln per leaf, pit per triangle test; node
  * bytes are what is read to recover nodes: 64 per class record and 12 per
- * inner node (the three coordinates of the boundary triangle); stack bytes
- * per push and pop, SGRT_ILSG_ENTRY_BYTES (single) or
- * SGRT_ILSG_ENTRY16_BYTES (packet). */
+ * inner node (the three coordinates of the boundary triangle), ILSG-Q 16
+ * more per inner node (its record); stack bytes per push and pop,
+ * SGRT_ILSG_ENTRY_BYTES (single) or SGRT_ILSG_ENTRY16_BYTES (packet). */
 #ifndef SGRT_K_ACCEL_ILSG_H
 #define SGRT_K_ACCEL_ILSG_H
 
@@ -54,13 +66,29 @@
 #error "SGRT_ILSG_LEAF and SGRT_ILSG_CLASSES must be given by the host (accel->defines)"
 #endif
 
+#if SGRT_ACCEL == SGRT_ACCEL_ILSG_Q
+/** 1: the ILSG-Q's node records (the children's quantised boxes). */
+#define SGRT_ILSG_QBOX 1
+#define SGRT_ACCEL_KERNEL_PARAMS , __global const sgrt_ilsg_class *ilsg_header, __global const uint4 *ilsgq_records
+#define SGRT_ACCEL_KERNEL_ARGS , ilsg_header, ilsgq_records
+/** Bytes of one single-ray stack entry: range, pivot, heap number, midpoint box, entry t. */
+#define SGRT_ILSG_ENTRY_BYTES 44
+/** Bytes of one packet stack entry: range, pivot, heap number, midpoint box, lane mask, entry t. */
+#define SGRT_ILSG_ENTRY16_BYTES 168
+/** The records buffer as a kernel parameter of the traversal functions. */
+#define SGRT_ILSGQ_PARAM , __global const uint4 *recs
+#define SGRT_ILSGQ_ARG , recs
+#else
+#define SGRT_ILSG_QBOX 0
 #define SGRT_ACCEL_KERNEL_PARAMS , __global const sgrt_ilsg_class *ilsg_header
 #define SGRT_ACCEL_KERNEL_ARGS , ilsg_header
-
 /** Bytes of one single-ray stack entry: range, pivot, midpoint box, entry t. */
 #define SGRT_ILSG_ENTRY_BYTES 40
 /** Bytes of one packet stack entry: range, pivot, midpoint box, lane mask, entry t. */
 #define SGRT_ILSG_ENTRY16_BYTES 164
+#define SGRT_ILSGQ_PARAM
+#define SGRT_ILSGQ_ARG
+#endif
 /** Bytes read to recover one split: three coordinates of the pivot. */
 #define SGRT_ILSG_SPLIT_BYTES 12
 /** Bytes of a class record. */
@@ -69,11 +97,26 @@
 #define SGRT_ILSG_NONE 0xFFFFFFFFu
 
 /** A node: its range of the triangle buffer, the pivot its entry tests
- *  (SGRT_ILSG_NONE: none) and its midpoint box. */
+ *  (SGRT_ILSG_NONE: none), ILSG-Q its heap number, and its midpoint box. */
 typedef struct sgrt_ilsg_node {
     uint nb, ne, pv;
+#if SGRT_ILSG_QBOX
+    uint h;
+#endif
     float lx, ly, lz, hx, hy, hz;
 } sgrt_ilsg_node;
+
+/** The root node of class range rg with midpoint box (lo, hi). */
+#if SGRT_ILSG_QBOX
+#define SGRT_ILSG_ROOT(rg, lo, hi) {rg.x, rg.x + rg.y, SGRT_ILSG_NONE, 0u, lo.x, lo.y, lo.z, hi.x, hi.y, hi.z}
+#else
+#define SGRT_ILSG_ROOT(rg, lo, hi) {rg.x, rg.x + rg.y, SGRT_ILSG_NONE, lo.x, lo.y, lo.z, hi.x, hi.y, hi.z}
+#endif
+
+/** A box the traversal tests (a loose or a decoded one). */
+typedef struct sgrt_ilsg_bbox {
+    float lx, ly, lz, hx, hy, hz;
+} sgrt_ilsg_bbox;
 
 /** The split of an inner node: its pivot m, the axis, the position s. */
 SGRT_DEVICE_FORCEINLINE float sgrt_ilsg_split(__global const sgrt_triangle *tris, const sgrt_ilsg_node *n, uint *m,
@@ -96,6 +139,10 @@ SGRT_DEVICE_FORCEINLINE void sgrt_ilsg_children(const sgrt_ilsg_node *n, uint m,
     l->pv = SGRT_ILSG_NONE;
     r->nb = m + 1u;
     r->pv = m;
+#if SGRT_ILSG_QBOX
+    l->h = 2u * n->h + 1u;
+    r->h = 2u * n->h + 2u;
+#endif
     if (axis == 0u) {
         l->hx = s;
         r->lx = s;
@@ -108,23 +155,55 @@ SGRT_DEVICE_FORCEINLINE void sgrt_ilsg_children(const sgrt_ilsg_node *n, uint m,
     }
 }
 
+/** Node n's loose box: its midpoint box widened by the class's reach rc. */
+SGRT_DEVICE_FORCEINLINE sgrt_ilsg_bbox sgrt_ilsg_loose(const sgrt_ilsg_node *n, float4 rc)
+{
+    sgrt_ilsg_bbox x = {n->lx - rc.x, n->ly - rc.y, n->lz - rc.z, n->hx + rc.x, n->hy + rc.y, n->hz + rc.z};
+    return x;
+}
+
+/** The boxes the children l and r of node n are tested with: their loose
+ *  boxes (ILSG), or their records' quantised boxes decoded inside n's
+ *  loose box (ILSG-Q: record base + n's heap number). */
+SGRT_DEVICE_FORCEINLINE void sgrt_ilsg_child_boxes(const sgrt_ilsg_node *n, const sgrt_ilsg_node *l,
+                                                   const sgrt_ilsg_node *r, float4 rc, uint base SGRT_ILSGQ_PARAM,
+                                                   sgrt_ilsg_bbox *bl, sgrt_ilsg_bbox *br SGRT_CTR_PARAM)
+{
+#if SGRT_ILSG_QBOX
+    (void)l;
+    (void)r;
+    SGRT_COUNT(node_bytes, SGRT_ILSGQ_RECORD_BYTES);
+    uint4 q = recs[base + n->h];
+    sgrt_ilsg_bbox x = sgrt_ilsg_loose(n, rc);
+    sgrt_ilsgq_bounds(x.lx, x.hx, q, 0u, 0u, &bl->lx, &bl->hx);
+    sgrt_ilsgq_bounds(x.ly, x.hy, q, 0u, 1u, &bl->ly, &bl->hy);
+    sgrt_ilsgq_bounds(x.lz, x.hz, q, 0u, 2u, &bl->lz, &bl->hz);
+    sgrt_ilsgq_bounds(x.lx, x.hx, q, 1u, 0u, &br->lx, &br->hx);
+    sgrt_ilsgq_bounds(x.ly, x.hy, q, 1u, 1u, &br->ly, &br->hy);
+    sgrt_ilsgq_bounds(x.lz, x.hz, q, 1u, 2u, &br->lz, &br->hz);
+#else
+    (void)n;
+    (void)base;
+    *bl = sgrt_ilsg_loose(l, rc);
+    *br = sgrt_ilsg_loose(r, rc);
+#endif
+}
+
 /* ---- single ray ---------------------------------------------------------- */
 
-/** Slab test of node n's loose box (midpoint box widened by the reach rx,
- *  ry, rz; near planes by the direction signs sx, sy, sz). */
-SGRT_DEVICE_FORCEINLINE int sgrt_ilsg_box(const sgrt_box_ray *b, int sx, int sy, int sz, const sgrt_ilsg_node *n,
-                                          float rx, float ry, float rz, float tmin, float tmax, float *tn)
+/** Slab test of box x (near planes by the direction signs sx, sy, sz). */
+SGRT_DEVICE_FORCEINLINE int sgrt_ilsg_box(const sgrt_box_ray *b, int sx, int sy, int sz, const sgrt_ilsg_bbox *x,
+                                          float tmin, float tmax, float *tn)
 {
-    float lx = n->lx - rx, ly = n->ly - ry, lz = n->lz - rz;
-    float hx = n->hx + rx, hy = n->hy + ry, hz = n->hz + rz;
     float tf;
-    return sgrt_box_slabs(b, sx ? hx : lx, sy ? hy : ly, sz ? hz : lz, sx ? lx : hx, sy ? ly : hy, sz ? lz : hz, tmin,
-                          tmax, tn, &tf);
+    return sgrt_box_slabs(b, sx ? x->hx : x->lx, sy ? x->hy : x->ly, sz ? x->hz : x->lz, sx ? x->lx : x->hx,
+                          sy ? x->ly : x->hy, sz ? x->lz : x->hz, tmin, tmax, tn, &tf);
 }
 
 /** The single-ray traversal; anyhit != 0 stops at the first hit. Returns 1 on a hit. */
 SGRT_DEVICE int sgrt_ilsg_trace(sgrt_kray *ray, __global const sgrt_triangle *tris,
-                                __global const sgrt_ilsg_class *hdr, sgrt_hit *hit, int anyhit SGRT_CTR_PARAM)
+                                __global const sgrt_ilsg_class *hdr SGRT_ILSGQ_PARAM, sgrt_hit *hit,
+                                int anyhit SGRT_CTR_PARAM)
 {
     sgrt_hit_miss(hit);
     sgrt_box_ray b;
@@ -139,10 +218,12 @@ SGRT_DEVICE int sgrt_ilsg_trace(sgrt_kray *ray, __global const sgrt_triangle *tr
         if (rg.y == 0u)
             continue;
         float4 lo = hdr[k].lo, hi = hdr[k].hi, rc = hdr[k].reach;
-        sgrt_ilsg_node n = {rg.x, rg.x + rg.y, SGRT_ILSG_NONE, lo.x, lo.y, lo.z, hi.x, hi.y, hi.z};
+        uint base = as_uint(lo.w); /* ILSG-Q: the class's first record */
+        sgrt_ilsg_node n = SGRT_ILSG_ROOT(rg, lo, hi);
         float tc = ray->tmax * SGRT_BOX_CULL;
         float t;
-        if (!sgrt_ilsg_box(&b, sx, sy, sz, &n, rc.x, rc.y, rc.z, ray->tmin, tc, &t))
+        sgrt_ilsg_bbox x = sgrt_ilsg_loose(&n, rc);
+        if (!sgrt_ilsg_box(&b, sx, sy, sz, &x, ray->tmin, tc, &t))
             continue;
         int sp = 0;
         for (;;) {
@@ -163,9 +244,11 @@ SGRT_DEVICE int sgrt_ilsg_trace(sgrt_kray *ray, __global const sgrt_triangle *tr
                 float s = sgrt_ilsg_split(tris, &n, &m, &axis);
                 sgrt_ilsg_node l, r;
                 sgrt_ilsg_children(&n, m, axis, s, &l, &r);
+                sgrt_ilsg_bbox bl, br;
+                sgrt_ilsg_child_boxes(&n, &l, &r, rc, base SGRT_ILSGQ_ARG, &bl, &br SGRT_CTR_ARG);
                 float tl, tr;
-                int hl = sgrt_ilsg_box(&b, sx, sy, sz, &l, rc.x, rc.y, rc.z, ray->tmin, tc, &tl);
-                int hr = sgrt_ilsg_box(&b, sx, sy, sz, &r, rc.x, rc.y, rc.z, ray->tmin, tc, &tr);
+                int hl = sgrt_ilsg_box(&b, sx, sy, sz, &bl, ray->tmin, tc, &tl);
+                int hr = sgrt_ilsg_box(&b, sx, sy, sz, &br, ray->tmin, tc, &tr);
                 if (hl && hr) {
                     /* the right child (larger midpoints) first when the
                      * ray runs down the axis */
@@ -235,13 +318,12 @@ SGRT_DEVICE int sgrt_ilsg_trace(sgrt_kray *ray, __global const sgrt_triangle *tr
  * there that is nearer than its own closest hit would be anyway). */
 #define SGRT_ACCEL_HAS_PACKET 1
 
-/** Slab test of node n's loose box for the lanes of mask. */
+/** Slab test of box x for the lanes of mask. */
 SGRT_DEVICE_FORCEINLINE int16 sgrt_ilsg_box16(const sgrt_kpacket *p, const sgrt_box_packet *q,
-                                              const sgrt_ilsg_node *n, float4 rc, float16 tc, int16 mask, float16 *tn)
+                                              const sgrt_ilsg_bbox *x, float16 tc, int16 mask, float16 *tn)
 {
     float16 tf;
-    return sgrt_box_planes16(p, q, n->lx - rc.x, n->ly - rc.y, n->lz - rc.z, n->hx + rc.x, n->hy + rc.y, n->hz + rc.z,
-                             p->tmin, tc, mask, tn, &tf);
+    return sgrt_box_planes16(p, q, x->lx, x->ly, x->lz, x->hx, x->hy, x->hz, p->tmin, tc, mask, tn, &tf);
 }
 
 /** Test triangle i against the active lanes and record the hits. */
@@ -257,7 +339,8 @@ SGRT_DEVICE_FORCEINLINE void sgrt_ilsg_test16(sgrt_kpacket *p, __global const sg
 }
 
 SGRT_DEVICE void sgrt_ilsg_trace16(sgrt_kpacket *p, __global const sgrt_triangle *tris,
-                                   __global const sgrt_ilsg_class *hdr, sgrt_kpacket_hit *h, int anyhit SGRT_CTR_PARAM)
+                                   __global const sgrt_ilsg_class *hdr SGRT_ILSGQ_PARAM, sgrt_kpacket_hit *h,
+                                   int anyhit SGRT_CTR_PARAM)
 {
     sgrt_kpacket_hit_miss(h);
     sgrt_box_packet q;
@@ -273,10 +356,12 @@ SGRT_DEVICE void sgrt_ilsg_trace16(sgrt_kpacket *p, __global const sgrt_triangle
         if (!sgrt_any16(p->active))
             return;
         float4 lo = hdr[k].lo, hi = hdr[k].hi, rc = hdr[k].reach;
-        sgrt_ilsg_node n = {rg.x, rg.x + rg.y, SGRT_ILSG_NONE, lo.x, lo.y, lo.z, hi.x, hi.y, hi.z};
+        uint base = as_uint(lo.w); /* ILSG-Q: the class's first record */
+        sgrt_ilsg_node n = SGRT_ILSG_ROOT(rg, lo, hi);
         float16 tc = p->tmax * SGRT_BOX_CULL;
         float16 t;
-        int16 mask = sgrt_ilsg_box16(p, &q, &n, rc, tc, p->active, &t);
+        sgrt_ilsg_bbox x = sgrt_ilsg_loose(&n, rc);
+        int16 mask = sgrt_ilsg_box16(p, &q, &x, tc, p->active, &t);
         if (!sgrt_any16(mask))
             continue;
         int sp = 0;
@@ -296,9 +381,11 @@ SGRT_DEVICE void sgrt_ilsg_trace16(sgrt_kpacket *p, __global const sgrt_triangle
                 float s = sgrt_ilsg_split(tris, &n, &m, &axis);
                 sgrt_ilsg_node l, r;
                 sgrt_ilsg_children(&n, m, axis, s, &l, &r);
+                sgrt_ilsg_bbox bl, br;
+                sgrt_ilsg_child_boxes(&n, &l, &r, rc, base SGRT_ILSGQ_ARG, &bl, &br SGRT_CTR_ARG);
                 float16 tl, tr;
-                int16 ml = sgrt_ilsg_box16(p, &q, &l, rc, tc, mask, &tl);
-                int16 mr = sgrt_ilsg_box16(p, &q, &r, rc, tc, mask, &tr);
+                int16 ml = sgrt_ilsg_box16(p, &q, &bl, tc, mask, &tl);
+                int16 mr = sgrt_ilsg_box16(p, &q, &br, tc, mask, &tr);
                 int al = sgrt_any16(ml), ar = sgrt_any16(mr);
                 if (al && ar) {
                     int16 neg = axis == 0u ? q.negx : (axis == 1u ? q.negy : q.negz);
@@ -359,7 +446,7 @@ SGRT_DEVICE void sgrt_ilsg_trace16(sgrt_kpacket *p, __global const sgrt_triangle
     }
 }
 
-#define SGRT_ILSG_TRACE_ARGS , ilsg_header
+#define SGRT_ILSG_TRACE_ARGS SGRT_ACCEL_KERNEL_ARGS
 SGRT_ACCEL_ENTRY_POINTS(sgrt_ilsg_trace, sgrt_ilsg_trace16, SGRT_ILSG_TRACE_ARGS)
 
 #endif

@@ -18,7 +18,7 @@
 #include "accel_kd.h"
 #elif SGRT_ACCEL == SGRT_ACCEL_SG_SAH_B
 #include "accel_sgb.h"
-#elif SGRT_ACCEL == SGRT_ACCEL_ILSG
+#elif SGRT_ACCEL == SGRT_ACCEL_ILSG || SGRT_ACCEL == SGRT_ACCEL_ILSG_Q
 #include "accel_ilsg.h"
 #else
 #error "unknown SGRT_ACCEL"

@@ -38,6 +38,9 @@ static const accel_entry accel_table[SGRT_ACCEL_TYPES] = {
     /* ILSG: resolution = size classes, big_threshold = their least size ratio,
      * leaf_size = the implicit tree's leaf (docs/ilsg.md) */
     {SGRT_ACCEL_ILSG, "ilsg", sgrt_build_ilsg, "accel_ilsg.h", {8, 0, 8, 1.0f, 1.0f, 2.0f, 0, 0.0f}},
+    /* ILSG-Q: the ILSG's builder and kernel with a 16-byte record of
+     * quantised child boxes per inner node (host/accel/ilsg_q.c) */
+    {SGRT_ACCEL_ILSG_Q, "ilsg-q", sgrt_build_ilsg, "accel_ilsg.h", {8, 0, 8, 1.0f, 1.0f, 2.0f, 0, 0.0f}},
     {SGRT_ACCEL_EMBREE, "embree", sgrt_build_embree, NULL, {0, 0, 0, 0.0f, 0.0f, 0.0f, 0, 0.0f}},
 };
 
@@ -49,7 +52,7 @@ sgrt_status sgrt_accel_type_parse(const char *name, sgrt_accel_type *out)
             return SGRT_OK;
         }
     return sgrt_fail(SGRT_ERR_INVALID_ARGUMENT,
-                     "unknown accel '%s' (brute, sg, sg-sah, lsg, lsg-sah, bvh, kd, sg-sah-b, ilsg, embree)",
+                     "unknown accel '%s' (brute, sg, sg-sah, lsg, lsg-sah, bvh, kd, sg-sah-b, ilsg, ilsg-q, embree)",
                      name ? name : "(null)");
 }
 

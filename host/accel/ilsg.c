@@ -101,17 +101,9 @@
 #define ILSG_MAX_DEPTH 64u
 /** Scenes below this many triangles build on one thread unless told. */
 #define ILSG_PARALLEL_MIN 65536u
-/** Subtrees above this many triangles are OpenMP tasks. */
-#define ILSG_TASK_CUTOFF 4096u
-
-/** One triangle during the build: its midpoints and its scene id. */
-typedef struct ilsg_item {
-    float c[3];
-    uint32_t id;
-} ilsg_item;
-
 typedef struct ilsg_data {
     uint32_t *order;                               /**< tri_order: scene id of device triangle i */
+    sgrt_uint4 *records;                           /**< ILSG-Q: node records (NULL for the ILSG) */
     sgrt_ilsg_class cls[SGRT_ILSG_MAX_CLASSES];    /**< the header (uploaded: nclasses records) */
     uint32_t nclasses;
     ilsg_stats stats;
@@ -123,12 +115,13 @@ static void ilsg_data_free(void *p)
     if (!d)
         return;
     free(d->order);
+    free(d->records);
     free(d);
 }
 
 int ilsg_get_stats(const struct sgrt_accel *accel, ilsg_stats *out)
 {
-    if (!accel || !out || accel->type != SGRT_ACCEL_ILSG || !accel->data)
+    if (!accel || !out || (accel->type != SGRT_ACCEL_ILSG && accel->type != SGRT_ACCEL_ILSG_Q) || !accel->data)
         return 0;
     *out = ((const ilsg_data *)accel->data)->stats;
     return 1;
@@ -401,8 +394,9 @@ static void ilsg_info(sgrt_accel_info *info, const ilsg_data *d, uint32_t nt, ui
     info->max_depth = d->stats.max_depth;
     info->mean_leaf_depth = d->stats.leaves ? (double)d->stats.leaf_depth_sum / (double)d->stats.leaves : 0.0;
     info->num_references = nt; /* every triangle once */
-    /* No nodes, no indices: the header is the whole memory figure. */
-    info->bytes_nodes = 0;
+    /* No nodes, no indices: the header is the whole memory figure (ILSG-Q:
+     * and its node records). */
+    info->bytes_nodes = d->stats.records * SGRT_ILSGQ_RECORD_BYTES;
     info->bytes_indices = 0;
     info->bytes_planes = (uint64_t)ncls * sizeof(sgrt_ilsg_class);
     info->surface_area = 0.0; /* no stored boxes */
@@ -459,6 +453,11 @@ sgrt_status sgrt_build_ilsg(const sgrt_scene *scene, const sgrt_accel_params *pa
 #pragma omp task firstprivate(first, n, lo, hi)
         ilsg_build_node(&c, first, n, lo, hi);
     }
+    /* ILSG-Q: the same trees, then their node records (ilsg_q.c) */
+    if (accel->type == SGRT_ACCEL_ILSG_Q &&
+        (st = ilsgq_build(sorted, box, leaf, d->cls, ncls, threads, &d->records, &d->stats.records, &d->stats.q)) !=
+            SGRT_OK)
+        goto done;
     for (uint32_t i = 0; i < nt; ++i)
         d->order[i] = sorted[i].id;
     d->nclasses = ncls;
@@ -473,6 +472,8 @@ sgrt_status sgrt_build_ilsg(const sgrt_scene *scene, const sgrt_accel_params *pa
     accel->data = d;
     accel->destroy_data = ilsg_data_free;
     sgrt_accel_add_buffer(accel, "header", d->cls, (size_t)info->bytes_planes);
+    if (d->records)
+        sgrt_accel_add_buffer(accel, "records", d->records, (size_t)info->bytes_nodes);
     d = NULL;
 done:
     free(box);

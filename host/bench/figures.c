@@ -39,6 +39,12 @@ sgrt_status sgrt_accel_get_ilsg_info(const sgrt_accel *accel, sgrt_ilsg_info *in
     info->classes = st.classes;
     info->size_ref = st.size_ref;
     info->ratio = st.ratio;
+    info->records = st.records;
+    if (st.q.area_tight > 0.0) {
+        info->area_pure = st.q.area_pure / st.q.area_tight;
+        info->area_q8 = st.q.area_q8 / st.q.area_tight;
+        info->area_q16 = st.q.area_q16 / st.q.area_tight;
+    }
     const sgrt_ilsg_class *c = accel->buffers[0].data;
     for (uint32_t k = 0; k < st.classes && k < 8u; ++k) {
         info->count[k] = c[k].range.y;

@@ -115,7 +115,8 @@ int sgrt_cmd_info(int argc, char **argv)
                        ls.loose_max, (unsigned long long)ls.loose_children);
             }
             sgrt_ilsg_info il;
-            if (ai.type == SGRT_ACCEL_ILSG && sgrt_accel_get_ilsg_info(accel, &il) == SGRT_OK) {
+            if ((ai.type == SGRT_ACCEL_ILSG || ai.type == SGRT_ACCEL_ILSG_Q) &&
+                sgrt_accel_get_ilsg_info(accel, &il) == SGRT_OK) {
                 printf("size classes     %u (smallest: size <= %g, ratio %g), in traversal order:\n", il.classes,
                        il.size_ref, il.ratio);
                 for (uint32_t k = 0; k < il.classes && k < 8u; ++k)
@@ -123,6 +124,10 @@ int sgrt_cmd_info(int argc, char **argv)
                            il.count[k], il.depth[k], (double)il.reach[k][0], (double)il.reach[k][1],
                            (double)il.reach[k][2], (double)il.extent[k][0], (double)il.extent[k][1],
                            (double)il.extent[k][2]);
+                if (ai.type == SGRT_ACCEL_ILSG_Q)
+                    printf("node records     %llu of 16 bytes; children's box area over tight: ILSG loose %.3f, "
+                           "8-bit %.3f (stored), 16-bit %.3f\n",
+                           (unsigned long long)il.records, il.area_pure, il.area_q8, il.area_q16);
             }
             sgrt_accel_destroy(accel);
         } else {

@@ -47,9 +47,13 @@ typedef struct sgrt_ilsg_info {
     uint32_t depth[8];         /**< inner levels of each class tree */
     float reach[8][3];         /**< stored reach per class and axis */
     float extent[8][3];        /**< midpoint box extent per class and axis */
+    uint64_t records;          /**< ILSG-Q: node record slots (0 for the ILSG) */
+    double area_pure;          /**< ILSG-Q: summed area of the children's ILSG loose boxes / of their tight boxes */
+    double area_q8;            /**< ILSG-Q: the same for the stored 8-bit decoded boxes */
+    double area_q16;           /**< ILSG-Q: the same for 16-bit codes (computed, not stored) */
 } sgrt_ilsg_info;
 
-/** Fill *info for an ILSG; SGRT_ERR_UNSUPPORTED for any other structure. */
+/** Fill *info for an ILSG or ILSG-Q; SGRT_ERR_UNSUPPORTED for any other structure. */
 sgrt_status sgrt_accel_get_ilsg_info(const sgrt_accel *accel, sgrt_ilsg_info *info);
 
 /** Median of n values (sorts them in place); NaN when n is 0. */

@@ -129,16 +129,19 @@ typedef struct sgrt_uint4 { _Alignas(16) uint32_t x; uint32_t y, z, w; } sgrt_ui
 /** SG-SAH with every cell bounded on all three axes: a quantised box per
  *  non-empty child ("SG-B layout" below; docs/design.md §3). Structures
  *  beyond the study's come after the study's structures and the baselines
- *  (7: SG-SAH-B, 8: ILSG), and Embree after them, so that every loop over
+ *  (7: SG-SAH-B, 8: ILSG, 9: ILSG-Q), and Embree after them, so that every loop over
  *  0 .. SGRT_ACCEL_COUNT - 1 covers them and the ids 0..6 keep their
  *  meaning. */
 #define SGRT_ACCEL_SG_SAH_B 7u
 #define SGRT_ACCEL_ILSG 8u   /**< Implicit Loose Splitted Grid: no nodes, a constant-size header */
-#define SGRT_ACCEL_COUNT 9u   /**< device structures: ids 0 .. SGRT_ACCEL_COUNT - 1 */
+/** The ILSG with one 16-byte record of quantised child boxes per inner node
+ *  (the same trees and triangle order; "ILSG-Q" in the ILSG layout below). */
+#define SGRT_ACCEL_ILSG_Q 9u
+#define SGRT_ACCEL_COUNT 10u  /**< device structures: ids 0 .. SGRT_ACCEL_COUNT - 1 */
 /** Embree 3 on the host (optional comparison and oracle, no kernel): traced
  *  by sgrt trace and sgrt bench, never uploaded. Outside SGRT_ACCEL_COUNT,
  *  always the last id (7 before the structures beyond the study's). */
-#define SGRT_ACCEL_EMBREE 9u
+#define SGRT_ACCEL_EMBREE 10u
 
 /* ---- feature bits (SGRT_FEATURES build option) --------------------------
  * The host assembles one mask (host/cl/device_scene.c): the scene's shading
@@ -708,6 +711,45 @@ SGRT_DEVICE float sgrt_ilsg_mid(float a, float b, float c)
     lo = c < lo ? c : lo;
     hi = c > hi ? c : hi;
     return lo * 0.5f + hi * 0.5f;
+}
+
+/* ILSG-Q (--accel ilsg-q; docs/ilsg.md "ILSG-Q"): the ILSG's trees, order
+ * and header, plus a second buffer, `records`: one 16-byte record per inner
+ * node of every class tree, which holds the two children's boxes quantised
+ * inside the node's own loose box L = (midpoint box -/+ reach, the floats of
+ * the ILSG traversal). A node is found by its heap number h within its
+ * class tree (root 0, children 2h + 1 and 2h + 2; the traversal carries h):
+ * its record is records[base + h], base = the bits of the class record's
+ * lo.w (0 in the pure ILSG, whose header is unchanged). Slots of heap
+ * numbers that are leaves or absent are zero and never read. Record bytes
+ * (word x first, the low byte of a word first; sgrt_ilsgq_byte):
+ *   0 .. 5    left child:  lo codes x y z, hi codes x y z
+ *   6 .. 11   right child (its entry tests the pivot, so its box holds the
+ *             pivot too): lo codes x y z, hi codes x y z
+ *   12 .. 14  biased exponents e_x, e_y, e_z of the scales
+ *             s_k = sgrt_qbox_scale(w, k) = 2^(e_k - 127) (0: s_k = 0)
+ *   15        zero.
+ * Child bound on axis k (sgrt_ilsgq_bounds): lo = sgrt_qbox_bound(L.lo_k,
+ * qlo, s_k), hi = sgrt_qbox_bound(L.hi_k, qhi, -s_k): code 0 gives L's
+ * own bound, larger codes step inwards. The builder rounds outward on these
+ * very floats with a pad for flush-to-zero devices (proof in
+ * host/accel/ilsg_q.c). */
+#define SGRT_ILSGQ_RECORD_BYTES 16u /**< bytes of one ILSG-Q record */
+
+/** Byte j (0 .. 15) of an ILSG-Q record. */
+SGRT_DEVICE_FORCEINLINE sgrt_u32 sgrt_ilsgq_byte(sgrt_uint4 r, sgrt_u32 j)
+{
+    sgrt_u32 w = j < 4u ? r.x : (j < 8u ? r.y : (j < 12u ? r.z : r.w));
+    return (w >> (8u * (j & 3u))) & 0xFFu;
+}
+/** Bounds on axis k of child c (0: left, 1: right) of the node with loose
+ *  bounds [llo, lhi] on that axis and record r. */
+SGRT_DEVICE_FORCEINLINE void sgrt_ilsgq_bounds(float llo, float lhi, sgrt_uint4 r, sgrt_u32 c, sgrt_u32 k, float *lo,
+                                               float *hi)
+{
+    float s = sgrt_qbox_scale(r.w, k);
+    *lo = sgrt_qbox_bound(llo, sgrt_ilsgq_byte(r, 6u * c + k), s);
+    *hi = sgrt_qbox_bound(lhi, sgrt_ilsgq_byte(r, 6u * c + 3u + k), -s);
 }
 /* ---- end of ILSG layout ---- */
 

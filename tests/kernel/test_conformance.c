@@ -78,6 +78,7 @@ static const row rows[] = {
     {"brute", SGRT_ACCEL_BRUTE, 0}, {"sg", SGRT_ACCEL_SG, 0},   {"sg-sah", SGRT_ACCEL_SG_SAH, 0},
     {"lsg", SGRT_ACCEL_LSG, 0},     {"lsg-sah", SGRT_ACCEL_LSG_SAH, 0}, {"bvh", SGRT_ACCEL_BVH, 0},
     {"kd", SGRT_ACCEL_KD, 1},       {"sg-sah-b", SGRT_ACCEL_SG_SAH_B, 0}, {"ilsg", SGRT_ACCEL_ILSG, 0},
+    {"ilsg-q", SGRT_ACCEL_ILSG_Q, 0},
 };
 #define NUM_ROWS (sizeof rows / sizeof rows[0])
 /* A new device structure gets its row here: the build fails until it has one. */
