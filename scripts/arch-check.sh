@@ -19,7 +19,7 @@ trap 'rm -rf "$tmp"' EXIT
 scenes=("--builtin cornell")
 [ -f "$head_mesh" ] && scenes+=("$head_mesh")
 for scene in "${scenes[@]}"; do
-  for accel in brute sg sg-sah lsg lsg-sah bvh kd sg-sah-b ilsg; do
+  for accel in brute sg sg-sah lsg lsg-sah bvh kd sg-sah-b ilsg ilsg-q; do
     tag="$(basename "${scene##* }") $accel"
     # shellcheck disable=SC2086
     "$sgrt" info $scene --accel "$accel" | grep -v -E 'time|^scene ' | sed "s|^|$tag info: |" >> "$out"

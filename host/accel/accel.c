@@ -39,8 +39,10 @@ static const accel_entry accel_table[SGRT_ACCEL_TYPES] = {
      * leaf_size = the implicit tree's leaf (docs/ilsg.md) */
     {SGRT_ACCEL_ILSG, "ilsg", sgrt_build_ilsg, "accel_ilsg.h", {8, 0, 8, 1.0f, 1.0f, 2.0f, 0, 0.0f}},
     /* ILSG-Q: the ILSG's builder and kernel with a 16-byte record of
-     * quantised child boxes per inner node (host/accel/ilsg_q.c) */
-    {SGRT_ACCEL_ILSG_Q, "ilsg-q", sgrt_build_ilsg, "accel_ilsg.h", {8, 0, 8, 1.0f, 1.0f, 2.0f, 0, 0.0f}},
+     * quantised child boxes per inner node (host/accel/ilsg_q.c). One size
+     * class: with tight boxes fewer classes test fewer triangles on every
+     * scene (docs/experiments.md "ILSG-Q") */
+    {SGRT_ACCEL_ILSG_Q, "ilsg-q", sgrt_build_ilsg, "accel_ilsg.h", {1, 0, 8, 1.0f, 1.0f, 2.0f, 0, 0.0f}},
     {SGRT_ACCEL_EMBREE, "embree", sgrt_build_embree, NULL, {0, 0, 0, 0.0f, 0.0f, 0.0f, 0, 0.0f}},
 };
 

@@ -7,7 +7,8 @@
 static const char *usage =
     "usage: sgrt trace (SCENE.json | MESH | --builtin NAME) --rays IN.rays --hits OUT.hits [options]\n"
     "\n"
-    "  --accel NAME     bvh (default), brute (the oracle), sg, sg-sah, lsg, lsg-sah, kd, sg-sah-b\n"
+    "  --accel NAME     bvh (default), brute (the oracle), sg, sg-sah, lsg, lsg-sah, kd, sg-sah-b,\n"
+    "                   ilsg, ilsg-q\n"
     "  --occluded       any hit: a record holds some hit before tmax, or a miss\n"
     "  --res N --depth N --leaf N --cost-t X --cost-i X --big X --split X --threads N\n"
     "                   structure parameters (--split: BVH spatial split budget, 0 = off)\n"

@@ -72,10 +72,14 @@ accel_ids=$(seq 0 $((accel_count - 1)))
 # SGRT_GPU_ACCELS="7 8": only these ids (a check of one structure's kernels)
 accel_ids="${SGRT_GPU_ACCELS:-$accel_ids}"
 
-# The ILSG (SGRT_ACCEL_ILSG) reads its leaf size and class count from
-# build options (host/accel/ilsg.c: accel->defines); the defaults' values.
+# The ILSG (SGRT_ACCEL_ILSG) and the ILSG-Q (SGRT_ACCEL_ILSG_Q) read their
+# leaf size and class count from build options (host/accel/ilsg.c:
+# accel->defines); the defaults' values.
 ilsg_id=$(sed -n 's/^#define SGRT_ACCEL_ILSG \([0-9]*\)u.*/\1/p' "$src/include/sgrt/layout.h")
+ilsgq_id=$(sed -n 's/^#define SGRT_ACCEL_ILSG_Q \([0-9]*\)u.*/\1/p' "$src/include/sgrt/layout.h")
 ilsg_defs="-DSGRT_ILSG_LEAF=8u -DSGRT_ILSG_CLASSES=4u"
+# is_ilsg ID: the structure takes ilsg_defs
+is_ilsg() { [ "$1" = "$ilsg_id" ] || [ "$1" = "$ilsgq_id" ]; }
 
 # build_one TARGET(nv|amd) ACCEL MASK STACK [EXTRA...]: IR and assembly of
 # one program; writes $tag.fail with the reason when it does not build clean.
@@ -158,7 +162,7 @@ if [ "$mode" = check ]; then
         for accel in $accel_ids; do
             # the ILSG's shape constants come with its build options (accel->defines)
             xa="$x"
-            [ "$accel" = "$ilsg_id" ] && xa="$ilsg_defs${x:+ $x}"
+            is_ilsg "$accel" && xa="$ilsg_defs${x:+ $x}"
             # no trailing blank: xargs -L would join the next line to it
             if [ "$full" -eq 1 ]; then
                 echo "$t $accel 0x0 24${xa:+ $xa}"
@@ -191,15 +195,15 @@ if [ "$have_clc" -eq 0 ]; then
         "(apt-get install libclc-15)" >&2
     exit 2
 fi
-names=(brute sg sg-sah lsg lsg-sah bvh kd sg-sah-b ilsg)
+names=(brute sg sg-sah lsg lsg-sah bvh kd sg-sah-b ilsg ilsg-q)
 # The feature mask a structure's programs get in the report: leaf-ordered
-# triangles for LSG, LSG-SAH, BVH and ILSG (host/accel/accel.c), none otherwise.
+# triangles for LSG, LSG-SAH, BVH, ILSG and ILSG-Q (host/accel/accel.c), none otherwise.
 report_mask() {
-    case $1 in 3 | 4 | 5 | "$ilsg_id") echo 0x80 ;; *) echo 0x0 ;; esac
+    case $1 in 3 | 4 | 5 | "$ilsg_id" | "$ilsgq_id") echo 0x80 ;; *) echo 0x0 ;; esac
 }
 for accel in $accel_ids; do
     xa=""
-    [ "$accel" = "$ilsg_id" ] && xa="$ilsg_defs "
+    is_ilsg "$accel" && xa="$ilsg_defs "
     echo "nv $accel $(report_mask "$accel") 32 $xa-march=sm_80 $nv_clc"
     echo "amd $accel $(report_mask "$accel") 32 $xa$amd_clc"
 done >"$work/jobs"

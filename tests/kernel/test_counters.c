@@ -5,7 +5,7 @@
  * push and one per pop, with the entry size of that kernel (single: node +
  * tn + tf = 12 bytes; packet: node + 16 tn + 16 tf = 132 bytes, BVH packet:
  * two node words + lane mask + 16 tn = 136 bytes; ILSG 40 and 164 bytes,
- * kernels/accel_ilsg.h). The hits of a statistics build equal those of a
+ * ILSG-Q 44 and 168, kernels/accel_ilsg.h). The hits of a statistics build equal those of a
  * timed build. Closest hit in every tier; the any-hit kernels' statistics
  * in the full tier (SGRT_TEST_TIER=full). */
 #include <stdlib.h>
@@ -25,6 +25,8 @@ static uint64_t entry_bytes(sgrt_accel_type type, int packet)
         return packet ? 136u : 12u;
     if (type == SGRT_ACCEL_ILSG) /* range, pivot, midpoint box (+ mask, 16 t): kernels/accel_ilsg.h */
         return packet ? 164u : 40u;
+    if (type == SGRT_ACCEL_ILSG_Q) /* the ILSG's entry and the heap number */
+        return packet ? 168u : 44u;
     return packet ? 132u : 12u; /* sg, sg-sah, lsg, lsg-sah, kd */
 }
 
@@ -71,11 +73,14 @@ static void check_set(sgrt_context *ctx, const sgrt_scene *s, const sgrt_accel *
                      (unsigned long long)t.pop);
         /* Every inner node and leaf visited reads at least its node words
          * (the ILSG has none: an inner node reads its pivot's three
-         * coordinates, a leaf nothing but its triangles). */
-        if (accel->type == SGRT_ACCEL_ILSG) {
-            if (t.node_bytes < 12u * t.tin)
-                fail_msg("ilsg %s: node bytes %llu below 12 x tin = %llu", packet ? "packet" : "single",
-                         (unsigned long long)t.node_bytes, (unsigned long long)(12u * t.tin));
+         * coordinates, a leaf nothing but its triangles; the ILSG-Q also
+         * its 16-byte record). */
+        if (accel->type == SGRT_ACCEL_ILSG || accel->type == SGRT_ACCEL_ILSG_Q) {
+            uint64_t per = accel->type == SGRT_ACCEL_ILSG ? 12u : 12u + SGRT_ILSGQ_RECORD_BYTES;
+            if (t.node_bytes < per * t.tin)
+                fail_msg("%s %s: node bytes %llu below %llu x tin = %llu", name, packet ? "packet" : "single",
+                         (unsigned long long)t.node_bytes, (unsigned long long)per,
+                         (unsigned long long)(per * t.tin));
         } else if (t.node_bytes < 8u * (t.tin + t.tln))
             fail_msg("%s %s: node bytes %llu below 8 x (tin + tln) = %llu", name, packet ? "packet" : "single",
                      (unsigned long long)t.node_bytes, (unsigned long long)(8u * (t.tin + t.tln)));

@@ -1,9 +1,10 @@
 /* test_ilsg.c — what is particular to the Implicit Loose Splitted Grid
- * traversal kernels (the cases every structure runs, built-in scenes
- * against the oracle and the brute-force kernel, packet equals single and
- * the head among them, are in test_conformance.c): leaf sizes and size
- * classes (one class; many classes of a small ratio); rays along the axes
- * exactly on the recovered split planes and loose box faces (+0.0 and -0.0
+ * traversal kernels, ilsg and ilsg-q (the cases every structure runs,
+ * built-in scenes against the oracle and the brute-force kernel, packet
+ * equals single and the head among them, are in test_conformance.c): leaf
+ * sizes and size classes (one class; many classes of a small ratio); rays
+ * along the axes exactly on the recovered split planes and loose box faces
+ * (ilsg-q: and on the faces of the decoded boxes) (+0.0 and -0.0
  * components); the deepest class tree (leaf 1, the stack sized from it);
  * far coordinates. Hit for hit against the brute-force kernel (the same
  * float triangle test, single-ray and packet, closest and any hit). */
@@ -19,26 +20,31 @@
 
 /* Leaf sizes, one class, many classes of a small ratio: random rays
  * against the oracle and the brute-force kernel. */
+/** Both structures of the family. */
+static const sgrt_accel_type types[2] = {SGRT_ACCEL_ILSG, SGRT_ACCEL_ILSG_Q};
+
 static void test_parameters(void **state)
 {
     (void)state;
     sgrt_accel_params ps[4] = {{1, 0, 1, 0, 0, 4.0f, 0, 0}, {8, 0, 2, 0, 0, 1.25f, 0, 0},
                                {4, 0, 64, 0, 0, 2.0f, 0, 0}, {3, 0, 5, 0, 0, 100.0f, 0, 0}};
-    sgrt_test_check_params(SGRT_ACCEL_ILSG, ps, 4, 1);
+    for (int ty = 0; ty < 2; ++ty)
+        sgrt_test_check_params(types[ty], ps, 4, 1);
 }
 
 /* The recovered planes of the implicit tree, in host floats as the kernel
  * recovers them: split positions and loose box faces of every inner node. */
 typedef struct planes {
-    float coord[64];
-    uint32_t axis[64];
+    float coord[96];
+    uint32_t axis[96];
     uint32_t n;
+    const sgrt_uint4 *rec; /**< ilsg-q: the class's records (NULL: ilsg) */
 } planes;
 
 static void collect(planes *pl, const sgrt_scene *s, const uint32_t *order, uint32_t leaf, const float r[3],
-                    uint32_t b, uint32_t e, const float lo[3], const float hi[3])
+                    uint32_t b, uint32_t e, const float lo[3], const float hi[3], uint64_t h)
 {
-    if (e - b <= leaf || pl->n + 3 > 64)
+    if (e - b <= leaf || pl->n + 9 > 96)
         return;
     uint32_t m = b + sgrt_ilsg_left(e - b, leaf);
     uint32_t a = sgrt_ilsg_axis(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
@@ -48,19 +54,29 @@ static void collect(planes *pl, const sgrt_scene *s, const uint32_t *order, uint
     pl->axis[pl->n] = a, pl->coord[pl->n++] = sp;
     pl->axis[pl->n] = a, pl->coord[pl->n++] = sp + r[a];
     pl->axis[pl->n] = a, pl->coord[pl->n++] = sp - r[a];
+    /* ilsg-q: the faces of both children's decoded boxes along the split
+     * axis and the next one */
+    for (uint32_t c = 0; pl->rec && c < 2; ++c)
+        for (uint32_t k = a; k < a + 2u; k += 1u) {
+            uint32_t kk = k % 3u;
+            float dlo, dhi;
+            sgrt_ilsgq_bounds(lo[kk] - r[kk], hi[kk] + r[kk], pl->rec[h], c, kk, &dlo, &dhi);
+            pl->axis[pl->n] = kk, pl->coord[pl->n++] = c ? dhi : dlo;
+        }
     float lhi[3] = {hi[0], hi[1], hi[2]}, rlo[3] = {lo[0], lo[1], lo[2]};
     lhi[a] = sp;
     rlo[a] = sp;
-    collect(pl, s, order, leaf, r, b, m, lo, lhi);
-    collect(pl, s, order, leaf, r, m + 1u, e, rlo, hi);
+    collect(pl, s, order, leaf, r, b, m, lo, lhi, 2u * h + 1u);
+    collect(pl, s, order, leaf, r, m + 1u, e, rlo, hi, 2u * h + 2u);
 }
 
 /* Rays along the axes lying exactly on recovered split planes and loose
  * faces, +0.0 / -0.0 in the other components, from inside and outside. */
-static void check_axis_rays(sgrt_context *ctx, const sgrt_scene *s, const sgrt_accel_params *p)
+static void check_axis_rays(sgrt_context *ctx, const sgrt_scene *s, sgrt_accel_type type,
+                            const sgrt_accel_params *p)
 {
     sgrt_accel *a = NULL;
-    SGRT_ASSERT_OK(sgrt_accel_build(s, SGRT_ACCEL_ILSG, p, &a));
+    SGRT_ASSERT_OK(sgrt_accel_build(s, type, p, &a));
     const sgrt_ilsg_class *cls = a->buffers[0].data;
     planes pl;
     memset(&pl, 0, sizeof pl);
@@ -68,7 +84,11 @@ static void check_axis_rays(sgrt_context *ctx, const sgrt_scene *s, const sgrt_a
     for (uint32_t k = 0; k < ncls; ++k) {
         float lo[3] = {cls[k].lo.x, cls[k].lo.y, cls[k].lo.z}, hi[3] = {cls[k].hi.x, cls[k].hi.y, cls[k].hi.z};
         float r[3] = {cls[k].reach.x, cls[k].reach.y, cls[k].reach.z};
-        collect(&pl, s, a->tri_order, cls[k].range.w, r, cls[k].range.x, cls[k].range.x + cls[k].range.y, lo, hi);
+        uint32_t base;
+        memcpy(&base, &cls[k].lo.w, sizeof base);
+        pl.rec = type == SGRT_ACCEL_ILSG_Q ? (const sgrt_uint4 *)a->buffers[1].data + base : NULL;
+        collect(&pl, s, a->tri_order, cls[k].range.w, r, cls[k].range.x, cls[k].range.x + cls[k].range.y, lo, hi,
+                0u);
     }
     uint32_t n = 0;
     sgrt_ray *rays = sgrt_test_plane_rays(s, pl.coord, pl.axis, pl.n, &n);
@@ -87,8 +107,10 @@ static void test_axis_parallel_on_planes(void **state)
     leaf1.leaf_size = 1;
     for (size_t i = 0; i < sizeof names / sizeof names[0]; ++i) {
         sgrt_scene *s = sgrt_test_builtin(names[i]);
-        check_axis_rays(ctx, s, NULL);
-        check_axis_rays(ctx, s, &leaf1);
+        for (int ty = 0; ty < 2; ++ty) {
+            check_axis_rays(ctx, s, types[ty], NULL);
+            check_axis_rays(ctx, s, types[ty], &leaf1);
+        }
         sgrt_scene_destroy(s);
     }
 }
@@ -106,14 +128,17 @@ static void test_deepest_tree(void **state)
     sgrt_accel_params deep = {0};
     deep.leaf_size = 1;
     deep.resolution = 1;
-    sgrt_accel *a = NULL;
-    SGRT_ASSERT_OK(sgrt_accel_build(s, SGRT_ACCEL_ILSG, &deep, &a));
-    assert_int_equal(a->info.stack_size, sgrt_ilsg_depth(s->num_triangles, 1));
-    print_message("teapot-in-stadium leaf 1: depth %u, stack %u\n", a->info.max_depth, a->info.stack_size);
-    /* the stack the tree needs: this is the check of the bound */
-    sgrt_test_check_vs_brute(ctx, s, a, cam, 64 * 48, SGRT_TEST_EXACT_STACK);
-    sgrt_test_check_vs_brute(ctx, s, a, rnd, 1024, SGRT_TEST_EXACT_STACK);
-    sgrt_accel_destroy(a);
+    for (int ty = 0; ty < 2; ++ty) {
+        sgrt_accel *a = NULL;
+        SGRT_ASSERT_OK(sgrt_accel_build(s, types[ty], &deep, &a));
+        assert_int_equal(a->info.stack_size, sgrt_ilsg_depth(s->num_triangles, 1));
+        print_message("%s teapot-in-stadium leaf 1: depth %u, stack %u\n", sgrt_accel_type_name(types[ty]),
+                      a->info.max_depth, a->info.stack_size);
+        /* the stack the tree needs: this is the check of the bound */
+        sgrt_test_check_vs_brute(ctx, s, a, cam, 64 * 48, SGRT_TEST_EXACT_STACK);
+        sgrt_test_check_vs_brute(ctx, s, a, rnd, 1024, SGRT_TEST_EXACT_STACK);
+        sgrt_accel_destroy(a);
+    }
     free(cam);
     free(rnd);
     sgrt_scene_destroy(s);
@@ -128,7 +153,8 @@ static void test_far_coordinates(void **state)
     for (uint32_t i = 0; i < 3 * s->num_vertices; ++i)
         s->vertices[i] = s->vertices[i] * 1e-3f + 3.0e7f;
     sgrt_ray *rnd = sgrt_test_random_rays(s, 512, 8);
-    sgrt_test_build_vs_brute(ctx, s, SGRT_ACCEL_ILSG, NULL, rnd, 512, 0);
+    for (int ty = 0; ty < 2; ++ty)
+        sgrt_test_build_vs_brute(ctx, s, types[ty], NULL, rnd, 512, 0);
     free(rnd);
     sgrt_scene_destroy(s);
 }

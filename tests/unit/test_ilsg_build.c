@@ -248,6 +248,8 @@ static void test_builtin_invariants(void **state)
         for (uint32_t leaf = 1; leaf <= 16; leaf *= 4) {
             sgrt_accel_params p = {0};
             p.leaf_size = leaf;
+            /* the ilsg's class count for both (ilsg-q's default is 1 class) */
+            p.resolution = sgrt_accel_default_params(SGRT_ACCEL_ILSG).resolution;
             sgrt_accel *a[2] = {NULL, NULL};
             for (int ty = 0; ty < 2; ++ty) {
                 SGRT_ASSERT_OK(sgrt_accel_build(s, types[ty], &p, &a[ty]));
@@ -263,9 +265,10 @@ static void test_builtin_invariants(void **state)
             sgrt_accel_destroy(a[0]);
             sgrt_accel_destroy(a[1]);
         }
-        /* one class: every triangle in one tree */
+        /* one class: every triangle in one tree (ilsg-q's default) */
         sgrt_accel_params p = {0};
         p.resolution = 1;
+        assert_int_equal(sgrt_accel_default_params(SGRT_ACCEL_ILSG_Q).resolution, 1);
         for (int ty = 0; ty < 2; ++ty) {
             sgrt_accel *a = NULL;
             SGRT_ASSERT_OK(sgrt_accel_build(s, types[ty], &p, &a));

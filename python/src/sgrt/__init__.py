@@ -361,7 +361,7 @@ def pack_rays(origins, directions, tmin=0.0, tmax=math.inf):
 class Accel:
     """An acceleration structure over a scene, built on the host.
 
-    type: "bvh" (default), "brute", "sg", "sg-sah", "lsg", "lsg-sah", "kd", "sg-sah-b", "ilsg",
+    type: "bvh" (default), "brute", "sg", "sg-sah", "lsg", "lsg-sah", "kd", "sg-sah-b", "ilsg", "ilsg-q",
     "embree" (when the library was built with Embree). Parameters as the
     command's options, with the same defaults (absent or 0: the seed's
     value): res, depth, leaf, cost_t, cost_i, big, split (0: no spatial
