@@ -65,7 +65,7 @@ SEED_VIII = {"Head": (273, 2276, 4109), "Sponza": (2300, 37709, 65835), "Sibenik
              "Dragon": (37336, 705242, None)}  # kB at depth 4, 11, 18 (Dragon 18: > 1,500,000 kB)
 SCENES = [("head", "Head"), ("crytek-sponza", "Sponza"), ("dabrovic-sponza", None), ("sibenik", "Sibenik"),
           ("stanford-dragon", "Dragon")]
-ACCELS = ["sg", "sg-sah", "lsg", "lsg-sah", "bvh", "kd", "sg-sah-b", "ilsg", "embree"]
+ACCELS = ["sg", "sg-sah", "lsg", "lsg-sah", "bvh", "kd", "sg-sah-b", "ilsg", "ilsg-q", "embree"]
 # Structures beyond the seed's (docs/design.md §3): their own table of
 # counters per primary ray against SG-SAH and the BVH, and a paired table.
 BOUNDED = ["sg-sah-b"]
@@ -245,7 +245,7 @@ def main():
                 "mem": r["mem_bytes"],
                 "bpt": r["mem_bytes"] / tris if tris else None,
                 "param": (f"r={prm['res']} d={prm['depth']}" if c.startswith(("sg", "lsg")) else
-                          (f"classes={prm['res']} leaf={prm['leaf']}" if c == "ilsg" else
+                          (f"classes={prm['res']} leaf={prm['leaf']}" if c in ("ilsg", "ilsg-q") else
                            ("robust" if c == "embree" else f"d={prm['depth']}"))),
                 "prim1": ps["mrays_per_s"] if ps else None,
                 "primP": pp["mrays_per_s"] if pp else None,
