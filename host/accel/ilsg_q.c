@@ -46,11 +46,13 @@
  *  (4) Flush-to-zero devices: a midpoint there differs from the host's by
  *      less than 2^-124 (three flushed subnormals), so does a bound of the
  *      midpoint box, and the device's L' satisfies |L' - L| <= 2^-124 +
- *      2^-24 M + 2^-126 (one rounding or one flush). Then lo'(q) =
- *      fl(L' + q s) <= L + q s + |L' - L| + 2^-24 |L' + q s| + 2^-126 and
- *      lo(q) >= L + q s - 2^-24 |L + q s| - 2^-126 give lo'(q) - lo(q) <=
- *      2^-124 + 3 * 2^-126 + 2^-24 M (1 + 2 (1 + 2^-23)) < 2^-22 M +
- *      2^-123 < P; likewise for hi. So lo'(q) < lo(q) + P <= b.lo.
+ *      2^-23 M + 2^-126 (the device's rounding or flush, 2^-24 M or
+ *      2^-126, and the host's rounding, 2^-24 M). Then lo'(q) = fl(L' +
+ *      q s) <= L' + q s + 2^-24 |L' + q s| + 2^-126 and lo(q) >= L + q s -
+ *      2^-24 |L + q s| give lo'(q) - lo(q) <= |L' - L| + 2^-23 M (1 +
+ *      2^-22) + 2^-126 < 2^-21 M + 2^-123 < P (|L + q s|, |L' + q s| <= M
+ *      (1 + 2^-23): both lie in L0 up to a rounding); likewise for hi. So
+ *      lo'(q) < lo(q) + P <= b.lo.
  * tests/unit/test_ilsg_build.c walks every tree in host floats as the
  * kernel does and checks that every vertex lies in the decoded box of
  * every node on its root path; it fails when the codes are rounded inwards
