@@ -43,11 +43,12 @@
  * record per inner node, found by the node's heap number h (carried with
  * the node; children 2h + 1, 2h + 2). The children's boxes tested are
  * their records' quantised tight boxes, decoded inside the node's own
- * loose box (sgrt_ilsgq_bounds), instead of their own loose boxes; the
- * split is still recovered from the pivot, since the children's midpoint
- * boxes are the frames of their own records. Why no triangle is missed:
- * the proof at the top of host/accel/ilsg_q.c (every decoded box holds
- * every vertex below its child).
+ * decoded box (sgrt_ilsgq_bounds; a class root's is its loose box), which
+ * the node carries as well, instead of their own loose boxes; the split is
+ * still recovered from the pivot, since the children's midpoint boxes give
+ * the axes of the tree below. Why no triangle is missed: the proof at the
+ * top of host/accel/ilsg_q.c (every decoded box holds every vertex below
+ * its node).
  *
  * Counters: tin per inner node, tln per leaf, pit per triangle test; node
  * bytes are what is read to recover nodes: 64 per class record and 12 per
@@ -71,10 +72,10 @@
 #define SGRT_ILSG_QBOX 1
 #define SGRT_ACCEL_KERNEL_PARAMS , __global const sgrt_ilsg_class *ilsg_header, __global const uint4 *ilsgq_records
 #define SGRT_ACCEL_KERNEL_ARGS , ilsg_header, ilsgq_records
-/** Bytes of one single-ray stack entry: range, pivot, heap number, midpoint box, entry t. */
-#define SGRT_ILSG_ENTRY_BYTES 44
-/** Bytes of one packet stack entry: range, pivot, heap number, midpoint box, lane mask, entry t. */
-#define SGRT_ILSG_ENTRY16_BYTES 168
+/** Bytes of one single-ray stack entry: range, pivot, heap number, decoded box, midpoint box, entry t. */
+#define SGRT_ILSG_ENTRY_BYTES 68
+/** Bytes of one packet stack entry: range, pivot, heap number, decoded box, midpoint box, lane mask, entry t. */
+#define SGRT_ILSG_ENTRY16_BYTES 192
 /** The records buffer as a kernel parameter of the traversal functions. */
 #define SGRT_ILSGQ_PARAM , __global const uint4 *recs
 #define SGRT_ILSGQ_ARG , recs
@@ -97,20 +98,25 @@
 #define SGRT_ILSG_NONE 0xFFFFFFFFu
 
 /** A node: its range of the triangle buffer, the pivot its entry tests
- *  (SGRT_ILSG_NONE: none), ILSG-Q its heap number, and its midpoint box. */
+ *  (SGRT_ILSG_NONE: none), ILSG-Q its heap number and decoded box (the
+ *  frame of its record), and its midpoint box. */
 typedef struct sgrt_ilsg_node {
     uint nb, ne, pv;
 #if SGRT_ILSG_QBOX
     uint h;
+    float dlx, dly, dlz, dhx, dhy, dhz;
 #endif
     float lx, ly, lz, hx, hy, hz;
 } sgrt_ilsg_node;
 
-/** The root node of class range rg with midpoint box (lo, hi). */
+/** The root node of class range rg with midpoint box (lo, hi) and reach
+ *  rc (ILSG-Q: its decoded box is its loose box). */
 #if SGRT_ILSG_QBOX
-#define SGRT_ILSG_ROOT(rg, lo, hi) {rg.x, rg.x + rg.y, SGRT_ILSG_NONE, 0u, lo.x, lo.y, lo.z, hi.x, hi.y, hi.z}
+#define SGRT_ILSG_ROOT(rg, lo, hi, rc)                                                                        \
+    {rg.x, rg.x + rg.y, SGRT_ILSG_NONE, 0u, lo.x - rc.x, lo.y - rc.y, lo.z - rc.z, hi.x + rc.x, hi.y + rc.y, \
+     hi.z + rc.z, lo.x, lo.y, lo.z, hi.x, hi.y, hi.z}
 #else
-#define SGRT_ILSG_ROOT(rg, lo, hi) {rg.x, rg.x + rg.y, SGRT_ILSG_NONE, lo.x, lo.y, lo.z, hi.x, hi.y, hi.z}
+#define SGRT_ILSG_ROOT(rg, lo, hi, rc) {rg.x, rg.x + rg.y, SGRT_ILSG_NONE, lo.x, lo.y, lo.z, hi.x, hi.y, hi.z}
 #endif
 
 /** A box the traversal tests (a loose or a decoded one). */
@@ -164,23 +170,25 @@ SGRT_DEVICE_FORCEINLINE sgrt_ilsg_bbox sgrt_ilsg_loose(const sgrt_ilsg_node *n, 
 
 /** The boxes the children l and r of node n are tested with: their loose
  *  boxes (ILSG), or their records' quantised boxes decoded inside n's
- *  loose box (ILSG-Q: record base + n's heap number). */
-SGRT_DEVICE_FORCEINLINE void sgrt_ilsg_child_boxes(const sgrt_ilsg_node *n, const sgrt_ilsg_node *l,
-                                                   const sgrt_ilsg_node *r, float4 rc, uint base SGRT_ILSGQ_PARAM,
+ *  decoded box (ILSG-Q: record base + n's heap number; l and r keep them
+ *  as their decoded boxes). */
+SGRT_DEVICE_FORCEINLINE void sgrt_ilsg_child_boxes(const sgrt_ilsg_node *n, sgrt_ilsg_node *l,
+                                                   sgrt_ilsg_node *r, float4 rc, uint base SGRT_ILSGQ_PARAM,
                                                    sgrt_ilsg_bbox *bl, sgrt_ilsg_bbox *br SGRT_CTR_PARAM)
 {
 #if SGRT_ILSG_QBOX
-    (void)l;
-    (void)r;
+    (void)rc;
     SGRT_COUNT(node_bytes, SGRT_ILSGQ_RECORD_BYTES);
     uint4 q = recs[base + n->h];
-    sgrt_ilsg_bbox x = sgrt_ilsg_loose(n, rc);
+    sgrt_ilsg_bbox x = {n->dlx, n->dly, n->dlz, n->dhx, n->dhy, n->dhz};
     sgrt_ilsgq_bounds(x.lx, x.hx, q, 0u, 0u, &bl->lx, &bl->hx);
     sgrt_ilsgq_bounds(x.ly, x.hy, q, 0u, 1u, &bl->ly, &bl->hy);
     sgrt_ilsgq_bounds(x.lz, x.hz, q, 0u, 2u, &bl->lz, &bl->hz);
     sgrt_ilsgq_bounds(x.lx, x.hx, q, 1u, 0u, &br->lx, &br->hx);
     sgrt_ilsgq_bounds(x.ly, x.hy, q, 1u, 1u, &br->ly, &br->hy);
     sgrt_ilsgq_bounds(x.lz, x.hz, q, 1u, 2u, &br->lz, &br->hz);
+    l->dlx = bl->lx, l->dly = bl->ly, l->dlz = bl->lz, l->dhx = bl->hx, l->dhy = bl->hy, l->dhz = bl->hz;
+    r->dlx = br->lx, r->dly = br->ly, r->dlz = br->lz, r->dhx = br->hx, r->dhy = br->hy, r->dhz = br->hz;
 #else
     (void)n;
     (void)base;
@@ -219,7 +227,7 @@ SGRT_DEVICE int sgrt_ilsg_trace(sgrt_kray *ray, __global const sgrt_triangle *tr
             continue;
         float4 lo = hdr[k].lo, hi = hdr[k].hi, rc = hdr[k].reach;
         uint base = as_uint(lo.w); /* ILSG-Q: the class's first record */
-        sgrt_ilsg_node n = SGRT_ILSG_ROOT(rg, lo, hi);
+        sgrt_ilsg_node n = SGRT_ILSG_ROOT(rg, lo, hi, rc);
         float tc = ray->tmax * SGRT_BOX_CULL;
         float t;
         sgrt_ilsg_bbox x = sgrt_ilsg_loose(&n, rc);
@@ -357,7 +365,7 @@ SGRT_DEVICE void sgrt_ilsg_trace16(sgrt_kpacket *p, __global const sgrt_triangle
             return;
         float4 lo = hdr[k].lo, hi = hdr[k].hi, rc = hdr[k].reach;
         uint base = as_uint(lo.w); /* ILSG-Q: the class's first record */
-        sgrt_ilsg_node n = SGRT_ILSG_ROOT(rg, lo, hi);
+        sgrt_ilsg_node n = SGRT_ILSG_ROOT(rg, lo, hi, rc);
         float16 tc = p->tmax * SGRT_BOX_CULL;
         float16 t;
         sgrt_ilsg_bbox x = sgrt_ilsg_loose(&n, rc);

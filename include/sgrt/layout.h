@@ -716,8 +716,10 @@ SGRT_DEVICE float sgrt_ilsg_mid(float a, float b, float c)
 /* ILSG-Q (--accel ilsg-q; docs/ilsg.md "ILSG-Q"): the ILSG's trees, order
  * and header, plus a second buffer, `records`: one 16-byte record per inner
  * node of every class tree, which holds the two children's boxes quantised
- * inside the node's own loose box L = (midpoint box -/+ reach, the floats of
- * the ILSG traversal). A node is found by its heap number h within its
+ * inside the node's own decoded box D: a class root's is its loose box
+ * (midpoint box -/+ reach, the floats of the ILSG traversal), every other
+ * node's the box its parent's record decoded for it (the traversal carries
+ * it with the node). A node is found by its heap number h within its
  * class tree (root 0, children 2h + 1 and 2h + 2; the traversal carries h):
  * its record is records[base + h], base = the bits of the class record's
  * lo.w (0 in the pure ILSG, whose header is unchanged). Slots of heap
@@ -729,8 +731,8 @@ SGRT_DEVICE float sgrt_ilsg_mid(float a, float b, float c)
  *   12 .. 14  biased exponents e_x, e_y, e_z of the scales
  *             s_k = sgrt_qbox_scale(w, k) = 2^(e_k - 127) (0: s_k = 0)
  *   15        zero.
- * Child bound on axis k (sgrt_ilsgq_bounds): lo = sgrt_qbox_bound(L.lo_k,
- * qlo, s_k), hi = sgrt_qbox_bound(L.hi_k, qhi, -s_k): code 0 gives L's
+ * Child bound on axis k (sgrt_ilsgq_bounds): lo = sgrt_qbox_bound(D.lo_k,
+ * qlo, s_k), hi = sgrt_qbox_bound(D.hi_k, qhi, -s_k): code 0 gives D's
  * own bound, larger codes step inwards. The builder rounds outward on these
  * very floats with a pad for flush-to-zero devices (proof in
  * host/accel/ilsg_q.c). */
@@ -742,8 +744,8 @@ SGRT_DEVICE_FORCEINLINE sgrt_u32 sgrt_ilsgq_byte(sgrt_uint4 r, sgrt_u32 j)
     sgrt_u32 w = j < 4u ? r.x : (j < 8u ? r.y : (j < 12u ? r.z : r.w));
     return (w >> (8u * (j & 3u))) & 0xFFu;
 }
-/** Bounds on axis k of child c (0: left, 1: right) of the node with loose
- *  bounds [llo, lhi] on that axis and record r. */
+/** Bounds on axis k of child c (0: left, 1: right) of the node with
+ *  decoded bounds [llo, lhi] on that axis and record r. */
 SGRT_DEVICE_FORCEINLINE void sgrt_ilsgq_bounds(float llo, float lhi, sgrt_uint4 r, sgrt_u32 c, sgrt_u32 k, float *lo,
                                                float *hi)
 {

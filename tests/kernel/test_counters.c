@@ -5,7 +5,7 @@
  * push and one per pop, with the entry size of that kernel (single: node +
  * tn + tf = 12 bytes; packet: node + 16 tn + 16 tf = 132 bytes, BVH packet:
  * two node words + lane mask + 16 tn = 136 bytes; ILSG 40 and 164 bytes,
- * ILSG-Q 44 and 168, kernels/accel_ilsg.h). The hits of a statistics build equal those of a
+ * ILSG-Q 68 and 192, kernels/accel_ilsg.h). The hits of a statistics build equal those of a
  * timed build. Closest hit in every tier; the any-hit kernels' statistics
  * in the full tier (SGRT_TEST_TIER=full). */
 #include <stdlib.h>
@@ -25,8 +25,8 @@ static uint64_t entry_bytes(sgrt_accel_type type, int packet)
         return packet ? 136u : 12u;
     if (type == SGRT_ACCEL_ILSG) /* range, pivot, midpoint box (+ mask, 16 t): kernels/accel_ilsg.h */
         return packet ? 164u : 40u;
-    if (type == SGRT_ACCEL_ILSG_Q) /* the ILSG's entry and the heap number */
-        return packet ? 168u : 44u;
+    if (type == SGRT_ACCEL_ILSG_Q) /* the ILSG's entry, the heap number and the decoded box */
+        return packet ? 192u : 68u;
     return packet ? 132u : 12u; /* sg, sg-sah, lsg, lsg-sah, kd */
 }
 

@@ -42,7 +42,8 @@ typedef struct planes {
 } planes;
 
 static void collect(planes *pl, const sgrt_scene *s, const uint32_t *order, uint32_t leaf, const float r[3],
-                    uint32_t b, uint32_t e, const float lo[3], const float hi[3], uint64_t h)
+                    uint32_t b, uint32_t e, const float lo[3], const float hi[3], uint64_t h, const float flo[3],
+                    const float fhi[3])
 {
     if (e - b <= leaf || pl->n + 9 > 96)
         return;
@@ -54,20 +55,23 @@ static void collect(planes *pl, const sgrt_scene *s, const uint32_t *order, uint
     pl->axis[pl->n] = a, pl->coord[pl->n++] = sp;
     pl->axis[pl->n] = a, pl->coord[pl->n++] = sp + r[a];
     pl->axis[pl->n] = a, pl->coord[pl->n++] = sp - r[a];
-    /* ilsg-q: the faces of both children's decoded boxes along the split
-     * axis and the next one */
-    for (uint32_t c = 0; pl->rec && c < 2; ++c)
-        for (uint32_t k = a; k < a + 2u; k += 1u) {
-            uint32_t kk = k % 3u;
-            float dlo, dhi;
-            sgrt_ilsgq_bounds(lo[kk] - r[kk], hi[kk] + r[kk], pl->rec[h], c, kk, &dlo, &dhi);
-            pl->axis[pl->n] = kk, pl->coord[pl->n++] = c ? dhi : dlo;
+    /* ilsg-q: the children's decoded boxes (frames of their records), the
+     * faces of both along the split axis and the next one */
+    float dlo[2][3], dhi[2][3];
+    for (uint32_t c = 0; c < 2; ++c)
+        for (uint32_t k = 0; k < 3; ++k) {
+            dlo[c][k] = flo[k], dhi[c][k] = fhi[k];
+            if (pl->rec)
+                sgrt_ilsgq_bounds(flo[k], fhi[k], pl->rec[h], c, k, &dlo[c][k], &dhi[c][k]);
         }
+    for (uint32_t c = 0; pl->rec && c < 2; ++c)
+        for (uint32_t k = a; k < a + 2u; k += 1u)
+            pl->axis[pl->n] = k % 3u, pl->coord[pl->n++] = c ? dhi[c][k % 3u] : dlo[c][k % 3u];
     float lhi[3] = {hi[0], hi[1], hi[2]}, rlo[3] = {lo[0], lo[1], lo[2]};
     lhi[a] = sp;
     rlo[a] = sp;
-    collect(pl, s, order, leaf, r, b, m, lo, lhi, 2u * h + 1u);
-    collect(pl, s, order, leaf, r, m + 1u, e, rlo, hi, 2u * h + 2u);
+    collect(pl, s, order, leaf, r, b, m, lo, lhi, 2u * h + 1u, dlo[0], dhi[0]);
+    collect(pl, s, order, leaf, r, m + 1u, e, rlo, hi, 2u * h + 2u, dlo[1], dhi[1]);
 }
 
 /* Rays along the axes lying exactly on recovered split planes and loose
@@ -87,8 +91,9 @@ static void check_axis_rays(sgrt_context *ctx, const sgrt_scene *s, sgrt_accel_t
         uint32_t base;
         memcpy(&base, &cls[k].lo.w, sizeof base);
         pl.rec = type == SGRT_ACCEL_ILSG_Q ? (const sgrt_uint4 *)a->buffers[1].data + base : NULL;
+        float flo[3] = {lo[0] - r[0], lo[1] - r[1], lo[2] - r[2]}, fhi[3] = {hi[0] + r[0], hi[1] + r[1], hi[2] + r[2]};
         collect(&pl, s, a->tri_order, cls[k].range.w, r, cls[k].range.x, cls[k].range.x + cls[k].range.y, lo, hi,
-                0u);
+                0u, flo, fhi);
     }
     uint32_t n = 0;
     sgrt_ray *rays = sgrt_test_plane_rays(s, pl.coord, pl.axis, pl.n, &n);

@@ -7,7 +7,8 @@
  * the kernel does (range from the shape, axis from the midpoint box, split
  * from the boundary triangle, loose box = midpoint box -/+ reach in float;
  * ilsg-q: a child's box decoded from its parent's record inside the
- * parent's loose box, sgrt_ilsgq_bounds) every triangle's midpoint lies in
+ * parent's decoded box, a class root's being its loose box,
+ * sgrt_ilsgq_bounds) every triangle's midpoint lies in
  * the midpoint box and every vertex in the float box the kernel tests at
  * every node on its root path; ilsg-q: every code is the tightest one the
  * outward rounding allows (one step further in would cut a vertex or its
@@ -37,7 +38,7 @@ typedef struct walk {
     float reach[3];
     const sgrt_uint4 *rec; /**< ilsg-q: this class's records (NULL: ilsg) */
     uint64_t slots;        /**< ilsg-q: this class's record slots */
-    double pad[3];         /**< ilsg-q: the outward pad (host/accel/ilsg_q.c, proof (2)) */
+    double pad[3];         /**< ilsg-q: the outward pad (host/accel/ilsg_q.c, proof (2), (4)) */
     uint64_t nodes, inner, leaves;
     uint32_t max_depth;
 } walk;
@@ -53,26 +54,28 @@ static void check_tightest(float o, uint32_t q, float s, double t, int up, uint3
         fail_msg("axis %u: code %u is not the tightest (next bound %.9g, tight bound with pad %.9g)", axis, q, next, t);
 }
 
-/* ilsg-q: the children's decoded boxes of the node with midpoint box (lo,
- * hi) and heap number h, as the kernel decodes them. */
-static void walk_decode(const walk *w, const float lo[3], const float hi[3], uint64_t h, geom_box d[2])
+/* ilsg-q: the children's decoded boxes of the node with decoded box f
+ * (the box it was tested with) and heap number h, as the kernel decodes
+ * them. */
+static void walk_decode(const walk *w, const geom_box *f, uint64_t h, geom_box d[2])
 {
     assert_true(h < w->slots);
     for (uint32_t c = 0; c < 2; ++c)
         for (uint32_t k = 0; k < 3; ++k)
-            sgrt_ilsgq_bounds(lo[k] - w->reach[k], hi[k] + w->reach[k], w->rec[h], c, k, &d[c].lo[k], &d[c].hi[k]);
+            sgrt_ilsgq_bounds(f->lo[k], f->hi[k], w->rec[h], c, k, &d[c].lo[k], &d[c].hi[k]);
 }
 
-/* ilsg-q: the codes of node h for its children's tight boxes t[2]. */
-static void walk_tightest(const walk *w, const float lo[3], const float hi[3], uint64_t h, const geom_box t[2])
+/* ilsg-q: the codes of node h (decoded box f) for its children's tight
+ * boxes t[2]. */
+static void walk_tightest(const walk *w, const geom_box *f, uint64_t h, const geom_box t[2])
 {
     for (uint32_t c = 0; c < 2; ++c)
         for (uint32_t k = 0; k < 3; ++k) {
             float s = sgrt_qbox_scale(w->rec[h].w, k);
-            check_tightest(lo[k] - w->reach[k], sgrt_ilsgq_byte(w->rec[h], 6u * c + k), s,
-                           (double)t[c].lo[k] - w->pad[k], 0, k);
-            check_tightest(hi[k] + w->reach[k], sgrt_ilsgq_byte(w->rec[h], 6u * c + 3u + k), s,
-                           (double)t[c].hi[k] + w->pad[k], 1, k);
+            check_tightest(f->lo[k], sgrt_ilsgq_byte(w->rec[h], 6u * c + k), s, (double)t[c].lo[k] - w->pad[k], 0,
+                           k);
+            check_tightest(f->hi[k], sgrt_ilsgq_byte(w->rec[h], 6u * c + 3u + k), s, (double)t[c].hi[k] + w->pad[k],
+                           1, k);
         }
 }
 
@@ -120,7 +123,7 @@ static geom_box walk_node(walk *w, uint32_t b, uint32_t e, const float lo[3], co
     rlo[axis] = s;
     geom_box d[2];
     if (w->rec) {
-        walk_decode(w, lo, hi, h, d);
+        walk_decode(w, box, h, d);
     } else {
         for (int k = 0; k < 3; ++k) {
             d[0].lo[k] = lo[k] - w->reach[k], d[0].hi[k] = lhi[k] + w->reach[k];
@@ -136,7 +139,7 @@ static geom_box walk_node(walk *w, uint32_t b, uint32_t e, const float lo[3], co
     geom_box r = walk_node(w, m + 1u, e, rlo, hi, &d[1], 2u * h + 2u, depth + 1u);
     geom_box_grow(&ch[1], &r);
     if (w->rec)
-        walk_tightest(w, lo, hi, h, ch);
+        walk_tightest(w, box, h, ch);
     geom_box_grow(&tight, &ch[0]);
     geom_box_grow(&tight, &ch[1]);
     return tight;
@@ -197,7 +200,7 @@ static void check_ilsg(const sgrt_scene *s, const sgrt_accel *a)
             w.rec = rec + base;
             for (int i = 0; i < 3; ++i)
                 w.pad[i] = fmax(fabs((double)(lo[i] - w.reach[i])), fabs((double)(hi[i] + w.reach[i]))) *
-                               ldexp(1.0, -20) + ldexp(1.0, -120);
+                               ldexp(1.0, -14) + ldexp(1.0, -114);
         } else {
             assert_int_equal(base, 0); /* the pure ILSG's header: w = 0 */
         }
