@@ -19,8 +19,8 @@
  * root down, each node in the frame its parent's record gave it. (A first
  * version framed every node by its loose box L instead, which needs no
  * chain; with one size class L is at least twice the largest reach wide,
- * the floor's on crytek-sponza, and that version made 1.6 times the
- * triangle tests there: docs/experiments.md "ILSG-Q".)
+ * the floor's on crytek-sponza, and that version tested many more
+ * triangles there: docs/experiments.md "ILSG-Q".)
  *
  * Why a decoded box holds every vertex below its child (no triangle is
  * missed: the traversal enters a child exactly when the ray meets its
