@@ -7,12 +7,6 @@
 #define SGRT_K_PACKET_H
 
 #define SGRT_PACKET_SIZE 16
-/** At most this many lanes left by the early out: the rest of the triangle
- *  test runs lane by lane with the single-ray code (sgrt_intersect16_few),
- *  more: in 16 lanes at once. */
-#ifndef SGRT_PACKET_FEW_LANES
-#define SGRT_PACKET_FEW_LANES 2
-#endif
 
 /** Sixteen prepared rays, structure of arrays. */
 typedef struct sgrt_kpacket {
@@ -434,59 +428,6 @@ SGRT_DEVICE_NOINLINE int16 sgrt_intersect16_exact(const sgrt_kpacket *p, __globa
     return vload16(0, fh);
 }
 
-/** Lane l of a packet as the single ray sgrt_kray_init makes of it (the
- *  packet's lanes hold the same values, computed lane by lane). */
-SGRT_DEVICE void sgrt_kpacket_lane_ray(const sgrt_kpacket *p, int l, sgrt_kray *r)
-{
-    r->org = (float3)(SGRT_LANE_F(p->ox, l), SGRT_LANE_F(p->oy, l), SGRT_LANE_F(p->oz, l));
-    r->dir = (float3)(SGRT_LANE_F(p->dx, l), SGRT_LANE_F(p->dy, l), SGRT_LANE_F(p->dz, l));
-    r->inv = (float3)(SGRT_LANE_F(p->ix, l), SGRT_LANE_F(p->iy, l), SGRT_LANE_F(p->iz, l));
-    r->tmin = SGRT_LANE_F(p->tmin, l);
-    r->tmax = SGRT_LANE_F(p->tmax, l);
-    r->kx = SGRT_LANE_I(p->kx, l);
-    r->ky = SGRT_LANE_I(p->ky, l);
-    r->kz = SGRT_LANE_I(p->kz, l);
-    r->sx = SGRT_LANE_F(p->sx, l);
-    r->sy = SGRT_LANE_F(p->sy, l);
-    r->sz = SGRT_LANE_F(p->sz, l);
-    float4 op = shuffle((float4)(r->org, 0.0f), (uint4)((uint)r->kx, (uint)r->ky, (uint)r->kz, 3u));
-    r->okx = op.x;
-    r->oky = op.y;
-    r->okz = op.z;
-    r->eps_loose = SGRT_LANE_F(p->eps_loose, l);
-    r->eps_n = SGRT_LANE_F(p->eps_n, l);
-    r->eps_0 = SGRT_LANE_F(p->eps_0, l);
-}
-
-/** The candidate part for the few lanes of `cand` (at most
- *  SGRT_PACKET_FEW_LANES): the single-ray sgrt_intersect_candidate lane by
- *  lane, exact re-evaluation included, so the hits are those of single
- *  rays by construction. Returns the lanes that hit and writes their t, u,
- *  v (other lanes untouched). Cheaper than the 16-lane candidate part when
- *  one or two lanes need it, the common case (docs/exactness.md "Cost"). */
-SGRT_DEVICE_NOINLINE int16 sgrt_intersect16_few(const sgrt_kpacket *p, __global const sgrt_triangle *tri, int16 cand,
-                                                float16 *t, float16 *u, float16 *v SGRT_CTR_PARAM)
-{
-    const int16 iota = (int16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-    uint bits = (uint)sgrt_hsum16(cand & ((int16)1 << iota)); /* cand's lanes as bits */
-    int16 hit = (int16)0;
-    while (bits != 0u) {
-        int l = 31 - (int)clz(bits & (0u - bits)); /* the lowest lane left */
-        bits &= bits - 1u;
-        sgrt_kray r;
-        sgrt_kpacket_lane_ray(p, l, &r);
-        float tl, ul, vl;
-        if (sgrt_intersect_candidate(&r, (__global const float *)tri, &tl, &ul, &vl SGRT_CTR_ARG)) {
-            int16 m = iota == (int16)l;
-            *t = select(*t, (float16)tl, m);
-            *u = select(*u, (float16)ul, m);
-            *v = select(*v, (float16)vl, m);
-            hit |= m;
-        }
-    }
-    return hit;
-}
-
 /** Test triangle `tri` against all active lanes; returns the lanes that
  *  hit in [tmin, tmax) and writes their t, u, v (other lanes untouched).
  *  The early out of sgrt_intersect here, the rest in
@@ -508,8 +449,6 @@ SGRT_DEVICE_FORCEINLINE int16 sgrt_intersect16_q(const sgrt_kpacket *p, __global
     cand &= ~((mn < -bound) & (mx > bound));
     if (!sgrt_any16(cand))
         return (int16)0;
-    if (-sgrt_hsum16(cand) <= SGRT_PACKET_FEW_LANES)
-        return sgrt_intersect16_few(p, tri, cand, t, u, v SGRT_CTR_ARG);
     float16 tc, uc, vc;
     int16 exact;
     int16 hit = sgrt_intersect16_candidate(p, tri, cand, &tc, &uc, &vc, &exact);
