@@ -287,9 +287,10 @@ if(SGRT_BUILD_TESTS)
   # that none of them starts last. COST: wall seconds of each in a fresh
   # clone's default-tier run (scripts/test.sh, 2 cores, load about 2; the
   # two test_conformance parts measured apart; README "Tests").
-  foreach(cost IN ITEMS fault-injection:58 python_pytest:35 mpi:28 kernel_programs_0:30 kernel_programs_1:30
-                        kernel_gpu_compile:27 test_pathtrace:26 test_conformance_builtin_oracle:20 test_sg:19
-                        test_lsg:19 test_kd:13 test_conformance:12 test_bvh:12 test_embree:10)
+  foreach(cost IN ITEMS test_ilsg:90 fault-injection:58 python_pytest:35 mpi:28 kernel_programs_0:30
+                        kernel_programs_1:30 kernel_gpu_compile:27 test_pathtrace:26
+                        test_conformance_builtin_oracle:20 test_sg:19 test_lsg:19 test_kd:13 test_conformance:12
+                        test_bvh:12 test_embree:10)
     string(REPLACE ":" ";" cost "${cost}")
     list(GET cost 0 name)
     list(GET cost 1 seconds)
