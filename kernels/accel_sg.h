@@ -245,6 +245,20 @@ SGRT_DEVICE_FORCEINLINE int sgrt_sg_cells16(const sgrt_kpacket *p, uint axis, ui
     return 1;
 }
 
+/** The lanes of range r that enter cell c (of res cells of width w
+ *  between the planes p0, p1) within [tn, tf], and their interval in
+ *  [*cn, *cf] (a parallel lane keeps [tn, tf]): the per-cell cull of both
+ *  packet steps, this one and the bounded grids' (accel_sgb.h). */
+SGRT_DEVICE_FORCEINLINE int16 sgrt_sg_cell_lanes16(const sgrt_sg_range16 *r, float p0, float p1, float w, int c,
+                                                   uint res, float16 tn, float16 tf, float16 *cn, float16 *cf)
+{
+    sgrt_sg_slab16(r->o, r->iv, sgrt_sg_boundary(p0, p1, w, c, res), sgrt_sg_boundary(p0, p1, w, c + 1, res), tn, tf,
+                   cn, cf);
+    *cn = select(*cn, tn, r->par);
+    *cf = select(*cf, tf, r->par);
+    return r->valid & ((int16)c >= r->clo) & ((int16)c <= r->chi) & (*cn <= *cf);
+}
+
 #ifndef SGRT_SG_BOUNDED
 
 /** The packet step below; crossing != 0 (a constant at each call): no
@@ -264,21 +278,14 @@ SGRT_DEVICE_FORCEINLINE uint sgrt_sg_inner_step16_at(const sgrt_kpacket *p, __gl
     sgrt_sg_range16 r;
     if (!sgrt_sg_cells16(p, axis, res, p0, p1, tn, tf, *live, crossing, &r))
         return SGRT_SG_NONE;
-    const float16 o = r.o, iv = r.iv;
-    const int16 par = r.par, valid = r.valid, clo = r.clo, chi = r.chi;
-    const int step = r.step, cfirst = r.cfirst, clast = r.clast;
     uint child0 = nd.y;
     float16 ftn = inf, ftf = ninf;
-    for (int c = clast;; c -= step) {
+    for (int c = r.clast;; c -= r.step) {
         float16 cn, cf;
-        sgrt_sg_slab16(o, iv, sgrt_sg_boundary(p0, p1, w, c, res), sgrt_sg_boundary(p0, p1, w, c + 1, res), *tn,
-                       *tf, &cn, &cf);
-        cn = select(cn, *tn, par);
-        cf = select(cf, *tf, par);
-        int16 m = valid & ((int16)c >= clo) & ((int16)c <= chi) & (cn <= cf);
+        int16 m = sgrt_sg_cell_lanes16(&r, p0, p1, w, c, res, *tn, *tf, &cn, &cf);
         cn = select(inf, cn, m);
         cf = select(ninf, cf, m);
-        if (c == cfirst) {
+        if (c == r.cfirst) {
             ftn = cn;
             ftf = cf;
             break;
@@ -295,7 +302,7 @@ SGRT_DEVICE_FORCEINLINE uint sgrt_sg_inner_step16_at(const sgrt_kpacket *p, __gl
         return SGRT_SG_NONE;
     *tn = ftn;
     *tf = ftf;
-    return child0 + (uint)cfirst;
+    return child0 + (uint)r.cfirst;
 }
 
 /** sg_common.h hook, packet: the union of the valid lanes' cell ranges,

@@ -180,20 +180,13 @@ SGRT_DEVICE_FORCEINLINE uint sgrt_sgb_inner_step16_at(const sgrt_kpacket *p, __g
     sgrt_sg_range16 r;
     if (!sgrt_sg_cells16(p, axis, res, hd.p0, hd.p1, tn, tf, *live, crossing, &r))
         return SGRT_SG_NONE;
-    const float16 o = r.o, iv = r.iv;
-    const int16 par = r.par, valid = r.valid, clo = r.clo, chi = r.chi;
-    const int step = r.step, cfirst = r.cfirst, clast = r.clast;
     uint child0 = nd.y;
     uint near_node = SGRT_SG_NONE;
     float16 near_tn = inf, near_tf = ninf;
-    for (int c = clast;; c -= step) {
+    for (int c = r.clast;; c -= r.step) {
         if ((hd.mask >> (uint)c) & 1u) {
             float16 cn, cf;
-            sgrt_sg_slab16(o, iv, sgrt_sg_boundary(hd.p0, hd.p1, w, c, res),
-                           sgrt_sg_boundary(hd.p0, hd.p1, w, c + 1, res), *tn, *tf, &cn, &cf);
-            cn = select(cn, *tn, par);
-            cf = select(cf, *tf, par);
-            int16 m = valid & ((int16)c >= clo) & ((int16)c <= chi) & (cn <= cf);
+            int16 m = sgrt_sg_cell_lanes16(&r, hd.p0, hd.p1, w, c, res, *tn, *tf, &cn, &cf);
             if (sgrt_any16(m)) {
                 uint bi = popcount(hd.mask & ((1u << (uint)c) - 1u));
                 SGRT_COUNT(node_bytes, SGRT_SGB_BOX_BYTES);
@@ -207,7 +200,7 @@ SGRT_DEVICE_FORCEINLINE uint sgrt_sgb_inner_step16_at(const sgrt_kpacket *p, __g
                 }
             }
         }
-        if (c == cfirst)
+        if (c == r.cfirst)
             break;
     }
     if (near_node != SGRT_SG_NONE) {
